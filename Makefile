@@ -1,0 +1,32 @@
+# Every target bootstraps .venv first (a no-op when pyproject.toml is unchanged).
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed-stamp
+
+.PHONY: lab test data golden clean-venv
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+## lab: JupyterLab on the workbook, bound to localhost
+lab: $(STAMP)
+	$(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 --ServerApp.root_dir=notebooks
+
+## test: the whole test suite (CI=true makes optional-resource tests mandatory)
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+## data: regenerate the project's own rigs in data/ (deterministic)
+data: $(STAMP)
+	$(BIN)/python -m data.generate_rigs
+
+## golden: regenerate the reference outputs in tests/golden/
+golden: $(STAMP)
+	$(BIN)/python -m autograder.golden write
+
+clean-venv:
+	rm -rf $(VENV)

@@ -1,0 +1,4 @@
+"""autograder: what TAs keep — reference solutions, grading cases and runners.
+
+Never part of a student release.
+"""

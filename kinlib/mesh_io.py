@@ -1,0 +1,74 @@
+"""read_mesh / write_mesh: triangle meshes through meshio (PLY, OBJ, ...)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .rig_error import RigError
+
+# Formats we promise; meshio reads more, but these are the ones tested.
+MESH_FORMATS = {".ply": "ply", ".obj": "obj", ".off": "off", ".stl": "stl"}
+
+
+def _format(path: Path) -> str:
+    try:
+        return MESH_FORMATS[path.suffix.lower()]
+    except KeyError:
+        raise RigError(f"{path.name}: unknown mesh format {path.suffix!r}; "
+                       f"use one of {', '.join(MESH_FORMATS)}") from None
+
+
+def read_mesh(path):
+    """Read a triangle mesh. Returns ``V (n, 3) float64`` and ``F (f, 3) int64``."""
+    import meshio
+
+    path = Path(path)
+    file_format = _format(path)
+    if not path.is_file():
+        raise RigError(f"{path.name}: mesh file not found at {path}")
+    try:
+        mesh = meshio.read(path, file_format=file_format)
+    except Exception as error:  # meshio raises many kinds of errors
+        raise RigError(f"{path.name}: cannot read as {file_format}: {error}") from None
+    V = np.asarray(mesh.points, dtype=float)
+    if V.ndim != 2 or V.shape[1] != 3:
+        raise RigError(f"{path.name}: vertices: expected 3 coordinates each, "
+                       f"got shape {V.shape}")
+    blocks = [np.asarray(c.data) for c in mesh.cells if c.type == "triangle"]
+    others = sorted({c.type for c in mesh.cells} - {"triangle"})
+    if others:
+        raise RigError(f"{path.name}: faces: only triangles are supported, "
+                       f"found {', '.join(others)}")
+    F = np.concatenate(blocks).astype(np.int64) if blocks else np.zeros((0, 3), np.int64)
+    if not np.all(np.isfinite(V)):
+        raise RigError(f"{path.name}: vertices: contain NaN or infinity")
+    if F.size and (F.min() < 0 or F.max() >= len(V)):
+        raise RigError(f"{path.name}: faces: vertex index out of range 0..{len(V) - 1}")
+    return V, F
+
+
+def write_mesh(path, V, F, binary: bool = True):
+    """Write a triangle mesh; PLY is binary little-endian float64 by default."""
+    import meshio
+
+    path = Path(path)
+    file_format = _format(path)
+    mesh = meshio.Mesh(np.asarray(V, dtype=float), [("triangle", np.asarray(F, dtype=np.int32))])
+    kwargs = {"binary": binary} if file_format in ("ply", "stl") else {}
+    meshio.write(path, mesh, file_format=file_format, **kwargs)
+    _drop_timestamp(path)
+
+
+def _drop_timestamp(path: Path):
+    """Remove meshio's "Created by meshio ..., <date>" header comment.
+
+    Without it, writing the same mesh twice gives the same bytes, so the
+    generated rigs in data/ are reproducible file for file.
+    """
+    data = path.read_bytes()
+    start = data.find(b"Created by meshio")
+    if 0 <= start < 200:
+        line_start = data.rfind(b"\n", 0, start) + 1
+        line_end = data.find(b"\n", start) + 1
+        path.write_bytes(data[:line_start] + data[line_end:])

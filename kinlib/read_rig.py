@@ -1,0 +1,182 @@
+"""read_rig: load a rig in the course's JSON + mesh + DMAT format.
+
+The JSON file (paths inside it are relative to the JSON file)::
+
+    {"model":   {"file": "lamp.ply"},          # mesh: PLY (binary/ASCII), OBJ, OFF, STL
+     "weights": {"file": "lamp.dmat"},         # optional: (n, k) weights, DMAT
+     "bones": [{"parent_id": -1, "weight_id": 0, "length": 0.5,
+                "rest_T": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]],
+                "xzx_min": [0,0,0], "xzx_max": [0,0,0],   # optional, degrees
+                "xzx": [0,0,0]}, ...],                    # optional, degrees
+     "fk_animation": [{"bone_id": 2, "keys": [{"t": 0, "xzx": [0,0,0]}, ...]}],
+     "ik_constraints": 4}                     # or a list [4, 8, ...]; optional
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .bone import Bone
+from .dmat import read_dmat
+from .mesh_io import read_mesh
+from .rig import Rig
+from .rig_error import RigError
+from .validate_skeleton import FILE_FIELD_NAMES, validate_skeleton
+
+WEIGHT_MODES = ("required", "optional")
+
+
+def read_rig(path, weights: str = "required") -> Rig:
+    """Read a rig file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The rig's ``.json`` file.
+    weights : {"required", "optional"}
+        What to do when the JSON names a weights file that does not exist:
+        ``"required"`` raises RigError, ``"optional"`` returns ``W=None``.
+
+    Returns
+    -------
+    Rig
+
+    Raises
+    ------
+    RigError
+        For any malformed or missing input; the message names the file and
+        the field.
+    """
+    if weights not in WEIGHT_MODES:
+        raise ValueError(f"read_rig: weights must be one of {WEIGHT_MODES}, got {weights!r}")
+    path = Path(path)
+    name = path.name
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as error:
+        raise RigError(f"{name}: cannot read rig file: {error.strerror}") from None
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise RigError(f"{name}: invalid JSON at line {error.lineno} column "
+                       f"{error.colno}: {error.msg}") from None
+    if not isinstance(doc, dict):
+        raise RigError(f"{name}: expected a JSON object at the top level")
+
+    skeleton = [_bone(b, f"{name}: bones[{i}]")
+                for i, b in enumerate(_list(_key(doc, "bones", name), f"{name}: bones"))]
+
+    model = _key(doc, "model", name)
+    mesh_file = _file_entry(model, f"{name}: model")
+    V, F = read_mesh(path.parent / mesh_file)
+
+    W = None
+    if "weights" in doc:
+        weights_file = path.parent / _file_entry(doc["weights"], f"{name}: weights")
+        if weights_file.is_file():
+            W = read_dmat(weights_file)
+            if W.shape[0] != len(V):
+                raise RigError(f"{weights_file.name}: has {W.shape[0]} rows but "
+                               f"{mesh_file} has {len(V)} vertices")
+            if not np.all(np.isfinite(W)):
+                raise RigError(f"{weights_file.name}: contains NaN or infinity")
+        elif weights == "required":
+            raise RigError(f"{name}: weights.file: {weights_file.name} not found "
+                           f"at {weights_file} (read_rig(..., weights='optional') "
+                           "loads the rig without weights)")
+
+    validate_skeleton(skeleton, None if W is None else W.shape[1],
+                      where=f"{name}: bones", field_names=FILE_FIELD_NAMES)
+
+    m = len(skeleton)
+    fk_anim = [[] for _ in range(m)]
+    for i, entry in enumerate(_list(doc.get("fk_animation", []), f"{name}: fk_animation")):
+        where = f"{name}: fk_animation[{i}]"
+        bone_id = _index(_key(entry, "bone_id", where), f"{where}.bone_id", 0, m)
+        if fk_anim[bone_id]:
+            raise RigError(f"{where}.bone_id: bone {bone_id} is animated twice")
+        keys = [(_number(_key(k, "t", f"{where}.keys[{j}]"), f"{where}.keys[{j}].t"),
+                 _vector(_key(k, "xzx", f"{where}.keys[{j}]"), 3, f"{where}.keys[{j}].xzx"))
+                for j, k in enumerate(_list(_key(entry, "keys", where), f"{where}.keys"))]
+        keys.sort(key=lambda key: key[0])
+        times = [t for t, _ in keys]
+        if len(set(times)) != len(times):
+            raise RigError(f"{where}.keys: two keys at the same time")
+        fk_anim[bone_id] = keys
+
+    raw = doc.get("ik_constraints", [])
+    raw = raw if isinstance(raw, list) else [raw]
+    ik = np.array([_index(b, f"{name}: ik_constraints[{i}]", 0, m) for i, b in enumerate(raw)],
+                  dtype=np.int64)
+
+    return Rig(V=V, F=F, skeleton=skeleton, W=W, fk_anim=fk_anim, ik_constraints=ik,
+               name=path.stem, path=path)
+
+
+# ---- small checked readers; each names the field it reads -------------------
+
+def _key(obj, key, where):
+    if not isinstance(obj, dict):
+        raise RigError(f"{where}: expected a JSON object, got {type(obj).__name__}")
+    if key not in obj:
+        raise RigError(f"{where}: missing key {key!r}")
+    return obj[key]
+
+
+def _list(value, where):
+    if not isinstance(value, list):
+        raise RigError(f"{where}: expected a list, got {type(value).__name__}")
+    return value
+
+
+def _file_entry(value, where):
+    file = _key(value, "file", where)
+    if not isinstance(file, str) or not file:
+        raise RigError(f"{where}.file: expected a file name, got {file!r}")
+    return file
+
+
+def _number(value, where, finite=True):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise RigError(f"{where}: expected a number, got {json.dumps(value)}")
+    if math.isnan(value) or (finite and math.isinf(value)):
+        raise RigError(f"{where}: expected a finite number, got {value}")
+    return float(value)
+
+
+def _index(value, where, low, high):
+    number = _number(value, where)
+    if number != int(number) or not low <= number < high:
+        raise RigError(f"{where}: expected an integer in {low}..{high - 1}, got {value}")
+    return int(number)
+
+
+def _vector(value, n, where, finite=True):
+    if not isinstance(value, list) or len(value) != n:
+        got = len(value) if isinstance(value, list) else type(value).__name__
+        raise RigError(f"{where}: expected {n} numbers, got {got}")
+    return np.array([_number(v, f"{where}[{k}]", finite) for k, v in enumerate(value)])
+
+
+def _bone(obj, where) -> Bone:
+    parent = _number(_key(obj, "parent_id", where), f"{where}.parent_id")
+    weight = _number(_key(obj, "weight_id", where), f"{where}.weight_id")
+    for field, value in (("parent_id", parent), ("weight_id", weight)):
+        if value != int(value):
+            raise RigError(f"{where}.{field}: expected an integer, got {value}")
+    rest = _key(obj, "rest_T", where)
+    if not isinstance(rest, list) or len(rest) != 4 or not all(
+            isinstance(row, list) and len(row) == 4 for row in rest):
+        got = (f"{len(rest)}" if isinstance(rest, list) else type(rest).__name__)
+        raise RigError(f"{where}.rest_T: expected 4 rows of 4 numbers, got {got}"
+                       + ("" if not isinstance(rest, list) or len(rest) != 4 else
+                          " rows of lengths " + str([len(r) if isinstance(r, list) else None
+                                                     for r in rest])))
+    rest_T = np.array([_vector(row, 4, f"{where}.rest_T[{r}]") for r, row in enumerate(rest)])
+    optional = {k: _vector(obj[k], 3, f"{where}.{k}", finite=(k == "xzx"))
+                for k in ("xzx", "xzx_min", "xzx_max") if k in obj}
+    return Bone(parent_index=int(parent), weight_index=int(weight), rest_T=rest_T,
+                length=_number(_key(obj, "length", where), f"{where}.length"), **optional)

@@ -1,0 +1,56 @@
+"""write_rig: save a Rig in the course's JSON + mesh + DMAT format (see read_rig)."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .dmat import write_dmat
+from .mesh_io import write_mesh
+from .rig import Rig
+
+# JSON has no infinity; the course writes this for "no joint limit".
+NO_LIMIT = 1e10
+
+
+def write_rig(path, rig: Rig, mesh_format: str = "ply", binary: bool = True):
+    """Write ``rig`` to ``path`` (a .json) with its mesh and weights beside it.
+
+    The mesh goes to ``<stem>.<mesh_format>`` (binary PLY by default) and the
+    weights, when present, to ``<stem>.dmat`` (ASCII, exact to the last bit).
+    Infinite joint limits are written as ``±1e10``; a bone's ``xzx`` is
+    written only when it is not all zero. Returns the list of files written.
+    """
+    path = Path(path)
+    mesh_path = path.with_suffix("." + mesh_format)
+    write_mesh(mesh_path, rig.V, rig.F, binary=binary)
+    written = [path, mesh_path]
+    doc = {"model": {"file": mesh_path.name}}
+    if rig.W is not None:
+        weights_path = path.with_suffix(".dmat")
+        write_dmat(weights_path, rig.W)
+        doc["weights"] = {"file": weights_path.name}
+        written.append(weights_path)
+
+    def limits(values):
+        return np.clip(values, -NO_LIMIT, NO_LIMIT).tolist()
+
+    doc["fk_animation"] = [
+        {"bone_id": b, "keys": [{"t": float(t), "xzx": np.asarray(x, float).tolist()}
+                                for t, x in keys]}
+        for b, keys in enumerate(rig.fk_anim) if keys]
+    doc["ik_constraints"] = [int(b) for b in rig.ik_constraints]
+    bones = []
+    for bone in rig.skeleton:
+        entry = {"parent_id": bone.parent_index, "weight_id": bone.weight_index,
+                 "length": bone.length, "xzx_min": limits(bone.xzx_min),
+                 "xzx_max": limits(bone.xzx_max), "rest_T": bone.rest_T.tolist()}
+        if np.any(bone.xzx != 0):
+            entry["xzx"] = bone.xzx.tolist()
+        bones.append(entry)
+    doc["bones"] = bones
+    # One bone, key or animation per line: diffs of generated rigs stay readable.
+    text = json.dumps(doc, indent=1)
+    path.write_text(text + "\n", encoding="utf-8")
+    return written

@@ -1,0 +1,29 @@
+"""Shared fixtures.
+
+Tests that need something optional (the course rigs in ../shared) skip with a
+reason on a user's machine, and fail instead when CI=true.
+"""
+import os
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+COURSE_DATA = Path(os.environ.get("KINLIB_COURSE_DATA", REPO.parent / "shared" / "course-data"))
+IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
+
+
+def require(condition: bool, reason: str):
+    """Skip (on a user's machine) or fail (in CI) when ``condition`` is false."""
+    if not condition:
+        if IN_CI:
+            pytest.fail(f"mandatory in CI: {reason}")
+        pytest.skip(reason)
+
+
+@pytest.fixture(scope="session")
+def course_data() -> Path:
+    """Folder with the course's rigs (robot-arm, ikea-lamp, chimpanzee-hand)."""
+    require((COURSE_DATA / "robot-arm.json").is_file(),
+            f"course rigs not found in {COURSE_DATA} (set KINLIB_COURSE_DATA)")
+    return COURSE_DATA
