@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 
 ## lab: JupyterLab on the workbook, bound to localhost
 lab: $(STAMP)
-	$(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 --ServerApp.root_dir=notebooks
+	$(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 --ServerApp.root_dir=notebooks/source
 
 ## test: the whole test suite (CI=true makes optional-resource tests mandatory)
 test: $(STAMP)

@@ -12,9 +12,12 @@ from .rig import Keyframe, Rig
 from .rig_error import RigError
 from .validate_skeleton import validate_skeleton
 from .write_rig import write_rig
+from .plot_skeleton import plot_skeleton, rest_tails_and_tips
+from .bundled_rigs import BUNDLED_RIGS, bundled_rig
 
 __all__ = [
     "Bone", "Skeleton", "children", "topological_order", "Rig", "Keyframe",
     "RigError", "validate_skeleton", "read_rig", "write_rig", "read_dmat",
     "write_dmat", "read_mesh", "write_mesh", "assignment", "conventions",
+    "plot_skeleton", "rest_tails_and_tips", "BUNDLED_RIGS", "bundled_rig",
 ]

@@ -5,6 +5,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .rig_error import RigError
+
+
+def _integer(value, name):
+    if int(value) != value:  # int() alone would turn 1.5 into 1 silently
+        raise RigError(f"Bone.{name}: expected an integer, got {value!r}")
+    return int(value)
+
 
 def _vector3(value, fill):
     if value is None:
@@ -42,8 +50,8 @@ class Bone:
     xzx_max: np.ndarray = None
 
     def __post_init__(self):
-        self.parent_index = int(self.parent_index)
-        self.weight_index = int(self.weight_index)
+        self.parent_index = _integer(self.parent_index, "parent_index")
+        self.weight_index = _integer(self.weight_index, "weight_index")
         self.rest_T = np.array(self.rest_T, dtype=float).reshape(4, 4)
         self.length = float(self.length)
         self.xzx = _vector3(self.xzx, 0.0)
@@ -92,8 +100,6 @@ def topological_order(skeleton: Skeleton) -> list[int]:
     RigError
         If a parent index is out of range or the parent pointers form a cycle.
     """
-    from .rig_error import RigError
-
     m = len(skeleton)
     for i, bone in enumerate(skeleton):
         if not -1 <= bone.parent_index < m:

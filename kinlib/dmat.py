@@ -50,7 +50,11 @@ def read_dmat(path) -> np.ndarray:
 
 
 def write_dmat(path, matrix, binary: bool = False):
-    """Write a 2-D array as ``.dmat``; ASCII (17 significant digits) by default."""
+    """Write a 2-D array as ``.dmat``; ASCII by default.
+
+    ASCII values are written as Python's ``repr`` (the shortest text that
+    reads back to the same float), so both variants are exact to the bit.
+    """
     matrix = np.atleast_2d(np.asarray(matrix, dtype=float))
     rows, cols = matrix.shape
     with open(path, "wb") as file:

@@ -8,7 +8,9 @@ import numpy as np
 from .rig_error import RigError
 
 # Formats we promise; meshio reads more, but these are the ones tested.
-MESH_FORMATS = {".ply": "ply", ".obj": "obj", ".off": "off", ".stl": "stl"}
+# Not STL: it stores every triangle's corners separately (and binary STL in
+# single precision), so the vertex numbering that W refers to is lost.
+MESH_FORMATS = {".ply": "ply", ".obj": "obj", ".off": "off"}
 
 
 def _format(path: Path) -> str:
@@ -39,23 +41,29 @@ def read_mesh(path):
     others = sorted({c.type for c in mesh.cells} - {"triangle"})
     if others:
         raise RigError(f"{path.name}: faces: only triangles are supported, "
-                       f"found {', '.join(others)}")
+                       f"found {', '.join(others)} (triangulate the mesh first)")
     F = np.concatenate(blocks).astype(np.int64) if blocks else np.zeros((0, 3), np.int64)
     if not np.all(np.isfinite(V)):
         raise RigError(f"{path.name}: vertices: contain NaN or infinity")
-    if F.size and (F.min() < 0 or F.max() >= len(V)):
-        raise RigError(f"{path.name}: faces: vertex index out of range 0..{len(V) - 1}")
+    bad = np.flatnonzero(np.any((F < 0) | (F >= len(V)), axis=1))
+    if bad.size:
+        raise RigError(f"{path.name}: faces[{bad[0]}]: vertex index out of range "
+                       f"0..{len(V) - 1}: {F[bad[0]].tolist()}")
     return V, F
 
 
 def write_mesh(path, V, F, binary: bool = True):
-    """Write a triangle mesh; PLY is binary little-endian float64 by default."""
+    """Write a triangle mesh; PLY is binary float64 by default.
+
+    ``binary`` only matters for PLY; OBJ and OFF are always text. Every
+    format keeps the vertices exact to the last bit.
+    """
     import meshio
 
     path = Path(path)
     file_format = _format(path)
     mesh = meshio.Mesh(np.asarray(V, dtype=float), [("triangle", np.asarray(F, dtype=np.int32))])
-    kwargs = {"binary": binary} if file_format in ("ply", "stl") else {}
+    kwargs = {"binary": binary} if file_format == "ply" else {}
     meshio.write(path, mesh, file_format=file_format, **kwargs)
     _drop_timestamp(path)
 

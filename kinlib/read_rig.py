@@ -2,7 +2,7 @@
 
 The JSON file (paths inside it are relative to the JSON file)::
 
-    {"model":   {"file": "lamp.ply"},          # mesh: PLY (binary/ASCII), OBJ, OFF, STL
+    {"model":   {"file": "lamp.ply"},          # mesh: PLY (binary/ASCII), OBJ, OFF
      "weights": {"file": "lamp.dmat"},         # optional: (n, k) weights, DMAT
      "bones": [{"parent_id": -1, "weight_id": 0, "length": 0.5,
                 "rest_T": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]],
@@ -10,6 +10,9 @@ The JSON file (paths inside it are relative to the JSON file)::
                 "xzx": [0,0,0]}, ...],                    # optional, degrees
      "fk_animation": [{"bone_id": 2, "keys": [{"t": 0, "xzx": [0,0,0]}, ...]}],
      "ik_constraints": 4}                     # or a list [4, 8, ...]; optional
+
+Missing limits are ``-inf`` / ``+inf``; limits written as ``±1e10`` (the
+course's "no limit", see kinlib.conventions) are read as they are.
 """
 from __future__ import annotations
 
@@ -55,9 +58,12 @@ def read_rig(path, weights: str = "required") -> Rig:
     path = Path(path)
     name = path.name
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # -sig: accept a leading BOM
     except OSError as error:
         raise RigError(f"{name}: cannot read rig file: {error.strerror}") from None
+    except UnicodeDecodeError:  # e.g. the .ply was passed instead of the .json
+        raise RigError(f"{name}: not a JSON text file (is it the mesh or the "
+                       "weights instead of the rig's .json?)") from None
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as error:
@@ -70,19 +76,20 @@ def read_rig(path, weights: str = "required") -> Rig:
                 for i, b in enumerate(_list(_key(doc, "bones", name), f"{name}: bones"))]
 
     model = _key(doc, "model", name)
-    mesh_file = _file_entry(model, f"{name}: model")
-    V, F = read_mesh(path.parent / mesh_file)
+    mesh_file = path.parent / _file_entry(model, f"{name}: model")
+    V, F = _read_part(read_mesh, mesh_file, f"{name}: model.file")
 
     W = None
     if "weights" in doc:
         weights_file = path.parent / _file_entry(doc["weights"], f"{name}: weights")
+        where = f"{name}: weights.file: {weights_file.name}"
         if weights_file.is_file():
-            W = read_dmat(weights_file)
+            W = _read_part(read_dmat, weights_file, f"{name}: weights.file")
             if W.shape[0] != len(V):
-                raise RigError(f"{weights_file.name}: has {W.shape[0]} rows but "
-                               f"{mesh_file} has {len(V)} vertices")
+                raise RigError(f"{where}: has {W.shape[0]} rows but "
+                               f"{mesh_file.name} has {len(V)} vertices")
             if not np.all(np.isfinite(W)):
-                raise RigError(f"{weights_file.name}: contains NaN or infinity")
+                raise RigError(f"{where}: contains NaN or infinity")
         elif weights == "required":
             raise RigError(f"{name}: weights.file: {weights_file.name} not found "
                            f"at {weights_file} (read_rig(..., weights='optional') "
@@ -93,30 +100,43 @@ def read_rig(path, weights: str = "required") -> Rig:
 
     m = len(skeleton)
     fk_anim = [[] for _ in range(m)]
+    animated = set()  # not `if fk_anim[bone_id]`: an entry may have no keys
     for i, entry in enumerate(_list(doc.get("fk_animation", []), f"{name}: fk_animation")):
         where = f"{name}: fk_animation[{i}]"
         bone_id = _index(_key(entry, "bone_id", where), f"{where}.bone_id", 0, m)
-        if fk_anim[bone_id]:
+        if bone_id in animated:
             raise RigError(f"{where}.bone_id: bone {bone_id} is animated twice")
+        animated.add(bone_id)
         keys = [(_number(_key(k, "t", f"{where}.keys[{j}]"), f"{where}.keys[{j}].t"),
                  _vector(_key(k, "xzx", f"{where}.keys[{j}]"), 3, f"{where}.keys[{j}].xzx"))
                 for j, k in enumerate(_list(_key(entry, "keys", where), f"{where}.keys"))]
         keys.sort(key=lambda key: key[0])
-        times = [t for t, _ in keys]
-        if len(set(times)) != len(times):
-            raise RigError(f"{where}.keys: two keys at the same time")
+        for (t, _), (t_next, _) in zip(keys, keys[1:]):
+            if t == t_next:
+                raise RigError(f"{where}.keys: two keys at the same time t = {t:g}")
         fk_anim[bone_id] = keys
 
     raw = doc.get("ik_constraints", [])
-    raw = raw if isinstance(raw, list) else [raw]
-    ik = np.array([_index(b, f"{name}: ik_constraints[{i}]", 0, m) for i, b in enumerate(raw)],
-                  dtype=np.int64)
+    if isinstance(raw, list):
+        ik = [_index(b, f"{name}: ik_constraints[{i}]", 0, m) for i, b in enumerate(raw)]
+    else:  # a single bone index
+        ik = [_index(raw, f"{name}: ik_constraints", 0, m)]
+    ik = np.array(ik, dtype=np.int64)
 
     return Rig(V=V, F=F, skeleton=skeleton, W=W, fk_anim=fk_anim, ik_constraints=ik,
                name=path.stem, path=path)
 
 
 # ---- small checked readers; each names the field it reads -------------------
+
+def _read_part(reader, file, where):
+    """``reader(file)``, with ``where`` (e.g. ``"lamp.json: model.file"``)
+    put in front of the message of any RigError."""
+    try:
+        return reader(file)
+    except RigError as error:
+        raise RigError(f"{where}: {error}") from None
+
 
 def _key(obj, key, where):
     if not isinstance(obj, dict):
@@ -142,9 +162,15 @@ def _file_entry(value, where):
 def _number(value, where, finite=True):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise RigError(f"{where}: expected a number, got {json.dumps(value)}")
-    if math.isnan(value) or (finite and math.isinf(value)):
-        raise RigError(f"{where}: expected a finite number, got {value}")
-    return float(value)
+    try:
+        number = float(value)  # JSON integers have no size limit
+    except OverflowError:
+        number = math.inf if value > 0 else -math.inf
+    if math.isnan(number):
+        raise RigError(f"{where}: expected a number, got NaN")
+    if finite and math.isinf(number):
+        raise RigError(f"{where}: expected a finite number, got {number}")
+    return number
 
 
 def _index(value, where, low, high):
@@ -168,13 +194,9 @@ def _bone(obj, where) -> Bone:
         if value != int(value):
             raise RigError(f"{where}.{field}: expected an integer, got {value}")
     rest = _key(obj, "rest_T", where)
-    if not isinstance(rest, list) or len(rest) != 4 or not all(
-            isinstance(row, list) and len(row) == 4 for row in rest):
-        got = (f"{len(rest)}" if isinstance(rest, list) else type(rest).__name__)
-        raise RigError(f"{where}.rest_T: expected 4 rows of 4 numbers, got {got}"
-                       + ("" if not isinstance(rest, list) or len(rest) != 4 else
-                          " rows of lengths " + str([len(r) if isinstance(r, list) else None
-                                                     for r in rest])))
+    if not isinstance(rest, list) or len(rest) != 4:
+        got = len(rest) if isinstance(rest, list) else type(rest).__name__
+        raise RigError(f"{where}.rest_T: expected 4 rows of 4 numbers, got {got}")
     rest_T = np.array([_vector(row, 4, f"{where}.rest_T[{r}]") for r, row in enumerate(rest)])
     optional = {k: _vector(obj[k], 3, f"{where}.{k}", finite=(k == "xzx"))
                 for k in ("xzx", "xzx_min", "xzx_max") if k in obj}

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .bone import Skeleton, topological_order
+from .bone import Bone, Skeleton
 from .rig_error import RigError
 
 # How far from exactly rigid a rest_T may be: the course rigs are rigid to
@@ -30,9 +30,11 @@ def validate_skeleton(skeleton: Skeleton, weight_columns: int | None = None, *,
         Spelling of fields in messages (``FILE_FIELD_NAMES`` for rig files).
 
     Checks: at least one bone and one root; parents in range and acyclic;
-    ``rest_T`` finite and rigid (orthonormal rotation with det +1, last row
-    ``0 0 0 1``, within ``RIGID_TOLERANCE``); ``length`` finite and ``>= 0``;
-    angles and limits not NaN, ``xzx_min <= xzx_max``; weight indices in range.
+    indices are integers and arrays have the shapes of Bone; ``rest_T``
+    finite and rigid (orthonormal rotation with det +1, last row ``0 0 0 1``,
+    within ``RIGID_TOLERANCE``); ``length`` finite and ``>= 0``; angles
+    ``xzx`` finite, limits not NaN, ``xzx_min <= xzx_max``; weight indices
+    in range.
     """
     names = field_names or {}
 
@@ -43,12 +45,24 @@ def validate_skeleton(skeleton: Skeleton, weight_columns: int | None = None, *,
         raise RigError(f"{where}: the skeleton has no bones")
     m = len(skeleton)
     for i, bone in enumerate(skeleton):
+        # Bone() converts its fields, but they may have been reassigned since.
+        if not isinstance(bone, Bone):
+            raise RigError(f"{where}[{i}]: expected a Bone, got {type(bone).__name__}")
+        for attr in ("parent_index", "weight_index"):
+            if not isinstance(getattr(bone, attr), (int, np.integer)):
+                fail(i, attr, f"expected an integer, got {getattr(bone, attr)!r}")
+        for attr, shape in (("rest_T", (4, 4)), ("xzx", (3,)), ("xzx_min", (3,)),
+                            ("xzx_max", (3,))):
+            if np.shape(getattr(bone, attr)) != shape:
+                fail(i, attr, f"expected shape {shape}, got {np.shape(getattr(bone, attr))}")
+        T, xzx, low, high = (np.asarray(a, dtype=float) for a in
+                             (bone.rest_T, bone.xzx, bone.xzx_min, bone.xzx_max))
+
         if not -1 <= bone.parent_index < m:
             fail(i, "parent_index", f"{bone.parent_index} is not -1 or a bone "
                  f"index in 0..{m - 1}")
         if bone.parent_index == i:
             fail(i, "parent_index", "a bone cannot be its own parent")
-        T = bone.rest_T
         if not np.all(np.isfinite(T)):
             fail(i, "rest_T", "contains NaN or infinity")
         if np.max(np.abs(T[3] - [0, 0, 0, 1])) > RIGID_TOLERANCE:
@@ -62,19 +76,27 @@ def validate_skeleton(skeleton: Skeleton, weight_columns: int | None = None, *,
             fail(i, "rest_T", "rotation part is a reflection (det < 0)")
         if not np.isfinite(bone.length) or bone.length < 0:
             fail(i, "length", f"must be a finite number >= 0, got {bone.length}")
-        for attr in ("xzx", "xzx_min", "xzx_max"):
-            if np.any(np.isnan(getattr(bone, attr))):
-                fail(i, attr, f"contains NaN: {getattr(bone, attr).tolist()}")
-        if np.any(bone.xzx_min > bone.xzx_max):
-            fail(i, "xzx_min", f"{bone.xzx_min.tolist()} exceeds xzx_max "
-                 f"{bone.xzx_max.tolist()}")
+        if not np.all(np.isfinite(xzx)):
+            fail(i, "xzx", f"contains NaN or infinity: {xzx.tolist()}")
+        for attr, limit in (("xzx_min", low), ("xzx_max", high)):  # inf: no limit
+            if np.any(np.isnan(limit)):
+                fail(i, attr, f"contains NaN: {limit.tolist()}")
+        if np.any(low > high):
+            fail(i, "xzx_min", f"{low.tolist()} exceeds xzx_max {high.tolist()}")
         if bone.weight_index < -1 or (weight_columns is not None
                                       and bone.weight_index >= weight_columns):
             limit = "" if weight_columns is None else f" (W has {weight_columns} columns)"
             fail(i, "weight_index", f"{bone.weight_index} is not -1 or a "
                  f"column of W{limit}")
-    try:
-        topological_order(skeleton)
-    except RigError as error:  # re-word with this caller's names
-        i = int(str(error).split("[", 1)[1].split("]", 1)[0])
-        fail(i, "parent_index", str(error).split(": ", 1)[1])
+    if all(bone.parent_index != -1 for bone in skeleton):
+        raise RigError(f"{where}: no root: no bone has "
+                       f"{names.get('parent_index', 'parent_index')} -1")
+    for i in range(m):  # follow the parents up: a root within m steps, or a cycle
+        j = i
+        for _ in range(m):
+            if j == -1:
+                break
+            j = skeleton[j].parent_index
+        if j != -1:
+            fail(i, "parent_index", f"bone {i} is on a cycle of parents (or below "
+                 "one) and reaches no root")

@@ -1,7 +1,9 @@
 from ._not_written import not_written
 
-# How many times the step may be halved before line_search gives up.
+# How many times the step may be halved before line_search gives up. The
+# spec allows any cap from MIN_HALVINGS to 100; the reference uses 64.
 MAX_HALVINGS = 64
+MIN_HALVINGS = 30
 
 
 def line_search(f, proj_z, z, dz, max_step):
@@ -23,8 +25,10 @@ def line_search(f, proj_z, z, dz, max_step):
     Returns
     -------
     sigma : float
-        The first of ``max_step, max_step/2, max_step/4, ...`` (at most
-        ``MAX_HALVINGS = 64`` halvings, so 65 tries) for which
-        ``f(proj_z(z + sigma * dz)) < f(z)`` holds strictly; ``0.0`` if none does.
+        The first of ``max_step, max_step/2, max_step/4, ...`` for which
+        ``f(proj_z(z + sigma * dz)) < f(z)`` holds strictly, or ``0.0`` if
+        none does within the cap on halvings. The cap is the solver's choice
+        between 30 and 100 halvings (``MAX_HALVINGS``, 64 here): it keeps the
+        search finite when ``dz`` is not a descent direction.
     """
     not_written("line_search")
