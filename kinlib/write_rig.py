@@ -60,9 +60,8 @@ def write_rig(path, rig: Rig, mesh_format: str = "ply", binary: bool = True):
             entry["xzx"] = bone.xzx.tolist()
         bones.append(entry)
     doc["bones"] = bones
-    # One bone, key or animation per line: diffs of generated rigs stay readable.
     try:
-        text = json.dumps(doc, indent=1, allow_nan=False)
+        text = _one_item_per_line(doc)
     except ValueError:  # the skeleton is checked, so it is a key
         raise RigError(f"{path.name}: fk_animation: a key holds NaN or infinity, "
                        "which JSON cannot store") from None
@@ -74,3 +73,19 @@ def write_rig(path, rig: Rig, mesh_format: str = "ply", binary: bool = True):
         written.append(weights_path)
     path.write_text(text + "\n", encoding="utf-8")
     return written
+
+
+def _one_item_per_line(doc: dict) -> str:
+    """JSON text with one top-level key per line, and one bone or animated
+    bone per line inside the lists, so diffs of generated rigs stay readable."""
+    def compact(value):
+        return json.dumps(value, separators=(",", ":"), allow_nan=False)
+
+    lines = []
+    for key, value in doc.items():
+        if isinstance(value, list) and value and isinstance(value[0], dict):
+            items = ",\n  ".join(compact(item) for item in value)
+            lines.append(f" {json.dumps(key)}: [\n  {items}\n ]")
+        else:
+            lines.append(f" {json.dumps(key)}: {compact(value)}")
+    return "{\n" + ",\n".join(lines) + "\n}"

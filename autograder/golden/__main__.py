@@ -3,9 +3,7 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-
-from .cases import GOLDEN_FILE, REPO, compare, compute_all, load
+from .cases import GOLDEN_FILE, REPO, compare, compute_all, load, save
 
 
 def main(argv=None) -> int:
@@ -24,7 +22,7 @@ def main(argv=None) -> int:
         return 2
     outputs = compute_all(args.course_data)
     if args.action == "write":
-        np.savez_compressed(args.file, **outputs)
+        save(args.file, outputs)
         print(f"wrote {len(outputs)} arrays to {args.file}")
         return 0
     problems = compare(load(args.file), outputs)

@@ -139,6 +139,21 @@ def compute_all(course_data: Path | None) -> dict[str, np.ndarray]:
     return out
 
 
+def save(path: Path, arrays: dict[str, np.ndarray]):
+    """Write ``arrays`` as an ``.npz`` that ``np.load`` reads; unlike
+    ``np.savez_compressed`` the bytes depend on the values only (no
+    timestamps, sorted keys), so an unchanged reference leaves git clean."""
+    import zipfile
+
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as archive:
+        for key in sorted(arrays):
+            info = zipfile.ZipInfo(key + ".npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            with archive.open(info, "w") as file:
+                np.lib.format.write_array(file, np.ascontiguousarray(arrays[key]),
+                                          allow_pickle=False)
+
+
 def load(path: Path = GOLDEN_FILE) -> dict[str, np.ndarray]:
     with np.load(path, allow_pickle=False) as data:
         return {key: data[key] for key in data.files}
