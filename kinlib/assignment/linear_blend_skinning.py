@@ -20,6 +20,8 @@ def linear_blend_skinning(V, skeleton, T, W):
     -------
     U : (n, 3) float ndarray
         ``U[i] = Σ_j W[i, weight_index_j] · (T[j] @ [V[i], 1])[:3]`` over the
-        bones ``j`` with ``weight_index_j >= 0``.
+        bones ``j`` with ``weight_index_j >= 0``. The transforms of bones with
+        ``weight_index == -1`` are not needed (they may hold anything, even
+        NaN); bones sharing a column of ``W`` both contribute.
     """
     not_written("linear_blend_skinning")
