@@ -1,0 +1,194 @@
+"""What a grading case is, and the checks the cases share.
+
+A case is one call of one student function: its arguments, how many points
+it is worth, and a ``check`` that turns what came back into
+``(passed, feedback)``. Expected values come from ``autograder.reference``
+at grading time; they are never typed in.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+import kinlib
+from autograder.sandbox.protocol import Unencodable, decode, encode
+
+REPO = Path(__file__).resolve().parents[2]
+COURSE_DATA = Path(os.environ.get("KINLIB_COURSE_DATA", REPO.parent / "shared" / "course-data"))
+
+
+@dataclass
+class Reply:
+    """What the sandboxed child sent back for one case, decoded."""
+    value: object = None              # the return value (when the case has no probe)
+    error: str | None = None          # exception, time-out or crash; None if it returned
+    inputs_changed: bool = False      # the arguments differ after the call
+    shares_input: bool = False        # writing into the result changed the arguments
+    probe: dict = field(default_factory=dict)   # values of returned callables
+    inputs_changed_by_callables: bool = False
+
+
+@dataclass
+class Case:
+    """One call of a student function, worth ``points``."""
+    id: str
+    function: str
+    args: tuple
+    check: object                     # check(reply, case) -> (bool, str)
+    weight: float = 1.0               # share of the function's points
+    visible: bool = True
+    probe: dict | None = None         # {"names": [...], "points": [...]} for returned callables
+    check_fresh: bool = False
+    note: str = ""                    # what the case is about, shown in feedback
+    callbacks: dict = field(default_factory=dict)
+    points: float = 0.0               # filled in by cases.all_cases
+
+    def payload(self) -> dict:
+        """The JSON the child receives: arguments with callables as ids."""
+        def register(function):
+            key = f"case:{len(self.callbacks)}"
+            for existing, known in self.callbacks.items():
+                if known is function:
+                    return existing
+            self.callbacks[key] = function
+            return key
+
+        message = {"id": self.id, "args": encode(list(self.args), register),
+                   "check_fresh": self.check_fresh}
+        if self.probe is not None:
+            message["probe"] = {"names": self.probe["names"],
+                                "points": encode(list(self.probe["points"]))}
+        return message
+
+
+def decode_reply(message: dict | None, error: str | None) -> Reply:
+    if message is None:
+        return Reply(error=error or "no answer")
+    reply = Reply(inputs_changed=bool(message.get("inputs_changed")),
+                  shares_input=bool(message.get("shares_input")),
+                  inputs_changed_by_callables=bool(message.get("inputs_changed_by_callables")))
+    try:
+        if "probe" in message:
+            probe = message["probe"]
+            reply.probe = {name: [decode(v) for v in probe.get(name, [])]
+                           for name in probe if name != "mutated"}
+            reply.probe["mutated"] = list(probe.get("mutated", []))
+        else:
+            reply.value = decode(message.get("result"))
+    except Exception as problem:  # noqa: BLE001 - a malformed answer is a failed case
+        reply.error = f"returned something the grader cannot read ({problem})"
+    return reply
+
+
+# ---- checks ------------------------------------------------------------------
+
+def as_array(value, shape, what="the result"):
+    """``value`` as a float array of ``shape``, or a message why not."""
+    if isinstance(value, Unencodable):
+        return None, f"{what} is {value!r}; expected an array of shape {shape}"
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return None, f"{what} is not numeric ({type(value).__name__}); expected shape {shape}"
+    if array.shape != tuple(shape):
+        return None, f"{what} has shape {array.shape}; expected {tuple(shape)}"
+    if not np.all(np.isfinite(array)):
+        return None, f"{what} contains NaN or infinity"
+    return array, ""
+
+
+def first_difference(expected, got, tolerance, label) -> str:
+    """Feedback naming the worst entry, e.g. 'bone 3, row 0, col 3'."""
+    error = np.abs(expected - got)
+    index = np.unravel_index(np.argmax(error), error.shape)
+    where = label(index) if label else str(tuple(int(i) for i in index))
+    return (f"{where}: expected {expected[index]:.12g}, got {got[index]:.12g} "
+            f"(|difference| {error[index]:.3g} > tolerance {tolerance:.3g})")
+
+
+def close_to(expected, tolerance, label=None, what="the result"):
+    """A check: the return value equals ``expected`` within ``tolerance`` (absolute)."""
+    expected = np.asarray(expected, dtype=float)
+
+    def check(reply: Reply, case: Case):
+        if reply.error:
+            return False, reply.error
+        got, problem = as_array(reply.value, expected.shape, what)
+        if got is None:
+            return False, problem
+        if np.max(np.abs(expected - got), initial=0.0) > tolerance:
+            return False, first_difference(expected, got, tolerance, label)
+        if reply.inputs_changed:
+            return False, "the values are right, but the function changed its arguments"
+        return True, f"matches the reference within {tolerance:.3g}"
+    return check
+
+
+def raises(exception_name: str):
+    """A check: the call raised ``exception_name`` (or a subclass named the same)."""
+    def check(reply: Reply, case: Case):
+        if reply.error and reply.error.startswith("raised ") and exception_name in reply.error.split("\n")[0]:
+            return True, f"raised {exception_name} as specified"
+        if reply.error:
+            return False, f"expected {exception_name}; {reply.error.splitlines()[0]}"
+        return False, f"expected {exception_name}, but the call returned {reply.value!r:.200}"
+    return check
+
+
+def scale_of(*arrays) -> float:
+    """1 or the largest magnitude in ``arrays``: tolerances are relative to it."""
+    return max([1.0] + [float(np.max(np.abs(a), initial=0)) for a in arrays])
+
+
+def bone_label(index) -> str:
+    """Label for an entry of an (m, 4, 4) stack."""
+    return f"bone {index[0]}, row {index[1]}, column {index[2]}"
+
+
+def tip_label(bones):
+    def label(index):
+        k = int(index[0])
+        return f"tip of bone {int(bones[k // 3])} (entry {k}, {'xyz'[k % 3]})"
+    return label
+
+
+def angle_label(index) -> str:
+    k = int(index[-1])
+    return f"bone {k // 3}, angle θ{k % 3 + 1} (entry {k})"
+
+
+# ---- rigs the cases use --------------------------------------------------------
+
+def bundled(name):
+    return kinlib.bundled_rig(name)
+
+
+def course(name):
+    """A course rig, or None when ../shared/course-data is not there."""
+    path = COURSE_DATA / f"{name}.json"
+    return kinlib.read_rig(path, weights="optional") if path.is_file() else None
+
+
+def keyframe_pose(rig, t):
+    from autograder.reference import catmull_rom_interpolation
+    return np.concatenate([catmull_rom_interpolation(keys, t) if keys else bone.xzx
+                           for bone, keys in zip(rig.skeleton, rig.fk_anim)])
+
+
+def posed(skeleton, A):
+    from autograder.reference import copy_skeleton_at
+    return copy_skeleton_at(skeleton, A)
+
+
+def random_pose(rng, skeleton):
+    from kinlib.random_skeleton import random_pose as pose
+    return pose(rng, skeleton)
+
+
+def shuffled(rng, skeleton):
+    """The same skeleton with its bones listed in a random order."""
+    from kinlib.random_skeleton import permute_bones
+    return permute_bones(skeleton, rng.permutation(len(skeleton)))

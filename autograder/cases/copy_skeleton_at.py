@@ -1,0 +1,56 @@
+"""Cases for copy_skeleton_at: the angles land in the right bones; nothing is shared."""
+import numpy as np
+
+import kinlib
+from autograder import reference as R
+from kinlib.random_skeleton import random_skeleton
+
+from .common import Case, Reply, bundled, raises, random_pose
+
+POINTS = 6
+FIELDS = ("parent_index", "weight_index", "rest_T", "length", "xzx", "xzx_min", "xzx_max")
+
+
+def skeleton_equals(expected):
+    """A check: the result is a list of bones equal, field by field, to ``expected``."""
+    def check(reply: Reply, case):
+        if reply.error:
+            return False, reply.error
+        got = reply.value
+        if not isinstance(got, list) or len(got) != len(expected):
+            return False, (f"expected a list of {len(expected)} Bone, got "
+                           f"{type(got).__name__} of length {len(got) if hasattr(got, '__len__') else '?'}")
+        for i, (want, bone) in enumerate(zip(expected, got)):
+            if not isinstance(bone, kinlib.Bone):
+                return False, f"item {i} is {bone!r:.80}, not a Bone"
+            for name in FIELDS:
+                if not np.array_equal(getattr(want, name), getattr(bone, name)):
+                    return False, (f"bone {i}, {name}: expected {np.asarray(getattr(want, name)).tolist()}, "
+                                   f"got {np.asarray(getattr(bone, name)).tolist()}")
+        if reply.inputs_changed:
+            return False, "the result is right, but the input skeleton or A was changed"
+        if reply.shares_input:
+            return False, "the result shares arrays with the input: changing it changes the input"
+        return True, "a fresh copy with the right angles"
+    return check
+
+
+def _case(name, skeleton, A, note, visible=True):
+    return Case(id=f"copy_skeleton_at/{name}", function="copy_skeleton_at", args=(skeleton, A),
+                check=skeleton_equals(R.copy_skeleton_at(skeleton, A)), check_fresh=True,
+                note=note, visible=visible)
+
+
+def cases(rng):
+    hand = bundled("hand")
+    lamp = bundled("desk-lamp")
+    forest = random_skeleton(rng, 9, shuffle=True)
+    return [
+        _case("lamp", lamp.skeleton, np.arange(3.0 * len(lamp.skeleton)), "angles 0, 1, 2, ... in order"),
+        _case("hand-random", hand.skeleton, random_pose(rng, hand.skeleton), "a random pose of the hand"),
+        _case("random-forest", forest, rng.uniform(-500, 500, size=3 * len(forest)),
+              "angles outside the limits are copied as they are", visible=False),
+        Case(id="copy_skeleton_at/wrong-length", function="copy_skeleton_at",
+             args=(lamp.skeleton, np.zeros(3 * len(lamp.skeleton) + 1)), check=raises("ValueError"),
+             note="A with 3m + 1 entries: ValueError"),
+    ]

@@ -1,0 +1,39 @@
+"""Cases for euler_angles_to_transform: single axes, orders, signs, large angles."""
+import numpy as np
+
+from autograder import reference as R
+
+from .common import Case, close_to
+
+POINTS = 8
+# Entries are cosines and sines (size <= 1): rounding of an alternative but
+# correct construction stays below 1e-15; 1e-12 leaves room and still fails
+# any real mistake (the smallest one here, a 1e-7° angle in radians, differs by 1e-9).
+TOLERANCE = 1e-12
+
+FIXED = {
+    "zero": [0, 0, 0],
+    "twist-only": [90, 0, 0],
+    "bend-only": [0, 90, 0],
+    "second-twist-only": [0, 0, 90],
+    "order-matters": [30, 45, 60],
+    "negative-and-large": [-120, 200, 75],
+    "more-than-a-turn": [400, -370, 725],
+    "bend-then-twist": [0, 30, -90],
+}
+
+
+def label(index):
+    return f"row {index[0]}, column {index[1]}"
+
+
+def cases(rng):
+    result = []
+    draws = {f"random-{k}": rng.uniform(-180, 180, size=3) for k in range(4)}
+    for name, xzx in {**FIXED, **draws}.items():
+        xzx = np.asarray(xzx, dtype=float)
+        result.append(Case(
+            id=f"euler_angles_to_transform/{name}", function="euler_angles_to_transform",
+            args=(xzx,), check=close_to(R.euler_angles_to_transform(xzx), TOLERANCE, label),
+            visible=not name.startswith("random"), note=f"xzx = {np.round(xzx, 6).tolist()} degrees"))
+    return result

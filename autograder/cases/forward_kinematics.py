@@ -1,0 +1,54 @@
+"""Cases for forward_kinematics: chains, trees, shuffled bone order, roots that move."""
+import numpy as np
+
+import kinlib
+from autograder import reference as R
+from kinlib.random_skeleton import random_skeleton
+
+from .common import (Case, bone_label, bundled, close_to, course, keyframe_pose, posed,
+                     random_pose, scale_of, shuffled)
+
+POINTS = 12
+# T holds rotations (entries <= 1) and translations up to the rig's size s:
+# products of ~depth 4x4 matrices round to about depth * 1e-16 * s, so an
+# absolute 1e-9 * s accepts any correct evaluation order and rejects bugs,
+# which move bones by far more than a nanometre per metre.
+RELATIVE_TOLERANCE = 1e-9
+
+
+def _case(name, skeleton, note, visible=True):
+    expected = R.forward_kinematics(skeleton)
+    return Case(id=f"forward_kinematics/{name}", function="forward_kinematics",
+                args=(skeleton,), note=note, visible=visible,
+                check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected[:, :3, 3]), bone_label))
+
+
+def cases(rng):
+    result = []
+    single = [kinlib.Bone(parent_index=-1, rest_T=np.eye(4), length=1.0, xzx=[10, 20, 30])]
+    result.append(_case("single-root-bone-with-angles", single,
+                        "one bone: its own angles apply at the root"))
+    hand = bundled("hand")
+    result.append(_case("hand-rest", hand.skeleton, "all angles zero: identities"))
+    arm = bundled("robot-arm")
+    result.append(_case("robot-arm-keyframe-pose", posed(arm.skeleton, keyframe_pose(arm, 1.3)),
+                        "robot arm posed by its animation at t = 1.3 s"))
+    hand_pose = posed(hand.skeleton, random_pose(rng, hand.skeleton))
+    result.append(_case("hand-random-pose", hand_pose, "the hand (a tree) in a random pose"))
+    result.append(_case("hand-random-pose-shuffled", shuffled(rng, hand_pose),
+                        "the same hand, bones listed in a random order (parents after children)"))
+    tentacle = bundled("tentacle")
+    result.append(_case("tentacle-random-pose", posed(tentacle.skeleton, random_pose(rng, tentacle.skeleton)),
+                        "a chain of 24 bones"))
+    for name in ("robot-arm", "ikea-lamp"):
+        rig = course(name)
+        if rig is not None:
+            result.append(_case(f"course-{name}-random-pose",
+                                posed(rig.skeleton, random_pose(rng, rig.skeleton)),
+                                f"the course's {name} in a random pose"))
+    for k in range(3):
+        skeleton = random_skeleton(rng, int(rng.integers(5, 16)), shuffle=True)
+        skeleton = posed(skeleton, random_pose(rng, skeleton))
+        result.append(_case(f"random-forest-{k}", skeleton,
+                            "a random forest in shuffled order (several roots possible)", visible=False))
+    return result

@@ -1,0 +1,62 @@
+"""Cases for linear_blend_skinning: weight columns, unweighted bones, unnormalised weights."""
+import numpy as np
+
+from autograder import reference as R
+from kinlib.random_skeleton import random_skeleton
+
+from .common import Case, bundled, close_to, course, posed, random_pose, scale_of
+
+POINTS = 10
+RELATIVE_TOLERANCE = 1e-9   # sums of a few products of size s: rounding ~1e-15 s
+
+
+def _label(index):
+    return f"vertex {int(index[0])}, {'xyz'[int(index[1])]}"
+
+
+def _case(name, V, skeleton, T, W, note, visible=True):
+    expected = R.linear_blend_skinning(V, skeleton, T, W)
+    return Case(id=f"linear_blend_skinning/{name}", function="linear_blend_skinning",
+                args=(V, skeleton, T, W), note=note, visible=visible,
+                check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), _label))
+
+
+def _posed_rig(rng, rig, stride=1):
+    skeleton = posed(rig.skeleton, random_pose(rng, rig.skeleton))
+    return rig.V[::stride], skeleton, R.forward_kinematics(skeleton), rig.W[::stride]
+
+
+def cases(rng):
+    result = []
+    for name in ("robot-arm", "hand", "tentacle"):
+        rig = bundled(name)
+        result.append(_case(f"{name}-random-pose", *_posed_rig(rng, rig, stride=3),
+                            f"every third vertex of the {name}, posed at random"))
+    lamp = course("ikea-lamp")
+    if lamp is not None:  # its root has weight column 4: columns are not bone indices
+        result.append(_case("course-ikea-lamp-random-pose", *_posed_rig(rng, lamp, stride=10),
+                            "the course lamp, whose root uses weight column 4"))
+
+    # A random forest whose weight columns are a permutation, some bones unweighted.
+    skeleton = random_skeleton(rng, 8, shuffle=True, weighted_probability=0.7)
+    skeleton = posed(skeleton, random_pose(rng, skeleton))
+    columns = max(b.weight_index for b in skeleton) + 1
+    V = rng.normal(size=(50, 3))
+    W = rng.random((50, columns))
+    W /= W.sum(axis=1, keepdims=True)
+    T = R.forward_kinematics(skeleton)
+    result.append(_case("shuffled-weight-columns", V, skeleton, T, W,
+                        "weight_index is not the bone index; some bones have none"))
+    unweighted = [i for i, b in enumerate(skeleton) if b.weight_index < 0]
+    T_nan = T.copy()
+    T_nan[unweighted] = np.nan
+    if unweighted:
+        result.append(_case("unweighted-bones-are-not-read", V, skeleton, T_nan, W,
+                            "transforms of bones with weight_index -1 are NaN and must not be used"))
+    result.append(_case("weights-used-as-given", V, skeleton, T, 0.5 * W,
+                        "rows sum to 0.5: no renormalisation"))
+    one_hot = np.zeros_like(W)
+    one_hot[:, 0] = 1.0
+    result.append(_case("all-weight-on-column-0", V, skeleton, T, one_hot,
+                        "every vertex follows the bone with weight column 0", visible=False))
+    return result

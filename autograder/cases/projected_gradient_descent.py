@@ -1,0 +1,73 @@
+"""Cases for projected_gradient_descent: the path the spec fixes, and its promises."""
+import numpy as np
+
+from autograder import reference as R
+
+from .common import Case, Reply, angle_label, as_array, bundled, first_difference, posed, random_pose
+from .line_search import box, quadratic
+
+POINTS = 12
+# Both sides take the same steps (the line search and the gradient are the
+# grader's), so the path agrees to rounding; 1e-9 · max(1, |z|) degrees.
+RELATIVE_TOLERANCE = 1e-9
+
+
+def path_check(f, proj_z, z0, expected):
+    tolerance = RELATIVE_TOLERANCE * max(1.0, float(np.max(np.abs(expected))))
+
+    def check(reply: Reply, case):
+        if reply.error:
+            return False, reply.error
+        z, problem = as_array(reply.value, expected.shape)
+        if z is None:
+            return False, problem
+        if reply.inputs_changed:
+            return False, "the starting vector z was changed (return a new array)"
+        if not np.array_equal(proj_z(z), z):
+            return False, "the result lies outside the joint limits"
+        if f(z) > f(z0):
+            return False, f"f rose from {f(z0):.12g} to {f(z):.12g}"
+        if np.max(np.abs(z - expected), initial=0.0) > tolerance:
+            return False, ("not the path the spec fixes (max_iters steps of "
+                           "z = proj(z + σ·(−grad)), σ from line_search(f, proj_z, z, dz, 10000)): "
+                           + first_difference(expected, z, tolerance, angle_label))
+        return True, f"same result as the reference after {case.args[3]} iterations"
+    return check
+
+
+def _case(name, f, grad_f, proj_z, max_iters, z0, note, visible=True):
+    z0 = np.asarray(z0, dtype=float)
+    expected = R.projected_gradient_descent(f, grad_f, proj_z, max_iters, z0)
+    return Case(id=f"projected_gradient_descent/{name}", function="projected_gradient_descent",
+                args=(f, grad_f, proj_z, int(max_iters), z0), note=note, visible=visible,
+                check=path_check(f, proj_z, z0, expected))
+
+
+def _ik(rng, rig, offset=0.0):
+    b = rig.ik_constraints
+    target = R.transformed_tips(posed(rig.skeleton, random_pose(rng, rig.skeleton)), b) + offset
+    return R.end_effectors_objective_and_gradient(rig.skeleton, b, target)
+
+
+def cases(rng):
+    a = np.array([3.0, -1.0, 2.0])
+    weights = np.array([1.0, 10.0, 0.1])
+    f = quadratic(a, weights)
+    grad_f = lambda z: 2 * weights * (np.asarray(z, dtype=float) - a)  # noqa: E731
+    limits = box([-1, -5, -5], [1, 5, 5])
+    lamp, hand = bundled("desk-lamp"), bundled("hand")
+    lamp_ik, hand_ik = _ik(rng, lamp), _ik(rng, hand)
+    far_lamp = _ik(rng, lamp, offset=2.0)
+    start = np.zeros(3 * len(lamp.skeleton))
+    return [
+        _case("quadratic-with-limits", f, grad_f, limits, 3, np.zeros(3),
+              "a quadratic whose minimum lies outside the box"),
+        _case("zero-iterations", *lamp_ik, 0, start, "max_iters = 0: z itself"),
+        _case("lamp-one-iteration", *lamp_ik, 1, start, "one step on the lamp"),
+        _case("lamp-five-iterations", *lamp_ik, 5, start, "five steps on the lamp"),
+        _case("lamp-unreachable", *far_lamp, 8, start, "a target out of reach: stops on the limits"),
+        _case("already-at-the-minimum", f, grad_f, box(-np.inf, np.inf), 4, a,
+              "zero gradient: nothing changes"),
+        _case("hand-ten-iterations", *hand_ik, 10, np.zeros(3 * len(hand.skeleton)),
+              "five fingertips, ten steps", visible=False),
+    ]

@@ -1,0 +1,42 @@
+"""Cases for transformed_tips: which bones, in which order, stacked how."""
+import numpy as np
+
+from autograder import reference as R
+from kinlib.random_skeleton import random_skeleton
+
+from .common import Case, bundled, close_to, course, posed, random_pose, scale_of, tip_label
+
+POINTS = 8
+RELATIVE_TOLERANCE = 1e-9   # as forward_kinematics: positions of size s to 1e-9 s
+
+
+def _case(name, skeleton, b, note, visible=True):
+    b = np.asarray(b, dtype=int)
+    expected = R.transformed_tips(skeleton, b)
+    return Case(id=f"transformed_tips/{name}", function="transformed_tips", args=(skeleton, b),
+                note=note, visible=visible,
+                check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), tip_label(b)))
+
+
+def cases(rng):
+    hand = bundled("hand")
+    hand_pose = posed(hand.skeleton, random_pose(rng, hand.skeleton))
+    lamp = bundled("desk-lamp")
+    lamp_pose = posed(lamp.skeleton, random_pose(rng, lamp.skeleton))
+    result = [
+        _case("hand-rest-fingertips", hand.skeleton, hand.ik_constraints, "fingertips at rest"),
+        _case("hand-pose-all-bones", hand_pose, np.arange(len(hand_pose)), "every bone's tip"),
+        _case("lamp-head", lamp_pose, lamp.ik_constraints, "one effector"),
+        _case("repeated-and-unordered", hand_pose, [7, 3, 7, 0], "bones out of order, one twice"),
+    ]
+    rig = course("ikea-lamp")
+    if rig is not None:
+        result.append(_case("course-ikea-lamp-pose", posed(rig.skeleton, random_pose(rng, rig.skeleton)),
+                            rig.ik_constraints, "the course's lamp head"))
+    for k in range(2):
+        skeleton = random_skeleton(rng, 10, shuffle=True)  # includes zero-length bones
+        skeleton = posed(skeleton, random_pose(rng, skeleton))
+        b = rng.choice(len(skeleton), size=4, replace=False)
+        result.append(_case(f"random-forest-{k}", skeleton, b,
+                            "random forest, shuffled, some zero-length bones", visible=False))
+    return result

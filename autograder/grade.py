@@ -1,0 +1,132 @@
+"""Grade one submission: every function in isolation, every case in the sandbox.
+
+``grade_submission(path)`` returns a Report; ``Report.gradescope()`` is the
+``results.json`` Gradescope reads. The CLI (``python -m autograder``) and
+the Gradescope runner call this; nbgrader's test cells use the same cases
+through ``autograder.nbgrader_tests``.
+"""
+from __future__ import annotations
+
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from kinlib.assignment import FUNCTION_NAMES
+
+from . import reference
+from .cases import DEFAULT_SEED, cases_for, decode_reply
+from .runner import Limits, run_function, sandbox_description
+from .submission import SubmissionError, read_submission
+
+
+@dataclass
+class CaseResult:
+    id: str
+    function: str
+    points: float
+    max_points: float
+    passed: bool
+    feedback: str
+    visible: bool
+    note: str = ""
+    output: str = ""
+    seconds: float = 0.0
+
+
+@dataclass
+class Report:
+    submission: str
+    seed: int
+    cases: list[CaseResult] = field(default_factory=list)
+    problems: dict = field(default_factory=dict)   # function -> why none of its cases ran
+    warnings: list[str] = field(default_factory=list)
+    sandbox: str = ""
+    seconds: float = 0.0
+
+    @property
+    def score(self) -> float:
+        return round(sum(c.points for c in self.cases), 6)
+
+    @property
+    def max_score(self) -> float:
+        return round(sum(c.max_points for c in self.cases), 6)
+
+    def by_function(self) -> dict[str, tuple[float, float]]:
+        """``{function: (score, max_score)}`` in the workbook's order."""
+        totals = {name: [0.0, 0.0] for name in FUNCTION_NAMES}
+        for case in self.cases:
+            totals[case.function][0] += case.points
+            totals[case.function][1] += case.max_points
+        return {name: (round(s, 6), round(m, 6)) for name, (s, m) in totals.items()}
+
+    def gradescope(self) -> dict:
+        tests = []
+        for case in self.cases:
+            text = case.feedback
+            if case.note:
+                text = f"{case.note}\n{text}"
+            if case.output:
+                text += f"\n--- printed output ---\n{case.output}"
+            tests.append({"name": case.id, "score": round(case.points, 6),
+                          "max_score": round(case.max_points, 6),
+                          "status": "passed" if case.passed else "failed",
+                          "output": text,
+                          "visibility": "visible" if case.visible else "after_published"})
+        summary = [f"seed {self.seed}; {self.sandbox}"] + self.warnings + [
+            f"{name}: {why}" for name, why in self.problems.items()]
+        return {"score": self.score, "max_score": self.max_score, "tests": tests,
+                "output": "\n".join(summary), "visibility": "visible",
+                "extra_data": {"seed": self.seed, "by_function": self.by_function(),
+                               "seconds": round(self.seconds, 3)}}
+
+
+def judge(case, message: dict | None, error: str | None) -> tuple[bool, str]:
+    """Run a case's check on what came back; a check that fails is a failed case."""
+    try:
+        passed, feedback = case.check(decode_reply(message, error), case)
+    except Exception as problem:  # noqa: BLE001 - garbage answers must not crash grading
+        return False, f"the answer could not be checked: {type(problem).__name__}: {problem}"
+    return bool(passed), str(feedback)
+
+
+def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
+                     functions=FUNCTION_NAMES) -> Report:
+    """Grade the submission at ``path`` (.py, .ipynb or a folder of them)."""
+    start = time.monotonic()
+    report = Report(submission=str(path), seed=seed, sandbox=sandbox_description())
+    all_cases = {name: cases_for(name, seed) for name in functions}
+    try:
+        source = read_submission(path)
+    except SubmissionError as error:
+        source = None
+        report.warnings.append(str(error))
+    if source is not None:
+        report.warnings += source.warnings
+    with tempfile.TemporaryDirectory(prefix="kin-submission-") as folder:
+        program = Path(folder) / "submission.py"
+        program.write_text(source.text if source else "", encoding="utf-8")
+        for name in functions:
+            cases = all_cases[name]
+            payloads = [case.payload() for case in cases]
+            by_id = {case.id: case for case in cases}
+            references = {other: getattr(reference, other) for other in FUNCTION_NAMES
+                          if other != name}
+            run = run_function(program, name, payloads, references,
+                               lambda payload: by_id[payload["id"]].callbacks, limits)
+            if run.problem:
+                report.problems[name] = run.problem
+            for case in cases:
+                case_run = run.runs.get(case.id)
+                if case_run is None:
+                    passed, feedback = False, run.problem or "not run"
+                    output, seconds = "", 0.0
+                else:
+                    passed, feedback = judge(case, case_run.reply, case_run.error)
+                    output, seconds = case_run.output, case_run.seconds
+                report.cases.append(CaseResult(
+                    id=case.id, function=name, points=case.points if passed else 0.0,
+                    max_points=case.points, passed=passed, feedback=feedback,
+                    visible=case.visible, note=case.note, output=output, seconds=seconds))
+    report.seconds = time.monotonic() - start
+    return report
