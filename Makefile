@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: lab test data golden clean-venv
+.PHONY: lab test data golden grade bench clean-venv
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -18,15 +18,20 @@ lab: $(STAMP)
 
 ## test: the whole test suite (CI=true makes optional-resource tests mandatory)
 test: $(STAMP)
+	bash .ci/system-packages.sh
 	$(BIN)/python -m pytest
 
 ## data: regenerate the project's own rigs in data/ (deterministic)
 data: $(STAMP)
 	$(BIN)/python -m data.generate_rigs
 
-## golden: regenerate the reference outputs in tests/golden/
+## golden: regenerate the reference outputs in autograder/golden/
 golden: $(STAMP)
 	$(BIN)/python -m autograder.golden write
+
+## grade: grade submissions, e.g. make grade SUBMISSIONS="subs/*.ipynb" OUT=grades
+grade: $(STAMP)
+	$(BIN)/python -m autograder grade $(SUBMISSIONS) --out $(or $(OUT),grades) --workers 2
 
 clean-venv:
 	rm -rf $(VENV)

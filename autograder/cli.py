@@ -55,7 +55,7 @@ def _table(rows: list[tuple[str, dict]]) -> str:
     lines = [header, "-" * len(header)]
     for name, results in rows:
         by_function = results["extra_data"]["by_function"]
-        cells = " ".join(f"{by_function[n][0]:5.1f}" for n in FUNCTION_NAMES)
+        cells = " ".join(f"{by_function[n]['score']:5.1f}" for n in FUNCTION_NAMES)
         lines.append(f"{name[:24]:24s} {cells}  {results['score']:5.1f}")
     lines.append("columns: " + ", ".join(f"{short[n]} = {n} /{POINTS[n]}" for n in FUNCTION_NAMES))
     return "\n".join(lines)
@@ -93,7 +93,7 @@ def grade(args) -> int:
         for name, path in zip(names, paths):
             r = results[name]
             writer.writerow([name, r["score"], r["max_score"],
-                             *(r["extra_data"]["by_function"][n][0] for n in FUNCTION_NAMES)])
+                             *(r["extra_data"]["by_function"][n]["score"] for n in FUNCTION_NAMES)])
     if not args.quiet:
         print(_table([(name, results[name]) for name in names]))
         print(f"wrote {out / 'grades.csv'} and {len(names)} results.json")

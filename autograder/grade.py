@@ -77,7 +77,9 @@ class Report:
             f"{name}: {why}" for name, why in self.problems.items()]
         return {"score": self.score, "max_score": self.max_score, "tests": tests,
                 "output": "\n".join(summary), "visibility": "visible",
-                "extra_data": {"seed": self.seed, "by_function": self.by_function(),
+                "extra_data": {"seed": self.seed,
+                               "by_function": {name: {"score": score, "max_score": most}
+                                               for name, (score, most) in self.by_function().items()},
                                "seconds": round(self.seconds, 3)}}
 
 

@@ -75,6 +75,8 @@ def cases(rng):
               "max_step itself lowers f: return it"),
         _case("needs-halvings", quadratic(a), free, np.zeros(3), a, 10000,
               "a descent direction that needs 13 halvings"),
+        _case("needs-26-halvings", quadratic(a), free, np.zeros(3), a * 1e4, 10000,
+              "a long direction: σ must come down to 10000/2^26 (a cap below 30 gives up too soon)"),
         _case("uphill-direction", quadratic(a), free, np.zeros(3), -a, 10000,
               "dz goes uphill: no step lowers f, return 0 (and stop)"),
         _case("projection-makes-it-flat", quadratic([5.0, 0.0, 0.0]),

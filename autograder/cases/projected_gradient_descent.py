@@ -23,6 +23,8 @@ def path_check(f, proj_z, z0, expected):
             return False, problem
         if reply.inputs_changed:
             return False, "the starting vector z was changed (return a new array)"
+        if reply.shares_input:
+            return False, "returned the starting array itself (or a view of it), not a new array"
         if not np.array_equal(proj_z(z), z):
             return False, "the result lies outside the joint limits"
         if f(z) > f(z0):
@@ -40,7 +42,7 @@ def _case(name, f, grad_f, proj_z, max_iters, z0, note, visible=True):
     expected = R.projected_gradient_descent(f, grad_f, proj_z, max_iters, z0)
     return Case(id=f"projected_gradient_descent/{name}", function="projected_gradient_descent",
                 args=(f, grad_f, proj_z, int(max_iters), z0), note=note, visible=visible,
-                check=path_check(f, proj_z, z0, expected))
+                check=path_check(f, proj_z, z0, expected), check_fresh=True)
 
 
 def _ik(rng, rig, offset=0.0):

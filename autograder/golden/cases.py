@@ -19,7 +19,10 @@ PGD_ITERATIONS = 10
 # Absolute tolerances of `check`. Everything is exact arithmetic on the same
 # code, so only the last bits may differ between machines (BLAS, libm). A
 # forward difference divides such differences by h = 1e-7, and gradient
-# descent carries them along its path, hence the looser values there.
+# descent multiplies them by steps of up to 10000 over its iterations (on
+# the unreachable targets a 1e-16 change moves the path by ~1e-4), hence the
+# looser values there. These guard the reference against regressions; they
+# are not the tolerances students are graded with (autograder/cases).
 TOLERANCES = {
     "euler_angles_to_transform": 1e-14,
     "forward_kinematics": 1e-12,
@@ -31,8 +34,8 @@ TOLERANCES = {
     "gradient": 1e-5,
     "projection": 0.0,
     "line_search": 1e-9,
-    "projected_gradient_descent": 1e-5,
-    "projected_gradient_descent_energy": 1e-9,
+    "projected_gradient_descent": 1e-2,
+    "projected_gradient_descent_energy": 1e-4,
 }
 
 EULER_CASES = np.array([
