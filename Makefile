@@ -33,5 +33,10 @@ golden: $(STAMP)
 grade: $(STAMP)
 	$(BIN)/python -m autograder grade $(SUBMISSIONS) --out $(or $(OUT),grades) --workers 2
 
+## bench: benchmarks with targets (prints a table, writes build/bench/*.json)
+bench: $(STAMP)
+	bash .ci/system-packages.sh
+	$(BIN)/python tests/benchmarks/bench_grading.py
+
 clean-venv:
 	rm -rf $(VENV)

@@ -1,0 +1,146 @@
+"""How the workbook's notebooks share the functions a student writes.
+
+A student writes each assignment function in a notebook cell under the
+decorator ``@student``::
+
+    from kinlib.workbook import student
+
+    @student
+    def euler_angles_to_transform(xzx):
+        ...
+
+From then on every view and later step asks ``solution(name)`` for it, so
+the student's own version is the one that runs everywhere. ``@student`` also
+saves the function's source in the answers folder (``my-answers/`` beside
+the notebooks, or ``$KINLIB_ANSWERS``); ``load_answers(globals())`` at the top
+of a later notebook brings back everything written so far. Until a function
+is written, ``solution(name)`` is the stub, whose NotImplementedError says
+which notebook to visit.
+
+Lecturers and TAs plug in the reference with ``use(autograder.reference)``.
+"""
+from __future__ import annotations
+
+import inspect
+import os
+import textwrap
+from pathlib import Path
+
+from . import assignment
+from .assignment import FUNCTION_NAMES
+
+_solutions: dict = {}
+
+
+def answers_folder() -> Path:
+    """Where ``@student`` saves sources: ``$KINLIB_ANSWERS`` or ``./my-answers``."""
+    return Path(os.environ.get("KINLIB_ANSWERS", Path.cwd() / "my-answers"))
+
+
+def student(function):
+    """Register ``function`` as the student's version of the assignment
+    function of the same name, and save its source for later notebooks."""
+    name = function.__name__
+    if name not in FUNCTION_NAMES:
+        raise ValueError(f"@student: {name!r} is not one of the assignment functions "
+                         f"({', '.join(FUNCTION_NAMES)})")
+    _solutions[name] = function
+    try:
+        source = textwrap.dedent(inspect.getsource(function))
+    except (OSError, TypeError):  # defined where no source is kept (e.g. exec)
+        return function
+    lines = source.splitlines()
+    while lines and lines[0].lstrip().startswith("@"):   # drop @student itself
+        lines.pop(0)
+    try:
+        folder = answers_folder()
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / f"{name}.py").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    except OSError:
+        pass  # a read-only place (e.g. the grader's sandbox): nothing to share with
+    return function
+
+
+def use(functions):
+    """Plug in a whole set of functions, e.g. ``use(autograder.reference)``.
+
+    ``functions`` is a module or a dict; every assignment name it has is used.
+    """
+    for name in FUNCTION_NAMES:
+        value = functions.get(name) if isinstance(functions, dict) else getattr(functions, name, None)
+        if callable(value):
+            _solutions[name] = value
+
+
+def forget(name: str | None = None):
+    """Go back to the stub for ``name`` (or for every function)."""
+    if name is None:
+        _solutions.clear()
+    else:
+        _solutions.pop(name, None)
+
+
+def solution(name: str):
+    """The function that runs for ``name``: the student's (or the plugged-in
+    reference), else the stub that says which notebook implements it."""
+    if name not in FUNCTION_NAMES:
+        raise ValueError(f"solution: {name!r} is not one of {', '.join(FUNCTION_NAMES)}")
+    return _solutions.get(name) or getattr(assignment, name)
+
+
+def written(name: str) -> bool:
+    """Has a version of ``name`` been written or plugged in?"""
+    return name in _solutions
+
+
+# Preamble for loaded answers: what the workbook's answer cells may use.
+_PREAMBLE = "import math\nimport numpy as np\nimport kinlib\nfrom kinlib import Bone\n"
+
+
+def load_answers(namespace: dict | None = None, folder=None) -> list[str]:
+    """Bring back the functions saved by ``@student`` in earlier notebooks.
+
+    Each saved source runs in a fresh module whose other assignment names
+    resolve through ``solution`` at call time; the functions are registered
+    and, when ``namespace`` is given (pass ``globals()``), put into it.
+    Returns the names loaded. A saved file that fails to load is reported
+    and skipped, so one broken answer does not stop the others.
+    """
+    folder = Path(folder) if folder is not None else answers_folder()
+    loaded = []
+    for name in FUNCTION_NAMES:
+        path = folder / f"{name}.py"
+        if not path.is_file() or name in _solutions:
+            continue
+        module = {"__name__": f"answers.{name}"}
+        exec(_PREAMBLE, module)
+        for other in FUNCTION_NAMES:
+            if other != name:
+                module[other] = _late(other)
+        try:
+            exec(compile(path.read_text(encoding="utf-8"), str(path), "exec"), module)
+            _solutions[name] = module[name]
+            loaded.append(name)
+        except Exception as error:  # noqa: BLE001 - tell the student, keep going
+            print(f"could not load your {name} from {path}: {type(error).__name__}: {error}")
+    if namespace is not None:
+        namespace.update({name: _solutions[name] for name in FUNCTION_NAMES if name in _solutions})
+    return loaded
+
+
+def _late(name):
+    def call(*args, **kwargs):
+        return solution(name)(*args, **kwargs)
+    call.__name__ = name
+    return call
+
+
+def try_call(name: str, *args):
+    """``(value, None)``, or ``(None, message)`` when the function is not
+    written yet or fails: for widgets, which show the message and go on."""
+    try:
+        return solution(name)(*args), None
+    except NotImplementedError as error:
+        return None, str(error)
+    except Exception as error:  # noqa: BLE001 - a student's bug must not kill the widget
+        return None, f"{name} raised {type(error).__name__}: {error}"

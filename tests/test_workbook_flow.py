@@ -1,0 +1,77 @@
+"""Functions a student writes flow into every later step (kinlib.workbook)."""
+import numpy as np
+import pytest
+
+import kinlib
+from autograder import reference
+from kinlib import workbook
+
+
+@pytest.fixture(autouse=True)
+def clean(tmp_path, monkeypatch):
+    monkeypatch.setenv("KINLIB_ANSWERS", str(tmp_path / "answers"))
+    workbook.forget()
+    yield
+    workbook.forget()
+
+
+def test_unwritten_function_is_the_stub_naming_its_notebook():
+    assert not workbook.written("forward_kinematics")
+    value, message = workbook.try_call("forward_kinematics", [kinlib.Bone()])
+    assert value is None and "03-forward-kinematics.ipynb" in message
+
+
+def test_student_function_is_used_and_its_source_saved(tmp_path):
+    @workbook.student
+    def euler_angles_to_transform(xzx):
+        return np.eye(4) * 2
+
+    assert workbook.solution("euler_angles_to_transform") is euler_angles_to_transform
+    saved = (tmp_path / "answers" / "euler_angles_to_transform.py").read_text()
+    assert saved.startswith("def euler_angles_to_transform(xzx):") and "@" not in saved
+
+
+def test_saved_answers_load_in_a_later_notebook_and_call_each_other(tmp_path):
+    folder = tmp_path / "answers"
+    folder.mkdir()
+    (folder / "forward_kinematics.py").write_text(
+        "def forward_kinematics(skeleton):\n    return np.stack([np.eye(4)] * len(skeleton))\n")
+    (folder / "transformed_tips.py").write_text(
+        "def transformed_tips(skeleton, b):\n"
+        "    T = forward_kinematics(skeleton)\n"
+        "    return np.concatenate([(T[i] @ skeleton[i].rest_T @ [skeleton[i].length, 0, 0, 1])[:3] for i in b])\n")
+    namespace = {}
+    assert workbook.load_answers(namespace) == ["forward_kinematics", "transformed_tips"]
+    tips = namespace["transformed_tips"]([kinlib.Bone(length=2.0)], [0])
+    assert np.allclose(tips, [2, 0, 0])
+
+
+def test_a_broken_saved_answer_is_reported_and_skipped(tmp_path, capsys):
+    folder = tmp_path / "answers"
+    folder.mkdir()
+    (folder / "line_search.py").write_text("def line_search(:\n")
+    assert workbook.load_answers() == []
+    assert "could not load your line_search" in capsys.readouterr().out
+
+
+def test_lecturers_plug_in_the_reference():
+    workbook.use(reference)
+    assert all(workbook.written(name) for name in kinlib.assignment.FUNCTION_NAMES)
+    value, message = workbook.try_call("euler_angles_to_transform", [0, 90, 0])
+    assert message is None and np.allclose(value[:3, 0], [0, 1, 0])
+
+
+def test_a_failing_student_function_gives_a_message_not_a_crash():
+    @workbook.student
+    def linear_blend_skinning(V, skeleton, T, W):
+        raise ValueError("shapes do not match")
+
+    value, message = workbook.try_call("linear_blend_skinning", None, None, None, None)
+    assert value is None and "ValueError: shapes do not match" in message
+
+
+def test_only_assignment_names_are_accepted():
+    with pytest.raises(ValueError, match="not one of the assignment functions"):
+        @workbook.student
+        def my_helper():
+            pass
