@@ -9,21 +9,12 @@ import numpy as np
 
 from autograder import reference as R
 from kinlib.assignment.line_search import MIN_HALVINGS
+from kinlib.toy_energies import Box, Quadratic
 
 from .common import Case, Reply, bundled, posed, random_pose
 
 POINTS = 12
 MOST_HALVINGS = 100
-
-
-def quadratic(a, weights=None):
-    a = np.asarray(a, dtype=float)
-    weights = np.ones_like(a) if weights is None else np.asarray(weights, dtype=float)
-    return lambda z: float(np.sum(weights * (np.asarray(z, dtype=float) - a) ** 2))
-
-
-def box(lower, upper):
-    return lambda z: np.clip(np.asarray(z, dtype=float), lower, upper)
 
 
 def sigma_check(f, proj_z, z, dz, max_step):
@@ -68,21 +59,21 @@ def _case(name, f, proj_z, z, dz, max_step, note, visible=True):
 
 def cases(rng):
     a = np.array([1.0, -2.0, 0.5])
-    free = box(-np.inf, np.inf)
+    free = Box(-np.inf, np.inf)
     lamp, hand = bundled("desk-lamp"), bundled("hand")
     result = [
-        _case("first-try-lowers", quadratic(a), free, np.zeros(3), a * 1e-4, 10000,
+        _case("first-try-lowers", Quadratic(a), free, np.zeros(3), a * 1e-4, 10000,
               "max_step itself lowers f: return it"),
-        _case("needs-halvings", quadratic(a), free, np.zeros(3), a, 10000,
+        _case("needs-halvings", Quadratic(a), free, np.zeros(3), a, 10000,
               "a descent direction that needs 13 halvings"),
-        _case("needs-26-halvings", quadratic(a), free, np.zeros(3), a * 1e4, 10000,
+        _case("needs-26-halvings", Quadratic(a), free, np.zeros(3), a * 1e4, 10000,
               "a long direction: σ must come down to 10000/2^26 (a cap below 30 gives up too soon)"),
-        _case("uphill-direction", quadratic(a), free, np.zeros(3), -a, 10000,
+        _case("uphill-direction", Quadratic(a), free, np.zeros(3), -a, 10000,
               "dz goes uphill: no step lowers f, return 0 (and stop)"),
-        _case("projection-makes-it-flat", quadratic([5.0, 0.0, 0.0]),
-              box([-1, 0, 0], [1, 0, 0]), np.array([1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]),
+        _case("projection-makes-it-flat", Quadratic([5.0, 0.0, 0.0]),
+              Box([-1, 0, 0], [1, 0, 0]), np.array([1.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]),
               10000, "the limits stop the step: f is unchanged, which is not lower"),
-        _case("small-max-step", quadratic(a), free, np.zeros(3), a, 0.75,
+        _case("small-max-step", Quadratic(a), free, np.zeros(3), a, 0.75,
               "max_step = 0.75 already lowers f"),
     ]
     for name, rig in (("lamp", lamp), ("hand", hand)):

@@ -4,7 +4,7 @@ import numpy as np
 from autograder import reference as R
 
 from .common import Case, Reply, angle_label, as_array, bundled, first_difference, posed, random_pose
-from .line_search import box, quadratic
+from kinlib.toy_energies import Box, Quadratic
 
 POINTS = 12
 # Both sides take the same steps (the line search and the gradient are the
@@ -54,9 +54,9 @@ def _ik(rng, rig, offset=0.0):
 def cases(rng):
     a = np.array([3.0, -1.0, 2.0])
     weights = np.array([1.0, 10.0, 0.1])
-    f = quadratic(a, weights)
-    grad_f = lambda z: 2 * weights * (np.asarray(z, dtype=float) - a)  # noqa: E731
-    limits = box([-1, -5, -5], [1, 5, 5])
+    f = Quadratic(a, weights)
+    grad_f = f.gradient
+    limits = Box([-1, -5, -5], [1, 5, 5])
     lamp, hand = bundled("desk-lamp"), bundled("hand")
     lamp_ik, hand_ik = _ik(rng, lamp), _ik(rng, hand)
     far_lamp = _ik(rng, lamp, offset=2.0)
@@ -68,7 +68,7 @@ def cases(rng):
         _case("lamp-one-iteration", *lamp_ik, 1, start, "one step on the lamp"),
         _case("lamp-five-iterations", *lamp_ik, 5, start, "five steps on the lamp"),
         _case("lamp-unreachable", *far_lamp, 8, start, "a target out of reach: stops on the limits"),
-        _case("already-at-the-minimum", f, grad_f, box(-np.inf, np.inf), 4, a,
+        _case("already-at-the-minimum", f, grad_f, Box(-np.inf, np.inf), 4, a,
               "zero gradient: nothing changes"),
         _case("hand-ten-iterations", *hand_ik, 10, np.zeros(3 * len(hand.skeleton)),
               "five fingertips, ten steps", visible=False),
