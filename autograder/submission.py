@@ -1,8 +1,9 @@
 """Turn a submission (.py, .ipynb, or a folder of them) into one Python source.
 
-From notebooks only definitions are kept: imports, functions, classes and
-assignments that call nothing, so that widgets, plots and demo cells do not
-run while grading. Nothing here executes the submission's code.
+From notebooks, answer cells (nbgrader ``solution`` cells) are kept whole;
+from every other code cell only definitions are kept: imports, functions,
+classes and assignments that call nothing, so that widgets, plots and demo
+cells do not run while grading. Nothing here executes the submission's code.
 """
 from __future__ import annotations
 
@@ -50,6 +51,18 @@ def _definitions(code: str, where: str, warnings: list[str]) -> str:
     return "\n\n".join(text)
 
 
+def _answer_cell(code: str, where: str, warnings: list[str]) -> str:
+    """An answer cell, whole (magics dropped), if it parses."""
+    code = "\n".join(line for line in code.splitlines()
+                     if not line.lstrip().startswith(("%", "!")))
+    try:
+        ast.parse(code)
+    except SyntaxError as error:
+        warnings.append(f"{where}: skipped, it has a syntax error: {error.msg} (line {error.lineno})")
+        return ""
+    return code
+
+
 def _notebook(path: Path, warnings: list[str]) -> str:
     try:
         notebook = json.loads(path.read_text(encoding="utf-8"))
@@ -62,7 +75,11 @@ def _notebook(path: Path, warnings: list[str]) -> str:
             continue
         source = cell.get("source", "")
         source = "".join(source) if isinstance(source, list) else str(source)
-        part = _definitions(source, f"{path.name}: cell {number}", warnings)
+        where = f"{path.name}: cell {number}"
+        metadata = cell.get("metadata", {})
+        is_answer = isinstance(metadata, dict) and isinstance(metadata.get("nbgrader"), dict) \
+            and metadata["nbgrader"].get("solution") is True
+        part = _answer_cell(source, where, warnings) if is_answer else _definitions(source, where, warnings)
         if part:
             parts.append(f"# --- {path.name}, cell {number}\n{part}")
     return "\n\n".join(parts)
