@@ -1,87 +1,13 @@
 """Messages between the grader and the sandboxed child: JSON lines, no pickle.
 
-Values cross as JSON with a few tagged forms:
-
-* ndarray -> ``{"__ndarray__": nested lists, "dtype": "float64"}``
-* Bone    -> ``{"__bone__": {field: value, ...}}``
-* tuple   -> ``{"__tuple__": [...]}``
-* a callable living on the other side -> ``{"__callable__": id}``
-
-NaN and infinities are allowed (Python's JSON dialect). Anything else that
-is not plain JSON (an object, a generator, ...) is sent as
-``{"__unencodable__": type name}`` so that the receiver can say what was wrong.
+The values inside messages use kinlib's JSON encoding (``kinlib.serialize``:
+arrays, Bones, tuples and callables by id).
 """
 import json
-import math
 
-import numpy as np
-from numpy import array as _array  # bound now: a submission that patches np.array cannot break decoding
-
-from kinlib.bone import Bone
+from kinlib.serialize import BONE_FIELDS, Unencodable, decode, encode  # noqa: F401 - re-exported
 
 MAX_MESSAGE_BYTES = 64 * 2**20   # one line; larger ones are refused
-BONE_FIELDS = ("parent_index", "weight_index", "rest_T", "length", "xzx", "xzx_min", "xzx_max")
-
-
-def encode(value, register_callable=None):
-    """A JSON-ready copy of ``value`` (see the module docstring)."""
-    if isinstance(value, np.ndarray):
-        if value.dtype.kind not in "biuf":
-            return {"__unencodable__": f"ndarray of dtype {value.dtype}"}
-        return {"__ndarray__": value.tolist(), "dtype": str(value.dtype), "shape": list(value.shape)}
-    if isinstance(value, (bool, int, str)) or value is None:
-        return value
-    if isinstance(value, float):
-        return value
-    if isinstance(value, np.generic) and value.dtype.kind in "biuf":
-        return value.item()
-    if isinstance(value, Bone):
-        return {"__bone__": {name: encode(getattr(value, name), register_callable)
-                             for name in BONE_FIELDS}}
-    if isinstance(value, tuple):
-        return {"__tuple__": [encode(v, register_callable) for v in value]}
-    if isinstance(value, list):
-        return [encode(v, register_callable) for v in value]
-    if isinstance(value, dict) and all(isinstance(k, str) for k in value):
-        return {"__dict__": {k: encode(v, register_callable) for k, v in value.items()}}
-    if callable(value) and register_callable is not None:
-        return {"__callable__": register_callable(value)}
-    return {"__unencodable__": type(value).__name__}
-
-
-def decode(value, make_callable=None):
-    """Inverse of :func:`encode`; callables become ``make_callable(id)``."""
-    if isinstance(value, list):
-        return [decode(v, make_callable) for v in value]
-    if not isinstance(value, dict):
-        return value
-    if "__ndarray__" in value:
-        array = _array(value["__ndarray__"], dtype=value.get("dtype", "float64"))
-        return array.reshape(value["shape"]) if "shape" in value else array
-    if "__bone__" in value:
-        fields = {k: decode(v) for k, v in value["__bone__"].items() if k in BONE_FIELDS}
-        return Bone(**fields)
-    if "__tuple__" in value:
-        return tuple(decode(v, make_callable) for v in value["__tuple__"])
-    if "__dict__" in value:
-        return {k: decode(v, make_callable) for k, v in value["__dict__"].items()}
-    if "__callable__" in value:
-        if make_callable is None:
-            raise ValueError("a callable arrived where none was expected")
-        return make_callable(value["__callable__"])
-    if "__unencodable__" in value:
-        return Unencodable(value["__unencodable__"])
-    raise ValueError(f"unknown tagged value with keys {sorted(value)[:5]}")
-
-
-class Unencodable:
-    """Stands for a value the other side could not send (its type name)."""
-
-    def __init__(self, type_name):
-        self.type_name = str(type_name)[:100]
-
-    def __repr__(self):
-        return f"<a {self.type_name}, which the grader cannot read>"
 
 
 class Channel:
@@ -119,7 +45,3 @@ class Channel:
 
     def has_buffered(self) -> bool:
         return b"\n" in self._pending
-
-
-def is_finite_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
