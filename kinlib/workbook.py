@@ -135,12 +135,18 @@ def _late(name):
     return call
 
 
+def _stub_message(name: str) -> str:
+    from .assignment._not_written import NOTEBOOKS
+    return f"{name} is not written yet: fill it in in notebooks/{NOTEBOOKS[name]}"
+
+
 def try_call(name: str, *args):
     """``(value, None)``, or ``(None, message)`` when the function is not
     written yet or fails: for widgets, which show the message and go on."""
     try:
         return solution(name)(*args), None
     except NotImplementedError as error:
-        return None, str(error)
+        # A released answer cell raises a bare NotImplementedError: say where to go.
+        return None, str(error) or _stub_message(name)
     except Exception as error:  # noqa: BLE001 - a student's bug must not kill the widget
         return None, f"{name} raised {type(error).__name__}: {error}"

@@ -154,3 +154,16 @@ def test_answer_cells_are_kept_whole_other_cells_only_definitions(tmp_path):
     assert "IDENTITY = np.eye(4)" in source and "SCALE" not in source and "print" not in source
     report = grade_submission(path, functions=["euler_angles_to_transform"])
     assert report.score == report.max_score == 8
+
+
+def test_cases_are_the_same_with_or_without_the_course_rigs(monkeypatch):
+    from autograder.cases import common
+    with_course = all_cases()
+    monkeypatch.setattr(common, "COURSE_DATA", REPO / "no-such-folder")
+    without = all_cases()
+    for function, cases in with_course.items():
+        kept = [c for c in cases if "course-" not in c.id]
+        assert [c.id for c in kept] == [c.id for c in without[function]]
+        if function not in ("line_search", "projected_gradient_descent"):  # callables repr by address
+            assert repr([c.args for c in kept]) == repr([c.args for c in without[function]])
+        assert not any(c.visible for c in cases if "course-" in c.id)

@@ -75,3 +75,12 @@ def test_only_assignment_names_are_accepted():
         @workbook.student
         def my_helper():
             pass
+
+
+def test_a_released_answer_cell_raising_bare_not_implemented_names_the_notebook():
+    @workbook.student
+    def catmull_rom_interpolation(keyframes, t):
+        raise NotImplementedError()
+
+    value, message = workbook.try_call("catmull_rom_interpolation", [], 0.0)
+    assert value is None and "04-keyframes.ipynb" in message

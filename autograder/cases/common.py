@@ -166,8 +166,18 @@ def bundled(name):
     return kinlib.bundled_rig(name)
 
 
+def course_rng(rng):
+    """A generator for the course-rig cases that leaves ``rng``'s own draws
+    alone, so the other cases are the same whether or not the course rigs
+    are on this machine."""
+    return np.random.default_rng(rng.bit_generator.seed_seq.spawn(1)[0])
+
+
 def course(name):
-    """A course rig, or None when ../shared/course-data is not there."""
+    """A course rig, or None when ../shared/course-data is not there.
+
+    Course cases are never visible: the visible cases go to students, and the
+    course's data may not be copied into what we hand out."""
     path = COURSE_DATA / f"{name}.json"
     return kinlib.read_rig(path, weights="optional") if path.is_file() else None
 

@@ -8,7 +8,8 @@ import numpy as np
 from autograder import reference as R
 from kinlib.random_skeleton import random_skeleton
 
-from .common import Case, Reply, angle_label, as_array, bundled, course, first_difference, posed, random_pose
+from .common import (Case, Reply, angle_label, as_array, bundled, course, course_rng,
+                     first_difference, posed, random_pose)
 
 POINTS = 10
 # f: a sum of squares of positions of size s, computed from the reference
@@ -92,9 +93,11 @@ def cases(rng):
     ]
     rig = course("ikea-lamp")
     if rig is not None:
+        own = course_rng(rng)
         result.append(_case("course-ikea-lamp", rig.skeleton, rig.ik_constraints,
-                            _target_near(rng, rig.skeleton, rig.ik_constraints) + 0.2,
-                            _points(rng, rig.skeleton), "the course lamp, target out of reach"))
+                            _target_near(own, rig.skeleton, rig.ik_constraints) + 0.2,
+                            _points(own, rig.skeleton), "the course lamp, target out of reach",
+                            visible=False))
     forest = random_skeleton(rng, 8, shuffle=True)
     b = rng.choice(8, size=3, replace=False)
     result.append(_case("random-forest", forest, b, _target_near(rng, forest, b),

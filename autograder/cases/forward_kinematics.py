@@ -5,7 +5,7 @@ import kinlib
 from autograder import reference as R
 from kinlib.random_skeleton import random_skeleton
 
-from .common import (Case, bone_label, bundled, close_to, course, keyframe_pose, posed,
+from .common import (Case, bone_label, bundled, close_to, course, course_rng, keyframe_pose, posed,
                      random_pose, scale_of, shuffled)
 
 POINTS = 12
@@ -44,8 +44,8 @@ def cases(rng):
         rig = course(name)
         if rig is not None:
             result.append(_case(f"course-{name}-random-pose",
-                                posed(rig.skeleton, random_pose(rng, rig.skeleton)),
-                                f"the course's {name} in a random pose"))
+                                posed(rig.skeleton, random_pose(course_rng(rng), rig.skeleton)),
+                                f"the course's {name} in a random pose", visible=False))
     for k in range(3):
         skeleton = random_skeleton(rng, int(rng.integers(5, 16)), shuffle=True)
         skeleton = posed(skeleton, random_pose(rng, skeleton))

@@ -4,7 +4,7 @@ import numpy as np
 from autograder import reference as R
 from kinlib.random_skeleton import random_skeleton
 
-from .common import Case, bundled, close_to, course, posed, random_pose, scale_of
+from .common import Case, bundled, close_to, course, course_rng, posed, random_pose, scale_of
 
 POINTS = 10
 # The reference uses forward differences with h = 1e-7°. Against the exact
@@ -43,8 +43,9 @@ def cases(rng):
     ]
     rig = course("robot-arm")
     if rig is not None:
-        result.append(_case("course-robot-arm-pose", posed(rig.skeleton, random_pose(rng, rig.skeleton)),
-                            [len(rig.skeleton) - 1], "the course robot arm's last bone"))
+        result.append(_case("course-robot-arm-pose",
+                            posed(rig.skeleton, random_pose(course_rng(rng), rig.skeleton)),
+                            [len(rig.skeleton) - 1], "the course robot arm's last bone", visible=False))
     forest = random_skeleton(rng, 9, shuffle=True)
     forest = posed(forest, random_pose(rng, forest))
     result.append(_case("random-forest", forest, rng.choice(9, size=3, replace=False),

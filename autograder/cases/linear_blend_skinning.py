@@ -4,7 +4,7 @@ import numpy as np
 from autograder import reference as R
 from kinlib.random_skeleton import random_skeleton
 
-from .common import Case, bundled, close_to, course, posed, random_pose, scale_of
+from .common import Case, bundled, close_to, course, course_rng, posed, random_pose, scale_of
 
 POINTS = 10
 RELATIVE_TOLERANCE = 1e-9   # sums of a few products of size s: rounding ~1e-15 s
@@ -34,8 +34,8 @@ def cases(rng):
                             f"every third vertex of the {name}, posed at random"))
     lamp = course("ikea-lamp")
     if lamp is not None:  # its root has weight column 4: columns are not bone indices
-        result.append(_case("course-ikea-lamp-random-pose", *_posed_rig(rng, lamp, stride=10),
-                            "the course lamp, whose root uses weight column 4"))
+        result.append(_case("course-ikea-lamp-random-pose", *_posed_rig(course_rng(rng), lamp, stride=10),
+                            "the course lamp, whose root uses weight column 4", visible=False))
 
     # A random forest whose weight columns are a permutation, some bones unweighted.
     skeleton = random_skeleton(rng, 8, shuffle=True, weighted_probability=0.7)

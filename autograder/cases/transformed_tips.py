@@ -4,7 +4,7 @@ import numpy as np
 from autograder import reference as R
 from kinlib.random_skeleton import random_skeleton
 
-from .common import Case, bundled, close_to, course, posed, random_pose, scale_of, tip_label
+from .common import Case, bundled, close_to, course, course_rng, posed, random_pose, scale_of, tip_label
 
 POINTS = 8
 RELATIVE_TOLERANCE = 1e-9   # as forward_kinematics: positions of size s to 1e-9 s
@@ -31,8 +31,9 @@ def cases(rng):
     ]
     rig = course("ikea-lamp")
     if rig is not None:
-        result.append(_case("course-ikea-lamp-pose", posed(rig.skeleton, random_pose(rng, rig.skeleton)),
-                            rig.ik_constraints, "the course's lamp head"))
+        result.append(_case("course-ikea-lamp-pose",
+                            posed(rig.skeleton, random_pose(course_rng(rng), rig.skeleton)),
+                            rig.ik_constraints, "the course's lamp head", visible=False))
     for k in range(2):
         skeleton = random_skeleton(rng, 10, shuffle=True)  # includes zero-length bones
         skeleton = posed(skeleton, random_pose(rng, skeleton))

@@ -1,0 +1,119 @@
+"""The visible checks students run: the grader's visible cases, answers included.
+
+``python -m autograder.visible write`` evaluates the reference on every
+case marked visible whose arguments are plain data (or toy energies that
+describe themselves) and writes ``kinlib/visible_cases.json``; ``check``
+compares the committed file with a fresh computation (so does a test).
+The file holds inputs and expected outputs only, never code, so it can go
+to students; ``kinlib.checks.check(name)`` runs it.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from kinlib.assignment import FUNCTION_NAMES
+from kinlib.serialize import encode
+
+from . import reference
+from .cases import cases_for
+
+VISIBLE_FILE = Path(__file__).resolve().parents[1] / "kinlib" / "visible_cases.json"
+MAX_CASE_BYTES = 150_000   # keep the file small: big meshes stay in the hidden cases
+
+# Absolute tolerance = RELATIVE[name] * max(1, largest |expected|), as in the cases.
+RELATIVE = {"euler_angles_to_transform": 1e-12, "forward_kinematics": 1e-9,
+            "transformed_tips": 1e-9, "catmull_rom_interpolation": 1e-9,
+            "linear_blend_skinning": 1e-9, "copy_skeleton_at": 0.0,
+            "end_effectors_objective_and_gradient": 1e-6, "kinematics_jacobian": 1e-6,
+            "line_search": 0.0, "projected_gradient_descent": 1e-9}
+
+
+class NotDescribable(Exception):
+    pass
+
+
+def _describe(function):
+    owner = getattr(function, "__self__", None)
+    if owner is not None and hasattr(owner, "describe") and function.__name__ == "gradient":
+        return {"gradient": owner.describe()}
+    if hasattr(function, "describe"):
+        return function.describe()
+    raise NotDescribable(function)
+
+
+def _expected(case):
+    function = getattr(reference, case.function)
+    if case.probe is not None:
+        f, grad_f, proj_z = function(*case.args)
+        points = case.probe["points"]
+        return {"f": [f(p) for p in points], "grad_f": [grad_f(p) for p in points],
+                "proj_z": [proj_z(p) for p in points]}
+    try:
+        return function(*case.args)
+    except ValueError:
+        return {"raises": "ValueError"}
+
+
+def _scale(value) -> float:
+    arrays = []
+
+    def collect(v):
+        if isinstance(v, dict):
+            for item in v.values():
+                collect(item)
+        elif isinstance(v, (list, tuple)):
+            for item in v:
+                collect(item)
+        elif isinstance(v, (np.ndarray, float, int)) and not isinstance(v, bool):
+            arrays.append(np.max(np.abs(np.asarray(v, dtype=float)), initial=0.0))
+    collect(value)
+    return max([1.0] + [float(a) for a in arrays if np.isfinite(a)])
+
+
+def visible_cases() -> dict:
+    out = {}
+    for name in FUNCTION_NAMES:
+        out[name] = []
+        for case in cases_for(name):
+            if not case.visible:
+                continue
+            try:
+                args = encode(list(case.args), _describe)
+            except NotDescribable:
+                continue
+            expected = _expected(case)
+            entry = {"id": case.id.split("/", 1)[1], "note": case.note, "args": args,
+                     "expected": encode(expected),
+                     "tolerance": RELATIVE[name] * (0 if isinstance(expected, dict) and "raises" in expected
+                                                    else _scale(expected))}
+            if case.probe is not None:
+                entry["probe_points"] = encode(list(case.probe["points"]))
+            if len(json.dumps(entry)) <= MAX_CASE_BYTES:
+                out[name].append(entry)
+    return out
+
+
+def _text(cases) -> str:
+    return json.dumps(cases, indent=None, separators=(",", ":"), allow_nan=True) + "\n"
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    action = argv[0] if argv else "check"
+    text = _text(visible_cases())
+    if action == "write":
+        VISIBLE_FILE.write_text(text)
+        print(f"wrote {VISIBLE_FILE} ({len(text) // 1024} KB)")
+        return 0
+    same = VISIBLE_FILE.is_file() and VISIBLE_FILE.read_text() == text
+    print("visible cases are up to date" if same else
+          "visible cases differ: run python -m autograder.visible write")
+    return 0 if same else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,141 @@
+"""check(name): the visible tests of the workbook, run on your own function.
+
+The cases and their expected answers are a subset of the grader's, stored
+in ``kinlib/visible_cases.json`` (inputs and outputs only). ``check`` runs
+the version of the function the workbook uses now (``workbook.solution``,
+i.e. yours once you have written it), compares with the expected answer
+within the stated tolerance, and prints one line per case. It raises
+AssertionError if any case fails, so a test cell turns red.
+"""
+from __future__ import annotations
+
+import json
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from .bone import Bone
+from .serialize import decode
+from .toy_energies import rebuild
+from .workbook import solution
+
+CASES_FILE = Path(__file__).with_name("visible_cases.json")
+FIELDS = ("parent_index", "weight_index", "rest_T", "length", "xzx", "xzx_min", "xzx_max")
+
+
+@lru_cache(maxsize=1)
+def _all_cases() -> dict:
+    return json.loads(CASES_FILE.read_text())
+
+
+def _arrays(value):
+    if isinstance(value, np.ndarray):
+        yield value
+    elif isinstance(value, (list, tuple)):
+        for item in value:
+            yield from _arrays(item)
+    elif isinstance(value, Bone):
+        for name in ("rest_T", "xzx", "xzx_min", "xzx_max"):
+            yield getattr(value, name)
+
+
+def _snapshot(args):
+    return [a.copy() for a in _arrays(args)] + [
+        (b.parent_index, b.weight_index, b.length) for a in args if isinstance(a, list)
+        for b in a if isinstance(b, Bone)]
+
+
+def _same(before, after) -> bool:
+    return len(before) == len(after) and all(
+        np.array_equal(x, y, equal_nan=True) if isinstance(x, np.ndarray) else x == y
+        for x, y in zip(before, after))
+
+
+def _compare_array(expected, got, tolerance, what="the result"):
+    expected = np.asarray(expected, dtype=float)
+    try:
+        got = np.asarray(got, dtype=float)
+    except (TypeError, ValueError):
+        return f"{what} is not numeric ({type(got).__name__})"
+    if got.shape != expected.shape:
+        return f"{what} has shape {got.shape}, expected {expected.shape}"
+    if not np.all(np.isfinite(got)):
+        return f"{what} contains NaN or infinity"
+    error = np.abs(got - expected)
+    if error.size and error.max() > tolerance:
+        index = np.unravel_index(np.argmax(error), error.shape)
+        return (f"{what}{list(index) if index else ''}: expected {expected[index]:.10g}, "
+                f"got {got[index]:.10g} (tolerance {tolerance:.2g})")
+    return None
+
+
+def _run(name, case, function):
+    """None if the case passes, else what went wrong."""
+    args = decode(case["args"], rebuild)
+    expected = decode(case["expected"])
+    before = _snapshot(args)
+    if isinstance(expected, dict) and expected.get("raises"):
+        try:
+            function(*args)
+        except ValueError:
+            return None
+        return f"expected {expected['raises']}, but the call returned"
+    result = function(*args)
+    if "probe_points" in case:
+        for index, label in enumerate(("f", "grad_f", "proj_z")):
+            for k, point in enumerate(decode(case["probe_points"])):
+                kept = point.copy()
+                problem = _compare_array(expected[label][k], result[index](point),
+                                         case["tolerance"] * (0 if label == "proj_z" else 1),
+                                         f"{label} at point {k}")
+                if problem:
+                    return problem
+                if not np.array_equal(kept, point):
+                    return f"{label} changed the vector it was given"
+    elif name == "copy_skeleton_at":
+        if not isinstance(result, list) or len(result) != len(expected):
+            return f"expected a list of {len(expected)} bones"
+        for i, (want, bone) in enumerate(zip(expected, result)):
+            for field in FIELDS:
+                if not np.array_equal(getattr(want, field), getattr(bone, field, None)):
+                    return f"bone {i}, {field}: expected {np.asarray(getattr(want, field)).tolist()}"
+        for got_array in _arrays(result):
+            if any(np.shares_memory(got_array, a) for a in _arrays(args)):
+                return "the copy shares an array with the input"
+    else:
+        problem = _compare_array(expected, result, case["tolerance"])
+        if problem:
+            return problem
+    if not _same(before, _snapshot(args)):
+        return "the right answer, but the function changed its arguments"
+    return None
+
+
+def check(name: str, verbose: bool = True) -> int:
+    """Run the visible cases of ``name``; returns how many passed.
+
+    Raises NotImplementedError (with the stub's message) if ``name`` is not
+    written yet, and AssertionError if any case fails.
+    """
+    cases = _all_cases()[name]
+    function = solution(name)
+    failures = []
+    for case in cases:
+        try:
+            problem = _run(name, case, function)
+        except NotImplementedError:
+            raise
+        except Exception as error:  # noqa: BLE001 - reported like a failed case
+            problem = f"raised {type(error).__name__}: {error}"
+        if problem:
+            failures.append(case["id"])
+        if verbose:
+            mark = "✗" if problem else "✓"
+            print(f"{mark} {case['id']:32s} {problem or case['note']}")
+    passed = len(cases) - len(failures)
+    if verbose:
+        print(f"{name}: {passed} of {len(cases)} visible cases pass")
+    if failures:
+        raise AssertionError(f"{name} fails {len(failures)} visible case(s): {', '.join(failures)}")
+    return passed

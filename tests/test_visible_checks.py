@@ -1,0 +1,52 @@
+"""The visible checks students run are the grader's visible cases, up to date."""
+import json
+
+import numpy as np
+import pytest
+
+from autograder import reference, visible
+from kinlib import checks, workbook
+from kinlib.assignment import FUNCTION_NAMES
+from submissions import build
+
+
+@pytest.fixture(autouse=True)
+def clean():
+    workbook.forget()
+    yield
+    workbook.forget()
+
+
+def test_visible_cases_file_is_what_the_reference_gives_now():
+    assert visible.main(["check"]) == 0
+
+
+def test_every_function_has_visible_cases_and_none_come_from_the_course_rigs():
+    cases = json.loads(checks.CASES_FILE.read_text())
+    assert set(cases) == set(FUNCTION_NAMES)
+    assert all(len(cases[name]) >= 2 for name in FUNCTION_NAMES)
+    assert not any("course" in case["id"] for name in cases for case in cases[name])
+
+
+def test_reference_passes_every_visible_check():
+    workbook.use(reference)
+    for name in FUNCTION_NAMES:
+        assert checks.check(name, verbose=False) == len(json.loads(checks.CASES_FILE.read_text())[name])
+
+
+def test_unwritten_function_raises_the_stubs_message():
+    with pytest.raises(NotImplementedError, match="05-skinning.ipynb"):
+        checks.check("linear_blend_skinning")
+
+
+@pytest.mark.parametrize("mutant", ["euler_order_reversed", "cr_tangents_not_scaled_by_h",
+                                    "lbs_skips_column_zero", "ls_less_or_equal", "copy_shares_A"])
+def test_visible_checks_catch_common_bugs(mutant, capsys):
+    namespace = {}
+    exec(build.submission_text(build.HERE / "mutants" / f"{mutant}.py"), namespace)
+    workbook.use(reference)
+    target = build.target(build.HERE / "mutants" / f"{mutant}.py")
+    workbook.use({target: namespace[target]})
+    with pytest.raises(AssertionError, match=target):
+        checks.check(target)
+    assert "✗" in capsys.readouterr().out
