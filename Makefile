@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: lab test data golden grade bench clean-venv
+.PHONY: lab test data golden optima visible grade bench clean-venv
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -28,6 +28,14 @@ data: $(STAMP)
 ## golden: regenerate the reference outputs in autograder/golden/
 golden: $(STAMP)
 	$(BIN)/python -m autograder.golden write
+
+## optima: recompute the exact IK optima of the workbook's scenes (data/ik-optima.json)
+optima: $(STAMP)
+	$(BIN)/python -m autograder.ik_optima write
+
+## visible: recompute the visible cases students check themselves with (kinlib/visible_cases.json)
+visible: $(STAMP)
+	$(BIN)/python -m autograder.visible write
 
 ## grade: grade submissions, e.g. make grade SUBMISSIONS="subs/*.ipynb" OUT=grades
 grade: $(STAMP)

@@ -14,6 +14,7 @@ from .validate_skeleton import validate_skeleton
 from .write_rig import write_rig
 from .plot_skeleton import plot_skeleton, rest_tails_and_tips
 from .bundled_rigs import BUNDLED_RIGS, bundled_rig
+from .ik_scenes import ik_scene_report, ik_scenes
 
 __all__ = [
     "Bone", "Skeleton", "children", "topological_order", "Rig", "Keyframe",

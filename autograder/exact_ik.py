@@ -1,0 +1,98 @@
+"""Exact constrained IK: CasADi builds the FK of a skeleton symbolically and
+IPOPT (bundled with the casadi wheel) minimises the energy within the limits.
+
+This lives with the TAs: a symbolic forward kinematics is the FK solution.
+Judge the answer by its residual and KKT values, not by IPOPT's status
+alone: on an unreachable target IPOPT reports success at the best point on
+the limits, which is right, but so it does when stuck.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from kinlib import topological_order
+
+NO_LIMIT = 1e9   # |limits| beyond this are treated as no limit
+
+
+def _rotation_x(degrees):
+    c, s = ca.cos(degrees * np.pi / 180), ca.sin(degrees * np.pi / 180)
+    return ca.vertcat(ca.horzcat(1, 0, 0, 0), ca.horzcat(0, c, -s, 0),
+                      ca.horzcat(0, s, c, 0), ca.horzcat(0, 0, 0, 1))
+
+
+def _rotation_z(degrees):
+    c, s = ca.cos(degrees * np.pi / 180), ca.sin(degrees * np.pi / 180)
+    return ca.vertcat(ca.horzcat(c, -s, 0, 0), ca.horzcat(s, c, 0, 0),
+                      ca.horzcat(0, 0, 1, 0), ca.horzcat(0, 0, 0, 1))
+
+
+def symbolic_tips(skeleton, b):
+    """``(A, x)``: the angle symbols (3m,) and the effector tips x(A) (3k,)."""
+    m = len(skeleton)
+    A = ca.SX.sym("A", 3 * m)
+    T = [None] * m
+    for i in topological_order(skeleton):
+        bone = skeleton[i]
+        rest = ca.DM(bone.rest_T)
+        rest_inverse = ca.DM(np.linalg.inv(bone.rest_T))
+        R = _rotation_x(A[3 * i + 2]) @ _rotation_z(A[3 * i + 1]) @ _rotation_x(A[3 * i])
+        parent = ca.DM.eye(4) if bone.parent_index == -1 else T[bone.parent_index]
+        T[i] = parent @ rest @ R @ rest_inverse
+    tips = [(T[j] @ ca.DM(skeleton[j].rest_T) @ ca.DM([skeleton[j].length, 0, 0, 1]))[:3]
+            for j in np.asarray(b, dtype=int)]
+    return A, ca.vertcat(*tips)
+
+
+@dataclass
+class ExactIK:
+    angles: np.ndarray
+    energy: float
+    status: str
+    iterations: int
+    seconds: float
+    kkt: float            # largest violation of the bound-constrained optimality conditions
+
+
+def _limits(skeleton):
+    lower = np.concatenate([bone.xzx_min for bone in skeleton])
+    upper = np.concatenate([bone.xzx_max for bone in skeleton])
+    return np.where(lower < -NO_LIMIT, -np.inf, lower), np.where(upper > NO_LIMIT, np.inf, upper)
+
+
+def solve_exact_ik(skeleton, b, targets, z0=None, starts: int = 1, seed: int = 0) -> ExactIK:
+    """Minimise Σ ||x_b(A) - q||² within the joint limits with IPOPT.
+
+    ``starts > 1`` adds random starts within the limits; the best is kept.
+    """
+    begin = time.perf_counter()
+    A, x = symbolic_tips(skeleton, b)
+    residual = x - ca.DM(np.asarray(targets, dtype=float).reshape(-1))
+    energy = ca.dot(residual, residual)
+    solver = ca.nlpsol("ik", "ipopt", {"x": A, "f": energy},
+                       {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes",
+                        "ipopt.tol": 1e-14, "ipopt.max_iter": 3000})
+    gradient = ca.Function("gradient", [A], [ca.gradient(energy, A)])
+    lower, upper = _limits(skeleton)
+    rng = np.random.default_rng(seed)
+    first = np.zeros(A.shape[0]) if z0 is None else np.asarray(z0, dtype=float)
+    guesses = [np.clip(first, lower, upper)] + [
+        rng.uniform(np.maximum(lower, -180), np.minimum(upper, 180)) for _ in range(starts - 1)]
+    best = None
+    for guess in guesses:
+        solution = solver(x0=guess, lbx=np.where(np.isinf(lower), -ca.inf, lower),
+                          ubx=np.where(np.isinf(upper), ca.inf, upper))
+        angles = np.clip(np.array(solution["x"]).reshape(-1), lower, upper)
+        value = float(solution["f"])
+        if best is None or value < best[1]:
+            best = (angles, value, solver.stats())
+    angles, value, stats = best
+    g = np.array(gradient(angles)).reshape(-1)
+    # Optimality with bounds: the projected gradient step must vanish.
+    kkt = float(np.max(np.abs(np.clip(angles - g, lower, upper) - angles), initial=0.0))
+    return ExactIK(angles=angles, energy=value, status=stats["return_status"],
+                   iterations=int(stats["iter_count"]), seconds=time.perf_counter() - begin, kkt=kkt)
