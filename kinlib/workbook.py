@@ -39,26 +39,71 @@ def answers_folder() -> Path:
 
 def student(function):
     """Register ``function`` as the student's version of the assignment
-    function of the same name, and save its source for later notebooks."""
+    function of the same name, and save its source for later notebooks.
+
+    What the function uses from the notebook goes into the saved file too:
+    helper functions defined in the notebook, imported modules and simple
+    constants, so it works again when ``load_answers`` brings it back.
+    """
     name = function.__name__
     if name not in FUNCTION_NAMES:
         raise ValueError(f"@student: {name!r} is not one of the assignment functions "
                          f"({', '.join(FUNCTION_NAMES)})")
     _solutions[name] = function
     try:
-        source = textwrap.dedent(inspect.getsource(function))
+        source = _source_with_helpers(function)
     except (OSError, TypeError):  # defined where no source is kept (e.g. exec)
         return function
-    lines = source.splitlines()
-    while lines and lines[0].lstrip().startswith("@"):   # drop @student itself
-        lines.pop(0)
     try:
         folder = answers_folder()
         folder.mkdir(parents=True, exist_ok=True)
-        (folder / f"{name}.py").write_text("\n".join(lines) + "\n", encoding="utf-8")
+        (folder / f"{name}.py").write_text(source, encoding="utf-8")
     except OSError:
         pass  # a read-only place (e.g. the grader's sandbox): nothing to share with
     return function
+
+
+def _names_used(code) -> set:
+    names = set(code.co_names)
+    for constant in code.co_consts:
+        if inspect.iscode(constant):
+            names |= _names_used(constant)
+    return names
+
+
+def _own_source(function) -> str:
+    lines = textwrap.dedent(inspect.getsource(function)).splitlines()
+    while lines and lines[0].lstrip().startswith("@"):   # drop @student itself
+        lines.pop(0)
+    return "\n".join(lines) + "\n"
+
+
+def _source_with_helpers(function) -> str:
+    """The function's source, preceded by what it needs from its notebook."""
+    header, helpers, seen = [], [], {function.__name__}
+    pending = [function]
+    while pending:
+        current = pending.pop()
+        for used in sorted(_names_used(current.__code__)):
+            if used in seen or used in FUNCTION_NAMES or used not in current.__globals__:
+                continue
+            seen.add(used)
+            value = current.__globals__[used]
+            if inspect.ismodule(value):
+                header.append(f"import {value.__name__} as {used}" if value.__name__ != used
+                              else f"import {used}")
+            elif inspect.isfunction(value) and value.__module__ == current.__module__:
+                try:
+                    helpers.append(_own_source(value))
+                    pending.append(value)
+                except (OSError, TypeError):  # no source kept for it: cannot carry it along
+                    pass
+            elif inspect.isfunction(value) or inspect.isclass(value):
+                header.append(f"from {value.__module__} import {value.__name__} as {used}")
+            elif isinstance(value, (bool, int, float, str, tuple)) and len(repr(value)) < 200:
+                header.append(f"{used} = {value!r}")
+    parts = ["\n".join(header) + "\n"] if header else []
+    return "\n\n".join(parts + helpers[::-1] + [_own_source(function)])
 
 
 def use(functions):

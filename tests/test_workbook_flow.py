@@ -28,7 +28,8 @@ def test_student_function_is_used_and_its_source_saved(tmp_path):
 
     assert workbook.solution("euler_angles_to_transform") is euler_angles_to_transform
     saved = (tmp_path / "answers" / "euler_angles_to_transform.py").read_text()
-    assert saved.startswith("def euler_angles_to_transform(xzx):") and "@" not in saved
+    assert "def euler_angles_to_transform(xzx):" in saved and "@" not in saved
+    assert "import numpy as np" in saved  # what it uses from the notebook comes along
 
 
 def test_saved_answers_load_in_a_later_notebook_and_call_each_other(tmp_path):
@@ -84,3 +85,31 @@ def test_a_released_answer_cell_raising_bare_not_implemented_names_the_notebook(
 
     value, message = workbook.try_call("catmull_rom_interpolation", [], 0.0)
     assert value is None and "04-keyframes.ipynb" in message
+
+
+def test_saved_answer_carries_its_helpers_modules_and_constants(tmp_path):
+    import math
+    namespace = {"__name__": "__main__"}
+    helpers = tmp_path / "helpers.py"   # a notebook keeps each cell's source like this
+    helpers.write_text("import numpy as np\nimport math\nSTEP = 1e-7\n"
+                       "def rotation_about_x(degrees):\n"
+                       "    c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))\n"
+                       "    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])\n")
+    exec(compile(helpers.read_text(), str(helpers), "exec"), namespace)
+    source = (
+        "def euler_angles_to_transform(xzx):\n"
+        "    T = np.eye(4)\n"
+        "    T[:3, :3] = rotation_about_x(xzx[2] + 0 * STEP)\n"
+        "    return T\n")
+    path = tmp_path / "cell.py"
+    path.write_text(source)
+    exec(compile(source, str(path), "exec"), namespace)
+    workbook.student(namespace["euler_angles_to_transform"])
+    saved = (tmp_path / "answers" / "euler_angles_to_transform.py").read_text()
+    assert "import numpy as np" in saved and "STEP = 1e-07" in saved and "def rotation_about_x" in saved
+    workbook.forget()
+    loaded = {}
+    workbook.load_answers(loaded)
+    assert np.allclose(loaded["euler_angles_to_transform"]([0, 0, 90])[:3, :3],
+                       [[1, 0, 0], [0, 0, -1], [0, 1, 0]])
+    assert math.isclose(loaded["euler_angles_to_transform"]([0, 0, 90])[0, 0], 1.0)

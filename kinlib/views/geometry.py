@@ -1,0 +1,136 @@
+"""Geometry for the 3D views: bone pyramids, normals, camera framing.
+
+Only numpy here; ``rig_view`` turns these arrays into pythreejs objects.
+three.js stores a 4x4 matrix column by column, so ``three_matrix`` converts.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+PYRAMID_WIDTH = 0.12
+"""Half-width of a bone pyramid's base, as a fraction of its length."""
+
+
+def pyramid(length: float, half_width: float) -> tuple[np.ndarray, np.ndarray]:
+    """A four-sided pyramid along the canonical bone (see kinlib.conventions).
+
+    Its square base lies in the plane x = 0 around the tail, its apex is the
+    tip ``(length, 0, 0)``. Each triangle has its own three corners, so the
+    faces look flat under lighting.
+
+    Returns
+    -------
+    positions : (18, 3) float32 ndarray
+        Six triangles (four sides, two for the base), corner by corner.
+    normals : (18, 3) float32 ndarray
+        Each triangle's outward normal, repeated on its corners.
+    """
+    w = half_width
+    apex = [length, 0.0, 0.0]
+    base = [[0.0, -w, -w], [0.0, w, -w], [0.0, w, w], [0.0, -w, w]]
+    triangles = [[base[0], base[1], apex], [base[1], base[2], apex],
+                 [base[2], base[3], apex], [base[3], base[0], apex],
+                 [base[0], base[3], base[2]], [base[0], base[2], base[1]]]
+    positions = np.array(triangles, dtype=float)                     # (6, 3, 3)
+    normals = np.cross(positions[:, 1] - positions[:, 0], positions[:, 2] - positions[:, 0])
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    normals = np.repeat(normals[:, None, :], 3, axis=1)
+    return positions.reshape(-1, 3).astype(np.float32), normals.reshape(-1, 3).astype(np.float32)
+
+
+def vertex_normals(U: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Unit vertex normals of a triangle mesh (area-weighted face normals).
+
+    Parameters
+    ----------
+    U : (n, 3) float array
+        Vertex positions.
+    F : (f, 3) int array
+        Triangles.
+
+    Returns
+    -------
+    (n, 3) float32 ndarray
+        Zero for a vertex on no (or only degenerate) triangles.
+    """
+    U = np.asarray(U, dtype=float)
+    face_normals = np.cross(U[F[:, 1]] - U[F[:, 0]], U[F[:, 2]] - U[F[:, 0]])  # length = 2 area
+    corners = F.reshape(-1)
+    weights = np.repeat(face_normals, 3, axis=0)                              # one row per corner
+    normals = np.stack([np.bincount(corners, weights[:, c], minlength=len(U)) for c in range(3)],
+                       axis=1)
+    lengths = np.linalg.norm(normals, axis=1, keepdims=True)
+    return np.divide(normals, lengths, out=np.zeros_like(normals),
+                     where=lengths > 0).astype(np.float32)
+
+
+def bounding_sphere(points: np.ndarray) -> tuple[np.ndarray, float]:
+    """Centre of the bounding box of ``points`` (n, 3) and the radius around it."""
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    low, high = points.min(axis=0), points.max(axis=0)
+    centre = (low + high) / 2
+    radius = float(np.linalg.norm(points - centre, axis=1).max())
+    return centre, max(radius, 1e-6)
+
+
+def viewing_direction(points: np.ndarray) -> np.ndarray:
+    """A unit direction to look at ``points`` from: front-right and a little
+    above, tilted towards the axis along which the points are thinnest
+    (a flat hand is seen from above, a tall arm from the side)."""
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    extent = points.max(axis=0) - points.min(axis=0)
+    direction = np.array([0.45, 0.35, 1.0])
+    direction[np.argmin(extent)] += 1.5
+    return direction / np.linalg.norm(direction)
+
+
+def look_at_quaternion(eye, target, up=(0.0, 1.0, 0.0)) -> tuple[float, float, float, float]:
+    """The rotation of a three.js camera at ``eye`` looking at ``target``.
+
+    A three.js camera looks down its own -z axis with +y up, so the rotation
+    has columns ``x = up × z``, ``y = z × x``, ``z = (eye - target)/|…|``.
+
+    Returns
+    -------
+    (x, y, z, w) : tuple of float
+        The quaternion, in three.js's order.
+    """
+    z = np.asarray(eye, dtype=float) - np.asarray(target, dtype=float)
+    z /= np.linalg.norm(z)
+    x = np.cross(up, z)
+    if np.linalg.norm(x) < 1e-9:        # looking straight along up: any x will do
+        x = np.cross([1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 0.0, 1.0], z)
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    return rotation_to_quaternion(np.column_stack([x, y, z]))
+
+
+def rotation_to_quaternion(R: np.ndarray) -> tuple[float, float, float, float]:
+    """A 3x3 rotation as a unit quaternion ``(x, y, z, w)`` (three.js order)."""
+    R = np.asarray(R, dtype=float)
+    trace = np.trace(R)
+    if trace > 0:
+        s = 2.0 * np.sqrt(trace + 1.0)
+        q = [(R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, s / 4]
+    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
+        q = [s / 4, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s, (R[2, 1] - R[1, 2]) / s]
+    elif R[1, 1] > R[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
+        q = [(R[0, 1] + R[1, 0]) / s, s / 4, (R[1, 2] + R[2, 1]) / s, (R[0, 2] - R[2, 0]) / s]
+    else:
+        s = 2.0 * np.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
+        q = [(R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, s / 4, (R[1, 0] - R[0, 1]) / s]
+    q = np.array(q) / np.linalg.norm(q)
+    return tuple(float(c) for c in q)
+
+
+def three_matrix(M: np.ndarray) -> tuple:
+    """A 4x4 numpy matrix as the 16-tuple pythreejs's ``matrix`` trait takes
+    (three.js stores matrices column by column)."""
+    return tuple(float(c) for c in np.asarray(M, dtype=float).T.reshape(16))
+
+
+def from_three_matrix(elements) -> np.ndarray:
+    """The inverse of ``three_matrix``: a 16-tuple back to a 4x4 array."""
+    return np.asarray(elements, dtype=float).reshape(4, 4).T

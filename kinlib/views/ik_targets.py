@@ -1,0 +1,191 @@
+"""IKTargets: move inverse-kinematics targets with sliders or the mouse.
+
+Each effector (``rig.ik_constraints``) has a target, shown in the RigView as
+a green dot with a line from the effector. Move it with its x, y, z sliders,
+or switch on "drag" and move the mouse over the picture: the chosen target
+follows the mouse on a plane through it that faces the camera.
+
+pythreejs's Picker reports mouse events but not whether a button is held,
+hence the "drag" toggle; while it is on, the camera's orbit controls are
+switched off so the mouse only moves the target.
+
+Every move calls ``on_move(targets)``; solving the IK is the caller's job
+(the notebooks use the student's ``projected_gradient_descent``).
+"""
+from __future__ import annotations
+
+from contextlib import contextmanager
+from functools import partial
+
+import ipywidgets as widgets
+import numpy as np
+import pythreejs as three
+
+PLANE_SIZE = 60.0
+"""Size of the invisible drag plane, in multiples of the rig's radius."""
+
+
+class IKTargets:
+    """Targets for a rig's effectors, drawn in (and dragged in) a RigView.
+
+    Parameters
+    ----------
+    rig : kinlib.Rig
+    view : RigView
+        The view that shows the targets; its current effector positions are
+        the first targets.
+    on_move : callable, ``on_move(targets)``, optional
+        Called with the (k, 3) targets after every move.
+
+    Attributes
+    ----------
+    widget : ipywidgets.VBox
+    sliders : list of k lists of 3 ipywidgets.FloatSlider
+        ``sliders[j]`` are the x, y, z of target ``j``.
+    effector_selector : ipywidgets.Dropdown
+        The target that the sliders show and the mouse drags.
+    drag_button : ipywidgets.ToggleButton
+        While on, the mouse moves the chosen target.
+    reset_button : ipywidgets.Button
+        Targets back to where they started.
+    plane : pythreejs.Mesh
+        The invisible plane the mouse is picked on (in the view's rig group,
+        so its position is in the rig's coordinates).
+    picker : pythreejs.Picker
+        Reports the mouse's point on ``plane``, in world coordinates
+        (``view.to_rig`` converts).
+    """
+
+    def __init__(self, rig, view, on_move=None):
+        self.rig = rig
+        self.view = view
+        self.on_move = on_move
+        self._quiet = False
+        self._bones = np.asarray(rig.ik_constraints, dtype=int).reshape(-1)
+        k = len(self._bones)
+        self._initial = view.effectors.reshape(k, 3)
+        self._targets = self._initial.copy()
+
+        centre, radius = view.centre, view.scale
+        self.sliders = []
+        for j in range(k):
+            row = []
+            for axis, name in enumerate("xyz"):
+                slider = widgets.FloatSlider(
+                    value=self._targets[j, axis], min=centre[axis] - 2 * radius,
+                    max=centre[axis] + 2 * radius, step=radius / 500, description=name,
+                    continuous_update=True, readout_format=".3f",
+                    style={"description_width": "2em"}, layout=widgets.Layout(width="26em"))
+                slider.observe(partial(self._slider_moved, j, axis), names="value")
+                row.append(slider)
+            self.sliders.append(row)
+        self._boxes = [widgets.VBox(row) for row in self.sliders]
+
+        self.effector_selector = widgets.Dropdown(
+            options=[(f"target {j} (tip of bone {b})", j) for j, b in enumerate(self._bones)],
+            description="target", layout=widgets.Layout(width="20em"))
+        self.effector_selector.observe(self._effector_chosen, names="value")
+        self.drag_button = widgets.ToggleButton(
+            value=False, description="drag", icon="arrows",
+            tooltip="while on, the chosen target follows the mouse over the picture")
+        self.drag_button.observe(self._drag_toggled, names="value")
+        self.reset_button = widgets.Button(description="Reset targets", icon="undo")
+        self.reset_button.on_click(lambda _button: self.set_targets(self._initial))
+
+        # A big plane through the chosen target facing the camera: where the mouse points.
+        self.plane = three.Mesh(
+            three.PlaneBufferGeometry(width=PLANE_SIZE * radius, height=PLANE_SIZE * radius),
+            three.MeshBasicMaterial(transparent=True, opacity=0.0, depthWrite=False,
+                                    side="DoubleSide"),
+            visible=False)       # three.js does not pick invisible objects: off until dragging
+        self.picker = three.Picker(controlling=self.plane, event="mousemove")
+        self.picker.observe(self._picked, names="point")
+        view.camera.observe(self._camera_moved, names="quaternion")
+        if k:
+            view.add_object(self.plane)
+            view.add_control(self.picker)
+            view.set_targets(self._targets)
+            controls = [widgets.HBox([self.effector_selector, self.drag_button,
+                                      self.reset_button]),
+                        widgets.VBox(self._boxes[:1])]
+        else:
+            controls = [widgets.HTML("this rig has no IK effectors (rig.ik_constraints is empty)")]
+        self._slider_box = controls[-1]
+        self.widget = widgets.VBox(controls)
+
+    # --- reacting to the widgets ------------------------------------------------
+
+    @contextmanager
+    def _silently(self):
+        quiet, self._quiet = self._quiet, True
+        try:
+            yield
+        finally:
+            self._quiet = quiet
+
+    def _slider_moved(self, j, axis, change):
+        self._targets[j, axis] = change["new"]     # clamped to the slider's range
+        if not self._quiet:
+            self._moved()
+
+    def _effector_chosen(self, change):
+        if change["new"] is not None:
+            self._slider_box.children = (self._boxes[change["new"]],)
+            self._place_plane()
+
+    def _drag_toggled(self, change):
+        self.plane.visible = change["new"]
+        self.view.orbit.enabled = not change["new"]   # the mouse drags the target, not the camera
+        self._place_plane()
+
+    def _camera_moved(self, change):
+        if self.drag_button.value:
+            self._place_plane()
+
+    def _place_plane(self):
+        """Put the plane through the chosen target, facing the camera."""
+        if len(self._bones) == 0:
+            return
+        j = self.effector_selector.value
+        self.plane.position = tuple(float(c) for c in self._targets[j])
+        self.plane.quaternion = tuple(self.view.camera.quaternion)  # plane's normal is its z
+
+    def _picked(self, change):
+        if not self.drag_button.value or len(self._bones) == 0:
+            return
+        point = tuple(change["new"])
+        if self.picker.object is None and point == (0.0, 0.0, 0.0):
+            return                    # three.js reports "missed the plane" as (0, 0, 0)
+        self.set_targets(self._with_chosen_at(self.view.to_rig(point)))  # world -> rig
+
+    def _with_chosen_at(self, point):
+        targets = self._targets.copy()
+        targets[self.effector_selector.value] = point
+        return targets
+
+    def _moved(self):
+        self.view.set_targets(self._targets)
+        if self.on_move is not None:
+            self.on_move(self.targets)
+
+    # --- for the caller -----------------------------------------------------------
+
+    @property
+    def targets(self) -> np.ndarray:
+        """The (k, 3) targets (a copy)."""
+        return self._targets.copy()
+
+    def set_targets(self, points, notify: bool = True):
+        """Move the targets to ``points`` (k, 3) (clamped to the sliders'
+        ranges), redraw them, and call ``on_move`` once (unless ``notify`` is False)."""
+        points = np.asarray(points, dtype=float).reshape(len(self._bones), 3)
+        with self._silently():
+            for row, point in zip(self.sliders, points):
+                for slider, value in zip(row, point):
+                    slider.value = float(np.clip(value, slider.min, slider.max))
+        self.view.set_targets(self._targets)
+        if notify and self.on_move is not None:
+            self.on_move(self.targets)
+
+    def _repr_mimebundle_(self, **kwargs):
+        return self.widget._repr_mimebundle_(**kwargs)

@@ -1,0 +1,357 @@
+"""RigView: a rig in 3D (pythreejs) — mesh, bones, effectors and IK targets.
+
+The view only draws. ``show_pose(A)`` asks the student's functions for the
+pose, through ``kinlib.workbook.try_call``, so a function that is not
+written yet (or fails) puts its message under the picture and the view
+falls back to something it can draw itself:
+
+==========================  =============================================
+function not written/fails  what the view shows instead
+==========================  =============================================
+``forward_kinematics``      the rest pose (every bone's ``T`` is I)
+``linear_blend_skinning``   each vertex moved rigidly by its strongest bone
+``transformed_tips``        the effectors computed from ``T`` directly
+==========================  =============================================
+
+Posing the skeleton at ``A`` is plain copying here (``posing.pose_skeleton``),
+so it needs no student function: forward kinematics is the one being shown.
+
+Displaying: a RigView shows itself in a notebook (``view`` as the last line
+of a cell, or ``display(view)``); ``view.widget`` is the ipywidgets VBox
+(picture above, message below) to put into your own layouts.
+"""
+from __future__ import annotations
+
+import html
+
+import ipywidgets as widgets
+import numpy as np
+import pythreejs as three
+
+from ..plot_skeleton import rest_tails_and_tips
+from ..workbook import try_call
+from .colours import bone_colour, weight_colours
+from .geometry import (PYRAMID_WIDTH, bounding_sphere, look_at_quaternion, pyramid,
+                       three_matrix, vertex_normals, viewing_direction)
+from .posing import check_array, pose_skeleton, rigid_skinning, strongest_bone, tips_from_transforms
+
+FIELD_OF_VIEW = 40.0                # degrees, vertical
+FRAMING = 1.25                      # margin round the rig's bounding sphere in the picture
+EFFECTOR_COLOUR = "#d62728"         # red dots: where the effectors are
+TARGET_COLOUR = "#2ca02c"           # green dots: where IK should bring them
+BACKGROUND = "#f6f6f6"
+
+
+class RigView:
+    """A 3D picture of a rig that follows the poses you give it.
+
+    Parameters
+    ----------
+    rig : kinlib.Rig
+    show_mesh : bool, default True
+        Draw the skin. Without it, ``show_pose`` does not need
+        ``linear_blend_skinning``.
+    colour : {"weights", "plain"}, default "weights"
+        Paint the skin by its weights (each column of ``W`` its own colour,
+        vertex colour ``W @ palette``) or plain grey. The bone pyramids
+        always have their column's colour (grey for ``weight_index == -1``).
+    width, height : int
+        Size of the picture in pixels.
+    mesh_opacity : float, default 0.6
+        Below 1 the bones show through the skin.
+
+    Attributes
+    ----------
+    widget : ipywidgets.VBox
+        The picture (``renderer``) above the message (``label``).
+    renderer, scene, camera, orbit :
+        The pythreejs Renderer, Scene, PerspectiveCamera and OrbitControls.
+    rig_group : pythreejs.Group
+        Holds everything of the rig, shifted by ``-centre`` so the rig's
+        centre is the world origin, which the camera looks at. Positions
+        inside the group are the rig's own; ``to_rig`` converts a world
+        point (what a Picker reports) back.
+    centre : (3,) float ndarray
+        Centre of the rig's bounding box (rest pose).
+    mesh : pythreejs.Mesh or None
+        The skin (None with ``show_mesh=False`` or an empty mesh).
+    bone_meshes : list of pythreejs.Mesh
+        One pyramid per bone, tail to tip; its ``matrix`` is
+        ``T_b @ rest_T_b``.
+    effector_dots, target_dots : list of pythreejs.Mesh
+        One per entry of ``rig.ik_constraints``.
+    target_lines : pythreejs.LineSegments or None
+        Thin lines from each effector to its target.
+    scale : float
+        Radius of the rig's bounding sphere (sizes of dots etc. follow it).
+    """
+
+    def __init__(self, rig, *, show_mesh=True, colour="weights", width=640, height=480,
+                 mesh_opacity=0.6):
+        if colour not in ("weights", "plain"):
+            raise ValueError(f"RigView: colour must be 'weights' or 'plain', got {colour!r}")
+        self.rig = rig
+        skeleton = rig.skeleton
+        self._m = len(skeleton)
+        self._effector_bones = np.asarray(rig.ik_constraints, dtype=int).reshape(-1)
+        self._k = len(self._effector_bones)
+        self._columns = 0 if rig.W is None else rig.W.shape[1]
+        self._V = np.asarray(rig.V, dtype=float)
+        self._F = np.asarray(rig.F, dtype=np.int64).reshape(-1, 3)
+
+        tails, tips = rest_tails_and_tips(skeleton) if skeleton else (np.zeros((0, 3)),) * 2
+        everything = np.vstack([self._V.reshape(-1, 3), tails, tips])
+        if not len(everything):            # no mesh and no bones: frame the origin
+            everything = np.zeros((1, 3))
+        centre, radius = bounding_sphere(everything)
+        self.scale = radius
+        self._rest_tips = tips[self._effector_bones] if self._k else np.zeros((0, 3))
+
+        self.mesh = self._make_mesh(colour, mesh_opacity) if show_mesh and len(self._F) else None
+        self._vertex_bone = strongest_bone(skeleton, rig.W)
+        self.bone_meshes = [self._make_bone(bone) for bone in skeleton]
+        self.effector_dots = [self._make_dot(EFFECTOR_COLOUR, 0.028) for _ in range(self._k)]
+        self.target_dots = [self._make_dot(TARGET_COLOUR, 0.024, visible=False)
+                            for _ in range(self._k)]
+        self.target_lines = self._make_lines() if self._k else None
+
+        # Everything of the rig goes into one group, shifted so that the rig's
+        # centre is the world's origin: three.js's orbit controls start by
+        # looking at the origin, whatever target they are given.
+        objects = ([self.mesh] if self.mesh is not None else []) + self.bone_meshes
+        objects += self.effector_dots + self.target_dots
+        objects += [self.target_lines] if self.target_lines is not None else []
+        self.centre = centre
+        self.rig_group = three.Group(children=objects, position=tuple(-centre))
+        self.camera = self._make_camera(radius, width / height, everything)
+        self.scene = three.Scene(children=[self.rig_group, self.camera,
+                                           three.AmbientLight(intensity=0.55)],
+                                 background=BACKGROUND)
+        self.orbit = three.OrbitControls(controlling=self.camera, target=(0, 0, 0))
+        self.renderer = three.Renderer(camera=self.camera, scene=self.scene,
+                                       controls=[self.orbit], width=width, height=height,
+                                       antialias=True)
+        self.label = widgets.HTML()
+        self.widget = widgets.VBox([self.renderer, self.label])
+
+        self._message = ""
+        self._targets = None
+        self.show_rest()
+
+    # --- building the scene -------------------------------------------------
+
+    def _make_mesh(self, colour, opacity):
+        W = self.rig.W if colour == "weights" else None
+        self._position = three.BufferAttribute(self._V.astype(np.float32), normalized=False)
+        self._rest_normals = vertex_normals(self._V, self._F)
+        self._normal = three.BufferAttribute(self._rest_normals, normalized=False)
+        geometry = three.BufferGeometry(attributes={
+            "position": self._position,
+            "normal": self._normal,
+            "color": three.BufferAttribute(weight_colours(W, len(self._V)), normalized=False),
+            "index": three.BufferAttribute(self._F.astype(np.uint32).reshape(-1), normalized=False),
+        })
+        material = three.MeshLambertMaterial(vertexColors="VertexColors", side="DoubleSide",
+                                             transparent=opacity < 1, opacity=opacity,
+                                             depthWrite=opacity >= 1)
+        return three.Mesh(geometry, material)
+
+    def _make_bone(self, bone):
+        # A zero-length bone still gets a small pyramid, so it can be seen.
+        length = bone.length if bone.length > 0 else 0.04 * self.scale
+        positions, normals = pyramid(length, PYRAMID_WIDTH * length)
+        geometry = three.BufferGeometry(attributes={
+            "position": three.BufferAttribute(positions, normalized=False),
+            "normal": three.BufferAttribute(normals, normalized=False)})
+        material = three.MeshLambertMaterial(color=bone_colour(bone, self._columns))
+        return three.Mesh(geometry, material, matrixAutoUpdate=False,
+                          matrix=three_matrix(bone.rest_T))
+
+    def _make_dot(self, colour, size, visible=True):
+        geometry = three.SphereBufferGeometry(radius=size * self.scale, widthSegments=12,
+                                              heightSegments=8)
+        # Markers are drawn over everything (no depth test), so the skin never hides them.
+        material = three.MeshLambertMaterial(color=colour, depthTest=False)
+        return three.Mesh(geometry, material, visible=visible, renderOrder=2)
+
+    def _make_lines(self):
+        self._line_position = three.BufferAttribute(np.zeros((2 * self._k, 3), np.float32),
+                                                    normalized=False)
+        geometry = three.BufferGeometry(attributes={"position": self._line_position})
+        return three.LineSegments(geometry, three.LineBasicMaterial(color="#555555", depthTest=False),
+                                  visible=False, renderOrder=1)
+
+    def _make_camera(self, radius, aspect, points):
+        # Far enough that the bounding sphere (with a margin for poses that
+        # reach out) fits the vertical field of view; looking at the origin.
+        distance = FRAMING * radius / np.sin(np.radians(FIELD_OF_VIEW) / 2)
+        eye = distance * viewing_direction(points)
+        light = three.DirectionalLight(color="white", intensity=0.6,
+                                       position=(radius, 2 * radius, distance))
+        return three.PerspectiveCamera(fov=FIELD_OF_VIEW, aspect=aspect, near=radius / 100,
+                                       far=radius * 100, position=tuple(eye),
+                                       quaternion=look_at_quaternion(eye, (0, 0, 0)),
+                                       up=(0, 1, 0), children=[light])
+
+    def to_rig(self, world_point) -> np.ndarray:
+        """A point of the three.js world (e.g. a Picker's ``point``) in the
+        rig's coordinates: the rig is drawn shifted by ``-centre``."""
+        return np.asarray(world_point, dtype=float) + self.centre
+
+    # --- showing poses ------------------------------------------------------
+
+    def show_rest(self):
+        """Show the rest pose (every ``T_b`` the identity); calls no student function."""
+        self._draw(np.tile(np.eye(4), (self._m, 1, 1)), self._V, self._rest_tips)
+        self.message = ""
+
+    def show_pose(self, A):
+        """Show the rig posed at the angles ``A`` with the student's functions.
+
+        Parameters
+        ----------
+        A : (3m,) array_like of float
+            Angles in degrees, ``[θ11, θ12, θ13, θ21, ...]`` (kinlib.conventions).
+
+        Never raises for a student's bug: a function that is not written or
+        fails is named in ``message`` and the view shows what it can.
+        """
+        try:
+            posed = pose_skeleton(self.rig.skeleton, A)
+        except ValueError as error:
+            self._draw(np.tile(np.eye(4), (self._m, 1, 1)), self._V, self._rest_tips)
+            self.message = f"show_pose: {error} — showing the rest pose"
+            return
+        messages = []
+        T, error = try_call("forward_kinematics", posed)
+        if error is None:
+            T, error = check_array(T, (self._m, 4, 4), "forward_kinematics")
+        if error is not None:
+            self._draw(np.tile(np.eye(4), (self._m, 1, 1)), self._V, self._rest_tips)
+            self.message = f"{error} — showing the rest pose"
+            return
+        U = self._skin(posed, T, messages) if self.mesh is not None else None
+        tips = self._tips(posed, T, messages)
+        self._draw(T, U, tips)
+        self.message = "\n".join(messages)
+
+    def _skin(self, posed, T, messages):
+        if self.rig.W is None:
+            messages.append("this rig has no skinning weights: the mesh stays at rest")
+            return self._V
+        # The student's function gets copies, so a stray in-place edit cannot spoil the rig.
+        U, error = try_call("linear_blend_skinning", self._V.copy(), posed, T.copy(),
+                            np.array(self.rig.W, dtype=float))
+        if error is None:
+            U, error = check_array(U, self._V.shape, "linear_blend_skinning")
+        if error is not None:
+            messages.append(f"{error} — the mesh follows each vertex's strongest bone rigidly")
+            U = rigid_skinning(self._V, T, self._vertex_bone)
+        return U
+
+    def _tips(self, posed, T, messages):
+        if not self._k:
+            return np.zeros((0, 3))
+        tips, error = try_call("transformed_tips", posed, self._effector_bones.copy())
+        if error is None:
+            tips, error = check_array(tips, (3 * self._k,), "transformed_tips")
+        if error is not None:
+            messages.append(f"{error} — effectors computed from forward_kinematics instead")
+            return tips_from_transforms(self.rig.skeleton, T, self._effector_bones)
+        return tips.reshape(self._k, 3)
+
+    def _draw(self, T, U, tips):
+        """Move everything: mesh to ``U`` (None: leave it), bones by ``T``, dots to ``tips``."""
+        self._T = np.array(T, dtype=float)
+        if self.mesh is not None and U is not None:
+            if U is self._V:
+                normals = self._rest_normals
+            else:
+                normals = vertex_normals(U, self._F)
+            # New arrays, assigned whole: in-place edits would not reach the browser.
+            self._position.array = np.asarray(U, dtype=np.float32)
+            self._normal.array = normals
+        for bone, pyramid_mesh, T_b in zip(self.rig.skeleton, self.bone_meshes, self._T):
+            pyramid_mesh.matrix = three_matrix(T_b @ bone.rest_T)
+        self._effectors = np.array(tips, dtype=float).reshape(-1, 3)
+        for dot, tip in zip(self.effector_dots, self._effectors):
+            dot.position = tuple(float(c) for c in tip)
+        self._update_lines()
+
+    # --- targets --------------------------------------------------------------
+
+    def set_targets(self, points):
+        """Show IK targets: a green dot per effector and a line to it.
+
+        Parameters
+        ----------
+        points : (k, 3) array_like or None
+            One target per entry of ``rig.ik_constraints``; None hides them.
+        """
+        if points is None:
+            self._targets = None
+        else:
+            points = np.asarray(points, dtype=float)
+            if points.size != 3 * self._k:
+                raise ValueError(f"set_targets: this rig has {self._k} effectors, expected "
+                                 f"({self._k}, 3) points, got shape {points.shape}")
+            self._targets = points.reshape(self._k, 3).copy()
+        for j, dot in enumerate(self.target_dots):
+            dot.visible = self._targets is not None
+            if self._targets is not None:
+                dot.position = tuple(float(c) for c in self._targets[j])
+        self._update_lines()
+
+    def _update_lines(self):
+        if self.target_lines is None:
+            return
+        if self._targets is None:
+            self.target_lines.visible = False
+            return
+        ends = np.empty((2 * self._k, 3), dtype=np.float32)
+        ends[0::2], ends[1::2] = self._effectors, self._targets    # effector -> target
+        self._line_position.array = ends
+        self.target_lines.visible = True
+
+    # --- what is shown ----------------------------------------------------------
+
+    @property
+    def transforms(self) -> np.ndarray:
+        """The bones' pose transforms ``T`` (m, 4, 4) now shown (a copy)."""
+        return self._T.copy()
+
+    @property
+    def effectors(self) -> np.ndarray:
+        """The effector positions (k, 3) now shown (a copy)."""
+        return self._effectors.copy()
+
+    @property
+    def targets(self) -> np.ndarray | None:
+        """The targets (k, 3) now shown, or None (a copy)."""
+        return None if self._targets is None else self._targets.copy()
+
+    @property
+    def message(self) -> str:
+        """The text under the picture: why something is not shown as asked."""
+        return self._message
+
+    @message.setter
+    def message(self, text: str):
+        self._message = str(text)
+        self.label.value = ("" if not self._message else
+                            '<div style="color:#9c2b00; font-family:monospace; '
+                            f'white-space:pre-wrap">{html.escape(self._message)}</div>')
+
+    # --- for other widgets that draw into this view ------------------------------
+
+    def add_object(self, obj):
+        """Put a pythreejs object into the rig's group: its ``position`` is
+        then in the rig's coordinates."""
+        self.rig_group.children = tuple(self.rig_group.children) + (obj,)
+
+    def add_control(self, control):
+        """Add a pythreejs control (e.g. a Picker) next to the orbit controls."""
+        self.renderer.controls = list(self.renderer.controls) + [control]
+
+    def _repr_mimebundle_(self, **kwargs):
+        return self.widget._repr_mimebundle_(**kwargs)
