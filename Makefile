@@ -48,3 +48,8 @@ bench: $(STAMP)
 
 clean-venv:
 	rm -rf $(VENV)
+
+## gradescope: the Gradescope autograder, build/autograder.zip (setup.sh, run_autograder, the source)
+.PHONY: gradescope
+gradescope: $(STAMP)
+	$(BIN)/python -m autograder.gradescope.build --out build/

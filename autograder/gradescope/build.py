@@ -1,0 +1,97 @@
+"""Build Gradescope's ``autograder.zip``: ``python -m autograder.gradescope.build --out DIR``.
+
+The zip holds, at its root, ``setup.sh`` and ``run_autograder`` (mode 755)
+and the project's source: ``pyproject.toml``, the ``README.md`` it names
+(pip needs it to install the project), and ``kinlib/``, ``autograder/`` and
+``data/`` without caches. No tests, no venv, no notebooks.
+
+The zip is reproducible: entries sorted by name, every timestamp
+1980-01-01 00:00, fixed permissions (755 for the two scripts, 644 for the
+rest), fixed compression; the same tree gives the same bytes.
+
+``--course-data DIR`` also bundles the course's rigs as ``course-data/``
+(``run_autograder`` then points the grader at them, so Gradescope grades the
+course-rig cases as the TA's CLI does where ../shared is present). Off by
+default: the course's data must not be handed out, and an autograder zip is
+uploaded to a third party; bundle them only where the course allows it.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import zipfile
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+HERE = Path(__file__).resolve().parent
+SCRIPTS = ("setup.sh", "run_autograder")
+FILES = ("pyproject.toml", "README.md")
+FOLDERS = ("kinlib", "autograder", "data")
+TIMESTAMP = (1980, 1, 1, 0, 0, 0)
+SKIPPED_DIRS = {"__pycache__", ".ipynb_checkpoints", ".pytest_cache", ".hypothesis"}
+SKIPPED_SUFFIXES = (".pyc", ".pyo", ".egg-info")
+
+
+def _kept(path: Path, top: Path) -> bool:
+    parts = path.relative_to(top).parts
+    if any(part.startswith(".") or part in SKIPPED_DIRS or part.endswith(".egg-info")
+           for part in parts):
+        return False
+    return path.is_file() and not path.name.endswith(SKIPPED_SUFFIXES)
+
+
+def entries(repo: Path = REPO, course_data: Path | None = None) -> dict[str, tuple[Path, int]]:
+    """``{name in the zip: (file, mode)}`` for everything the zip holds."""
+    found = {name: (HERE / name, 0o755) for name in SCRIPTS}
+    for name in FILES:
+        found[name] = (repo / name, 0o644)
+    for folder in FOLDERS:
+        for path in sorted((repo / folder).rglob("*")):
+            if _kept(path, repo):
+                found[path.relative_to(repo).as_posix()] = (path, 0o644)
+    if course_data is not None:
+        for path in sorted(Path(course_data).iterdir()):
+            if path.is_file() and not path.name.startswith("."):
+                found[f"course-data/{path.name}"] = (path, 0o644)
+    missing = [str(path) for path, _ in found.values() if not path.is_file()]
+    if missing:
+        raise FileNotFoundError(f"autograder.zip: missing {', '.join(missing)}")
+    return dict(sorted(found.items()))
+
+
+def build(out, repo: Path = REPO, course_data: Path | None = None) -> Path:
+    """Write ``out/autograder.zip`` and return its path."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    target = out / "autograder.zip"
+    partial = target.with_suffix(".zip.partial")
+    with zipfile.ZipFile(partial, "w") as archive:
+        for name, (path, mode) in entries(repo, course_data).items():
+            info = zipfile.ZipInfo(name, date_time=TIMESTAMP)
+            info.create_system = 3                      # Unix, so the mode counts
+            info.external_attr = (0o100000 | mode) << 16
+            info.compress_type = zipfile.ZIP_DEFLATED
+            archive.writestr(info, path.read_bytes(), compress_type=zipfile.ZIP_DEFLATED,
+                             compresslevel=9)
+    partial.replace(target)
+    return target
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m autograder.gradescope.build",
+                                     description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", required=True, metavar="DIR", help="folder for autograder.zip")
+    parser.add_argument("--course-data", metavar="DIR", type=Path, default=None,
+                        help="also bundle the course rigs in DIR as course-data/ (see above)")
+    args = parser.parse_args(argv)
+    if args.course_data is not None and not args.course_data.is_dir():
+        parser.error(f"--course-data: no such folder {args.course_data}")
+    target = build(args.out, course_data=args.course_data)
+    with zipfile.ZipFile(target) as archive:
+        count = len(archive.infolist())
+    print(f"wrote {target} ({count} files, {target.stat().st_size / 1e6:.1f} MB)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,400 @@
+"""nbgrader's front end: the grader's cases, run in the notebook's own kernel.
+
+An autograded test cell of the workbook is, for each assignment function::
+
+    # forward_kinematics: the grader's cases (12 points)
+    ### BEGIN HIDDEN TESTS
+    import importlib
+    importlib.import_module("autograder.nbgrader_tests").points("forward_kinematics", forward_kinematics)
+    ### END HIDDEN TESTS
+
+(``test_cell_source(name)`` writes it; ``test_cell(name)`` the whole cell with
+its nbgrader metadata: ``grade=True``, ``points=POINTS[name]``.)
+
+Partial credit
+--------------
+nbgrader 0.9 scores a grade cell from its outputs (``nbgrader.utils.
+determine_grade``): an error, or anything written to stderr, gives 0; an
+``execute_result`` that reads as one number gives that many points; no result
+gives full points. ``points()`` is the cell's last expression and returns
+the function's score, so the cell is worth exactly what the CLI gives the
+function. The equality is by construction, not by calibration:
+
+* the cases are the same objects (``cases_for(name, seed)``, same seed);
+* each case's reply is built by the sandbox child's own ``run_case``, and every
+  value crosses the same JSON encoding the sandbox's channel uses (callables
+  included, both ways), so the function sees copies exactly as it would there;
+* replies are judged by ``grade.judge`` (the CLI's judge);
+* the score is summed and rounded like ``Report.by_function`` (same order,
+  ``round(..., 6)``), and nbgrader stores the float it reads back from its
+  ``repr``, which round-trips exactly.
+
+``points()`` never raises for a wrong answer (that would give 0 for the cell)
+and keeps everything the student's code prints (stdout and stderr, warnings
+too) out of the cell's output, as the child does, so a stray warning cannot
+zero the cell. ``check()`` is the all-or-nothing variant: it raises
+AssertionError naming the failed cases (for cells worth all or nothing, or a
+student's own test cell).
+
+What is not the sandbox
+-----------------------
+There is no sandbox here: the function runs in the kernel nbgrader started,
+which already ran the whole notebook (nbgrader runs untrusted code in its
+kernel in any case; run ``nbgrader autograde`` itself in a container). The
+limits the sandbox enforces are imitated only in part: each case gets the
+CLI's wall-time limit (5 s, by SIGALRM when ``points`` runs in the main
+thread, which is where a kernel runs cells), and after a time-out the rest of
+the function's cases are skipped once it has used 20 s, as the runner does;
+CPU, memory and file-size limits do not apply, and nbgrader's own per-cell
+timeout (``ExecutePreprocessor.timeout``, 30 s by default) still applies and
+gives 0 for the cell. Two more differences can make scores differ, for
+submissions that do odd things: the kernel ran every cell of the notebook,
+while the CLI keeps only definitions (imports, defs, classes, assignments that
+call nothing), so a function that relies on a global computed by a call sees
+it here but not there; a KeyboardInterrupt (nbgrader's timeout) is not
+caught, so the cell fails; and the kernel can import ``autograder`` (the
+reference included), which the sandboxed child cannot, so a notebook that
+imports the reference scores here and gets 0 from the CLI. The CLI is the
+authority where the two differ.
+"""
+from __future__ import annotations
+
+import contextlib
+import inspect
+import json
+import re
+import signal
+import sys
+import threading
+import time
+import traceback
+from pathlib import Path
+
+import kinlib.assignment as _stubs
+from kinlib.assignment import FUNCTION_NAMES
+
+from . import reference
+from .cases import DEFAULT_SEED, POINTS, cases_for
+from .grade import CaseResult, judge
+from .runner import Limits
+from .sandbox.child import TRACEBACK_LIMIT, CappedWriter, Link, Remote, _one_line, run_case
+from .sandbox.protocol import decode, encode
+
+__all__ = ["check", "points", "run_cases", "score_of", "table", "test_cell_source",
+           "test_cell", "solution_source", "solution_cell"]
+
+REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
+_MISSING = object()
+
+
+# ---- running the cases in this process -----------------------------------------
+
+def _wire(message):
+    """``message`` as the other end of the sandbox's channel reads it (a JSON round trip)."""
+    return json.loads(json.dumps(message, allow_nan=True))
+
+
+class _CaseTimeout(BaseException):
+    """Raised by the alarm when a case runs past its wall-time limit."""
+
+
+class _InProcessLink(Link):
+    """The child's ``Link`` with the grader in the same process.
+
+    The child side (``register``, ``callable_for``, ``Remote`` proxies) is the
+    child's own code; the grader side repeats ``runner._serve_call`` and
+    ``runner._call_child``: every argument and value crosses as the JSON the
+    channel would carry, and errors come back as the same RuntimeErrors.
+    """
+
+    def __init__(self):
+        self.local = {}       # child's callables handed to the grader ("child:N")
+        self.grader = {}      # the grader's: "reference:NAME", "case:N", "grader:N"
+
+    def start_case(self, references: dict, callbacks: dict):
+        """A fresh set of grader callables for one case (runner.Callables)."""
+        self.grader = {f"reference:{name}": f for name, f in references.items()}
+        self.grader.update(callbacks)
+
+    def _grader_register(self, function) -> str:
+        key = f"grader:{len(self.grader)}"
+        self.grader[key] = function
+        return key
+
+    def _grader_callable(self, key):
+        if key in self.grader:
+            return self.grader[key]
+        return lambda *args: self._call_child(key, args)
+
+    def _call_child(self, key, args):
+        """The grader calls a callable the submission gave it."""
+        message = _wire(encode(list(args), self._grader_register))
+        try:
+            function = self.local[key]
+            value = function(*decode(message, self.callable_for))
+            answer = _wire(encode(value, self.register))
+        except Exception as error:  # noqa: BLE001 - as Link.answer reports it
+            raise RuntimeError(f"a function of the submission raised {_one_line(error)}") from None
+        return decode(answer)
+
+    def call(self, remote_id, args):
+        """The submission calls a reference or a case's callable."""
+        message = _wire(encode(list(args), self.register))
+        function = self.grader.get(remote_id)
+        if function is None:
+            raise RuntimeError(f"no such grader function {remote_id!r}")
+        try:
+            value = function(*decode(message, self._grader_callable))
+            answer = _wire(encode(value, self._grader_register))
+        except Exception as error:  # noqa: BLE001 - as runner._serve_call reports it
+            raise RuntimeError(f"{type(error).__name__}: {error}"[:500]) from None
+        return decode(answer, self.callable_for)
+
+
+@contextlib.contextmanager
+def _references_in(function, name: str, link: _InProcessLink):
+    """The other nine assignment functions point at the reference while grading ``name``.
+
+    As the child's ``install_proxies``: in the function's globals and in
+    ``kinlib.assignment``; put back afterwards.
+    """
+    try:
+        namespace = getattr(inspect.unwrap(function), "__globals__", None)
+    except ValueError:
+        namespace = None
+    saved_namespace, saved_stubs = {}, {}
+    try:
+        for other in FUNCTION_NAMES:
+            if other == name:
+                continue
+            proxy = Remote(link, f"reference:{other}")
+            if namespace is not None:
+                saved_namespace[other] = namespace.get(other, _MISSING)
+                namespace[other] = proxy
+            saved_stubs[other] = getattr(_stubs, other)
+            setattr(_stubs, other, proxy)
+        yield
+    finally:
+        for other, value in saved_namespace.items():
+            if value is _MISSING:
+                namespace.pop(other, None)
+            else:
+                namespace[other] = value
+        for other, value in saved_stubs.items():
+            setattr(_stubs, other, value)
+
+
+@contextlib.contextmanager
+def _captured(writer: CappedWriter):
+    """What the case prints goes to ``writer`` (the child's stdout and stderr)."""
+    saved = sys.stdout, sys.stderr
+    sys.stdout = sys.stderr = writer
+    try:
+        yield
+    finally:
+        sys.stdout, sys.stderr = saved
+
+
+@contextlib.contextmanager
+def _time_limit(seconds: float):
+    """Raise _CaseTimeout after ``seconds`` of wall time.
+
+    By SIGALRM, so only in the main thread (where a kernel runs its cells),
+    and only when no other timer is running (pytest-timeout, say); elsewhere
+    the case is not timed and nbgrader's cell timeout is the only limit.
+    """
+    usable = (hasattr(signal, "setitimer")
+              and threading.current_thread() is threading.main_thread()
+              and signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0))
+    if not usable:
+        yield
+        return
+
+    def expire(signum, frame):
+        raise _CaseTimeout()
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def run_cases(function_name: str, function, seed: int = DEFAULT_SEED,
+              limits: Limits = Limits()) -> list[CaseResult]:
+    """Run and judge every case of ``function_name`` on ``function``, in this process."""
+    if function_name not in FUNCTION_NAMES:
+        raise ValueError(f"run_cases: function_name must be one of {FUNCTION_NAMES}, "
+                         f"got {function_name!r}")
+    cases = cases_for(function_name, seed)
+    results = []
+
+    def record(case, passed, feedback, output="", seconds=0.0):
+        results.append(CaseResult(
+            id=case.id, function=function_name, points=case.points if passed else 0.0,
+            max_points=case.points, passed=passed, feedback=feedback, visible=case.visible,
+            note=case.note, output=output, seconds=seconds))
+
+    if not callable(function):
+        for case in cases:
+            record(case, False, f"the submission does not define {function_name}()")
+        return results
+    references = {other: getattr(reference, other) for other in FUNCTION_NAMES
+                  if other != function_name}
+    link = _InProcessLink()
+    start = time.monotonic()
+    stopped = None
+    with _references_in(function, function_name, link):
+        for case in cases:
+            if stopped:
+                record(case, False, stopped)
+                continue
+            payload = _wire(case.payload())
+            link.start_case(references, case.callbacks)
+            writer = CappedWriter()
+            case_start = time.monotonic()
+            message, error = None, None
+            try:
+                with _captured(writer), _time_limit(limits.case_seconds):
+                    message = _wire(run_case(function, payload, link))
+            except _CaseTimeout:
+                error = f"took longer than {limits.case_seconds:g} s (wall time limit)"
+                if time.monotonic() - start > limits.function_seconds:
+                    stopped = (f"not run: {function_name} used up its "
+                               f"{limits.function_seconds:g} s of wall time on earlier cases")
+            except KeyboardInterrupt:
+                raise   # nbgrader's own timeout interrupts the kernel: let the cell fail
+            except BaseException as problem:  # noqa: BLE001 - SystemExit too, as in the child
+                trace = traceback.format_exc()[-TRACEBACK_LIMIT:]
+                error = f"raised {_one_line(problem)}\n{trace[-1200:]}"
+            seconds = time.monotonic() - case_start
+            passed, feedback = judge(case, message, error)
+            record(case, passed, feedback, writer.take(), seconds)
+    return results
+
+
+def score_of(results: list[CaseResult]) -> float:
+    """The function's score, summed and rounded as ``Report.by_function`` does."""
+    total = 0.0
+    for result in results:
+        total += result.points
+    return round(total, 6)
+
+
+def table(results: list[CaseResult], seed: int = DEFAULT_SEED) -> str:
+    """A short per-case table: pass/fail, points, case, first line of feedback."""
+    if not results:
+        return "no cases"
+    name = results[0].function
+    maximum = round(sum(r.max_points for r in results), 6)
+    lines = [f"{name}: {score_of(results):g} / {maximum:g} points "
+             f"({sum(r.passed for r in results)} of {len(results)} cases passed; seed {seed})"]
+    width = max(len(r.id.split("/", 1)[-1]) for r in results)
+    for r in results:
+        case = r.id.split("/", 1)[-1]
+        mark = "ok  " if r.passed else "FAIL"
+        hidden = " (hidden)" if not r.visible else ""
+        line = f"  {mark} {r.points:5.2f}/{r.max_points:<5.2f} {case:{width}s}"
+        if not r.passed:
+            first = (r.feedback.splitlines() or [""])[0]
+            line += f"  {first[:160]}{hidden}"
+        elif hidden:
+            line += hidden
+        lines.append(line)
+    return "\n".join(lines)
+
+
+def points(function_name: str, function, seed: int = DEFAULT_SEED, show: bool = True) -> float:
+    """The function's score on the grader's cases; the last expression of a test cell.
+
+    Prints the per-case table (unless ``show`` is false) and returns the
+    score, which nbgrader takes as the cell's partial credit. Never raises
+    for a wrong answer.
+    """
+    results = run_cases(function_name, function, seed)
+    if show:
+        print(table(results, seed))
+    return score_of(results)
+
+
+def check(function_name: str, function, seed: int = DEFAULT_SEED,
+          show: bool = True) -> tuple[float, float]:
+    """``(score, max_score)`` when every case passes; AssertionError otherwise."""
+    results = run_cases(function_name, function, seed)
+    if show:
+        print(table(results, seed))
+    failed = [r for r in results if not r.passed]
+    score, maximum = score_of(results), round(sum(r.max_points for r in results), 6)
+    if failed:
+        details = []
+        for r in failed:
+            feedback = "\n      ".join(r.feedback.splitlines()[:6])
+            details.append(f"  {r.id}: {feedback}" + (f"\n      printed: {r.output[:300]}"
+                                                       if r.output else ""))
+        raise AssertionError(f"{function_name}: {len(failed)} of {len(results)} cases failed "
+                             f"({score:g} / {maximum:g} points)\n" + "\n".join(details))
+    return score, maximum
+
+
+# ---- cells for the workbook's notebooks --------------------------------------
+
+def test_cell_source(function_name: str, seed: int | None = None, hidden: bool = True) -> str:
+    """Source of the autograded test cell for ``function_name``.
+
+    The call sits between ``### BEGIN/END HIDDEN TESTS`` (unless ``hidden``
+    is false): students, who do not have ``autograder``, see only the comment;
+    ``nbgrader autograde`` puts the call back. There is no ``from autograder
+    import ...``: the CLI keeps a notebook's imports, and the sandboxed child
+    cannot import ``autograder``, so grading an autograded notebook (tests put
+    back) with the CLI would fail to load; an expression is dropped instead.
+    """
+    if function_name not in FUNCTION_NAMES:
+        raise ValueError(f"test_cell_source: unknown function {function_name!r}")
+    seed_argument = "" if seed is None else f", seed={int(seed)}"
+    body = ("import importlib\n"
+            f'importlib.import_module("autograder.nbgrader_tests").points('
+            f'"{function_name}", {function_name}{seed_argument})')
+    header = f"# {function_name}: the grader's cases ({POINTS[function_name]} points)"
+    if hidden:
+        body = f"### BEGIN HIDDEN TESTS\n{body}\n### END HIDDEN TESTS"
+    return f"{header}\n{body}"
+
+
+def test_cell(function_name: str, seed: int | None = None, hidden: bool = True):
+    """The autograded test cell (an nbformat code cell with nbgrader metadata)."""
+    import nbformat
+    cell = nbformat.v4.new_code_cell(test_cell_source(function_name, seed, hidden))
+    cell.metadata["nbgrader"] = {"grade": True, "solution": False, "locked": True,
+                                 "points": POINTS[function_name],
+                                 "grade_id": f"test_{function_name}", "schema_version": 3}
+    return cell
+
+
+_DROPPED = re.compile(r"^(from \.\S* import .*|from kinlib\.assignment import \w+ as _stub"
+                      r"|@specified_by\(.*\))$")
+
+
+def solution_source(function_name: str) -> str:
+    """The reference of ``function_name`` as a student would write it in a notebook.
+
+    ``autograder/reference/<name>.py`` without its relative imports, the stub
+    import and the ``@specified_by`` decorator: the other assignment functions
+    are then called by their global names.
+    """
+    if function_name not in FUNCTION_NAMES:
+        raise ValueError(f"solution_source: unknown function {function_name!r}")
+    text = (REFERENCE_DIR / f"{function_name}.py").read_text(encoding="utf-8")
+    kept = [line for line in text.splitlines() if not _DROPPED.match(line)]
+    return re.sub(r"\n{3,}", "\n\n\n", "\n".join(kept)).strip() + "\n"
+
+
+def solution_cell(function_name: str, source: str | None = None):
+    """An nbgrader answer cell holding ``source`` (the reference by default) as the solution."""
+    import nbformat
+    source = solution_source(function_name) if source is None else source
+    cell = nbformat.v4.new_code_cell(f"### BEGIN SOLUTION\n{source.rstrip()}\n### END SOLUTION")
+    cell.metadata["nbgrader"] = {"grade": False, "solution": True, "locked": False,
+                                 "grade_id": f"answer_{function_name}", "schema_version": 3}
+    return cell
