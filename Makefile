@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: lab test data golden optima visible grade bench clean-venv
+.PHONY: lab test data golden optima visible release grade bench clean-venv
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -36,6 +36,10 @@ optima: $(STAMP)
 ## visible: recompute the visible cases students check themselves with (kinlib/visible_cases.json)
 visible: $(STAMP)
 	$(BIN)/python -m autograder.visible write
+
+## release: the student bundle in build/release (nbgrader strips the solutions; no autograder)
+release: $(STAMP)
+	$(BIN)/python -m autograder.release --out build/release
 
 ## grade: grade submissions, e.g. make grade SUBMISSIONS="subs/*.ipynb" OUT=grades
 grade: $(STAMP)

@@ -18,7 +18,7 @@ import numpy as np
 from .bone import Bone
 from .serialize import decode
 from .toy_energies import rebuild
-from .workbook import solution
+from .workbook import not_written_message, solution
 
 CASES_FILE = Path(__file__).with_name("visible_cases.json")
 FIELDS = ("parent_index", "weight_index", "rest_T", "length", "xzx", "xzx_min", "xzx_max")
@@ -124,8 +124,9 @@ def check(name: str, verbose: bool = True) -> int:
     for case in cases:
         try:
             problem = _run(name, case, function)
-        except NotImplementedError:
-            raise
+        except NotImplementedError as error:
+            # A released answer cell raises a bare NotImplementedError: say where to go.
+            raise NotImplementedError(str(error) or not_written_message(name)) from None
         except Exception as error:  # noqa: BLE001 - reported like a failed case
             problem = f"raised {type(error).__name__}: {error}"
         if problem:

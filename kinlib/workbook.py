@@ -180,7 +180,7 @@ def _late(name):
     return call
 
 
-def _stub_message(name: str) -> str:
+def not_written_message(name: str) -> str:
     from .assignment._not_written import NOTEBOOKS
     return f"{name} is not written yet: fill it in in notebooks/{NOTEBOOKS[name]}"
 
@@ -192,6 +192,6 @@ def try_call(name: str, *args):
         return solution(name)(*args), None
     except NotImplementedError as error:
         # A released answer cell raises a bare NotImplementedError: say where to go.
-        return None, str(error) or _stub_message(name)
+        return None, str(error) or not_written_message(name)
     except Exception as error:  # noqa: BLE001 - a student's bug must not kill the widget
         return None, f"{name} raised {type(error).__name__}: {error}"

@@ -7,8 +7,6 @@ forward_kinematics; a bug in line_search), ``nbgrader autograde``; then the
 gradebook's per-cell scores are compared, function by function, with
 ``grade_submission`` on the same submitted notebooks.
 """
-import os
-import subprocess
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -19,6 +17,7 @@ import pytest
 from autograder import nbgrader_tests
 from autograder.cases import POINTS
 from autograder.grade import grade_submission
+from autograder.nbgrader_course import course_environment, run_nbgrader, scripts_path, write_course_config
 from kinlib.assignment import FUNCTION_NAMES
 
 COURSE = "kinematics"
@@ -30,37 +29,8 @@ BUGS = {  # student -> (function, what to replace, replacement)
 }
 
 
-def _nbgrader() -> list[str]:
-    script = Path(sys.executable).with_name("nbgrader")
-    return [str(script)] if script.exists() else [sys.executable, "-m", "nbgrader"]
-
-
-def _bin_path() -> str:
-    return os.pathsep.join([str(Path(sys.executable).parent), os.environ.get("PATH", "")])
-
-
-def _environment(root: Path) -> dict:
-    env = dict(os.environ)
-    home = root / "home"
-    for name, folder in (("HOME", "home"), ("JUPYTER_CONFIG_DIR", "home/jupyter-config"),
-                         ("JUPYTER_DATA_DIR", "home/jupyter-data"),
-                         ("JUPYTER_RUNTIME_DIR", "home/jupyter-runtime"),
-                         ("IPYTHONDIR", "home/ipython"), ("MPLCONFIGDIR", "home/mpl")):
-        (root / folder).mkdir(parents=True, exist_ok=True)
-        env[name] = str(root / folder)
-    env.pop("JUPYTER_PATH", None)
-    env.pop("JUPYTER_CONFIG_PATH", None)
-    env["XDG_CACHE_HOME"] = str(home / ".cache")
-    env["MPLBACKEND"] = "Agg"
-    env["PATH"] = _bin_path()   # nbgrader runs `alembic` from PATH
-    return env
-
-
 def _run(command: list[str], root: Path, env: dict):
-    done = subprocess.run(_nbgrader() + command, cwd=root, env=env, capture_output=True,
-                          text=True, timeout=300)
-    assert done.returncode == 0, f"nbgrader {' '.join(command)} failed:\n{done.stdout}\n{done.stderr}"
-    return done
+    return run_nbgrader(command, root, env, timeout=300)
 
 
 def source_notebook():
@@ -94,15 +64,8 @@ def submission(release, bug):
 @pytest.fixture(scope="module")
 def course(tmp_path_factory):
     root = tmp_path_factory.mktemp("nbgrader-course")
-    env = _environment(root)
-    (root / "nbgrader_config.py").write_text(
-        "c = get_config()\n"
-        f"c.CourseDirectory.course_id = {COURSE!r}\n"
-        f"c.CourseDirectory.root = {str(root)!r}\n"
-        f"c.CourseDirectory.db_url = {'sqlite:///' + str(root / 'gradebook.db')!r}\n"
-        f"c.Exchange.root = {str(root / 'exchange')!r}\n"
-        "c.Execute.timeout = 120\n")
-    (root / "exchange").mkdir()
+    env = course_environment(root)
+    write_course_config(root, COURSE)
     source = root / "source" / ASSIGNMENT
     source.mkdir(parents=True)
     nbformat.write(source_notebook(), source / f"{ASSIGNMENT}.ipynb")
@@ -148,7 +111,7 @@ def test_gradebook_scores_equal_the_cli_scores(course, monkeypatch):
     from nbgrader.api import Gradebook
 
     course, cli_results = course
-    monkeypatch.setenv("PATH", _bin_path())
+    monkeypatch.setenv("PATH", scripts_path())
 
     db_url = "sqlite:///" + str(course / "gradebook.db")
     with Gradebook(db_url, course_id=COURSE) as gradebook:

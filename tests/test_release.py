@@ -1,0 +1,115 @@
+"""make release: a student bundle without solutions that works up to the first blank."""
+import json
+import shutil
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+from nbclient.exceptions import CellExecutionError
+
+from autograder.cases import POINTS
+from autograder.nbgrader_course import course_environment, run_nbgrader, write_course_config
+from autograder.release import build_release, find_solutions
+from conftest import REPO
+
+RELEASED = ["01-welcome", "02-bones-and-euler-angles", "03-forward-kinematics", "04-keyframes",
+            "05-skinning", "06-ik-energy-and-jacobian", "07-ik-solver"]
+
+
+@pytest.fixture(scope="module")
+def bundle(tmp_path_factory):
+    return build_release(tmp_path_factory.mktemp("release") / "bundle")
+
+
+def test_bundle_has_the_notebooks_kinlib_data_and_student_files_but_no_autograder(bundle):
+    assert sorted(p.stem for p in (bundle / "notebooks").glob("*.ipynb")) == RELEASED
+    for name in ("kinlib/__init__.py", "kinlib/visible_cases.json", "data/hand.json",
+                 "data/ik-optima.json", "README.md", "pyproject.toml", "environment.yml", "Makefile"):
+        assert (bundle / name).is_file(), name
+    assert not (bundle / "autograder").exists()
+    assert "autograder" not in (bundle / "pyproject.toml").read_text()
+
+
+def test_bundle_contains_no_solution_and_the_scan_would_find_one(bundle, tmp_path):
+    assert find_solutions(bundle) == []
+    # The scan is not blind: it finds every function's solution in the source notebooks ...
+    leaks = find_solutions(REPO / "notebooks" / "source")
+    for name in POINTS:
+        assert any(name[:10] in leak or "solution lines" in leak for leak in leaks)
+    assert sum("solution lines" in leak for leak in leaks) >= 10
+    # ... and a solution pasted into a copy of the bundle.
+    copy = shutil.copytree(bundle, tmp_path / "copy")
+    reference = (REPO / "autograder" / "reference" / "forward_kinematics.py").read_text()
+    (copy / "kinlib" / "helpers.py").write_text(reference)
+    assert any("helpers.py" in leak for leak in find_solutions(copy))
+
+
+def test_released_answer_cells_are_blank_and_tests_hidden(bundle):
+    for path in sorted((bundle / "notebooks").glob("*.ipynb")):
+        notebook = nbformat.read(path, as_version=4)
+        for cell in notebook.cells:
+            grade_id = cell.metadata.get("nbgrader", {}).get("grade_id", "")
+            if grade_id.startswith("answer-"):
+                assert "YOUR CODE HERE" in cell.source and "@student" in cell.source
+            if grade_id.startswith("tests-"):
+                assert "points(" not in cell.source
+
+
+def _run(path, bundle, tmp_path, monkeypatch):
+    monkeypatch.setenv("PYTHONPATH", str(bundle))   # the bundle's kinlib, not the repo's
+    monkeypatch.setenv("KINLIB_ANSWERS", str(tmp_path / "my-answers"))
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    notebook = nbformat.read(path, as_version=4)
+    client = NotebookClient(notebook, timeout=300, kernel_name="python3",
+                            resources={"metadata": {"path": str(tmp_path)}})
+    try:
+        client.execute()
+    except CellExecutionError as error:
+        return notebook, str(error)
+    return notebook, None
+
+
+@pytest.mark.parametrize("name", RELEASED)
+def test_released_notebook_runs_to_its_first_blank_and_says_where(name, bundle, tmp_path, monkeypatch):
+    notebook, error = _run(bundle / "notebooks" / f"{name}.ipynb", bundle, tmp_path, monkeypatch)
+    if name == "01-welcome":
+        assert error is None
+        return
+    assert error is not None and "is not written yet: fill it in in notebooks/" in error
+    failed = [c for c in notebook.cells if c.cell_type == "code"
+              and any(o.output_type == "error" for o in c.get("outputs", []))]
+    assert len(failed) == 1
+    assert failed[0].metadata["nbgrader"]["grade_id"].startswith("check-")
+    first_check = next(c for c in notebook.cells
+                       if c.metadata.get("nbgrader", {}).get("grade_id", "").startswith("check-"))
+    assert failed[0] is first_check
+    json.dumps(notebook)  # outputs are plain JSON
+
+
+def test_nbgrader_gives_the_source_full_marks_and_the_untouched_release_zero(tmp_path):
+    from nbgrader.api import Gradebook
+
+    root = tmp_path / "course"
+    root.mkdir()
+    env = course_environment(root)
+    write_course_config(root, "kinematics-workbook", timeout=300)
+    source = root / "source" / "workbook"
+    shutil.copytree(REPO / "notebooks" / "source", source)
+    run_nbgrader(["generate_assignment", "workbook"], root, env)
+    shutil.copytree(source, root / "submitted" / "teacher" / "workbook")
+    shutil.copytree(root / "release" / "workbook", root / "submitted" / "blank" / "workbook")
+    run_nbgrader(["autograde", "workbook"], root, env)
+    with Gradebook("sqlite:///" + str(root / "gradebook.db"), course_id="kinematics-workbook") as book:
+        scores = {}
+        for student in ("teacher", "blank"):
+            grades = [g for nb in book.find_submission("workbook", student).notebooks for g in nb.grades
+                      if g.name.startswith("tests-")]
+            scores[student] = {g.name[len("tests-"):]: g.auto_score for g in grades}
+    assert scores["teacher"] == {name: float(points) for name, points in POINTS.items()}
+    assert scores["blank"] == {name: 0.0 for name in POINTS}
+    for student in ("teacher", "blank"):
+        for path in (root / "autograded" / student / "workbook").glob("*.ipynb"):
+            notebook = nbformat.read(path, as_version=4)
+            for cell in notebook.cells:
+                if cell.metadata.get("nbgrader", {}).get("grade_id", "").startswith("tests-"):
+                    assert not any(o.output_type == "error" for o in cell.outputs), (student, path.name)
