@@ -3,27 +3,39 @@
 The child (``autograder/sandbox/child.py``) sees only the Python
 installation, numpy, ``kinlib``, its own two modules and the submission.
 Where Debian's ``bubblewrap`` is installed the child runs in it: no network,
-a read-only system, its own /tmp, its own process tree, an empty
-environment, and none of the reference, golden files, other submissions or
-grader state in view. Elsewhere it runs with the resource limits alone, and
-``sandbox_description()`` says so.
+no capabilities, a read-only system (and /proc), its own small /tmp, its own
+process tree, an empty environment, and none of the reference, golden
+files, other submissions or grader state in view. Elsewhere it runs with the
+resource limits alone, and ``sandbox_description()`` says so.
 
 Limits, in every mode: CPU seconds, address space, size of files written,
-wall time per case and for loading; printed output is cut to a few KB per
-case. A case that hangs or crashes the child costs that case; the child is
+open files, wall time per case and for loading; printed output is cut to a
+few KB per case. A case that hangs or crashes the child costs that case; the child is
 started again for the cases after it.
+
+Nothing the child sends is trusted (tests/test_grader_hostile.py): a
+message may be forged, huge, nested a million deep, or never finished; the
+child may stop reading, or make the grader's references compute for hours.
+The grader's waits, writes and its own work for a case all end at the
+case's deadline, and the texts it keeps from the child are cut to size.
+The child's self-reports (its inputs changed, its result shares memory)
+are as trustworthy as the submission, which runs in the same process.
 """
 from __future__ import annotations
 
+import contextlib
+import functools
 import json
 import os
 import resource
+import secrets
 import select
 import shutil
 import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,6 +45,11 @@ from .sandbox.protocol import MAX_MESSAGE_BYTES, decode, encode
 PACKAGE = Path(__file__).resolve().parent
 KINLIB = PACKAGE.parent / "kinlib"
 CHILD_PACKAGE = PACKAGE / "sandbox"
+# Texts from the child are cut grader-side too: the child's own caps are
+# code the submission can patch (its output, error messages, tracebacks).
+OUTPUT_CHARACTERS = 5000
+MESSAGE_CHARACTERS = 1000
+MARKER_VARIABLE = "KIN_GRADER_CHILD"   # limits-only: finds the child's descendants (see _kill_marked)
 
 
 @dataclass(frozen=True)
@@ -44,6 +61,8 @@ class Limits:
     memory_bytes: int = 2 * 2**30     # address space of the child
     file_bytes: int = 16 * 2**20      # largest file the child may write
     processes: int = 64               # RLIMIT_NPROC (not enforced for root; see notes)
+    open_files: int = 64              # RLIMIT_NOFILE: bounds memfds and pipes x file_bytes
+    tmp_bytes: int = 64 * 2**20       # size of the sandbox's /tmp (bubblewrap; tmpfs is RAM)
 
 
 def bubblewrap() -> str | None:
@@ -51,9 +70,20 @@ def bubblewrap() -> str | None:
     path = shutil.which("bwrap")
     if path is None:
         return None
-    probe = subprocess.run([path, "--ro-bind", "/", "/", "--unshare-all", "true"],
+    # With the options _bwrap_command needs (all in bubblewrap >= 0.2).
+    probe = subprocess.run([path, "--ro-bind", "/", "/", "--unshare-all", "--cap-drop", "ALL",
+                            "--proc", "/proc", "--remount-ro", "/proc", "true"],
                            capture_output=True, timeout=20)
     return path if probe.returncode == 0 else None
+
+
+@functools.lru_cache(maxsize=None)
+def bwrap_sizes_tmpfs(path: str) -> bool:
+    """Does this bwrap have --size (bubblewrap >= 0.7)? Without it the
+    sandbox's /tmp and /dev/shm are unbounded (tmpfs: the host's RAM)."""
+    probe = subprocess.run([path, "--ro-bind", "/", "/", "--size", "1048576", "--tmpfs", "/tmp", "true"],
+                           capture_output=True, timeout=20)
+    return probe.returncode == 0
 
 
 _BWRAP = "unknown"
@@ -72,7 +102,8 @@ def sandbox_description() -> str:
         return ("submissions run in bubblewrap: no network, read-only system, "
                 "no view of the reference or other files, plus resource limits")
     return ("bubblewrap not available: submissions run with resource limits only "
-            "(they could read files this user can read; install bubblewrap)")
+            "(they could read and write files this user can, and signal its processes; "
+            "install bubblewrap)")
 
 
 def _child_environment(python_path: str) -> dict:
@@ -86,10 +117,25 @@ def _child_environment(python_path: str) -> dict:
     return env
 
 
-def _bwrap_command(submission: Path, fds) -> list[str]:
-    command = [_BWRAP, "--unshare-all", "--die-with-parent", "--clearenv",
-               "--ro-bind", "/usr", "/usr", "--proc", "/proc", "--dev", "/dev",
-               "--tmpfs", "/tmp", "--chdir", "/tmp"]
+def _bwrap_command(submission: Path, fds, limits: Limits) -> list[str]:
+    # --cap-drop ALL: started by root, bwrap would otherwise leave the child
+    # every capability in its namespaces, and with CAP_SYS_ADMIN the child can
+    # remount the read-only binds writable (mount(MS_REMOUNT | MS_BIND)) and
+    # write the grader's own files (autograder/sandbox, kinlib) on the host.
+    # --remount-ro /proc: the child is still uid 0 of the host, and the kernel
+    # lets uid 0 write /proc/sys by file mode alone, capabilities or not
+    # (kernel.core_pattern = "|program" runs a program as root on the host);
+    # bwrap covers /proc/sys only if access(W_OK) on the folder succeeds, and
+    # the folder is mode 0555, so it may not. A read-only /proc also keeps the
+    # child from writing a uid_map for a nested user namespace. --size and --remount-ro / and /dev: every tmpfs is RAM of the
+    # host; the child may write only /tmp and /dev/shm, up to a size.
+    def size(limit):   # for the next --tmpfs
+        return ["--size", str(limit)] if bwrap_sizes_tmpfs(_BWRAP) else []
+
+    command = [_BWRAP, "--unshare-all", "--die-with-parent", "--clearenv", "--cap-drop", "ALL",
+               "--ro-bind", "/usr", "/usr", "--proc", "/proc", "--remount-ro", "/proc",
+               "--dev", "/dev", *size(2**20), "--tmpfs", "/dev/shm", "--remount-ro", "/dev",
+               *size(limits.tmp_bytes), "--tmpfs", "/tmp", "--chdir", "/tmp"]
     for name in ("lib", "lib64", "bin", "sbin"):
         top = Path("/") / name
         if top.is_symlink():
@@ -103,6 +149,7 @@ def _bwrap_command(submission: Path, fds) -> list[str]:
                 "--ro-bind", str(submission), "/sandbox/submission.py"]
     for key, value in _child_environment("/sandbox/lib").items():
         command += ["--setenv", key, value]
+    command += ["--remount-ro", "/"]   # last: the binds above need their mount points made first
     return command + [sys.executable, "-s", "-m", "grader_child.child", *map(str, fds)]
 
 
@@ -113,6 +160,7 @@ def _set_limits(limits: Limits):
                             (resource.RLIMIT_AS, limits.memory_bytes),
                             (resource.RLIMIT_FSIZE, limits.file_bytes),
                             (resource.RLIMIT_NPROC, limits.processes),
+                            (resource.RLIMIT_NOFILE, limits.open_files),
                             (resource.RLIMIT_CORE, 0)):
             resource.setrlimit(kind, (value, value))
     return apply
@@ -133,12 +181,19 @@ class Child:
         to_child_r, self._to_child = os.pipe()
         self._from_child, from_child_w = os.pipe()
         fds = (to_child_r, from_child_w)
+        self._marker = None
         if sandbox_mode() == "bubblewrap":
-            command, env = _bwrap_command(submission, fds), None
+            command = _bwrap_command(submission, fds, limits)
+            # bwrap itself gets a clean environment too: its process is pid 1 in
+            # the sandbox, and the child can read /proc/1/environ (--clearenv
+            # only cleans the child's own); with env=None it held the grader's.
+            env = _child_environment("/sandbox/lib")
             source = "/sandbox/submission.py"
         else:
             command = [sys.executable, "-s", "-m", "grader_child.child", *map(str, fds)]
             env, source = _child_environment(str(staging)), str(submission)
+            self._marker = secrets.token_hex(8)
+            env[MARKER_VARIABLE] = self._marker
         self.source = source
         self._stderr = tempfile.TemporaryFile()
         self.process = subprocess.Popen(
@@ -147,16 +202,28 @@ class Child:
             preexec_fn=_set_limits(limits), close_fds=True)
         os.close(to_child_r)
         os.close(from_child_w)
-        self._pending = b""
+        # Non-blocking, so that send() can give up at a deadline: a child that
+        # stops reading would otherwise hold the grader in os.write forever
+        # once a large answer (a reference's result) fills the pipe.
+        os.set_blocking(self._to_child, False)
+        self._pending = bytearray()   # (+= on bytes would copy up to 64 MB per chunk)
 
-    def send(self, message: dict):
+    def send(self, message: dict, deadline: float):
         data = json.dumps(message, allow_nan=True).encode() + b"\n"
-        try:
-            view = memoryview(data)
-            while view:
+        view = memoryview(data)
+        while view:
+            timeout = deadline - time.monotonic()
+            if timeout <= 0:
+                raise CaseTimeout()
+            _, writable, _ = select.select([], [self._to_child], [], timeout)
+            if not writable:
+                continue
+            try:
                 view = view[os.write(self._to_child, view):]
-        except (BrokenPipeError, OSError):
-            raise ChildGone(self.exit_description()) from None
+            except BlockingIOError:
+                continue
+            except OSError:   # BrokenPipeError and the like: the child is gone
+                raise ChildGone(self.exit_description()) from None
 
     def receive(self, deadline: float) -> dict:
         while b"\n" not in self._pending:
@@ -172,10 +239,12 @@ class Child:
             self._pending += chunk
             if len(self._pending) > MAX_MESSAGE_BYTES:
                 raise ChildGone("sent a message larger than 64 MB")
-        line, self._pending = self._pending.split(b"\n", 1)
+        end = self._pending.index(b"\n")
+        line = bytes(self._pending[:end])
+        del self._pending[:end + 1]
         try:
             message = json.loads(line)
-        except ValueError:
+        except (ValueError, RecursionError):  # RecursionError: "[[[[..." nested too deep
             raise ChildGone("sent something that is not a grader message") from None
         if not isinstance(message, dict) or "type" not in message:
             raise ChildGone("sent something that is not a grader message")
@@ -187,7 +256,10 @@ class Child:
         except subprocess.TimeoutExpired:
             return "stopped answering"
         if code < 0:
-            name = signal.Signals(-code).name
+            try:
+                name = signal.Signals(-code).name
+            except ValueError:  # real-time signals have no name: os.kill(pid, SIGRTMIN + 5)
+                name = f"signal {-code}"
             hint = {"SIGXCPU": " (CPU time limit)", "SIGKILL": " (killed)",
                     "SIGSEGV": " (crashed)"}.get(name, "")
             return f"the process was ended by {name}{hint}"
@@ -209,12 +281,72 @@ class Child:
         except ProcessLookupError:
             pass
         self.process.wait()
+        if self._marker:
+            _kill_marked(self._marker)
         for fd in (self._to_child, self._from_child):
             try:
                 os.close(fd)
             except OSError:
                 pass
         self._stderr.close()
+
+
+def _kill_marked(marker: str, rounds: int = 5):
+    """Limits-only mode: SIGKILL the child's descendants that left its process
+    group (os.setsid(), a double fork), found by the marker in their
+    environment. In bubblewrap the pid namespace ends them all instead.
+    Best effort: a process that execs with a new environment is not found."""
+    needle = f"{MARKER_VARIABLE}={marker}".encode()
+    for _ in range(rounds):   # again, for processes forked while we looked
+        found = False
+        for entry in os.listdir("/proc"):
+            if not entry.isdigit():
+                continue
+            try:
+                with open(f"/proc/{entry}/environ", "rb") as file:
+                    if needle in file.read().split(b"\0"):
+                        os.kill(int(entry), signal.SIGKILL)
+                        found = True
+            except OSError:   # gone already, or not ours to read
+                pass
+        if not found:
+            return
+
+
+@contextlib.contextmanager
+def _time_limit(deadline: float):
+    """Raise CaseTimeout when ``deadline`` passes, even inside the grader's own work.
+
+    The child can make the grader compute (a reference's Jacobian of a
+    3000-bone chain runs for minutes, all grader-side); reads and writes on
+    the pipes end at the deadline by themselves, this ends the computing.
+    It needs SIGALRM, so it works in the main thread only, and only when no
+    one else uses the timer; elsewhere the grader's own work is not timed.
+    """
+    usable = (threading.current_thread() is threading.main_thread()
+              and signal.getsignal(signal.SIGALRM) == signal.SIG_DFL
+              and signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0))
+    if not usable:
+        yield
+        return
+
+    def expire(signum, frame):
+        raise CaseTimeout()
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, max(deadline - time.monotonic(), 0.001))
+        yield
+    finally:
+        try:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+        finally:
+            signal.signal(signal.SIGALRM, previous)
+
+
+def _cut(text, limit: int) -> str:
+    text = str(text)
+    return text if len(text) <= limit else text[:limit] + f" [... {len(text) - limit} more characters]"
 
 
 @dataclass
@@ -257,25 +389,27 @@ def _serve_call(child: Child, message: dict, callables: Callables, deadline: flo
     try:
         function = callables.functions[message["id"]]
     except (KeyError, TypeError):
-        child.send({"type": "raise", "message": f"no such grader function {message.get('id')!r}"})
+        child.send({"type": "raise", "message": _cut(f"no such grader function {message.get('id')!r}",
+                                                     MESSAGE_CHARACTERS)}, deadline)
         return
     try:
         value = function(*decode(message["args"], child_callable))
-        child.send({"type": "return", "value": encode(value, callables.register)})
+        child.send({"type": "return", "value": encode(value, callables.register)}, deadline)
     except (ChildGone, CaseTimeout):
         raise
     except Exception as error:  # noqa: BLE001 - the child's own arguments made it fail
-        child.send({"type": "raise", "message": f"{type(error).__name__}: {error}"[:500]})
+        child.send({"type": "raise", "message": f"{type(error).__name__}: {error}"[:500]}, deadline)
 
 
 def _call_child(child, key, args, callables, deadline):
-    child.send({"type": "call", "id": key, "args": encode(list(args), callables.register)})
+    child.send({"type": "call", "id": key, "args": encode(list(args), callables.register)}, deadline)
     while True:
         message = child.receive(deadline)
         if message["type"] == "return":
-            return decode(message["value"])
+            return decode(message.get("value"))
         if message["type"] == "raise":
-            raise RuntimeError(f"a function of the submission raised {message['message']}")
+            raise RuntimeError("a function of the submission raised "
+                               + _cut(message.get("message"), MESSAGE_CHARACTERS))
         if message["type"] == "call":
             _serve_call(child, message, callables, deadline)
         else:
@@ -324,11 +458,12 @@ def run_function(submission: Path, function: str, cases: list[dict], references:
 def _run_in_child(child, function, cases, references, callbacks_for, limits, result):
     """Run cases until done or the child dies; return the cases not yet run."""
     proxies = sorted(references)
-    child.send({"type": "job", "source": child.source, "function": function,
-                "proxies": proxies, "cases": [{k: v for k, v in c.items() if k != "grader"}
-                                              for c in cases]})
+    load_deadline = time.monotonic() + limits.load_seconds
     try:
-        message = child.receive(time.monotonic() + limits.load_seconds)
+        child.send({"type": "job", "source": child.source, "function": function,
+                    "proxies": proxies, "cases": [{k: v for k, v in c.items() if k != "grader"}
+                                                  for c in cases]}, load_deadline)
+        message = child.receive(load_deadline)
     except CaseTimeout:
         result.problem = f"loading the submission took longer than {limits.load_seconds:g} s"
         return []
@@ -336,7 +471,7 @@ def _run_in_child(child, function, cases, references, callbacks_for, limits, res
         result.problem = f"loading the submission failed: {gone}"
         return []
     if message["type"] == "load_error":
-        result.problem = (f"loading the submission raised {message.get('message')}\n"
+        result.problem = (f"loading the submission raised {_cut(message.get('message'), MESSAGE_CHARACTERS)}\n"
                           f"{str(message.get('traceback', ''))[-1500:]}")
         return []
     if message["type"] == "missing":
@@ -349,25 +484,26 @@ def _run_in_child(child, function, cases, references, callbacks_for, limits, res
         deadline = start + limits.case_seconds
         callables = Callables(references, callbacks_for(case))
         try:
-            while True:
-                message = child.receive(deadline)
-                kind = message["type"]
-                if kind == "call":
-                    _serve_call(child, message, callables, deadline)
-                elif kind == "start":
-                    continue
-                elif kind in ("result", "error"):
-                    if message.get("case") != case["id"]:
-                        raise ChildGone("answered for another case")
-                    run.output = str(message.get("output", ""))
-                    if kind == "result":
-                        run.reply = message
+            with _time_limit(deadline):   # also ends the grader's own work for the child
+                while True:
+                    message = child.receive(deadline)
+                    kind = message["type"]
+                    if kind == "call":
+                        _serve_call(child, message, callables, deadline)
+                    elif kind == "start":
+                        continue
+                    elif kind in ("result", "error"):
+                        if message.get("case") != case["id"]:
+                            raise ChildGone("answered for another case")
+                        run.output = _cut(message.get("output", ""), OUTPUT_CHARACTERS)
+                        if kind == "result":
+                            run.reply = message
+                        else:
+                            run.error = (f"raised {_cut(message.get('message'), MESSAGE_CHARACTERS)}\n"
+                                         f"{str(message.get('traceback', ''))[-1200:]}")
+                        break
                     else:
-                        run.error = (f"raised {message.get('message')}\n"
-                                     f"{str(message.get('traceback', ''))[-1200:]}")
-                    break
-                else:
-                    raise ChildGone(f"sent {kind!r} in the middle of a case")
+                        raise ChildGone(f"sent {_cut(kind, 100)!r} in the middle of a case")
         except CaseTimeout:
             run.error = f"took longer than {limits.case_seconds:g} s (wall time limit)"
             run.seconds = time.monotonic() - start
