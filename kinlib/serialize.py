@@ -48,6 +48,22 @@ def encode(value, register_callable=None):
     return {"__unencodable__": type(value).__name__}
 
 
+def _numeric_dtype(name):
+    """The dtype named ``name`` if it is a plain number type, else ValueError.
+
+    The name is whatever the sender wrote: a forged ``"S1000000000"`` would
+    make the receiver allocate 1 GB per entry. encode() only ever sends
+    b, i, u, f kinds, so nothing legitimate is refused.
+    """
+    try:
+        dtype = np.dtype(name) if isinstance(name, str) else None
+    except TypeError:   # not a dtype at all
+        dtype = None
+    if dtype is None or dtype.kind not in "biuf" or dtype.itemsize > 16:
+        raise ValueError(f"an array of dtype {str(name)[:40]!r}: only numbers cross")
+    return dtype
+
+
 def decode(value, make_callable=None):
     """Inverse of :func:`encode`; callables become ``make_callable(id)``."""
     if isinstance(value, list):
@@ -55,7 +71,7 @@ def decode(value, make_callable=None):
     if not isinstance(value, dict):
         return value
     if "__ndarray__" in value:
-        array = _array(value["__ndarray__"], dtype=value.get("dtype", "float64"))
+        array = _array(value["__ndarray__"], dtype=_numeric_dtype(value.get("dtype", "float64")))
         return array.reshape(value["shape"]) if "shape" in value else array
     if "__bone__" in value:
         fields = {k: decode(v) for k, v in value["__bone__"].items() if k in BONE_FIELDS}

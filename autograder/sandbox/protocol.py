@@ -5,42 +5,9 @@ arrays, Bones, tuples and callables by id).
 """
 import json
 
-import numpy as np
-
-from kinlib.serialize import BONE_FIELDS, Unencodable, encode  # noqa: F401 - re-exported
-from kinlib.serialize import decode as _decode
+from kinlib.serialize import BONE_FIELDS, Unencodable, decode, encode  # noqa: F401 - re-exported
 
 MAX_MESSAGE_BYTES = 64 * 2**20   # one line; larger ones are refused
-
-
-def decode(value, make_callable=None):
-    """``kinlib.serialize.decode``, refusing arrays whose dtype is not a plain number.
-
-    The dtype of an ``__ndarray__`` is whatever the sender wrote: a forged
-    answer naming ``"S1000000000"`` made the grader allocate 1 GB per entry
-    (and "U..." or a structured dtype the same). encode() never sends
-    anything but b, i, u, f, so nothing legitimate is refused.
-    """
-    pending = [value]
-    while pending:   # iterative: the nesting may be as deep as JSON allows
-        item = pending.pop()
-        if isinstance(item, list):
-            pending.extend(item)
-        elif isinstance(item, dict):
-            if "__ndarray__" in item:   # (its entries are numbers or fail to convert)
-                _check_dtype(item.get("dtype", "float64"))
-            else:
-                pending.extend(item.values())
-    return _decode(value, make_callable)
-
-
-def _check_dtype(name):
-    try:
-        dtype = np.dtype(name) if isinstance(name, str) else None
-    except TypeError:   # not a dtype at all
-        dtype = None
-    if dtype is None or dtype.kind not in "biuf" or dtype.itemsize > 16:
-        raise ValueError(f"an array of dtype {str(name)[:40]!r}: only numbers cross")
 
 
 class Channel:
