@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: lab test data golden optima visible release grade bench clean-venv
+.PHONY: lab demo notebooks test data golden optima visible release grade bench clean-venv
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -20,6 +20,14 @@ lab: $(STAMP)
 test: $(STAMP)
 	bash .ci/system-packages.sh
 	$(BIN)/python -m pytest
+
+## demo: the lecturer's notebook (reference plugged in) in JupyterLab, localhost
+demo: $(STAMP)
+	$(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 --ServerApp.root_dir=notebooks demo/demo.ipynb
+
+## notebooks: rebuild notebooks/source and notebooks/demo from notebooks/text
+notebooks: $(STAMP)
+	$(BIN)/python notebooks/build.py
 
 ## data: regenerate the project's own rigs in data/ (deterministic)
 data: $(STAMP)

@@ -1,6 +1,6 @@
 """Build the workbook's notebooks from their text sources.
 
-    python notebooks/build.py          # writes notebooks/source/*.ipynb
+    python notebooks/build.py          # writes notebooks/source/*.ipynb and notebooks/demo/demo.ipynb
     python notebooks/build.py --check  # exit 1 if a committed notebook is stale
 
 Each notebook is written as a plain text file in ``notebooks/text/`` (easy
@@ -136,7 +136,10 @@ def main(argv=None) -> int:
     SOURCE.mkdir(exist_ok=True)
     stale = []
     for path in sorted(TEXT.glob("*.txt")):
-        target = SOURCE / f"{path.stem}.ipynb"
+        # The lecturer's demo (demo.txt) goes to notebooks/demo/, the workbook to source/.
+        folder = HERE / "demo" if path.stem == "demo" else SOURCE
+        folder.mkdir(exist_ok=True)
+        target = folder / f"{path.stem}.ipynb"
         text = nbformat.writes(build(path)) + "\n"
         if "--check" in argv:
             if not target.is_file() or target.read_text() != text:

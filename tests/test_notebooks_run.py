@@ -14,6 +14,7 @@ from nbclient import NotebookClient
 from conftest import REPO
 
 NOTEBOOKS = sorted((REPO / "notebooks" / "source").glob("*.ipynb"))
+DEMO = REPO / "notebooks" / "demo" / "demo.ipynb"
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +32,7 @@ def test_committed_notebooks_are_built_from_their_text_sources():
     assert result.returncode == 0, result.stdout + result.stderr
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+@pytest.mark.parametrize("path", NOTEBOOKS + [DEMO], ids=[p.stem for p in NOTEBOOKS + [DEMO]])
 def test_notebook_runs_without_errors(path: Path, answers, tmp_path, monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "Agg")
     monkeypatch.setenv("MPLCONFIGDIR", str(tmp_path))
@@ -44,7 +45,7 @@ def test_notebook_runs_without_errors(path: Path, answers, tmp_path, monkeypatch
     assert errors == []
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+@pytest.mark.parametrize("path", NOTEBOOKS + [DEMO], ids=[p.stem for p in NOTEBOOKS + [DEMO]])
 def test_notebook_is_committed_without_outputs(path: Path):
     notebook = nbformat.read(path, as_version=4)
     for cell in notebook.cells:
