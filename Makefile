@@ -3,6 +3,8 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
+# JupyterLab bound to localhost; as root (a container) it needs --allow-root.
+LAB    := $(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 $(if $(filter 0,$(shell id -u)),--allow-root)
 
 .PHONY: lab demo notebooks test data golden optima visible release grade bench clean-venv
 
@@ -14,7 +16,7 @@ $(STAMP): pyproject.toml
 
 ## lab: JupyterLab on the workbook, bound to localhost
 lab: $(STAMP)
-	$(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 --ServerApp.root_dir=notebooks/source
+	$(LAB) --ServerApp.root_dir=notebooks/source
 
 ## test: the whole test suite (CI=true makes optional-resource tests mandatory)
 test: $(STAMP)
@@ -23,7 +25,7 @@ test: $(STAMP)
 
 ## demo: the lecturer's notebook (reference plugged in) in JupyterLab, localhost
 demo: $(STAMP)
-	$(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 --ServerApp.root_dir=notebooks demo/demo.ipynb
+	$(LAB) --ServerApp.root_dir=notebooks notebooks/demo/demo.ipynb
 
 ## notebooks: rebuild notebooks/source and notebooks/demo from notebooks/text
 notebooks: $(STAMP)

@@ -9,4 +9,4 @@ $(STAMP): pyproject.toml
 
 ## lab: JupyterLab on the workbook, bound to localhost
 lab: $(STAMP)
-	.venv/bin/jupyter lab --ServerApp.ip=127.0.0.1 --ServerApp.root_dir=notebooks
+	.venv/bin/jupyter lab --ServerApp.ip=127.0.0.1 $(if $(filter 0,$(shell id -u)),--allow-root) --ServerApp.root_dir=notebooks
