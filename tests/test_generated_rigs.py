@@ -112,9 +112,13 @@ def test_committed_rig_files_equal_what_the_generator_writes(tmp_path):
     assert different == [], "run `make data` (python -m data.generate_rigs) and commit"
 
 
+# data/ also holds files other commands compute from the rigs.
+OTHER_DATA_FILES = ["ik-optima.json"]   # make optima (autograder.ik_optima)
+
+
 def test_data_folder_holds_no_rig_files_the_generator_does_not_write():
     bundled = sorted(path.name for path in DATA.iterdir()
-                     if path.suffix in (".json", ".ply", ".dmat"))
+                     if path.suffix in (".json", ".ply", ".dmat") and path.name not in OTHER_DATA_FILES)
     assert bundled == RIG_FILES
 
 

@@ -2,6 +2,8 @@
 import numpy as np
 import pytest
 
+import kinlib
+
 from autograder import golden
 from autograder.golden import cases
 
@@ -14,7 +16,7 @@ def expected():
 def test_golden_file_covers_every_project_rig_and_all_course_rigs(expected):
     names = {key.split("/")[1] for key in expected if key.startswith(("data/", "course/"))}
     assert set(cases.COURSE_RIGS) <= names
-    assert {path.stem for path in cases.DATA.glob("*.json")} <= names
+    assert set(kinlib.BUNDLED_RIGS) <= names
     assert {"data", "course", "euler"} == {key.split("/")[0] for key in expected}
 
 

@@ -11,7 +11,6 @@ from autograder import reference as R
 
 REPO = Path(__file__).resolve().parents[2]
 GOLDEN_FILE = Path(__file__).with_name("reference_outputs.npz")
-DATA = REPO / "data"
 COURSE_RIGS = ("robot-arm", "ikea-lamp", "chimpanzee-hand")
 COURSE_VERTEX_STRIDE = 50
 PGD_ITERATIONS = 10
@@ -123,7 +122,7 @@ def euler_cases() -> dict[str, np.ndarray]:
 
 
 def project_rigs() -> dict[str, "kinlib.Rig"]:
-    return {path.stem: kinlib.read_rig(path) for path in sorted(DATA.glob("*.json"))}
+    return {name: kinlib.bundled_rig(name) for name in kinlib.BUNDLED_RIGS}
 
 
 def course_rigs(course_data: Path) -> dict[str, "kinlib.Rig"]:
