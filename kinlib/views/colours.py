@@ -78,3 +78,13 @@ def bone_colour(bone, k: int) -> str:
     if 0 <= bone.weight_index < k:
         return hex_colour(palette(k)[bone.weight_index])
     return hex_colour(GREY)
+
+
+def message_html(text: str) -> str:
+    """A message for a view's label: dark red, monospace, line breaks kept ('' for none)."""
+    import html
+
+    if not text:
+        return ""
+    return ('<div style="color:#9c2b00; font-family:monospace; white-space:pre-wrap">'
+            f"{html.escape(text)}</div>")

@@ -9,13 +9,13 @@ interpolation, written here, to compare the two.
 """
 from __future__ import annotations
 
-import html
 from contextlib import contextmanager
 
 import ipywidgets as widgets
 import numpy as np
 
 from ..workbook import try_call
+from .colours import message_html
 from .posing import check_array, stacked_angles
 
 LINEAR = "linear"
@@ -197,9 +197,7 @@ class KeyframePlayer:
     @message.setter
     def message(self, text: str):
         self._message = str(text)
-        self.label.value = ("" if not self._message else
-                            '<div style="color:#9c2b00; font-family:monospace; '
-                            f'white-space:pre-wrap">{html.escape(self._message)}</div>')
+        self.label.value = message_html(self._message)
 
     def _repr_mimebundle_(self, **kwargs):
         return self.widget._repr_mimebundle_(**kwargs)

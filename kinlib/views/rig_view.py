@@ -22,7 +22,6 @@ of a cell, or ``display(view)``); ``view.widget`` is the ipywidgets VBox
 """
 from __future__ import annotations
 
-import html
 
 import ipywidgets as widgets
 import numpy as np
@@ -30,7 +29,7 @@ import pythreejs as three
 
 from ..plot_skeleton import rest_tails_and_tips
 from ..workbook import try_call
-from .colours import bone_colour, weight_colours
+from .colours import bone_colour, message_html, weight_colours
 from .geometry import (PYRAMID_WIDTH, bounding_sphere, look_at_quaternion, pyramid,
                        three_matrix, vertex_normals, viewing_direction)
 from .posing import check_array, pose_skeleton, rigid_skinning, strongest_bone, tips_from_transforms
@@ -338,9 +337,7 @@ class RigView:
     @message.setter
     def message(self, text: str):
         self._message = str(text)
-        self.label.value = ("" if not self._message else
-                            '<div style="color:#9c2b00; font-family:monospace; '
-                            f'white-space:pre-wrap">{html.escape(self._message)}</div>')
+        self.label.value = message_html(self._message)
 
     # --- for other widgets that draw into this view ------------------------------
 
