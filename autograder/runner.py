@@ -127,8 +127,9 @@ def _bwrap_command(submission: Path, fds, limits: Limits) -> list[str]:
     # (kernel.core_pattern = "|program" runs a program as root on the host);
     # bwrap covers /proc/sys only if access(W_OK) on the folder succeeds, and
     # the folder is mode 0555, so it may not. A read-only /proc also keeps the
-    # child from writing a uid_map for a nested user namespace. --size and --remount-ro / and /dev: every tmpfs is RAM of the
-    # host; the child may write only /tmp and /dev/shm, up to a size.
+    # child from writing a uid_map for a nested user namespace.
+    # --size, and --remount-ro for / and /dev: every tmpfs is RAM of the host;
+    # the child may write only /tmp and /dev/shm, each up to a size.
     def size(limit):   # for the next --tmpfs
         return ["--size", str(limit)] if bwrap_sizes_tmpfs(_BWRAP) else []
 
