@@ -1,8 +1,8 @@
 """Realistic bugs lose points on their own function only; correct variants get full marks.
 
 The corpus lives in tests/submissions/: a correct base solution, mutants
-(one bug each) and alternatives (correct in another style), each a snippet
-redefining one function. Besides its target, a snippet is graded on the
+(one bug each, patched into the base by find and replace) and alternatives
+(correct in another style, each a snippet redefining one function). Besides its target, a snippet is graded on the
 functions that call the target, which must keep full marks: the grader
 gives them the reference in its place.
 """

@@ -6,8 +6,9 @@ rotation matrices built from their own cos/sin. Each function calls the
 others by their global names, as a student's notebook does, so that the
 grader can swap them one at a time.
 
-It is the base of the submissions corpus (see build.py): a mutant or an
-alternative is this text followed by a snippet that redefines one function.
+It is the base of the submissions corpus (see build.py): a mutant is this
+text with one bug patched in (find and replace), an alternative is this text
+followed by a snippet that redefines one function in another correct way.
 """
 import math
 

@@ -5,8 +5,9 @@ Run from the repository root, either way::
     .venv/bin/python -m tests.submissions.check_corpus
     .venv/bin/python tests/submissions/check_corpus.py [--scale N] [-v] [NAME ...]
 
-For every snippet (``mutants/*.py``, ``alternatives/*.py``, see build.py) the
-full submission (base_solution.py + snippet) is executed into a fresh dict;
+For every file of the corpus (``mutants/*.py``: patches of base_solution.py;
+``alternatives/*.py``: functions appended to it; see build.py) the full
+submission (``build.submission_text``) is executed into a fresh dict;
 the other nine assignment names in it are swapped for the reference ones
 (``autograder.reference``), as the grader does, and the snippet's target
 function is compared with the reference on a fixed battery of inputs (the

@@ -1,18 +1,19 @@
 """target: euler_angles_to_transform. Bends about the y-axis (Ry(θ2)) instead of the z-axis."""
-import math
-
-import numpy as np
-
-
-def euler_angles_to_transform(xzx):
-    t1, t2, t3 = [math.radians(float(a)) for a in np.asarray(xzx, dtype=float).reshape(3)]
-
-    def rot_x(a):
-        return np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])
-
-    def rot_y(a):
-        return np.array([[math.cos(a), 0, math.sin(a)], [0, 1, 0], [-math.sin(a), 0, math.cos(a)]])
-
-    result = np.eye(4)
-    result[:3, :3] = rot_x(t3) @ rot_y(t2) @ rot_x(t1)
-    return result
+PATCHES = [
+    ("""    def rot_z(a):
+        R = np.eye(3)
+        R[0, 0] = math.cos(a)
+        R[0, 1] = -math.sin(a)
+        R[1, 0] = math.sin(a)
+        R[1, 1] = math.cos(a)
+        return R""",
+     """    def rot_y(a):
+        R = np.eye(3)
+        R[0, 0] = math.cos(a)
+        R[0, 2] = math.sin(a)
+        R[2, 0] = -math.sin(a)
+        R[2, 2] = math.cos(a)
+        return R"""),
+    ("""    result[0:3, 0:3] = rot_x(t3).dot(rot_z(t2)).dot(rot_x(t1))""",
+     """    result[0:3, 0:3] = rot_x(t3).dot(rot_y(t2)).dot(rot_x(t1))"""),
+]

@@ -1,30 +1,3 @@
 """target: forward_kinematics. Conjugates the other way round: T_i = T_p @ inv(rest_T_i) @ E(xzx_i) @ rest_T_i."""
-import numpy as np
-
-
-def forward_kinematics(skeleton):
-    m = len(skeleton)
-    T = np.zeros((m, 4, 4))
-    done = [False] * m
-    remaining = m
-    while remaining > 0:
-        progress = False
-        for i in range(m):
-            if done[i]:
-                continue
-            bone = skeleton[i]
-            p = bone.parent_index
-            if p == -1:
-                parent_T = np.eye(4)
-            elif done[p]:
-                parent_T = T[p]
-            else:
-                continue
-            rest = bone.rest_T
-            T[i] = parent_T @ np.linalg.inv(rest) @ euler_angles_to_transform(bone.xzx) @ rest
-            done[i] = True
-            remaining -= 1
-            progress = True
-        if not progress:
-            raise ValueError("forward_kinematics: the parents form a cycle")
-    return T
+FIND = """            local = rest @ euler_angles_to_transform(bone.xzx) @ np.linalg.inv(rest)"""
+REPLACE = """            local = np.linalg.inv(rest) @ euler_angles_to_transform(bone.xzx) @ rest"""

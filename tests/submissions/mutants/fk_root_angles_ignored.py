@@ -1,33 +1,8 @@
 """target: forward_kinematics. Treats every root as fixed: T = identity for a root, whatever its own xzx."""
-import numpy as np
-
-
-def forward_kinematics(skeleton):
-    m = len(skeleton)
-    T = np.zeros((m, 4, 4))
-    done = [False] * m
-    remaining = m
-    while remaining > 0:
-        progress = False
-        for i in range(m):
-            if done[i]:
-                continue
-            bone = skeleton[i]
-            p = bone.parent_index
-            if p == -1:
-                parent_T = np.eye(4)
-            elif done[p]:
-                parent_T = T[p]
-            else:
-                continue
-            rest = bone.rest_T
-            if p == -1:
+FIND = """            local = rest @ euler_angles_to_transform(bone.xzx) @ np.linalg.inv(rest)
+            T[i] = parent_T @ local"""
+REPLACE = """            if p == -1:
                 T[i] = np.eye(4)
             else:
-                T[i] = parent_T @ rest @ euler_angles_to_transform(bone.xzx) @ np.linalg.inv(rest)
-            done[i] = True
-            remaining -= 1
-            progress = True
-        if not progress:
-            raise ValueError("forward_kinematics: the parents form a cycle")
-    return T
+                local = rest @ euler_angles_to_transform(bone.xzx) @ np.linalg.inv(rest)
+                T[i] = parent_T @ local"""

@@ -1,14 +1,3 @@
 """target: kinematics_jacobian. Returns the transpose, shape (3m, 3k): one row per angle instead of one column."""
-import numpy as np
-
-
-def kinematics_jacobian(skeleton, b):
-    h = 1e-7
-    angles = np.concatenate([bone.xzx for bone in skeleton])
-    x0 = transformed_tips(skeleton, b)
-    J = np.zeros((len(x0), len(angles)))
-    for j in range(len(angles)):
-        bumped = angles.copy()
-        bumped[j] += h
-        J[:, j] = (transformed_tips(copy_skeleton_at(skeleton, bumped), b) - x0) / h
-    return J.T
+FIND = """    return J"""
+REPLACE = """    return J.T"""

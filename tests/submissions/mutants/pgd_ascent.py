@@ -1,15 +1,3 @@
 """target: projected_gradient_descent. Steps along +grad_f (dz = grad_f(z)): uphill, so the line search finds no step and it stops at once."""
-import numpy as np
-
-
-def projected_gradient_descent(f, grad_f, proj_z, max_iters, z):
-    z = np.array(z, dtype=float)
-    for _ in range(max_iters):
-        dz = np.array(grad_f(z), dtype=float)
-        if np.all(dz == 0):
-            break
-        sigma = line_search(f, proj_z, z, dz, 10000)
-        if sigma == 0:
-            break
-        z = proj_z(z + sigma * dz)
-    return z
+FIND = """        dz = -np.array(grad_f(z), dtype=float)"""
+REPLACE = """        dz = np.array(grad_f(z), dtype=float)"""

@@ -1,14 +1,8 @@
 """target: projected_gradient_descent. Updates the caller's array in place (z[:] = ...) and returns it, so the input z is changed."""
-import numpy as np
-
-
-def projected_gradient_descent(f, grad_f, proj_z, max_iters, z):
-    for _ in range(max_iters):
-        dz = -np.array(grad_f(z), dtype=float)
-        if np.all(dz == 0):
-            break
-        sigma = line_search(f, proj_z, z, dz, 10000)
-        if sigma == 0:
-            break
-        z[:] = proj_z(z + sigma * dz)
-    return z
+PATCHES = [
+    ("""    z = np.array(z, dtype=float)  # a copy: the caller's z stays as it is
+    for it in range(max_iters):""",
+     """    for it in range(max_iters):"""),
+    ("""        z = proj_z(z + sigma * dz)""",
+     """        z[:] = proj_z(z + sigma * dz)"""),
+]

@@ -1,15 +1,3 @@
 """target: projected_gradient_descent. Updates z = z + sigma dz without proj_z, so z leaves the joint limits."""
-import numpy as np
-
-
-def projected_gradient_descent(f, grad_f, proj_z, max_iters, z):
-    z = np.array(z, dtype=float)
-    for _ in range(max_iters):
-        dz = -np.array(grad_f(z), dtype=float)
-        if np.all(dz == 0):
-            break
-        sigma = line_search(f, proj_z, z, dz, 10000)
-        if sigma == 0:
-            break
-        z = z + sigma * dz
-    return z
+FIND = """        z = proj_z(z + sigma * dz)"""
+REPLACE = """        z = z + sigma * dz"""
