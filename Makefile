@@ -58,6 +58,7 @@ grade: $(STAMP)
 ## bench: benchmarks with targets (prints a table, writes build/bench/*.json)
 bench: $(STAMP)
 	bash .ci/system-packages.sh
+	$(BIN)/python tests/benchmarks/bench_kinematics.py
 	$(BIN)/python tests/benchmarks/bench_jacobians.py
 	$(BIN)/python tests/benchmarks/bench_grading.py
 

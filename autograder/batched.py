@@ -1,0 +1,87 @@
+"""Vectorised kinematics for benchmarks: forward kinematics over many poses
+at once, and linear blend skinning with a few influences per vertex.
+
+Same conventions and results (to rounding) as ``autograder.reference``;
+only the loops are different: numpy runs over the poses (or vertices), the
+Python loop only over the bones.
+"""
+import numpy as np
+
+from kinlib import topological_order
+
+
+def _rotations(degrees, axis):
+    """Rotations about ``axis`` ("x" or "z") by ``degrees`` (...,) -> (..., 3, 3)."""
+    c, s = np.cos(np.radians(degrees)), np.sin(np.radians(degrees))
+    (a, b), fixed = ((1, 2), 0) if axis == "x" else ((0, 1), 2)
+    R = np.zeros(degrees.shape + (3, 3))
+    R[..., fixed, fixed] = 1
+    R[..., a, a], R[..., a, b], R[..., b, a], R[..., b, b] = c, -s, s, c
+    return R
+
+
+def forward_kinematics_batched(skeleton, A):
+    """Pose transforms of ``skeleton`` at N poses at once.
+
+    Parameters
+    ----------
+    skeleton : list of m kinlib.Bone
+        Only ``parent_index`` and ``rest_T`` are used (not ``xzx``).
+    A : (N, 3m) array_like of float
+        One pose per row, in degrees, stacked as in ``kinlib.conventions``.
+
+    Returns
+    -------
+    T : (N, m, 4, 4) float ndarray
+        ``T[n]`` equals ``reference.forward_kinematics`` of the skeleton
+        posed at ``A[n]``.
+    """
+    m = len(skeleton)
+    A = np.asarray(A, dtype=float).reshape(-1, m, 3)
+    # Twist-bend-twist, as euler_angles_to_transform: Rx(θ3) Rz(θ2) Rx(θ1).
+    R = _rotations(A[..., 2], "x") @ _rotations(A[..., 1], "z") @ _rotations(A[..., 0], "x")
+    E = np.zeros(A.shape[:2] + (4, 4))
+    E[..., :3, :3], E[..., 3, 3] = R, 1
+    rest = np.array([bone.rest_T for bone in skeleton])                     # (m, 4, 4)
+    rest_inverse = np.zeros_like(rest)
+    rest_inverse[:, :3, :3] = rest[:, :3, :3].transpose(0, 2, 1)
+    rest_inverse[:, :3, 3] = -np.einsum("mji,mj->mi", rest[:, :3, :3], rest[:, :3, 3])
+    rest_inverse[:, 3, 3] = 1
+    local = rest @ E @ rest_inverse                                         # (N, m, 4, 4)
+    T = np.empty_like(local)
+    for j in topological_order(skeleton):
+        parent = skeleton[j].parent_index
+        T[:, j] = local[:, j] if parent == -1 else T[:, parent] @ local[:, j]
+    return T
+
+
+def linear_blend_skinning_sparse(V, T, indices, weights):
+    """Linear blend skinning with k influences per vertex (typically k = 4).
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Rest positions.
+    T : (m, 4, 4) array_like of float
+        Pose transforms of the bones (``forward_kinematics``).
+    indices : (n, k) array_like of int
+        ``indices[i, l]`` is the bone (row of ``T``) of vertex i's l-th influence.
+    weights : (n, k) array_like of float
+        Its weight; a dense ``W`` with these entries (at the bones'
+        ``weight_index`` columns) and zeros elsewhere gives the same skin.
+
+    Returns
+    -------
+    U : (n, 3) float ndarray
+        ``U[i] = Σ_l weights[i, l] (T[indices[i, l]] @ [V[i], 1])[:3]``.
+    """
+    V = np.asarray(V, dtype=float)
+    rows = np.asarray(T, dtype=float)[:, :3, :].reshape(-1, 12)            # (m, 12)
+    indices, weights = np.asarray(indices), np.asarray(weights, dtype=float)
+    # Blend the 3x4 matrices first (k gathers of 12 numbers per vertex), then
+    # move each vertex once by its blended matrix.
+    M = np.zeros((len(V), 12))
+    for l in range(indices.shape[1]):
+        M += weights[:, l, None] * rows[indices[:, l]]
+    M = M.reshape(-1, 3, 4)
+    return np.einsum("nij,nj->ni", M[:, :, :3], V) + M[:, :, 3]
