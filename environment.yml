@@ -16,6 +16,7 @@ dependencies:
   - jupyterlab>=4.2,<5
   - voila>=0.5,<0.6
   - meshio>=5.3,<6
+  - scipy>=1.11,<2
   # test extra
   - pytest>=8,<10
   - hypothesis>=6.100,<7

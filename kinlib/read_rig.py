@@ -29,7 +29,7 @@ from .rig import Rig
 from .rig_error import RigError
 from .validate_skeleton import FILE_FIELD_NAMES, validate_skeleton
 
-WEIGHT_MODES = ("required", "optional")
+WEIGHT_MODES = ("required", "optional", "compute")
 
 
 def read_rig(path, weights: str = "required") -> Rig:
@@ -39,9 +39,11 @@ def read_rig(path, weights: str = "required") -> Rig:
     ----------
     path : str or Path
         The rig's ``.json`` file.
-    weights : {"required", "optional"}
-        What to do when the JSON names a weights file that does not exist:
-        ``"required"`` raises RigError, ``"optional"`` returns ``W=None``.
+    weights : {"required", "optional", "compute"}
+        What to do when the JSON names no weights file or one that does not
+        exist: ``"required"`` raises RigError (if it names one), ``"optional"``
+        returns ``W=None``, ``"compute"`` computes smooth weights from the mesh
+        and skeleton (``kinlib.automatic_weights``, needs scipy).
 
     Returns
     -------
@@ -93,10 +95,13 @@ def read_rig(path, weights: str = "required") -> Rig:
         elif weights == "required":
             raise RigError(f"{name}: weights.file: {weights_file.name} not found "
                            f"at {weights_file} (read_rig(..., weights='optional') "
-                           "loads the rig without weights)")
+                           "loads the rig without weights, weights='compute' computes them)")
 
     validate_skeleton(skeleton, None if W is None else W.shape[1],
                       where=f"{name}: bones", field_names=FILE_FIELD_NAMES)
+    if W is None and weights == "compute":
+        from .automatic_weights import automatic_weights
+        W = automatic_weights(V, F, skeleton)
 
     m = len(skeleton)
     fk_anim = [[] for _ in range(m)]

@@ -10,5 +10,6 @@ dependencies:
   - pythreejs>=2.4.2,<2.5
   - jupyterlab>=4.2,<5
   - meshio>=5.3,<6
+  - scipy>=1.11,<2
   - pip:
       - -e .
