@@ -4,9 +4,9 @@ import pytest
 
 import kinlib
 from autograder import reference as R
-from autograder.dual_quaternion_skinning import dual_quaternion_skinning, mesh_volume
-from autograder.interpolation import (kochanek_bartels, linear_interpolation, matrix_from_quaternion,
-                                      quaternion_from_matrix, slerp_rotation)
+from kinlib.dual_quaternion_skinning import dual_quaternion_skinning, mesh_volume
+from autograder.interpolation import kochanek_bartels, linear_interpolation, slerp_rotation
+from kinlib.quaternions import matrix_from_quaternion, quaternion_from_matrix
 from kinlib.random_skeleton import random_pose
 
 

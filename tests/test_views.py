@@ -458,3 +458,26 @@ def test_rig_demo_runs_in_a_kernel(tmp_path, monkeypatch):
     assert sum(WIDGET_VIEW in o.get("data", {}) for o in outputs) == 2
     timing = [o.text for o in outputs if o.output_type == "stream"]
     print("\nin a kernel (reference, hand, FK + LBS + tips + comm messages):", *timing)
+
+
+def test_rig_demo_switches_between_the_students_lbs_and_kinlibs_dqs():
+    import kinlib.workbook as workbook
+    from autograder import reference
+    from kinlib.dual_quaternion_skinning import dual_quaternion_skinning
+    from kinlib.views import rig_demo
+    from kinlib.views.posing import pose_skeleton
+
+    workbook.use(reference)
+    try:
+        rig = kinlib.bundled_rig("tentacle")
+        demo = rig_demo(rig)
+        demo.sliders.set_angles(np.tile([30.0, 20.0, 0.0], len(rig.skeleton)))  # within the limits
+        lbs = np.array(demo.view.mesh.geometry.attributes["position"].array, dtype=float)
+        demo.skinning.value = "dqs"
+        dqs = np.array(demo.view.mesh.geometry.attributes["position"].array, dtype=float)
+        posed = pose_skeleton(rig.skeleton, demo.sliders.angles)
+        expected = dual_quaternion_skinning(rig.V, posed, reference.forward_kinematics(posed), rig.W)
+        assert np.allclose(dqs, expected, atol=1e-5)          # float32 in the buffer
+        assert np.abs(dqs - lbs).max() > 1e-4                 # the two skinnings differ
+    finally:
+        workbook.forget()

@@ -27,8 +27,9 @@ def rig_demo(rig, **view_options):
     Returns
     -------
     ipywidgets.VBox
-        The view above the sliders. ``.view`` and ``.sliders`` are the
-        RigView and PoseSliders, for poking at them from code.
+        The view above the sliders (and an LBS / DQS switch when the rig has
+        weights). ``.view``, ``.sliders`` and ``.skinning`` are the RigView,
+        PoseSliders and the switch, for poking at them from code.
     """
     view = RigView(rig, **view_options)
 
@@ -39,9 +40,19 @@ def rig_demo(rig, **view_options):
             view.show_pose(angles)
 
     sliders = PoseSliders(rig, on_change=show)
+    skinning = widgets.ToggleButtons(options=[("linear blend (yours)", "lbs"),
+                                              ("dual quaternion", "dqs")],
+                                     value=view.skinning, description="skinning")
+
+    def switch(change):
+        view.skinning = change["new"]
+        sliders.refresh()
+
+    skinning.observe(switch, names="value")
     sliders.refresh()
-    demo = widgets.VBox([view.widget, sliders.widget])
-    demo.view, demo.sliders = view, sliders
+    parts = [view.widget, sliders.widget] + ([skinning] if rig.W is not None else [])
+    demo = widgets.VBox(parts)
+    demo.view, demo.sliders, demo.skinning = view, sliders, skinning
     return demo
 
 

@@ -29,6 +29,7 @@ import pythreejs as three
 
 from ..plot_skeleton import rest_tails_and_tips
 from ..workbook import try_call
+from ..dual_quaternion_skinning import dual_quaternion_skinning
 from .colours import bone_colour, message_html, weight_colours
 from .geometry import (PYRAMID_WIDTH, bounding_sphere, look_at_quaternion, pyramid,
                        three_matrix, vertex_normals, viewing_direction)
@@ -39,6 +40,9 @@ FRAMING = 1.25                      # margin round the rig's bounding sphere in 
 EFFECTOR_COLOUR = "#d62728"         # red dots: where the effectors are
 TARGET_COLOUR = "#2ca02c"           # green dots: where IK should bring them
 BACKGROUND = "#f6f6f6"
+
+
+SKINNING = ("lbs", "dqs")   # linear blend (the student's) or dual quaternion (kinlib's)
 
 
 class RigView:
@@ -58,6 +62,10 @@ class RigView:
         Size of the picture in pixels.
     mesh_opacity : float, default 0.6
         Below 1 the bones show through the skin.
+    skinning : {"lbs", "dqs"}, default "lbs"
+        How the skin follows the bones: the student's ``linear_blend_skinning``,
+        or kinlib's dual-quaternion skinning for comparison. The attribute
+        ``skinning`` may be changed later; the next ``show_pose`` uses it.
 
     Attributes
     ----------
@@ -86,9 +94,12 @@ class RigView:
     """
 
     def __init__(self, rig, *, show_mesh=True, colour="weights", width=640, height=480,
-                 mesh_opacity=0.6):
+                 mesh_opacity=0.6, skinning="lbs"):
         if colour not in ("weights", "plain"):
             raise ValueError(f"RigView: colour must be 'weights' or 'plain', got {colour!r}")
+        if skinning not in SKINNING:
+            raise ValueError(f"RigView: skinning must be one of {SKINNING}, got {skinning!r}")
+        self.skinning = skinning
         self.rig = rig
         skeleton = rig.skeleton
         self._m = len(skeleton)
@@ -238,6 +249,8 @@ class RigView:
         if self.rig.W is None:
             messages.append("this rig has no skinning weights: the mesh stays at rest")
             return self._V
+        if self.skinning == "dqs":   # kinlib's own, for comparison: needs no student function
+            return dual_quaternion_skinning(self._V, posed, T, self.rig.W)
         # The student's function gets copies, so a stray in-place edit cannot spoil the rig.
         U, error = try_call("linear_blend_skinning", self._V.copy(), posed, T.copy(),
                             np.array(self.rig.W, dtype=float))

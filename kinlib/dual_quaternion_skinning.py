@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .interpolation import quaternion_from_matrix
+from .quaternions import quaternion_from_matrix
 
 
 def _product(a, b):
