@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .bone import Bone
-from .serialize import decode
+from .serialize import arrays_in, decode
 from .toy_energies import rebuild
 from .workbook import not_written_message, solution
 
@@ -29,19 +29,8 @@ def _all_cases() -> dict:
     return json.loads(CASES_FILE.read_text())
 
 
-def _arrays(value):
-    if isinstance(value, np.ndarray):
-        yield value
-    elif isinstance(value, (list, tuple)):
-        for item in value:
-            yield from _arrays(item)
-    elif isinstance(value, Bone):
-        for name in ("rest_T", "xzx", "xzx_min", "xzx_max"):
-            yield getattr(value, name)
-
-
 def _snapshot(args):
-    return [a.copy() for a in _arrays(args)] + [
+    return [a.copy() for a in arrays_in(args)] + [
         (b.parent_index, b.weight_index, b.length) for a in args if isinstance(a, list)
         for b in a if isinstance(b, Bone)]
 
@@ -100,8 +89,8 @@ def _run(name, case, function):
             for field in FIELDS:
                 if not np.array_equal(getattr(want, field), getattr(bone, field, None)):
                     return f"bone {i}, {field}: expected {np.asarray(getattr(want, field)).tolist()}"
-        for got_array in _arrays(result):
-            if any(np.shares_memory(got_array, a) for a in _arrays(args)):
+        for got_array in arrays_in(result):
+            if any(np.shares_memory(got_array, a) for a in arrays_in(args)):
                 return "the copy shares an array with the input"
     else:
         problem = _compare_array(expected, result, case["tolerance"])

@@ -99,3 +99,17 @@ class Unencodable:
         return f"<a {self.type_name}, which the grader cannot read>"
 
 
+def arrays_in(value):
+    """Every ndarray inside ``value``: in lists, tuples, dict values and bones
+    (anything with ``rest_T`` and ``xzx``, so bone-like objects count too)."""
+    if isinstance(value, np.ndarray):
+        yield value
+    elif isinstance(value, (list, tuple)):
+        for item in value:
+            yield from arrays_in(item)
+    elif isinstance(value, dict):
+        for item in value.values():
+            yield from arrays_in(item)
+    elif hasattr(value, "rest_T") and hasattr(value, "xzx"):
+        for name in ("rest_T", "xzx", "xzx_min", "xzx_max"):
+            yield from arrays_in(getattr(value, name, None))

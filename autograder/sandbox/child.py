@@ -18,6 +18,8 @@ import traceback
 
 import numpy as np
 
+from kinlib.serialize import arrays_in
+
 from .protocol import Channel, decode, encode
 
 OUTPUT_LIMIT = 4000          # characters of printed output kept per case
@@ -106,25 +108,10 @@ def _one_line(error) -> str:
     return f"{type(error).__name__}: {error}"[:500]
 
 
-def _arrays(value):
-    """Every ndarray inside ``value`` (lists, tuples, dicts, Bones)."""
-    if isinstance(value, np.ndarray):
-        yield value
-    elif isinstance(value, (list, tuple)):
-        for item in value:
-            yield from _arrays(item)
-    elif isinstance(value, dict):
-        for item in value.values():
-            yield from _arrays(item)
-    elif hasattr(value, "rest_T") and hasattr(value, "xzx"):
-        for name in ("rest_T", "xzx", "xzx_min", "xzx_max"):
-            yield from _arrays(getattr(value, name, None))
-
-
 def _snapshot(value):
     """Bytes of everything in ``value`` that a function might mutate."""
     parts = []
-    for array in _arrays(value):
+    for array in arrays_in(value):
         parts.append(np.ndarray.tobytes(array))
     if isinstance(value, (list, tuple)):
         for item in value:
@@ -138,7 +125,7 @@ def _snapshot(value):
 
 def _shares_memory_with(result, args, before) -> bool:
     """Does writing into the result's arrays change the arguments?"""
-    for array in _arrays(result):
+    for array in arrays_in(result):
         if array.flags.writeable and array.size:
             array[...] = array + 1
     return _snapshot(args) != before
