@@ -76,7 +76,7 @@ from kinlib.assignment import FUNCTION_NAMES
 from . import reference
 from .cases import DEFAULT_SEED, POINTS, cases_for
 from .grade import CaseResult, judge
-from .runner import Limits
+from .runner import Callables, Limits
 from .sandbox.child import TRACEBACK_LIMIT, CappedWriter, Link, Remote, _one_line, run_case
 from .sandbox.protocol import decode, encode
 
@@ -109,21 +109,18 @@ class _InProcessLink(Link):
 
     def __init__(self):
         self.local = {}       # child's callables handed to the grader ("child:N")
-        self.grader = {}      # the grader's: "reference:NAME", "case:N", "grader:N"
+        self.grader = Callables({}, {})   # "reference:NAME", "case:N", "grader:N"
 
     def start_case(self, references: dict, callbacks: dict):
-        """A fresh set of grader callables for one case (runner.Callables)."""
-        self.grader = {f"reference:{name}": f for name, f in references.items()}
-        self.grader.update(callbacks)
+        """A fresh set of grader callables for one case, as the runner makes them."""
+        self.grader = Callables(references, callbacks)
 
     def _grader_register(self, function) -> str:
-        key = f"grader:{len(self.grader)}"
-        self.grader[key] = function
-        return key
+        return self.grader.register(function)
 
     def _grader_callable(self, key):
-        if key in self.grader:
-            return self.grader[key]
+        if key in self.grader.functions:
+            return self.grader.functions[key]
         return lambda *args: self._call_child(key, args)
 
     def _call_child(self, key, args):
@@ -140,7 +137,7 @@ class _InProcessLink(Link):
     def call(self, remote_id, args):
         """The submission calls a reference or a case's callable."""
         message = _wire(encode(list(args), self.register))
-        function = self.grader.get(remote_id)
+        function = self.grader.functions.get(remote_id)
         if function is None:
             raise RuntimeError(f"no such grader function {remote_id!r}")
         try:

@@ -14,18 +14,19 @@ Every move calls ``on_move(targets)``; solving the IK is the caller's job
 """
 from __future__ import annotations
 
-from contextlib import contextmanager
 from functools import partial
 
 import ipywidgets as widgets
 import numpy as np
 import pythreejs as three
 
+from .widget_parts import QuietChanges
+
 PLANE_SIZE = 60.0
 """Size of the invisible drag plane, in multiples of the rig's radius."""
 
 
-class IKTargets:
+class IKTargets(QuietChanges):
     """Targets for a rig's effectors, drawn in (and dragged in) a RigView.
 
     Parameters
@@ -114,14 +115,6 @@ class IKTargets:
         self.widget = widgets.VBox(controls)
 
     # --- reacting to the widgets ------------------------------------------------
-
-    @contextmanager
-    def _silently(self):
-        quiet, self._quiet = self._quiet, True
-        try:
-            yield
-        finally:
-            self._quiet = quiet
 
     def _slider_moved(self, j, axis, change):
         self._targets[j, axis] = change["new"]     # clamped to the slider's range

@@ -14,8 +14,8 @@ from contextlib import contextmanager
 import ipywidgets as widgets
 import numpy as np
 
+from .widget_parts import MessageLabel
 from ..workbook import try_call
-from .colours import message_html
 from .posing import check_array, stacked_angles
 
 LINEAR = "linear"
@@ -53,7 +53,7 @@ def linear_interpolation(keyframes, t):
     return np.array([np.interp(t, times, values[:, c]) for c in range(3)])
 
 
-class KeyframePlayer:
+class KeyframePlayer(MessageLabel):
     """Play, pause and scrub through a rig's animation.
 
     Parameters
@@ -188,16 +188,6 @@ class KeyframePlayer:
         angles = self.angles
         if self.on_frame is not None:
             self.on_frame(angles)
-
-    @property
-    def message(self) -> str:
-        """Why some bones are not animated as asked ('' when all is well)."""
-        return self._message
-
-    @message.setter
-    def message(self, text: str):
-        self._message = str(text)
-        self.label.value = message_html(self._message)
 
     def _repr_mimebundle_(self, **kwargs):
         return self.widget._repr_mimebundle_(**kwargs)

@@ -7,12 +7,12 @@ Every change calls ``on_change(angles)`` with all ``3m`` angles.
 """
 from __future__ import annotations
 
-from contextlib import contextmanager
 from functools import partial
 
 import ipywidgets as widgets
 import numpy as np
 
+from .widget_parts import QuietChanges
 from .posing import stacked_angles
 
 ANGLE_NAMES = ("θ1 twist", "θ2 bend", "θ3 twist")
@@ -42,7 +42,7 @@ def bone_label(rig, i: int) -> str:
     return f"bone {i} ({parent}{effector})"
 
 
-class PoseSliders:
+class PoseSliders(QuietChanges):
     """Sliders for every angle of a rig.
 
     Parameters
@@ -107,15 +107,6 @@ class PoseSliders:
             self._slider_box])
 
     # --- reacting to the widgets ----------------------------------------------
-
-    @contextmanager
-    def _silently(self):
-        """Change widgets without calling on_change for each change."""
-        quiet, self._quiet = self._quiet, True
-        try:
-            yield
-        finally:
-            self._quiet = quiet
 
     def _slider_moved(self, index, change):
         self._angles[index] = change["new"]   # the slider has clamped it to its range

@@ -27,10 +27,11 @@ import ipywidgets as widgets
 import numpy as np
 import pythreejs as three
 
+from .widget_parts import MessageLabel
 from ..plot_skeleton import rest_tails_and_tips
 from ..workbook import try_call
 from ..dual_quaternion_skinning import dual_quaternion_skinning
-from .colours import bone_colour, message_html, weight_colours
+from .colours import bone_colour, weight_colours
 from .geometry import (PYRAMID_WIDTH, bounding_sphere, look_at_quaternion, pyramid,
                        three_matrix, vertex_normals, viewing_direction)
 from .posing import check_array, pose_skeleton, rigid_skinning, strongest_bone, tips_from_transforms
@@ -45,7 +46,7 @@ BACKGROUND = "#f6f6f6"
 SKINNING = ("lbs", "dqs")   # linear blend (the student's) or dual quaternion (kinlib's)
 
 
-class RigView:
+class RigView(MessageLabel):
     """A 3D picture of a rig that follows the poses you give it.
 
     Parameters
@@ -341,16 +342,6 @@ class RigView:
     def targets(self) -> np.ndarray | None:
         """The targets (k, 3) now shown, or None (a copy)."""
         return None if self._targets is None else self._targets.copy()
-
-    @property
-    def message(self) -> str:
-        """The text under the picture: why something is not shown as asked."""
-        return self._message
-
-    @message.setter
-    def message(self, text: str):
-        self._message = str(text)
-        self.label.value = message_html(self._message)
 
     # --- for other widgets that draw into this view ------------------------------
 
