@@ -15,6 +15,9 @@ PoseSliders
 KeyframePlayer
     Play / scrub a rig's keyframe animation with your Catmull-Rom
     interpolation (or linear, to compare); calls ``on_frame(angles)``.
+KeyframeEditor
+    Add, move and delete whole-pose keys, choose the interpolation (TCB
+    sliders for Kochanek-Bartels) and watch an angle's curve; poses a RigView.
 IKTargets
     Move IK targets with sliders or drag them with the mouse; calls
     ``on_move(targets)``.
@@ -25,11 +28,12 @@ rig_demo, animation_demo, euler_demo, ik_demo
 from .colours import palette, weight_colours
 from .demos import animation_demo, euler_demo, ik_demo, rig_demo
 from .ik_targets import IKTargets
+from .keyframe_editor import KeyframeEditor
 from .keyframe_player import KeyframePlayer, linear_interpolation
 from .pose_sliders import PoseSliders, slider_range
 from .posing import pose_skeleton
 from .rig_view import RigView
 
 __all__ = ["RigView", "PoseSliders", "KeyframePlayer", "IKTargets", "rig_demo", "euler_demo", "ik_demo",
-           "animation_demo", "linear_interpolation", "palette", "weight_colours",
+           "KeyframeEditor", "animation_demo", "linear_interpolation", "palette", "weight_colours",
            "pose_skeleton", "slider_range"]
