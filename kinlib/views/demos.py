@@ -138,7 +138,9 @@ def ik_demo(rig, iterations: int = 5, **view_options):
     Uses the student's ``end_effectors_objective_and_gradient`` and
     ``projected_gradient_descent`` (``iterations`` per move, changeable with
     the slider). Returns a VBox with ``.view``, ``.targets`` (IKTargets),
-    ``.angles`` (current pose) and ``.energy_label``.
+    ``.angles`` (current pose), ``.energy_label`` and ``.history``: every
+    pose shown, first the start, as (3m,) arrays; record a session with
+    ``kinlib.export_gif.export_gif(rig, demo.history, "ik.gif")``.
     """
     import numpy as np
 
@@ -171,9 +173,11 @@ def ik_demo(rig, iterations: int = 5, **view_options):
             return
         view.show_pose(z)
         demo.angles = z
+        demo.history.append(z.copy())
 
     view.show_pose(state["angles"])
     targets = IKTargets(rig, view, on_move=solve)
     demo = widgets.VBox([view.widget, energy_label, steps, targets.widget])
     demo.view, demo.targets, demo.angles, demo.energy_label = view, targets, state["angles"], energy_label
+    demo.history = [state["angles"].copy()]
     return demo
