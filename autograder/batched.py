@@ -85,3 +85,67 @@ def linear_blend_skinning_sparse(V, T, indices, weights):
         M += weights[:, l, None] * rows[indices[:, l]]
     M = M.reshape(-1, 3, 4)
     return np.einsum("nij,nj->ni", M[:, :, :3], V) + M[:, :, 3]
+
+
+class BoneMajorSkin:
+    """Linear blend skinning of one mesh at many poses, its arrays laid out once for speed.
+
+    ``BoneMajorSkin(V, skeleton, W).pose(T)`` equals
+    ``reference.linear_blend_skinning(V, skeleton, T, W)`` (to rounding,
+    tested). The reference reads the weights vertex by vertex; here they are
+    stored bone-major, ``(bones, n)``, and the vertices as ``(3, n)``, once,
+    when the skin is made. Each pose then costs one small matrix product per
+    block of vertices (the blended 3x4 matrix of every vertex) and four
+    multiply-adds on contiguous rows; blocks of ``block`` vertices keep the
+    blended matrices in the CPU cache.
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Rest positions.
+    skeleton : list of m kinlib.Bone
+        Only ``weight_index`` is used: bone j blends with column
+        ``W[:, weight_index_j]``; bones with ``weight_index = -1`` take no part.
+    W : (n, w) array_like of float
+        Weights, used as given (no renormalisation).
+    block : int
+        Vertices per block.
+    """
+
+    def __init__(self, V, skeleton, W, block: int = 32768):
+        V, W = np.asarray(V, dtype=float), np.asarray(W, dtype=float)
+        if V.ndim != 2 or V.shape[1] != 3:
+            raise ValueError(f"BoneMajorSkin: V must be (n, 3), got shape {V.shape}")
+        if W.ndim != 2 or W.shape[0] != V.shape[0]:
+            raise ValueError(f"BoneMajorSkin: W must be (n, w) with n = {V.shape[0]} rows,"
+                             f" got shape {W.shape}")
+        self.bones = np.array([j for j, bone in enumerate(skeleton) if bone.weight_index != -1],
+                              dtype=int)
+        columns = [skeleton[j].weight_index for j in self.bones]
+        if columns and max(columns) >= W.shape[1]:
+            raise ValueError(f"BoneMajorSkin: W has {W.shape[1]} columns but a bone has"
+                             f" weight_index {max(columns)}")
+        self.vertices = np.ascontiguousarray(V.T)                       # (3, n)
+        self.weights = np.ascontiguousarray(W[:, columns].T)            # (bones, n)
+        self.block = int(block)
+
+    def pose(self, T) -> np.ndarray:
+        """Skinned positions (n, 3) for the pose transforms ``T`` (m, 4, 4).
+
+        The result is the transpose of a contiguous (3, n) array (use
+        ``np.ascontiguousarray`` where row-major order matters).
+        """
+        T = np.asarray(T, dtype=float)
+        # rows[4 i + k, j] = T_j[i, k]: the 3x4 part of each weighted bone, one column per bone.
+        rows = T[self.bones, :3, :].reshape(len(self.bones), 12).T.copy()
+        n = self.vertices.shape[1]
+        U = np.empty((3, n))
+        for start in range(0, n, self.block):
+            part = slice(start, start + self.block)
+            M = (rows @ self.weights[:, part]).reshape(3, 4, -1)         # blended 3x4 per vertex
+            v, u = self.vertices[:, part], U[:, part]
+            np.multiply(M[:, 0], v[0], out=u)
+            u += M[:, 1] * v[1]
+            u += M[:, 2] * v[2]
+            u += M[:, 3]
+        return U.T
