@@ -65,6 +65,11 @@ bench: $(STAMP)
 clean-venv:
 	rm -rf $(VENV)
 
+## gifs: the README's GIFs in docs/gifs (kinlib.export_gif with the reference; matplotlib, no browser)
+.PHONY: gifs
+gifs: $(STAMP)
+	MPLBACKEND=Agg $(BIN)/python -m autograder.readme_gifs docs/gifs
+
 ## gradescope: the Gradescope autograder, build/autograder.zip (setup.sh, run_autograder, the source)
 .PHONY: gradescope
 gradescope: $(STAMP)

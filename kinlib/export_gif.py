@@ -16,8 +16,8 @@ Each frame is posed with the student's functions, as in the 3D views:
 use the reference), or kinlib's dual-quaternion skinning with
 ``skinning="dqs"``. The skin is drawn as flat-shaded triangles coloured by
 the weights, the bones as lines from tail to tip (dots at the tails). The
-camera and the axis bounds are the same for every frame: a cube round
-everything any frame shows.
+camera and the axis bounds are the same for every frame: a box round
+everything any frame shows, with equal units on the three axes.
 
 The GIF is written by matplotlib's ``PillowWriter``. Pillow merges two
 identical consecutive frames into one frame shown twice as long, so a GIF
@@ -42,7 +42,8 @@ AMBIENT = 0.35          # brightness of a triangle edge-on to the light
 
 
 def export_gif(rig, poses, path, fps=20, *, size=(480, 360), skinning="lbs", show_mesh=True,
-               colour="weights", mesh_opacity=0.75, elevation=15.0, azimuth=-60.0, title=None):
+               colour="weights", mesh_opacity=0.75, elevation=15.0, azimuth=-60.0, zoom=1.0,
+               title=None):
     """Render ``poses`` of ``rig`` with matplotlib 3D and write them as a GIF.
 
     Parameters
@@ -69,6 +70,10 @@ def export_gif(rig, poses, path, fps=20, *, size=(480, 360), skinning="lbs", sho
         Below 1 the bones show through the skin.
     elevation, azimuth : float, degrees
         The fixed camera (matplotlib's ``view_init``); the rig's y axis is up.
+    zoom : float, default 1
+        How large the box round the rig is drawn (matplotlib's
+        ``set_box_aspect`` zoom). It is drawn in a square as wide as the
+        longer side of the frame: in a wide frame, a tall rig may need less.
     title : str, optional
         Written at the top of every frame.
 
@@ -94,13 +99,15 @@ def export_gif(rig, poses, path, fps=20, *, size=(480, 360), skinning="lbs", sho
         raise ValueError(f"export_gif: skinning must be 'lbs' or 'dqs', got {skinning!r}")
     if colour not in ("weights", "plain"):
         raise ValueError(f"export_gif: colour must be 'weights' or 'plain', got {colour!r}")
+    if not np.isfinite(zoom) or zoom <= 0:
+        raise ValueError(f"export_gif: zoom must be a positive number, got {zoom!r}")
     if not 0 < mesh_opacity <= 1:
         raise ValueError(f"export_gif: mesh_opacity must be in (0, 1], got {mesh_opacity!r}")
 
     draw_mesh = show_mesh and len(rig.F) > 0 and rig.W is not None
     frames = [pose_frame(rig, A, skinning if draw_mesh else None) for A in poses]
     _write_frames(rig, frames, path, fps, width, height, draw_mesh, colour, mesh_opacity,
-                  elevation, azimuth, title)
+                  elevation, azimuth, zoom, title)
     return path
 
 
@@ -202,7 +209,7 @@ def _shaded(triangles, base, opacity):
 
 
 def _write_frames(rig, frames, path, fps, width, height, draw_mesh, colour, opacity,
-                  elevation, azimuth, title):
+                  elevation, azimuth, zoom, title):
     from matplotlib.animation import PillowWriter
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -211,19 +218,26 @@ def _write_frames(rig, frames, path, fps, width, height, draw_mesh, colour, opac
     dpi = 100
     figure = Figure(figsize=(width / dpi, height / dpi), dpi=dpi, facecolor=BACKGROUND)
     FigureCanvasAgg(figure)
-    ax = figure.add_axes((0, 0, 1, 1), projection="3d", facecolor=BACKGROUND)
+    # matplotlib draws 3D into a square: make it as wide as the frame (or as
+    # high), centred, so a wide frame is used to its edges.
+    side = max(width, height)
+    square = ((width - side) / 2 / width, (height - side) / 2 / height, side / width, side / height)
+    ax = figure.add_axes(square, projection="3d", facecolor=BACKGROUND)
     ax.computed_zorder = False                 # the skin first, then the bones over it
     ax.set_axis_off()
     ax.view_init(elev=elevation, azim=azimuth)
 
-    # One cube round every frame, so the camera never moves.
+    # One box round everything any frame shows, so the camera never moves;
+    # equal units on the three axes (a thin rig gets a thin box, not a cube).
     points = [np.vstack([tails, tips] + ([U] if U is not None else [])) for U, tails, tips in frames]
     everything = _up(np.vstack(points))
     low, high = everything.min(axis=0), everything.max(axis=0)
-    centre, half = (low + high) / 2, max((high - low).max() / 2, 1e-9)
-    ax.set(xlim=(centre[0] - half, centre[0] + half), ylim=(centre[1] - half, centre[1] + half),
-           zlim=(centre[2] - half, centre[2] + half))
-    ax.set_box_aspect((1, 1, 1), zoom=1.25)
+    sides = np.maximum(high - low, max(0.05 * (high - low).max(), 1e-9))
+    centre = (low + high) / 2
+    ax.set(xlim=(centre[0] - sides[0] / 2, centre[0] + sides[0] / 2),
+           ylim=(centre[1] - sides[1] / 2, centre[1] + sides[1] / 2),
+           zlim=(centre[2] - sides[2] / 2, centre[2] + sides[2] / 2))
+    ax.set_box_aspect(tuple(sides), zoom=zoom)
 
     F = np.asarray(rig.F, dtype=int).reshape(-1, 3)
     if draw_mesh:

@@ -9,6 +9,8 @@ from PIL import Image
 import kinlib
 import kinlib.workbook as workbook
 from autograder import reference
+from autograder.readme_gifs import GIFS, write_gif
+from conftest import REPO
 from kinlib.export_gif import export_gif
 from kinlib.views import ik_demo
 
@@ -92,7 +94,7 @@ def test_a_bad_path_is_named(path, words, lamp, tmp_path):
 
 @pytest.mark.parametrize("options, words", [
     ({"fps": 0}, "fps"), ({"size": (100,)}, "size"), ({"size": (4, 4)}, "size"),
-    ({"skinning": "blend"}, "skinning"), ({"mesh_opacity": 0}, "mesh_opacity"),
+    ({"skinning": "blend"}, "skinning"), ({"mesh_opacity": 0}, "mesh_opacity"), ({"zoom": 0}, "zoom"),
 ])
 def test_bad_options_are_named(options, words, lamp, tmp_path):
     with pytest.raises(ValueError, match=words):
@@ -117,3 +119,26 @@ def test_ik_demo_records_its_poses_for_a_gif(lamp, with_reference, tmp_path):
     assert all(np.abs(a - b).sum() > 0 for a, b in zip(demo.history, demo.history[1:]))
     size, frames = frames_of(export_gif(lamp, demo.history, tmp_path / "ik.gif", size=SIZE))
     assert size == SIZE and len(frames) == 4
+
+
+# --- the README's GIFs (make gifs) -------------------------------------------------------
+
+README_GIFS = REPO / "docs" / "gifs"
+
+
+@pytest.mark.parametrize("name", sorted(GIFS))
+def test_each_committed_readme_gif_regenerates_with_its_frames_and_size(name, tmp_path):
+    committed = README_GIFS / name
+    assert committed.is_file(), f"{committed} is missing: run make gifs and commit it"
+    assert committed.stat().st_size < 1_000_000
+    try:
+        made = write_gif(name, tmp_path)
+    finally:
+        workbook.forget()
+    with Image.open(committed) as old, Image.open(made) as new:
+        assert (new.size, new.n_frames) == (old.size, old.n_frames)
+        assert old.n_frames >= 10
+
+
+def test_make_gifs_writes_every_gif_the_folder_has():
+    assert sorted(p.name for p in README_GIFS.glob("*.gif")) == sorted(GIFS)
