@@ -55,12 +55,10 @@ release: $(STAMP)
 grade: $(STAMP)
 	$(BIN)/python -m autograder grade $(SUBMISSIONS) --out $(or $(OUT),grades) --workers 2
 
-## bench: benchmarks with targets (prints a table, writes build/bench/*.json)
+## bench: every benchmark with its target in one run (one table, build/bench/bench.json; ~10 min)
 bench: $(STAMP)
 	bash .ci/system-packages.sh
-	$(BIN)/python tests/benchmarks/bench_kinematics.py
-	$(BIN)/python tests/benchmarks/bench_jacobians.py
-	$(BIN)/python tests/benchmarks/bench_grading.py
+	$(BIN)/python tests/benchmarks/run_all.py
 
 clean-venv:
 	rm -rf $(VENV)

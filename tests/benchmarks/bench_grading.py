@@ -1,12 +1,19 @@
-"""Benchmark: grading time of one submission and throughput of a batch.
+"""Benchmark: grading time of one submission and throughput with 1 and 2 workers.
 
-Run with ``make bench`` (or ``python tests/benchmarks/bench_grading.py
-[--submissions N]``). Prints a table and writes build/bench/grading.json.
-Targets (issue: the grader): one submission end to end in <= 10 s.
+Run with ``python tests/benchmarks/bench_grading.py [--submissions N] [--quick]``
+(about 3 minutes; ``make bench`` runs it with the others). Prints a table
+and writes build/bench/grading.json. Each submission is the reference
+solution written out as a student's .py file (tests/reference_submission.py),
+graded through the CLI (``python -m autograder grade ... --workers W``), so
+the times include starting the CLI and every sandboxed child.
+
+Rows: one submission end to end (target <= 10 s); for 1 and 2 workers, a
+batch of N (default 24) submissions in submissions per minute, and the time
+for 200 extrapolated from it (target: 200 in < 10 min with 2 workers). The
+extrapolation is linear in the batch's time, start-up included, so it errs
+on the slow side.
 """
 import argparse
-import json
-import os
 import subprocess
 import sys
 import tempfile
@@ -15,11 +22,18 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
-sys.path[:0] = [str(REPO / "tests"), str(REPO)]
+sys.path[:0] = [str(HERE), str(REPO / "tests"), str(REPO)]
 
+from bench_rows import row, run_module  # noqa: E402
 from reference_submission import write_reference_submission  # noqa: E402
 
 from autograder.runner import sandbox_mode  # noqa: E402
+
+SUBMISSIONS = 24
+ONE_TARGET_S = 10.0
+CLASS_SIZE = 200
+CLASS_TARGET_MIN = 10.0
+WORKERS = (1, 2)
 
 
 def grade_batch(paths, workers, out):
@@ -29,31 +43,35 @@ def grade_batch(paths, workers, out):
     return time.perf_counter() - start
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--submissions", type=int, default=50)
-    parser.add_argument("--out", type=Path, default=REPO / "build" / "bench")
-    args = parser.parse_args()
-    args.out.mkdir(parents=True, exist_ok=True)
+def measure(quick: bool = False, submissions: int = SUBMISSIONS) -> list[dict]:
+    """All rows of this benchmark (``quick``: batches of 2 submissions)."""
+    submissions = 2 if quick else submissions
+    sandbox = sandbox_mode()
+    rows = []
     with tempfile.TemporaryDirectory() as folder:
         folder = Path(folder)
-        paths = [write_reference_submission(folder / f"student{k:03d}.py") for k in range(args.submissions)]
+        paths = [write_reference_submission(folder / f"student{k:03d}.py") for k in range(submissions)]
         one = grade_batch(paths[:1], 1, folder / "one")
-        rows = {"sandbox": sandbox_mode(), "cpus": os.cpu_count(), "one_submission_s": one,
-                "target_one_submission_s": 10.0}
-        for workers in (1, 2):
+        rows.append(row("grading", "one submission end to end (CLI start-up included)", one, "s",
+                        f"<= {ONE_TARGET_S:g} s", one <= ONE_TARGET_S, note=f"sandbox: {sandbox}"))
+        for workers in WORKERS:
             seconds = grade_batch(paths, workers, folder / f"w{workers}")
-            rows[f"batch_{workers}_workers_s"] = seconds
-            rows[f"per_minute_{workers}_workers"] = 60 * len(paths) / seconds
-    rows["submissions"] = args.submissions
-    print(f"sandbox {rows['sandbox']}, {rows['cpus']} CPUs")
-    print(f"one submission end to end (CLI, incl. start-up): {one:6.2f} s  (target <= 10 s)")
-    for workers in (1, 2):
-        print(f"{args.submissions} submissions, {workers} worker(s): {rows[f'batch_{workers}_workers_s']:6.1f} s"
-              f" = {rows[f'per_minute_{workers}_workers']:5.1f} per minute")
-    (args.out / "grading.json").write_text(json.dumps(rows, indent=1) + "\n")
-    return 0 if one <= 10 else 1
+            per_minute = 60 * submissions / seconds
+            rows.append(row("grading", f"{workers} worker(s): throughput", per_minute, "per min",
+                            note=f"{submissions} graded in {seconds:.1f} s", workers=workers,
+                            submissions=submissions, seconds=seconds))
+            minutes = CLASS_SIZE / per_minute
+            target = met = None
+            if workers == 2:
+                target, met = f"< {CLASS_TARGET_MIN:g} min", minutes < CLASS_TARGET_MIN
+            rows.append(row("grading", f"{workers} worker(s): {CLASS_SIZE} submissions", minutes, "min",
+                            target, met, note=f"extrapolated from {submissions}", workers=workers))
+    return rows
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--submissions", type=int, default=SUBMISSIONS)
+    parser.add_argument("--quick", action="store_true", help="a smoke run (2 submissions)")
+    args = parser.parse_args()
+    run_module("grading", lambda quick: measure(quick, args.submissions), args.quick)

@@ -1,39 +1,41 @@
-"""Benchmark: forward kinematics, skinning and the interactive IK step.
+"""Benchmark: forward kinematics, linear blend skinning and the hand's view update.
 
-Run with ``python tests/benchmarks/bench_kinematics.py`` (20-60 s).
-Prints a table and writes build/bench/kinematics.json with
+Run with ``python tests/benchmarks/bench_kinematics.py [--quick]`` (about
+30 s; ``make bench`` runs it with the others). Prints a table and writes
+build/bench/kinematics.json. Rows (see bench_rows.py for the format):
 
-1. reference ``forward_kinematics``, microseconds per call, on each bundled rig;
-2. FK over N = 1000 poses: ``autograder.batched.forward_kinematics_batched``
-   against N reference calls (checked equal to 1e-12 first);
-3. reference ``linear_blend_skinning`` on 10k, 100k and 1M random vertices
-   with 20 bones, dense weights and 4 influences per vertex (the latter
-   also with ``linear_blend_skinning_sparse``), in seconds and bytes per
-   second (arrays read + written), next to numpy's copy bandwidth;
-4. kernel-side cost of ``RigView.show_pose`` on the hand, and the IK
-   warm-start step of the drag-to-IK demo: one target moved by 1 cm, five
-   iterations of projected gradient descent or Levenberg-Marquardt.
-   Target: >= 20 updates per second.
+1. reference ``forward_kinematics``, microseconds per call, on each bundled
+   rig; FK over N = 1000 poses at once with
+   ``autograder.batched.forward_kinematics_batched`` (checked equal to the
+   reference to 1e-12 first), microseconds per pose;
+2. numpy's copy bandwidth (``np.copyto`` of 200 MB, bytes read + written),
+   then linear blend skinning on 10k, 100k and 1M random vertices with the
+   hand's 20 bones, dense weights and 4 influences per vertex: the
+   reference, ``batched.BoneMajorSkin`` (weights stored bone-major once)
+   and ``batched.linear_blend_skinning_sparse`` (k indices and weights per
+   vertex), in bytes per second (V and the weights read, U written).
+   Target: at 1M vertices >= 0.3x the copy bandwidth;
+3. the kernel-side cost of ``RigView.show_pose`` on the hand (pose ->
+   buffers, the reference plugged in).
 
-On a busy machine (load average printed first) the reference skinning rows
-can be several times slower: its small ``V @ R.T`` products run on OpenBLAS
-threads that wait for the busy core. ``OPENBLAS_NUM_THREADS=1`` steadies them.
+Skinning times are the least of several runs (the run other work on the
+machine disturbed least); the reference's small ``V @ R.T`` products run on
+BLAS threads, which a busy core slows down.
 """
-import json
-import os
+import argparse
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO))
+HERE = Path(__file__).resolve().parent
+sys.path[:0] = [str(HERE), str(HERE.parents[1])]
 
 import kinlib  # noqa: E402
 from autograder import reference as R  # noqa: E402
-from autograder.batched import forward_kinematics_batched, linear_blend_skinning_sparse  # noqa: E402
-from autograder.solvers import IKProblem, gradient_descent, levenberg_marquardt  # noqa: E402
+from autograder.batched import (BoneMajorSkin, forward_kinematics_batched,  # noqa: E402
+                                linear_blend_skinning_sparse)
+from bench_rows import best_seconds, row, run_module  # noqa: E402
 from kinlib.random_skeleton import random_pose  # noqa: E402
 
 N_POSES = 1000
@@ -41,55 +43,41 @@ VERTICES = (10_000, 100_000, 1_000_000)
 BONES = 20                 # the hand's 20 bones (weight_index j for bone j)
 INFLUENCES = 4
 COPY_BYTES = 200 * 2**20
-IK_ITERATIONS = 5
-IK_MOVE = 0.01             # 1 cm, the rigs being in metres
-TARGET_UPDATES_PER_S = 20
+BANDWIDTH_FRACTION = 0.3   # target: LBS at 1M vertices >= 0.3x the copy bandwidth
 
 
-def seconds(function, repeat, statistic=np.median):
-    """Median (or ``statistic``) wall time of ``repeat`` calls of ``function()``, after a warm-up."""
-    function()
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return float(statistic(times))
-
-
-def bench_fk(rng):
-    """Sections 1 and 2: per call, and N poses batched vs looped."""
-    rows = {}
+def fk_rows(rng, quick):
+    rows = []
+    poses = 50 if quick else N_POSES
     for name in kinlib.BUNDLED_RIGS:
         skeleton = kinlib.bundled_rig(name).skeleton
-        A = np.array([random_pose(rng, skeleton) for _ in range(N_POSES)])
+        A = np.array([random_pose(rng, skeleton) for _ in range(poses)])
         posed = [R.copy_skeleton_at(skeleton, a) for a in A]
         reference = np.array([R.forward_kinematics(p) for p in posed])
         assert np.abs(forward_kinematics_batched(skeleton, A) - reference).max() <= 1e-12, name
-        one = seconds(lambda: R.forward_kinematics(posed[0]), 2000)
-        looped = seconds(lambda: [R.forward_kinematics(p) for p in posed], 3)
-        batched = seconds(lambda: forward_kinematics_batched(skeleton, A), 10)
-        rows[name] = {"bones": len(skeleton), "reference_us_per_call": 1e6 * one,
-                      "looped_us_per_pose": 1e6 * looped / N_POSES,
-                      "batched_us_per_pose": 1e6 * batched / N_POSES, "speedup": looped / batched}
+        one = best_seconds(lambda: R.forward_kinematics(posed[0]), 20 if quick else 300)
+        batched = best_seconds(lambda: forward_kinematics_batched(skeleton, A), 3 if quick else 10)
+        rows.append(row("FK", f"{name} ({len(skeleton)} bones): reference, one pose", 1e6 * one, "us"))
+        rows.append(row("FK", f"{name}: batched, {poses} poses at once, per pose", 1e6 * batched / poses,
+                        "us", speedup=one * poses / batched))
     return rows
 
 
-def copy_bandwidth():
+def copy_bandwidth(quick):
     """Bytes per second (read + written) of ``np.copyto`` on a 200 MB float64 array."""
-    source = np.ones(COPY_BYTES // 8)
+    source = np.ones((COPY_BYTES // 8) // (10 if quick else 1))
     target = np.empty_like(source)
-    return 2 * source.nbytes / seconds(lambda: np.copyto(target, source), 10, np.min)
+    return 2 * source.nbytes / best_seconds(lambda: np.copyto(target, source), 10)
 
 
-def bench_lbs(rng):
-    """Section 3: dense and 4-influence skinning, seconds and bytes per second."""
+def lbs_rows(rng, quick):
+    bandwidth = copy_bandwidth(quick)
+    rows = [row("LBS", "numpy copy bandwidth (np.copyto, read + written)", bandwidth / 1e9, "GB/s")]
     skeleton = kinlib.bundled_rig("hand").skeleton
     assert len(skeleton) == BONES and [b.weight_index for b in skeleton] == list(range(BONES))
     T = R.forward_kinematics(R.copy_skeleton_at(skeleton, random_pose(rng, skeleton)))
-    rows = {}
-    for n in VERTICES:
-        repeat = max(3, 200_000 // n)
+    for n in VERTICES[:1] if quick else VERTICES:
+        repeat = 2 if quick else max(5, 300_000 // n)
         V = rng.standard_normal((n, 3)) * 0.1
         W = rng.random((n, BONES))
         W /= W.sum(axis=1, keepdims=True)
@@ -98,26 +86,36 @@ def bench_lbs(rng):
         weights /= weights.sum(axis=1, keepdims=True)
         W4 = np.zeros((n, BONES))
         np.put_along_axis(W4, indices, weights, axis=1)
-        U4 = R.linear_blend_skinning(V, skeleton, T, W4)
+        dense_skin, limited_skin = BoneMajorSkin(V, skeleton, W), BoneMajorSkin(V, skeleton, W4)
+        U, U4 = R.linear_blend_skinning(V, skeleton, T, W), R.linear_blend_skinning(V, skeleton, T, W4)
+        assert np.abs(dense_skin.pose(T) - U).max() <= 1e-12, n
+        assert np.abs(limited_skin.pose(T) - U4).max() <= 1e-12, n
         assert np.abs(linear_blend_skinning_sparse(V, T, indices, weights) - U4).max() <= 1e-12, n
-        out = V.nbytes                              # U is as big as V
-        cases = {
-            "dense W, reference": (lambda: R.linear_blend_skinning(V, skeleton, T, W), W.nbytes),
-            "4 influences, reference (dense W)": (lambda: R.linear_blend_skinning(V, skeleton, T, W4),
-                                                  W4.nbytes),
-            "4 influences, sparse": (lambda: linear_blend_skinning_sparse(V, T, indices, weights),
-                                     indices.nbytes + weights.nbytes),
-        }
-        for case, (function, weight_bytes) in cases.items():
-            best = seconds(function, repeat, np.min)   # throughput: the least disturbed run
-            moved = V.nbytes + weight_bytes + out
-            rows.setdefault(case, {})[n] = {"seconds": best, "bytes": moved,
-                                            "bytes_per_s": moved / best}
+        cases = (
+            ("dense W, reference", lambda: R.linear_blend_skinning(V, skeleton, T, W), W.nbytes, False),
+            ("dense W, BoneMajorSkin", lambda: dense_skin.pose(T), W.nbytes, True),
+            ("4 influences, reference (dense W)", lambda: R.linear_blend_skinning(V, skeleton, T, W4),
+             W4.nbytes, False),
+            ("4 influences, BoneMajorSkin (dense W)", lambda: limited_skin.pose(T), W4.nbytes, True),
+            ("4 influences, sparse (indices + weights)",
+             lambda: linear_blend_skinning_sparse(V, T, indices, weights),
+             indices.nbytes + weights.nbytes, False),
+        )
+        for case, function, weight_bytes, fast in cases:
+            seconds = best_seconds(function, repeat)
+            moved = V.nbytes + weight_bytes + V.nbytes          # U is as big as V
+            fraction = moved / seconds / bandwidth
+            target = met = None
+            if n == VERTICES[-1]:
+                target, met = f">= {BANDWIDTH_FRACTION}x copy", fraction >= BANDWIDTH_FRACTION
+            rows.append(row("LBS", f"{case}, n = {n:,}", moved / seconds / 1e9, "GB/s", target, met,
+                            note=f"{fraction:.2f}x copy, {1e3 * seconds:.1f} ms", seconds=seconds,
+                            bytes=moved, fraction_of_copy=fraction, vertices=n, fast_path=fast))
     return rows
 
 
-def bench_interactive(rng):
-    """Section 4: show_pose on the hand, and the IK step after a 1 cm drag."""
+def view_rows(rng, quick):
+    """Kernel-side cost of one RigView.show_pose on the hand (pose -> buffers)."""
     from kinlib.views.rig_view import RigView
     from kinlib.workbook import use
 
@@ -125,81 +123,21 @@ def bench_interactive(rng):
     use(autograder.reference)
     rig = kinlib.bundled_rig("hand")
     view = RigView(rig)
-    poses = [random_pose(rng, rig.skeleton) for _ in range(50)]
-    times = []
-    for A in [poses[0]] + poses:             # the first call is a warm-up
-        start = time.perf_counter()
-        view.show_pose(A)
-        times.append(time.perf_counter() - start)
+    poses = [random_pose(rng, rig.skeleton) for _ in range(5 if quick else 50)]
+    view.show_pose(poses[0])                          # warm-up
+    best = min(best_seconds(lambda: view.show_pose(A), 1) for A in poses)
     assert view.message == "", view.message
-    show_pose_ms = 1e3 * float(np.median(times[1:]))
-
-    scene = next(s for s in kinlib.ik_scenes() if s["name"] == "hand-reachable")
-    solved = np.array(scene["optimum_angles"], dtype=float)
-    targets = np.array(scene["targets"], dtype=float).reshape(-1, 3)
-    ik = {}
-    for name, solver in (("projected gradient descent", gradient_descent),
-                         ("Levenberg-Marquardt", levenberg_marquardt)):
-        times, before, after = [], [], []
-        for effector in range(len(targets)):    # drag each target in turn, 1 cm along x
-            moved = targets.copy()
-            moved[effector, 0] += IK_MOVE
-            problem = IKProblem(rig.skeleton, scene["effectors"], moved)
-            start = time.perf_counter()
-            run = solver(problem, IK_ITERATIONS, solved)
-            times.append(time.perf_counter() - start)
-            before.append(run.energies[0])
-            after.append(run.energy)
-        ms = 1e3 * float(np.median(times))
-        ik[name] = {
-            "ms_per_update": ms, "updates_per_s": 1e3 / ms,
-            "energy_before": float(np.median(before)), "energy_after": float(np.median(after))}
-    return show_pose_ms, ik
+    return [row("view", "hand: RigView.show_pose, kernel side (reference FK + LBS -> buffers)",
+                1e3 * best, "ms", note=f"best of {len(poses)} poses")]
 
 
-def main():
-    load = os.getloadavg()[0]          # before we start: other work on the machine
+def measure(quick: bool = False) -> list[dict]:
+    """All rows of this benchmark (``quick``: fewer poses, 10k vertices only, a 20 MB copy)."""
     rng = np.random.default_rng(0)
-    started = time.perf_counter()
-    fk = bench_fk(rng)
-    bandwidth = copy_bandwidth()
-    lbs = bench_lbs(rng)
-    show_pose_ms, ik = bench_interactive(rng)
-
-    print(f"{os.cpu_count()} CPUs, numpy {np.__version__}, load average {load:.2f} at the start"
-          f", OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}")
-    print(f"\nforward kinematics (N = {N_POSES} poses for batched vs looped)")
-    print(f"{'rig':10s} {'bones':>5s} {'us/call':>9s} {'looped us/pose':>15s} {'batched us/pose':>16s}"
-          f" {'speed-up':>9s}")
-    for name, row in fk.items():
-        print(f"{name:10s} {row['bones']:5d} {row['reference_us_per_call']:9.1f}"
-              f" {row['looped_us_per_pose']:15.1f} {row['batched_us_per_pose']:16.2f}"
-              f" {row['speedup']:8.0f}x")
-    print(f"\nlinear blend skinning, {BONES} bones (bytes: V + weights read, U written);"
-          f" np.copyto bandwidth {bandwidth / 1e9:.2f} GB/s")
-    print(f"{'case':34s} " + " ".join(f"{f'n = {n:,}':>20s}" for n in VERTICES))
-    for case, by_n in lbs.items():
-        print(f"{case:34s} " + " ".join(
-            f"{r['seconds']:8.4f} s {r['bytes_per_s'] / 1e9:5.2f} GB/s" for r in by_n.values()))
-    print(f"\nhand: RigView.show_pose (reference, kernel side) {show_pose_ms:.2f} ms median of 50")
-    print(f"IK after a {100 * IK_MOVE:g} cm drag, {IK_ITERATIONS} iterations from the solved pose"
-          f" (target >= {TARGET_UPDATES_PER_S} updates/s)")
-    print(f"{'solver':28s} {'ms/update':>10s} {'updates/s':>10s} {'E before':>10s} {'E after':>10s}")
-    for solver, row in ik.items():
-        print(f"{solver:28s} {row['ms_per_update']:10.1f} {row['updates_per_s']:10.1f}"
-              f" {row['energy_before']:10.2e} {row['energy_after']:10.2e}")
-    total = time.perf_counter() - started
-    print(f"\n(benchmark ran in {total:.0f} s)")
-
-    out = REPO / "build" / "bench"
-    out.mkdir(parents=True, exist_ok=True)
-    rows = {"cpus": os.cpu_count(), "numpy": np.__version__, "load_average": load,
-            "openblas_threads": os.environ.get("OPENBLAS_NUM_THREADS"), "forward_kinematics": fk,
-            "copy_bytes_per_s": bandwidth, "linear_blend_skinning": lbs,
-            "show_pose_ms": show_pose_ms, "ik_drag": ik,
-            "target_updates_per_s": TARGET_UPDATES_PER_S, "seconds": total}
-    (out / "kinematics.json").write_text(json.dumps(rows, indent=1) + "\n")
+    return fk_rows(rng, quick) + lbs_rows(rng, quick) + view_rows(rng, quick)
 
 
 if __name__ == "__main__":
-    main()
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="a smoke run (seconds)")
+    run_module("kinematics", measure, parser.parse_args().quick)
