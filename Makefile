@@ -23,8 +23,16 @@ test: $(STAMP)
 	bash .ci/system-packages.sh
 	$(BIN)/python -m pytest
 
-## demo: the lecturer's notebook (reference plugged in) in JupyterLab, localhost
+## demo: the lecturer's page, Voila (no code shown) on http://127.0.0.1:8866 (PORT=... to change)
 demo: $(STAMP)
+	$(BIN)/voila --no-browser --Voila.ip=127.0.0.1 --Voila.port=$(or $(PORT),8866) \
+	  --VoilaConfiguration.extension_denylist=@jupyter/nbgrader \
+	  --VoilaConfiguration.extension_denylist=@jupyter-notebook/lab-extension \
+	  notebooks/demo/lecture.ipynb
+
+## demo-lab: the lecturer's notebook (every widget, code shown) in JupyterLab, localhost
+.PHONY: demo-lab
+demo-lab: $(STAMP)
 	$(LAB) --ServerApp.root_dir=notebooks notebooks/demo/demo.ipynb
 
 ## notebooks: rebuild notebooks/source and notebooks/demo from notebooks/text

@@ -1,6 +1,6 @@
 """Build the workbook's notebooks from their text sources.
 
-    python notebooks/build.py          # writes notebooks/source/*.ipynb and notebooks/demo/demo.ipynb
+    python notebooks/build.py          # writes notebooks/source/*.ipynb and notebooks/demo/{demo,lecture}.ipynb
     python notebooks/build.py --check  # exit 1 if a committed notebook is stale
 
 Each notebook is written as a plain text file in ``notebooks/text/`` (easy
@@ -41,6 +41,7 @@ from autograder.cases import POINTS  # noqa: E402
 from kinlib import assignment  # noqa: E402
 
 TEXT, SOURCE = HERE / "text", HERE / "source"
+LECTURER = ("demo", "lecture")      # stems built into notebooks/demo/: the lecturer's, not the workbook
 MARKER = re.compile(r"^%% (md|code|answer|check|tests|question)\b ?(.*)$")
 
 
@@ -136,8 +137,8 @@ def main(argv=None) -> int:
     SOURCE.mkdir(exist_ok=True)
     stale = []
     for path in sorted(TEXT.glob("*.txt")):
-        # The lecturer's demo (demo.txt) goes to notebooks/demo/, the workbook to source/.
-        folder = HERE / "demo" if path.stem == "demo" else SOURCE
+        # The lecturer's notebooks (demo.txt, lecture.txt) go to notebooks/demo/, the workbook to source/.
+        folder = HERE / "demo" if path.stem in LECTURER else SOURCE
         folder.mkdir(exist_ok=True)
         target = folder / f"{path.stem}.ipynb"
         text = nbformat.writes(build(path)) + "\n"

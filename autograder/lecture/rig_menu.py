@@ -1,0 +1,115 @@
+"""rig_menu: the rigs the lecture page offers — ours, plus the course's when found.
+
+::
+
+    entries = rig_menu()                       # bundled rigs + ../shared/course-data
+    entries = rig_menu("~/course/rigs")        # bundled rigs + every *.json there
+    [e.label for e in entries]
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import kinlib
+
+REPO = Path(__file__).resolve().parents[2]
+DEFAULT_COURSE_DATA = REPO.parent / "shared" / "course-data"
+ENVIRONMENT_VARIABLE = "KINLIB_COURSE_DATA"
+
+
+@dataclass
+class RigEntry:
+    """One line of the rig menu.
+
+    ``key`` is the menu value ("hand", or "course/robot-arm"); ``rig`` is the
+    Rig, or None when it could not be read, and then ``error`` says why.
+    """
+    key: str
+    label: str
+    rig: object = None
+    error: str = ""
+    path: Path | None = None
+
+
+def course_data_folder(course_data=None) -> tuple[Path | None, str]:
+    """Where to look for the course's rigs, and a note for the page.
+
+    Parameters
+    ----------
+    course_data : str or Path or None
+        A folder given by the user. Without it: ``$KINLIB_COURSE_DATA``, else
+        ``../shared/course-data`` beside the repository if that exists.
+
+    Returns
+    -------
+    (folder or None, note)
+        ``note`` is '' when all is well, else why no folder is used (e.g. the
+        environment variable names a folder that does not exist).
+
+    Raises
+    ------
+    ValueError
+        If ``course_data`` is given and is not a folder.
+    """
+    if course_data is not None:
+        folder = Path(course_data).expanduser()
+        if not folder.is_dir():
+            raise ValueError(f"course_data: {str(folder)!r} is not a folder "
+                             f"(give the folder that holds the course's rig .json files)")
+        return folder, ""
+    named = os.environ.get(ENVIRONMENT_VARIABLE)
+    if named:
+        folder = Path(named).expanduser()
+        if not folder.is_dir():
+            return None, (f"${ENVIRONMENT_VARIABLE} is {named!r}, which is not a folder: "
+                          f"only our own rigs are offered")
+        return folder, ""
+    if DEFAULT_COURSE_DATA.is_dir():
+        return DEFAULT_COURSE_DATA, ""
+    return None, ""
+
+
+def rig_menu(course_data=None) -> tuple[list[RigEntry], str]:
+    """The bundled rigs, then every rig file (``*.json``) of the course-data folder.
+
+    Parameters
+    ----------
+    course_data : str or Path or None
+        See ``course_data_folder``.
+
+    Returns
+    -------
+    (entries, note)
+        ``entries``: list of RigEntry, bundled first, course rigs by file name.
+        A course rig that cannot be read is listed with ``error`` set (its
+        label says "unreadable"). Course rigs without a weights file are read
+        without weights (``read_rig(..., weights="optional")``). ``note``: ''
+        or a sentence for the page (no folder, no rigs in it, ...).
+
+    Raises
+    ------
+    ValueError
+        If ``course_data`` is given and is not a folder.
+    """
+    entries = [RigEntry(key=name, label=f"{name} (ours)", rig=kinlib.bundled_rig(name))
+               for name in kinlib.BUNDLED_RIGS]
+    folder, note = course_data_folder(course_data)
+    if folder is None:
+        return entries, note
+    paths = sorted(folder.glob("*.json"))
+    if not paths:
+        return entries, f"no rig files (*.json) in the course-data folder {str(folder)!r}"
+    for path in paths:
+        key = f"course/{path.stem}"
+        try:
+            rig = kinlib.read_rig(path, weights="optional")
+        except Exception as error:     # a lecturer's folder may hold anything: list it, go on
+            reason = str(error) if isinstance(error, ValueError) else f"{type(error).__name__}: {error}"
+            entries.append(RigEntry(key=key, label=f"{path.stem} (course) — unreadable",
+                                    error=reason, path=path))
+            continue
+        extra = ", no weights" if rig.W is None else ""
+        entries.append(RigEntry(key=key, label=f"{path.stem} (course{extra})", rig=rig, path=path))
+    return entries, note

@@ -1,0 +1,175 @@
+"""The lecturer's page (autograder.lecture.lecture_app), without a browser.
+
+Widgets are driven from the kernel side as the browser would: setting a
+Dropdown's or slider's value, a Picker's point.
+"""
+import nbformat
+import numpy as np
+import pytest
+from nbclient import NotebookClient
+
+import kinlib
+from autograder import reference
+from autograder.lecture import lecture_app, rig_menu
+from conftest import REPO
+
+LECTURE_PAGE = REPO / "notebooks" / "demo" / "lecture.ipynb"
+
+
+@pytest.fixture
+def no_course_data(tmp_path, monkeypatch):
+    """An empty course-data folder: only our own rigs (and no env variable in the way)."""
+    monkeypatch.delenv("KINLIB_COURSE_DATA", raising=False)
+    return tmp_path
+
+
+def reachable_targets(rig, seed=0):
+    """Effector positions of a random pose within the limits: targets IK can reach exactly."""
+    from kinlib.random_skeleton import random_pose
+    pose = random_pose(np.random.default_rng(seed), rig.skeleton)
+    posed = reference.copy_skeleton_at(rig.skeleton, pose)
+    return reference.transformed_tips(posed, np.asarray(rig.ik_constraints)).reshape(-1, 3)
+
+
+def test_app_builds_four_tabs_for_every_bundled_rig(no_course_data):
+    app = lecture_app(no_course_data)
+    assert [entry.key for entry in app.entries] == list(kinlib.BUNDLED_RIGS)
+    for name in kinlib.BUNDLED_RIGS:
+        app.rig_select.value = name
+        assert app.tabs.titles == ("Pose", "Keyframes", "IK", "Race")
+        assert app.tabs.children == (app.pose, app.keyframes, app.ik, app.race)
+        assert app.pose.view.rig.name == app.ik.view.rig.name == kinlib.bundled_rig(name).name
+
+
+def test_app_offers_and_builds_every_course_rig(course_data):
+    app = lecture_app(course_data)
+    course = [entry for entry in app.entries if entry.key.startswith("course/")]
+    assert sorted(entry.path.name for entry in course) == sorted(p.name for p in course_data.glob("*.json"))
+    for entry in course:
+        assert entry.error == "", entry.error
+        app.rig_select.value = entry.key
+        assert len(app.tabs.children) == 4
+        assert app.pose.view.rig is entry.rig
+
+
+def test_lbs_dqs_switch_only_where_the_rig_has_weights(no_course_data):
+    app = lecture_app(no_course_data)
+    app.rig_select.value = "tentacle"
+    assert app.pose.skinning in app.pose.children
+    rig = kinlib.bundled_rig("robot-arm")
+    rig.W = None
+    from autograder.lecture.lecture_app import _pose_tab
+    unweighted = _pose_tab(rig)
+    assert unweighted.skinning not in unweighted.children
+
+
+def test_choosing_a_rig_rebuilds_the_tabs_and_closes_the_old_ones(no_course_data):
+    app = lecture_app(no_course_data)
+    app.rig_select.value = "hand"
+    old_pose, old_renderer = app.pose, app.pose.view.renderer
+    app.rig_select.value = "desk-lamp"
+    assert app.pose is not old_pose and app.tabs.children[0] is app.pose
+    assert app.pose.view.rig.name == kinlib.bundled_rig("desk-lamp").name
+    assert old_pose.comm is None and old_renderer.comm is None      # closed
+
+
+def test_moving_a_pose_slider_changes_the_vertex_buffer(no_course_data):
+    app = lecture_app(no_course_data)
+    app.rig_select.value = "hand"
+    position = app.pose.view.mesh.geometry.attributes["position"]
+    before = np.array(position.array)
+    slider = next(s for s in app.pose.sliders.sliders if not s.disabled and s.max - s.min >= 30)
+    slider.value = slider.min + 0.75 * (slider.max - slider.min)
+    assert np.abs(np.array(position.array) - before).max() > 1e-4
+    assert "kin-pose-slider" in slider._dom_classes
+
+
+def test_a_picker_drag_moves_the_effector_towards_the_target(no_course_data):
+    app = lecture_app(no_course_data)
+    app.rig_select.value = "hand"
+    ik = app.ik
+    ik.targets.drag_button.value = True
+    assert not ik.view.orbit.enabled                   # the mouse drags the target, not the camera
+    target = ik.targets.targets
+    target[0] = reachable_targets(ik.view.rig)[0]      # somewhere the first finger can reach
+    start_gap = np.linalg.norm(ik.view.effectors[0] - target[0])
+    energy_before = float(np.sum((ik.view.effectors - target) ** 2))
+    ik.targets.picker.point = tuple(target[0] - ik.view.centre)   # the Picker reports world points
+    assert np.allclose(ik.targets.targets, target)
+    energy_after = float(np.sum((ik.view.effectors - target) ** 2))
+    assert energy_after < energy_before
+    gap = np.linalg.norm(ik.view.effectors - target, axis=1).max()
+    assert gap < start_gap
+    assert ik.status.value.startswith(f"distance {gap:.5f}")
+
+
+def test_race_gives_four_runs_and_ipopt_is_the_lowest(no_course_data):
+    app = lecture_app(no_course_data)
+    app.rig_select.value = "desk-lamp"
+    app.ik.targets.set_targets(reachable_targets(app.ik.view.rig))
+    app.race.iterations.value = 30
+    assert app.race.result.layout.display == "none"
+    app.race.button.click()
+    runs = app.race.runs
+    assert [run.solver.split(" (")[0] for run in runs] == [
+        "projected gradient descent", "Gauss-Newton", "Levenberg-Marquardt", "IPOPT"]
+    ipopt = runs[-1].energy
+    assert all(ipopt <= run.energy + 1e-9 for run in runs[:3]), [run.energy for run in runs]
+    assert app.race.result.layout.display is None
+    assert app.race.table.value.count("<tr>") == 5 and app.race.plot.value[:4] == b"\x89PNG"
+
+
+def test_an_unreadable_course_rig_is_listed_with_its_reason(tmp_path, monkeypatch):
+    monkeypatch.delenv("KINLIB_COURSE_DATA", raising=False)
+    (tmp_path / "broken.json").write_text('{"bones": "not a list"}')
+    app = lecture_app(tmp_path)
+    entry = next(entry for entry in app.entries if entry.key == "course/broken")
+    assert entry.rig is None and "broken.json" in entry.error
+    assert "unreadable" in entry.label and "broken.json: unreadable" in app.message.value
+    app.rig_select.value = "course/broken"
+    assert app.tabs.children == () and app.pose is None
+    app.rig_select.value = "hand"
+    assert len(app.tabs.children) == 4
+
+
+def test_a_course_data_argument_that_is_not_a_folder_is_refused_by_name(tmp_path):
+    with pytest.raises(ValueError, match="course_data: .*nowhere.* is not a folder"):
+        lecture_app(tmp_path / "nowhere")
+
+
+def test_a_course_data_variable_naming_no_folder_is_said_on_the_page(tmp_path, monkeypatch):
+    monkeypatch.setenv("KINLIB_COURSE_DATA", str(tmp_path / "nowhere"))
+    entries, note = rig_menu()
+    assert [entry.key for entry in entries] == list(kinlib.BUNDLED_RIGS)
+    assert "KINLIB_COURSE_DATA" in note and "nowhere" in note
+    app = lecture_app()
+    assert "KINLIB_COURSE_DATA" in app.message.value
+
+
+def test_a_folder_without_rigs_is_said_on_the_page(no_course_data):
+    app = lecture_app(no_course_data)
+    assert "no rig files" in app.message.value
+
+
+def test_dom_hooks_for_the_browser_tests(no_course_data):
+    app = lecture_app(no_course_data)
+    app.rig_select.value = "hand"
+    assert "kin-rig-select" in app.rig_select._dom_classes
+    assert "kin-tabs" in app.tabs._dom_classes
+    for tab in (app.pose, app.keyframes, app.ik):
+        assert "kin-view" in tab.view.widget._dom_classes
+    assert "kin-play" in app.keyframes.player.play._dom_classes
+    assert "kin-ik-status" in app.ik.status._dom_classes
+    assert "kin-race" in app.race.button._dom_classes
+    assert "kin-race-result" in app.race.result._dom_classes
+
+
+def test_the_lecture_page_runs_headless_and_shows_the_app(tmp_path, monkeypatch):
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    monkeypatch.setenv("MPLCONFIGDIR", str(tmp_path))
+    notebook = nbformat.read(LECTURE_PAGE, as_version=4)
+    NotebookClient(notebook, timeout=120, kernel_name="python3",
+                   resources={"metadata": {"path": str(LECTURE_PAGE.parent)}}).execute()
+    outputs = [o for c in notebook.cells if c.cell_type == "code" for o in c.get("outputs", [])]
+    assert [o for o in outputs if o.output_type == "error"] == []
+    assert any("application/vnd.jupyter.widget-view+json" in o.get("data", {}) for o in outputs)
