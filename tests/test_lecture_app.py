@@ -127,9 +127,10 @@ def test_an_unreadable_course_rig_is_listed_with_its_reason(tmp_path, monkeypatc
     assert entry.rig is None and "broken.json" in entry.error
     assert "unreadable" in entry.label and "broken.json: unreadable" in app.message.value
     app.rig_select.value = "course/broken"
-    assert app.tabs.children == () and app.pose is None
+    assert app.tabs.children == () and app.pose is None and app.tabs.layout.display == "none"
+    assert "choose another rig" in app.message.value
     app.rig_select.value = "hand"
-    assert len(app.tabs.children) == 4
+    assert len(app.tabs.children) == 4 and app.tabs.layout.display is None
 
 
 def test_a_course_data_argument_that_is_not_a_folder_is_refused_by_name(tmp_path):

@@ -97,6 +97,7 @@ def lecture_app(course_data=None):
         if entry.rig is None:
             app.pose = app.keyframes = app.ik = app.race = None
             tabs.children, tabs.titles = (), ()
+            tabs.layout.display = "none"            # no empty frame under the message
             message.value = notes(f"{entry.label}: choose another rig")
         else:
             rig = entry.rig
@@ -105,6 +106,7 @@ def lecture_app(course_data=None):
             app.race = race_tab(rig, lambda: ik.targets.targets)   # the IK tab's targets, then
             selected = tabs.selected_index
             tabs.children = (app.pose, app.keyframes, app.ik, app.race)
+            tabs.layout.display = None
             tabs.titles = TAB_TITLES
             tabs.selected_index = selected if selected is not None else 0
             message.value = notes()
