@@ -3,7 +3,7 @@ at once, and linear blend skinning with a few influences per vertex.
 
 Same conventions and results (to rounding) as ``autograder.reference``;
 only the loops are different: numpy runs over the poses (or vertices), the
-Python loop only over the bones.
+Python loop only over the tree's levels (FK) or blocks of vertices (skinning).
 """
 import numpy as np
 
@@ -49,10 +49,27 @@ def forward_kinematics_batched(skeleton, A):
     rest_inverse[:, 3, 3] = 1
     local = rest @ E @ rest_inverse                                         # (N, m, 4, 4)
     T = np.empty_like(local)
+    # One product per tree level: all bones at depth d at once (their parents,
+    # at depth d - 1, are done). A hand of 20 bones has 5 levels.
+    for level in tree_levels(skeleton):
+        parents = np.array([skeleton[j].parent_index for j in level])
+        if parents[0] == -1:
+            T[:, level] = local[:, level]
+        else:
+            T[:, level] = T[:, parents] @ local[:, level]
+    return T
+
+
+def tree_levels(skeleton) -> list[list[int]]:
+    """Bones grouped by depth: ``[roots, their children, grandchildren, ...]``."""
+    depth = {}
     for j in topological_order(skeleton):
         parent = skeleton[j].parent_index
-        T[:, j] = local[:, j] if parent == -1 else T[:, parent] @ local[:, j]
-    return T
+        depth[j] = 0 if parent == -1 else depth[parent] + 1
+    levels = [[] for _ in range(max(depth.values(), default=-1) + 1)]
+    for j, d in depth.items():
+        levels[d].append(j)
+    return levels
 
 
 def linear_blend_skinning_sparse(V, T, indices, weights):

@@ -25,6 +25,7 @@ Times are the least of a few repeats (PGD and IPOPT: one run).
 """
 import argparse
 import os
+import re
 import sys
 import time
 from pathlib import Path
@@ -129,8 +130,9 @@ def solver_rows(label, rig, quick, seed=0):
                                  f" iterations, {run.seconds[-1]:.3f} s", final_energy=run.energy))
             continue
         k, seconds = hit
-        if solver == "IPOPT":
-            k = int(run.solver.split("(")[1].split()[0])     # IPOPT reports its own iterations
+        counted = re.search(r"(\d+) iterations", run.solver)    # IPOPT reports its own iterations
+        if solver == "IPOPT" and counted:
+            k = int(counted.group(1))
         results[solver] = seconds
         rows.append(row(group, f"{solver}: iterations to E < 1e-10", k, "iterations"))
         rows.append(row(group, f"{solver}: wall time to E < 1e-10", 1e3 * seconds, "ms",

@@ -58,7 +58,7 @@ def seconds_by_method(m, quick):
     a = np.concatenate([bone.xzx for bone in skeleton])
     few = 1 if quick or m > 100 else 3
     times = {
-        "finite differences": best_seconds(lambda: R.kinematics_jacobian(skeleton, b), 0 if m > 100 else 1),
+        "finite differences": best_seconds(lambda: R.kinematics_jacobian(skeleton, b), 1, warm_up=m <= 100),
         "analytic": best_seconds(lambda: analytic_jacobian(skeleton, b), 3 if quick else 10),
         "forward mode (ours)": best_seconds(lambda: forward_mode_jacobian(skeleton, b), few),
     }

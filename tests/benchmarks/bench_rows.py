@@ -33,12 +33,13 @@ def row(group: str, case: str, value, unit: str, target: str | None = None, met:
             "met": None if met is None else bool(met), **extra}
 
 
-def best_seconds(function, repeat: int) -> float:
-    """Least wall time of ``repeat`` calls of ``function()`` after one warm-up call.
+def best_seconds(function, repeat: int, warm_up: bool = True) -> float:
+    """Least wall time of ``repeat`` calls of ``function()``, after one warm-up call if ``warm_up``.
 
     The least is the run the other work on the machine disturbed least.
     """
-    function()
+    if warm_up:
+        function()
     best = math.inf
     for _ in range(max(1, repeat)):
         start = time.perf_counter()
