@@ -117,6 +117,15 @@ def test_race_gives_four_runs_and_ipopt_is_the_lowest(no_course_data):
     assert all(ipopt <= run.energy + 1e-9 for run in runs[:3]), [run.energy for run in runs]
     assert app.race.result.layout.display is None
     assert app.race.table.value.count("<tr>") == 5 and app.race.plot.value[:4] == b"\x89PNG"
+    assert "move them in the IK tab" not in app.race.table.value
+
+
+def test_a_race_to_targets_already_reached_says_so(no_course_data):
+    app = lecture_app(no_course_data)
+    app.rig_select.value = "desk-lamp"            # targets still on the rest pose's effectors
+    app.race.iterations.value = 2
+    app.race.race()
+    assert "move them in the IK tab" in app.race.table.value
 
 
 def test_an_unreadable_course_rig_is_listed_with_its_reason(tmp_path, monkeypatch):

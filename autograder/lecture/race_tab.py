@@ -105,6 +105,9 @@ def race_tab(rig, current_targets, iterations: int = 100):
             button.disabled, button.description = False, "Race"
         tab.runs = runs
         table.value = race_table(runs)
+        if runs[0].energies[0] < CONVERGED:
+            table.value += ("<p>The targets are where the rest pose already puts the effectors:"
+                            " move them in the IK tab for a real race.</p>")
         png = io.BytesIO()
         race_figure(runs, f"{rig.name}: from the rest pose to the targets").savefig(png, format="png",
                                                                                     dpi=90)
