@@ -103,6 +103,19 @@ def test_a_picker_drag_moves_the_effector_towards_the_target(no_course_data):
     assert ik.status.value.startswith(f"distance {gap:.5f}")
 
 
+def test_a_drag_move_gives_the_pose_of_the_plain_reference_solver(no_course_data):
+    from autograder.lecture import ik_tab
+    from autograder.solvers import IKProblem, levenberg_marquardt
+    rig = kinlib.bundled_rig("hand")
+    tab = ik_tab(rig)
+    start = tab.angles.copy()
+    target = reachable_targets(rig, seed=3)
+    tab.targets.set_targets(target)
+    plain = levenberg_marquardt(IKProblem(rig.skeleton, rig.ik_constraints, target),
+                                tab.iterations.value, start)
+    assert np.abs(tab.angles - plain.angles).max() < 1e-8
+
+
 def test_race_gives_four_runs_and_ipopt_is_the_lowest(no_course_data):
     app = lecture_app(no_course_data)
     app.rig_select.value = "desk-lamp"
