@@ -16,7 +16,14 @@ import numpy as np
 
 from kinlib import topological_order
 
+from .solvers import IKProblem, random_starts
+
 NO_LIMIT = 1e9   # |limits| beyond this are treated as no limit
+# IPOPT's box for an angle without limits. Rotations repeat every 360°, so a
+# window wider than 360° loses no pose; an unbounded angle the tips do not
+# depend on (a tip bone's own twist) would otherwise let IPOPT's iterates
+# run off to 1e20 ("Diverging_Iterates") on a flat direction.
+UNLIMITED_WINDOW = 540.0
 
 
 def _rotation_x(degrees):
@@ -56,6 +63,7 @@ class ExactIK:
     iterations: int
     seconds: float
     kkt: float            # largest violation of the bound-constrained optimality conditions
+    objective: list       # IPOPT's energy after each of its iterations (index 0: the start), best start
 
 
 def _limits(skeleton):
@@ -68,6 +76,8 @@ def solve_exact_ik(skeleton, b, targets, z0=None, starts: int = 1, seed: int = 0
     """Minimise Σ ||x_b(A) - q||² within the joint limits with IPOPT.
 
     ``starts > 1`` adds random starts within the limits; the best is kept.
+    The starts are ``autograder.solvers.random_starts``: Levenberg-Marquardt
+    with the same ``starts`` and ``seed`` begins from the same points.
     """
     begin = time.perf_counter()
     A, x = symbolic_tips(skeleton, b)
@@ -78,21 +88,22 @@ def solve_exact_ik(skeleton, b, targets, z0=None, starts: int = 1, seed: int = 0
                         "ipopt.tol": 1e-14, "ipopt.max_iter": 3000})
     gradient = ca.Function("gradient", [A], [ca.gradient(energy, A)])
     lower, upper = _limits(skeleton)
-    rng = np.random.default_rng(seed)
     first = np.zeros(A.shape[0]) if z0 is None else np.asarray(z0, dtype=float)
-    guesses = [np.clip(first, lower, upper)] + [
-        rng.uniform(np.maximum(lower, -180), np.minimum(upper, 180)) for _ in range(starts - 1)]
+    guesses = random_starts(IKProblem(skeleton, b, targets), first, starts, seed)
     best = None
+    box_lower = np.where(np.isinf(lower), -UNLIMITED_WINDOW, lower)
+    box_upper = np.where(np.isinf(upper), UNLIMITED_WINDOW, upper)
     for guess in guesses:
-        solution = solver(x0=guess, lbx=np.where(np.isinf(lower), -ca.inf, lower),
-                          ubx=np.where(np.isinf(upper), ca.inf, upper))
+        solution = solver(x0=np.clip(guess, box_lower, box_upper), lbx=box_lower, ubx=box_upper)
         angles = np.clip(np.array(solution["x"]).reshape(-1), lower, upper)
         value = float(solution["f"])
         if best is None or value < best[1]:
             best = (angles, value, solver.stats())
+            best[2]["objective"] = [float(e) for e in best[2]["iterations"]["obj"]]
     angles, value, stats = best
     g = np.array(gradient(angles)).reshape(-1)
     # Optimality with bounds: the projected gradient step must vanish.
     kkt = float(np.max(np.abs(np.clip(angles - g, lower, upper) - angles), initial=0.0))
     return ExactIK(angles=angles, energy=value, status=stats["return_status"],
-                   iterations=int(stats["iter_count"]), seconds=time.perf_counter() - begin, kkt=kkt)
+                   iterations=int(stats["iter_count"]), seconds=time.perf_counter() - begin, kkt=kkt,
+                   objective=stats["objective"])

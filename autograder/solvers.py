@@ -18,6 +18,16 @@ Damping rule: start at λ = 1e-3 · max diag(JᵀJ); after each line search
 from max_step = 1, a full step (σ = 1) divides λ by 3, a shortened step
 multiplies it by 2, and no step at all multiplies it by 10 and tries again.
 Large λ gives short gradient steps, small λ Gauss-Newton steps.
+
+The limits: angles held on a limit that the gradient pushes against are
+left out of the solve (``free_angles``), and the step is kept inside the
+box by an active set (``bounded_step``): an angle whose step would cross
+its limit stops on it and the others are re-solved. Levenberg-Marquardt
+stops at a KKT point (``projected_gradient_norm`` below ``tolerance``).
+From the rest pose that point can be a constrained local minimum (on the
+hand and the lamps many joints then sit on limits), so
+``levenberg_marquardt(..., starts=n)`` keeps the best of n starts, the same
+starts IPOPT gets (``random_starts``).
 """
 from __future__ import annotations
 
@@ -66,6 +76,7 @@ class Run:
     angles: np.ndarray
     energies: list = field(default_factory=list)
     seconds: list = field(default_factory=list)
+    ipopt_energies: list = field(default_factory=list)   # IPOPT only: per IPOPT iteration
 
     @property
     def energy(self) -> float:
@@ -126,18 +137,98 @@ def gauss_newton(problem: IKProblem, iterations: int, z0) -> Run:
     return run
 
 
-def levenberg_marquardt(problem: IKProblem, iterations: int, z0) -> Run:
-    start, z = time.perf_counter(), problem.project(z0)
+def bounded_step(problem: IKProblem, z, J, r, free, damping=0.0) -> np.ndarray:
+    """The damped least-squares step that stays within the limits (an active set).
+
+    Solve ``min ||J dz + r||² + damping ||dz||²`` over the free angles; any
+    angle whose step would cross its limit is stopped exactly on it, taken
+    out of the free set, and the rest re-solved with that move included.
+    Repeats until the step fits (at most once per angle). Unlike projecting
+    the step afterwards, the re-solve lets the other angles make up for the
+    ones that stopped, so z + dz is feasible and the line search along it
+    never needs to cut it.
+    """
+    free = free.copy()
+    fixed = np.zeros_like(z)          # moves of the angles stopped on a limit
+    while True:
+        dz = fixed + _step(J, r + J @ fixed, free, damping)
+        low, high = z + dz < problem.lower, z + dz > problem.upper
+        crossing = (low | high) & free
+        if not crossing.any():
+            return dz
+        # stop the one that reaches its limit first along dz (z is feasible,
+        # so a crossing angle has dz != 0)
+        limit = np.where(low, problem.lower, problem.upper)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            reach = np.where(crossing, (limit - z) / dz, np.inf)
+        first = int(np.argmin(reach))
+        fixed[first] = limit[first] - z[first]
+        free[first] = False
+
+
+def projected_gradient_norm(problem: IKProblem, z, gradient) -> float:
+    """max |P(z - g) - z|: zero exactly at a point satisfying the bound-constrained KKT conditions."""
+    return float(np.max(np.abs(problem.project(z - gradient) - z), initial=0.0))
+
+
+def levenberg_marquardt(problem: IKProblem, iterations: int, z0, *, starts: int = 1,
+                        seed: int = 0, tolerance: float = 1e-13) -> Run:
+    """Levenberg-Marquardt with the limits (``bounded_step``) and the line search.
+
+    Parameters
+    ----------
+    problem : IKProblem (or a subclass with the same methods)
+    iterations : int
+        At most this many iterations (per start).
+    z0 : (3m,) array
+        The start, projected onto the limits.
+    starts : int
+        ``starts > 1`` also runs from ``starts - 1`` random points within the
+        limits (``random_starts``, the same points IPOPT gets with the same
+        seed) and keeps the best; it stops early once E < 1e-20. Needed where
+        the rest pose lies in the basin of a local minimum (the course's
+        IKEA lamp).
+    tolerance : float
+        Stop when ``projected_gradient_norm`` is below it (a KKT point), when
+        E falls below 1e-30, or when damping above 1e16 still finds no
+        decrease (rounding decides the energy).
+
+    Returns
+    -------
+    Run with the energy after each iteration; with several starts, the best
+    energy so far along all of them, one after another.
+    """
+    begin = time.perf_counter()
+    best = None
+    for z_start in random_starts(problem, z0, starts, seed):
+        run = _levenberg_marquardt_from(problem, iterations, z_start, begin, tolerance)
+        if best is None:
+            best = run
+        else:
+            best.energies += list(np.minimum(run.energies, best.energy))
+            best.seconds += run.seconds
+            if run.energy < best.energy:
+                best.angles = run.angles
+        if best.energy < 1e-20:
+            break
+    return best
+
+
+def _levenberg_marquardt_from(problem, iterations, z0, begin, tolerance):
+    z = problem.project(z0)
     run = Run("Levenberg-Marquardt", z)
-    _record(run, start, z, problem)
+    _record(run, begin, z, problem)
     damping = None
     for _ in range(iterations):
         J, r = problem.jacobian(z), problem.residual(z)
+        gradient = 2 * J.T @ r
+        if r @ r < 1e-30 or projected_gradient_norm(problem, z, gradient) < tolerance:
+            break
         if damping is None:
             damping = 1e-3 * max(float(np.max(np.sum(J * J, axis=0))), 1e-12)
-        # (JᵀJ + λI) dz = -Jᵀr, solved as the least-squares problem it is the
-        # normal equation of: well posed even when λ is tiny.
-        dz = _step(J, r, free_angles(problem, z, 2 * J.T @ r), damping)
+        # (JᵀJ + λI) dz = -Jᵀr on the free angles, solved as the least-squares
+        # problem it is the normal equation of: well posed even when λ is tiny.
+        dz = bounded_step(problem, z, J, r, free_angles(problem, z, gradient), damping)
         sigma = R.line_search(problem.energy, problem.project, z, dz, 1.0)
         if sigma == 1.0:
             damping /= 3
@@ -145,36 +236,87 @@ def levenberg_marquardt(problem: IKProblem, iterations: int, z0) -> Run:
             damping *= 2
         else:
             damping *= 10
+            if damping > 1e16:
+                break
         z = problem.project(z + sigma * dz)
-        _record(run, start, z, problem)
+        _record(run, begin, z, problem)
     run.angles = z
     return run
 
 
-def ipopt(problem: IKProblem, z0, starts: int = 1) -> Run:
+def random_starts(problem: IKProblem, z0, starts: int, seed: int = 0) -> list:
+    """z0 projected, then ``starts - 1`` uniform points within the limits
+    (unlimited angles within ±180), from ``numpy.random.default_rng(seed)``."""
+    if starts < 1:
+        raise ValueError(f"starts must be at least 1, got {starts}")
+    rng = np.random.default_rng(seed)
+    lower, upper = np.maximum(problem.lower, -180), np.minimum(problem.upper, 180)
+    return [problem.project(z0)] + [rng.uniform(lower, upper) for _ in range(starts - 1)]
+
+
+def ipopt(problem: IKProblem, z0, starts: int = 1, seed: int = 0) -> Run:
+    """IPOPT's exact optimum (``autograder.exact_ik``), best of ``starts`` (``random_starts``).
+
+    The Run has two points, the start and the end (wall time includes
+    building the symbolic problem); ``run.ipopt_energies`` is IPOPT's energy
+    after each of its own iterations for the best start.
+    """
     from .exact_ik import solve_exact_ik
 
     start = time.perf_counter()
-    result = solve_exact_ik(problem.skeleton, problem.b, problem.targets, z0=z0, starts=starts)
+    result = solve_exact_ik(problem.skeleton, problem.b, problem.targets, z0=z0, starts=starts,
+                            seed=seed)
     run = Run(f"IPOPT ({result.iterations} iterations, {result.status})", result.angles)
     run.energies = [problem.energy(problem.project(z0)), result.energy]
     run.seconds = [0.0, time.perf_counter() - start]
+    run.ipopt_energies = result.objective
     return run
 
 
-def compare_solvers(rig, targets, iterations: int = 100, z0=None, plot: bool = True):
+def iterations_to(run: Run, level: float = 1e-10):
+    """The first iteration after which E < level (None if never); IPOPT counts its own iterations."""
+    energies = getattr(run, "ipopt_energies", None) or run.energies
+    return next((k for k, e in enumerate(energies) if e < level), None)
+
+
+def compare_solvers(rig, targets, iterations: int = 100, z0=None, plot: bool = True,
+                    starts: int = 8, effectors=None):
     """Race the four solvers on ``rig`` towards ``targets`` (k, 3) from ``z0`` (rest).
 
-    Returns the list of Runs; prints a table and, with ``plot``, draws energy
-    against iteration and against wall time (matplotlib).
+    Parameters
+    ----------
+    rig : kinlib Rig; its ``ik_constraints`` are the effectors
+    targets : (k, 3) or (3k,) array
+    iterations : int
+        Iterations of projected gradient descent, Gauss-Newton and (per
+        start) Levenberg-Marquardt.
+    z0 : (3m,) array or None (the rest pose)
+    plot : bool
+        Draw energy against iteration and against wall time (matplotlib).
+    effectors : (k,) ints or None
+        The bones whose tips go to the targets; None: ``rig.ik_constraints``.
+    starts : int
+        IPOPT and Levenberg-Marquardt take the best of ``starts`` starts
+        (z0 first, then ``random_starts``): from rest both can stop at a
+        constrained local minimum, and IPOPT is here to give the optimum.
+        Levenberg-Marquardt stops early once E < 1e-20.
+
+    Returns
+    -------
+    list of Run: PGD, Gauss-Newton, Levenberg-Marquardt, IPOPT. Also prints
+    a table: final energy, iterations to E < 1e-10 and wall time.
     """
-    problem = IKProblem(rig.skeleton, rig.ik_constraints, targets)
+    effectors = rig.ik_constraints if effectors is None else effectors
+    if not np.asarray(effectors).size:
+        raise ValueError(f"compare_solvers: rig {rig.name!r} has no IK effectors: pass effectors")
+    problem = IKProblem(rig.skeleton, effectors, targets)
     z0 = np.zeros(3 * len(rig.skeleton)) if z0 is None else np.asarray(z0, dtype=float)
     runs = [gradient_descent(problem, iterations, z0), gauss_newton(problem, iterations, z0),
-            levenberg_marquardt(problem, iterations, z0), ipopt(problem, z0)]
+            levenberg_marquardt(problem, iterations, z0, starts=starts),
+            ipopt(problem, z0, starts=starts)]
     print(f"{'solver':44s} {'energy':>12s} {'iterations to E<1e-10':>22s} {'seconds':>8s}")
     for run in runs:
-        reached = next((k for k, e in enumerate(run.energies) if e < 1e-10), None)
+        reached = iterations_to(run)
         print(f"{run.solver:44s} {run.energy:12.4g} {str(reached) if reached is not None else '-':>22s}"
               f" {run.seconds[-1]:8.3f}")
     if plot:

@@ -6,9 +6,12 @@ import pytest
 import kinlib
 from autograder import reference as R
 from autograder.jacobians import analytic_jacobian, forward_mode_jacobian, reverse_mode_jacobian
-from autograder.solvers import (IKProblem, gauss_newton, gradient_descent, ipopt,
-                                levenberg_marquardt)
+from autograder.solvers import (IKProblem, _step, bounded_step, compare_solvers, free_angles,
+                                gauss_newton, gradient_descent, ipopt, iterations_to,
+                                levenberg_marquardt, projected_gradient_norm)
 from kinlib.random_skeleton import random_pose, random_skeleton
+
+STARTS = 16   # random starts of IPOPT and Levenberg-Marquardt where the tests want the optimum
 
 
 def _skeletons(course_rigs):
@@ -70,6 +73,77 @@ def test_no_solver_beats_ipopt_and_all_stay_within_the_limits(name):
         assert all(b <= a + 1e-15 for a, b in zip(run.energies, run.energies[1:])), run.solver
 
 
-def test_levenberg_marquardt_reaches_the_optimum_of_the_reachable_lamp():
-    problem, start = _scene("desk-lamp-reachable")
-    assert levenberg_marquardt(problem, 30, start).energy < 1e-8
+@pytest.mark.parametrize("name", ["desk-lamp-reachable", "hand-reachable"])
+def test_levenberg_marquardt_reaches_the_precomputed_optimum_of_the_reachable_scenes(name):
+    problem, start = _scene(name)
+    optimum = next(s for s in kinlib.ik_scenes() if s["name"] == name)["optimum_energy"]
+    assert abs(levenberg_marquardt(problem, 200, start, starts=STARTS).energy - optimum) < 1e-8
+
+
+def _reachable_problems(course_rigs, seeds=range(3)):
+    """Every bundled and course rig, targets at the tips of seeded random poses within the limits."""
+    rigs = {name: kinlib.bundled_rig(name) for name in kinlib.BUNDLED_RIGS}
+    rigs.update({f"course-{name}": rig for name, rig in course_rigs.items()})
+    for name, rig in rigs.items():
+        b = rig.ik_constraints if rig.ik_constraints.size else np.array([len(rig.skeleton) - 1])
+        for seed in seeds:
+            pose = random_pose(np.random.default_rng(seed), rig.skeleton)
+            targets = R.transformed_tips(R.copy_skeleton_at(rig.skeleton, pose), b)
+            yield f"{name} seed {seed}", rig, b, targets
+
+
+def test_levenberg_marquardt_matches_ipopt_on_reachable_targets_of_every_rig(course_rigs):
+    # From rest alone LM stops at a constrained local minimum on some of these
+    # (hand seed 1, course IKEA lamp seed 2): both get the same random starts.
+    for name, rig, b, targets in _reachable_problems(course_rigs):
+        problem = IKProblem(rig.skeleton, b, targets)
+        start = np.zeros(3 * len(rig.skeleton))
+        exact = ipopt(problem, start, starts=STARTS)
+        lm = levenberg_marquardt(problem, 200, start, starts=STARTS)
+        assert exact.energy <= lm.energy + 1e-9, name
+        assert abs(lm.energy - exact.energy) < 1e-8, name
+        assert np.array_equal(problem.project(lm.angles), lm.angles), name
+
+
+def test_levenberg_marquardt_from_rest_alone_can_stop_at_a_constrained_local_minimum():
+    # why the multi-start: a KKT point of the limits that is not the optimum
+    rig = kinlib.bundled_rig("hand")
+    pose = random_pose(np.random.default_rng(1), rig.skeleton)
+    problem = IKProblem(rig.skeleton, rig.ik_constraints,
+                        R.transformed_tips(R.copy_skeleton_at(rig.skeleton, pose), rig.ik_constraints))
+    lm = levenberg_marquardt(problem, 200, np.zeros(3 * len(rig.skeleton)))
+    assert lm.energy > 1e-6
+    assert projected_gradient_norm(problem, lm.angles, problem.gradient(lm.angles)) < 1e-12
+    assert len(lm.energies) < 201                 # stopped by the KKT rule, not the iteration cap
+
+
+def test_bounded_step_stays_within_the_limits_and_lets_the_other_angles_make_up():
+    rig = kinlib.bundled_rig("desk-lamp")
+    problem = IKProblem(rig.skeleton, rig.ik_constraints,
+                        R.transformed_tips(rig.skeleton, rig.ik_constraints) + [0.3, -0.2, 0.1])
+    z = problem.project(np.array(problem.upper, dtype=float).clip(-50, 50))
+    J, r = problem.jacobian(z), problem.residual(z)
+    free = free_angles(problem, z, 2 * J.T @ r)
+    dz = bounded_step(problem, z, J, r, free)
+    assert np.all(z + dz >= problem.lower) and np.all(z + dz <= problem.upper)
+    projected = problem.project(z + _step(J, r, free)) - z
+    # the linearised residual after the bounded step is no worse than after the cut one
+    assert np.linalg.norm(J @ dz + r) <= np.linalg.norm(J @ projected + r) + 1e-12
+
+
+def test_compare_solvers_on_every_bundled_and_course_rig(course_rigs, monkeypatch):
+    import matplotlib
+    matplotlib.use("Agg")
+    for name, rig, b, targets in _reachable_problems(course_rigs, seeds=[0]):
+        runs = compare_solvers(rig, targets, iterations=30, plot=name == "hand seed 0",
+                               effectors=b, starts=STARTS)
+        assert [run.solver.split(" (")[0] for run in runs] == [
+            "projected gradient descent", "Gauss-Newton", "Levenberg-Marquardt", "IPOPT"], name
+        problem = IKProblem(rig.skeleton, b, targets)
+        exact = runs[-1]
+        for run in runs:
+            assert np.array_equal(problem.project(run.angles), run.angles), (name, run.solver)
+            assert exact.energy <= run.energy + 1e-9, (name, run.solver)
+            assert len(run.energies) == len(run.seconds), (name, run.solver)
+        assert abs(runs[2].energy - exact.energy) < 1e-8, name
+        assert iterations_to(exact) is not None and iterations_to(runs[2]) is not None, name
