@@ -3,7 +3,7 @@
 One update is what a mouse move over the IK tab costs the kernel: the
 Picker's ``point`` changes, the chosen target moves there, three warm-started
 Levenberg-Marquardt iterations run (``autograder.lecture.ik_tab``'s
-default), and the view's buffers are reassigned (mesh positions and
+default, on ``CompiledIKProblem``), and the view's buffers are reassigned (mesh positions and
 normals, bone matrices, dots, target lines) together with the status line.
 The hand starts half-way between its joint limits, its targets on that
 pose's effectors; the mouse goes round a circle of radius 1 cm through the
