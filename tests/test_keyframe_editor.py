@@ -116,6 +116,14 @@ def test_tcb_at_zero_gives_the_catmull_rom_curve(arm, with_reference):
     assert editor.curve_values == pytest.approx(catmull_rom, abs=1e-9)
 
 
+def test_choosing_the_plotted_bone_shows_its_pose_sliders(arm, with_reference):
+    editor = editor_of(arm, bone=2)
+    assert editor.pose_sliders.bone_selector.value == 2
+    editor.curve_bone.value = 5
+    assert editor.pose_sliders.bone_selector.value == 5
+    assert list(editor.key_values) == [pose[3 * 5 + editor.curve_angle.value] for _, pose in editor.keys]
+
+
 def test_tcb_sliders_show_only_for_kochanek_bartels(arm, with_reference):
     editor = editor_of(arm)
     assert editor._tcb_box.layout.display == "none"
@@ -212,14 +220,16 @@ def test_a_failing_or_missing_interpolation_is_a_message_and_the_editor_goes_on(
 
 def test_every_change_redraws_the_plot(arm, with_reference):
     editor = editor_of(arm, keyframes=three_keys(arm), bone=2, angle=1)
-    seen = {editor.plot_png}
+    shown = lambda: editor.plot.outputs[0]["data"]["image/png"]     # noqa: E731
+    assert len(editor.plot.outputs) == 1
+    seen = {shown()}
     for change in (lambda: editor.add_key(2.0, np.zeros(21)), lambda: editor.move_key(3, 3.0),
                    lambda: editor.delete_key(1), lambda: setattr(editor.method, "value", TCB),
                    lambda: setattr(editor.tension, "value", 0.7),
                    lambda: setattr(editor.curve_angle, "value", 0)):
         change()
-        assert editor.plot_png not in seen
-        seen.add(editor.plot_png)
+        assert len(editor.plot.outputs) == 1 and shown() not in seen
+        seen.add(shown())
 
 
 def test_sample_gives_the_animation_frame_by_frame(arm, with_reference):

@@ -27,6 +27,7 @@ the editor keeps working.
 """
 from __future__ import annotations
 
+import base64
 import io
 
 import ipywidgets as widgets
@@ -116,7 +117,8 @@ class KeyframeEditor(QuietChanges, MessageLabel):
     tension, continuity, bias : ipywidgets.FloatSlider
         In [-1, 1]; shown only when ``method`` is ``"Kochanek-Bartels"``.
     curve_bone, curve_angle : ipywidgets.Dropdown
-        Which bone and which of its angles the plot shows.
+        Which bone and which of its angles the plot shows; choosing a bone
+        also shows its pose sliders.
     time_slider : ipywidgets.FloatSlider
     play : ipywidgets.Play
     plot : ipywidgets.Output
@@ -195,7 +197,8 @@ class KeyframeEditor(QuietChanges, MessageLabel):
                                            layout=widgets.Layout(width="22em"))
         self.curve_angle = widgets.Dropdown(options=[(name, j) for j, name in enumerate(ANGLE_NAMES)],
                                             value=angle, layout=widgets.Layout(width="9em"))
-        self.curve_bone.observe(lambda _change: self.redraw(), names="value")
+        self.curve_bone.observe(self._curve_bone_chosen, names="value")
+        self.pose_sliders.bone_selector.value = int(bone)   # the sliders of the plotted bone
         self.curve_angle.observe(lambda _change: self.redraw(), names="value")
         self.plot = widgets.Output(layout=widgets.Layout(min_height="260px"))
         self._figure = None
@@ -468,8 +471,6 @@ class KeyframeEditor(QuietChanges, MessageLabel):
         self._draw_plot(bone, angle)
 
     def _draw_plot(self, bone, angle):
-        from IPython import get_ipython
-        from IPython.display import Image, clear_output, display
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
@@ -491,13 +492,17 @@ class KeyframeEditor(QuietChanges, MessageLabel):
         png = io.BytesIO()
         self._figure.savefig(png, format="png")
         self.plot_png = png.getvalue()
-        if get_ipython() is None:        # not in a notebook: nothing to show it in
-            return
-        with self.plot:
-            clear_output(wait=True)
-            display(Image(self.plot_png))
+        # Replace the Output's one output, whole: it syncs to the browser from
+        # any callback, with no flicker, and needs no running IPython.
+        self.plot.outputs = ({"output_type": "display_data", "metadata": {},
+                              "data": {"image/png": base64.b64encode(self.plot_png).decode("ascii"),
+                                       "text/plain": f"<curve of bone {bone}, {ANGLE_NAMES[angle]}>"}},)
 
     # --- time --------------------------------------------------------------------------
+
+    def _curve_bone_chosen(self, change):
+        self.pose_sliders.bone_selector.value = change["new"]
+        self.redraw()
 
     def _interpolation_changed(self):
         self.redraw()
