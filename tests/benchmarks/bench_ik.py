@@ -13,7 +13,9 @@ build/bench/ik.json. Rows (format in bench_rows.py):
    its leaf bones when it has none. PGD, GN and LM run on
    ``autograder.compiled_ik.CompiledIKProblem`` (CasADi-compiled residual
    and Jacobian; built once per rig, the build timed on its own row); GN
-   and LM also on the plain ``IKProblem`` for comparison. IPOPT's time
+   and LM also on the plain ``IKProblem`` for comparison (as many
+   iterations as on the compiled problem, whose steps are the same). PGD
+   runs up to 20000 iterations or 5 s. IPOPT's time
    includes building its symbolic problem, as a user of it pays it;
 2. the lamps: the best solver from rest to E < 1e-10 (target <= 5 ms);
 3. the warm-start step on the hand: from the solved pose of the
@@ -108,13 +110,18 @@ def solver_rows(label, rig, quick, seed=0):
     plain = IKProblem(skeleton, b, targets)
     repeat = 1 if quick else 3
     iterations = 20 if quick else 200
+    needed = {}        # iterations the compiled run took: the plain run takes the same steps (tested)
+
+    def plain_run(solver, method):
+        return lambda: method(plain, needed.get(solver, iterations), rest)
+
     solves = {
-        "PGD (compiled)": lambda: descend_until_solved(compiled, rest, 100 if quick else 2000,
-                                                       1 if quick else 10),
+        "PGD (compiled)": lambda: descend_until_solved(compiled, rest, 100 if quick else 20000,
+                                                       1 if quick else 5),
         "GN (compiled)": lambda: gauss_newton(compiled, iterations, rest),
         "LM (compiled)": lambda: levenberg_marquardt(compiled, iterations, rest),
-        "GN (IKProblem)": lambda: gauss_newton(plain, iterations, rest),
-        "LM (IKProblem)": lambda: levenberg_marquardt(plain, iterations, rest),
+        "GN (IKProblem)": plain_run("GN", gauss_newton),
+        "LM (IKProblem)": plain_run("LM", levenberg_marquardt),
         "IPOPT": lambda: ipopt(plain, rest),
     }
     group = f"IK {label}"
@@ -130,6 +137,7 @@ def solver_rows(label, rig, quick, seed=0):
                                  f" iterations, {run.seconds[-1]:.3f} s", final_energy=run.energy))
             continue
         k, seconds = hit
+        needed[solver.split()[0]] = k
         counted = re.search(r"(\d+) iterations", run.solver)    # IPOPT reports its own iterations
         if solver == "IPOPT" and counted:
             k = int(counted.group(1))
