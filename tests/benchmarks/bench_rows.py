@@ -11,6 +11,8 @@ are kept in the JSON. A value that could not be measured is None with a note.
 """
 from __future__ import annotations
 
+import ctypes
+import glob
 import json
 import math
 import os
@@ -49,16 +51,16 @@ def best_seconds(function, repeat: int, warm_up: bool = True) -> float:
 
 
 def blas_threads() -> str:
-    """The BLAS library numpy uses and its thread count, as threadpoolctl reports it (or the env)."""
-    try:
-        from threadpoolctl import threadpool_info
-        pools = [f"{p.get('internal_api')} {p.get('num_threads')}" for p in threadpool_info()
-                 if p.get("user_api") == "blas"]
-        if pools:
-            return ", ".join(pools)
-    except ImportError:
-        pass
-    return f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}"
+    """numpy's BLAS and its thread count (asked of the OpenBLAS numpy ships, else from the env)."""
+    blas = np.show_config(mode="dicts")["Build Dependencies"]["blas"]
+    name = f"{blas.get('name')} {blas.get('version')}"
+    library = glob.glob(os.path.join(os.path.dirname(np.__file__) + ".libs", "libscipy_openblas*.so"))
+    if library:
+        try:
+            return f"{name}, {ctypes.CDLL(library[0]).scipy_openblas_get_num_threads64_()} threads"
+        except (OSError, AttributeError):
+            pass
+    return f"{name}, OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}"
 
 
 def machine_info() -> dict:
