@@ -10,7 +10,7 @@ from pathlib import Path
 
 from kinlib.assignment import FUNCTION_NAMES
 
-from .cases import DEFAULT_SEED, POINTS, all_cases
+from .cases import BONUS_POINTS, DEFAULT_SEED, POINTS, all_cases, bonus_cases
 
 DESCRIPTION = """\
 Grade kinematics-workbook submissions with the reference cases.
@@ -19,6 +19,9 @@ A SUBMISSION is a .py file, a notebook (.ipynb) or a folder of them; the ten
 functions are found by their names. Each function is graded on its own, with
 the reference standing in for the other nine, in a sandboxed child process
 (bubblewrap when installed, resource limits always).
+
+The two bonus functions of notebook 08 are graded too and scored apart:
+the "bonus" column (out of the bonus points), never part of the 100.
 
 Writes DIR/<name>/results.json (Gradescope's format) for each submission and
 DIR/grades.csv for the batch, and prints a table. Exits 0 whenever grading
@@ -51,14 +54,20 @@ def _progress(done: int, total: int, name: str):
 
 def _table(rows: list[tuple[str, dict]]) -> str:
     short = {name: name.split("_")[0][:5] for name in FUNCTION_NAMES}
-    header = f"{'submission':24s} " + " ".join(f"{short[n]:>5s}" for n in FUNCTION_NAMES) + "  total"
+    header = (f"{'submission':24s} " + " ".join(f"{short[n]:>5s}" for n in FUNCTION_NAMES)
+              + "  total  bonus")
     lines = [header, "-" * len(header)]
     for name, results in rows:
         by_function = results["extra_data"]["by_function"]
         cells = " ".join(f"{by_function[n]['score']:5.1f}" for n in FUNCTION_NAMES)
-        lines.append(f"{name[:24]:24s} {cells}  {results['score']:5.1f}")
-    lines.append("columns: " + ", ".join(f"{short[n]} = {n} /{POINTS[n]}" for n in FUNCTION_NAMES))
+        lines.append(f"{name[:24]:24s} {cells}  {results['score']:5.1f}  {_bonus(results):5.1f}")
+    lines.append("columns: " + ", ".join(f"{short[n]} = {n} /{POINTS[n]}" for n in FUNCTION_NAMES)
+                 + f"; bonus = {' + '.join(BONUS_POINTS)} /{sum(BONUS_POINTS.values())}, not in the total")
     return "\n".join(lines)
+
+
+def _bonus(results: dict) -> float:
+    return results["extra_data"].get("bonus", {}).get("score", 0.0)
 
 
 def grade(args) -> int:
@@ -89,11 +98,12 @@ def grade(args) -> int:
         (folder / "results.json").write_text(json.dumps(results[name], indent=1) + "\n")
     with open(out / "grades.csv", "w", newline="") as file:
         writer = csv.writer(file)
-        writer.writerow(["submission", "score", "max_score", *FUNCTION_NAMES])
+        writer.writerow(["submission", "score", "max_score", *FUNCTION_NAMES, "bonus"])
         for name, path in zip(names, paths):
             r = results[name]
             writer.writerow([name, r["score"], r["max_score"],
-                             *(r["extra_data"]["by_function"][n]["score"] for n in FUNCTION_NAMES)])
+                             *(r["extra_data"]["by_function"][n]["score"] for n in FUNCTION_NAMES),
+                             _bonus(r)])
     if not args.quiet:
         print(_table([(name, results[name]) for name in names]))
         print(f"wrote {out / 'grades.csv'} and {len(names)} results.json")
@@ -103,6 +113,10 @@ def grade(args) -> int:
 def list_cases(args) -> int:
     for function, cases in all_cases(args.seed).items():
         print(f"{function} ({POINTS[function]} points)")
+        for case in cases:
+            print(f"  {case.points:5.2f}  {case.id.split('/', 1)[1]:40s} {case.note}")
+    for function, cases in bonus_cases(args.seed).items():
+        print(f"{function} (BONUS, {BONUS_POINTS[function]} points apart from the 100)")
         for case in cases:
             print(f"  {case.points:5.2f}  {case.id.split('/', 1)[1]:40s} {case.note}")
     return 0

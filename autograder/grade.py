@@ -4,6 +4,12 @@
 ``results.json`` Gradescope reads. The CLI (``python -m autograder``) and
 the Gradescope runner call this; nbgrader's test cells use the same cases
 through ``autograder.nbgrader_tests``.
+
+The bonus functions (notebook 08) are graded the same way, but their
+results go to ``Report.bonus_cases`` and are scored apart: ``score`` and
+``max_score`` stay the ten functions' 100 points, ``bonus_score`` and
+``bonus_max_score`` are the bonus; results.json has them under
+``extra_data["bonus"]`` and in its summary output.
 """
 from __future__ import annotations
 
@@ -12,7 +18,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from kinlib.assignment import FUNCTION_NAMES
+from kinlib.assignment import BONUS_FUNCTION_NAMES, FUNCTION_NAMES
 
 from . import reference
 from .cases import DEFAULT_SEED, cases_for, decode_reply
@@ -40,6 +46,8 @@ class Report:
     seed: int
     cases: list[CaseResult] = field(default_factory=list)
     problems: dict = field(default_factory=dict)   # function -> why none of its cases ran
+    bonus_cases: list[CaseResult] = field(default_factory=list)
+    bonus_problems: dict = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
     sandbox: str = ""
     seconds: float = 0.0
@@ -52,6 +60,22 @@ class Report:
     def max_score(self) -> float:
         return round(sum(c.max_points for c in self.cases), 6)
 
+    @property
+    def bonus_score(self) -> float:
+        return round(sum(c.points for c in self.bonus_cases), 6)
+
+    @property
+    def bonus_max_score(self) -> float:
+        return round(sum(c.max_points for c in self.bonus_cases), 6)
+
+    def bonus_by_function(self) -> dict[str, tuple[float, float]]:
+        """``{bonus function: (score, max_score)}`` for the bonus functions graded."""
+        totals = {}
+        for case in self.bonus_cases:
+            score, most = totals.get(case.function, (0.0, 0.0))
+            totals[case.function] = (score + case.points, most + case.max_points)
+        return {name: (round(s, 6), round(m, 6)) for name, (s, m) in totals.items()}
+
     def by_function(self) -> dict[str, tuple[float, float]]:
         """``{function: (score, max_score)}`` in the workbook's order."""
         totals = {name: [0.0, 0.0] for name in FUNCTION_NAMES}
@@ -61,26 +85,46 @@ class Report:
         return {name: (round(s, 6), round(m, 6)) for name, (s, m) in totals.items()}
 
     def gradescope(self) -> dict:
-        tests = []
-        for case in self.cases:
-            text = case.feedback
-            if case.note:
-                text = f"{case.note}\n{text}"
-            if case.output:
-                text += f"\n--- printed output ---\n{case.output}"
-            tests.append({"name": case.id, "score": round(case.points, 6),
-                          "max_score": round(case.max_points, 6),
-                          "status": "passed" if case.passed else "failed",
-                          "output": text,
-                          "visibility": "visible" if case.visible else "after_published"})
+        """Gradescope's results.json: the ten functions' cases as its tests (score out
+        of 100); the bonus in ``extra_data["bonus"]`` and the summary output, so
+        Gradescope's total stays the 100-point score."""
+        tests = [_gradescope_test(case) for case in self.cases]
         summary = [f"seed {self.seed}; {self.sandbox}"] + self.warnings + [
             f"{name}: {why}" for name, why in self.problems.items()]
+        extra = {"seed": self.seed,
+                 "by_function": {name: {"score": score, "max_score": most}
+                                 for name, (score, most) in self.by_function().items()},
+                 "seconds": round(self.seconds, 3)}
+        if self.bonus_cases:
+            summary.append(f"BONUS (not part of the 100): {self.bonus_score:g} of "
+                           f"{self.bonus_max_score:g} points")
+            for name, (score, most) in self.bonus_by_function().items():
+                why = self.bonus_problems.get(name)
+                summary.append(f"  {name}: {score:g} of {most:g}" + (f" ({why})" if why else ""))
+            for case in self.bonus_cases:
+                if case.visible:
+                    summary.append(f"  {'passed' if case.passed else 'FAILED'} {case.id}: "
+                                   f"{case.feedback.splitlines()[0] if case.feedback else ''}")
+            extra["bonus"] = {"score": self.bonus_score, "max_score": self.bonus_max_score,
+                              "by_function": {name: {"score": score, "max_score": most}
+                                              for name, (score, most)
+                                              in self.bonus_by_function().items()},
+                              "tests": [_gradescope_test(case) for case in self.bonus_cases]}
         return {"score": self.score, "max_score": self.max_score, "tests": tests,
-                "output": "\n".join(summary), "visibility": "visible",
-                "extra_data": {"seed": self.seed,
-                               "by_function": {name: {"score": score, "max_score": most}
-                                               for name, (score, most) in self.by_function().items()},
-                               "seconds": round(self.seconds, 3)}}
+                "output": "\n".join(summary), "visibility": "visible", "extra_data": extra}
+
+
+def _gradescope_test(case: CaseResult) -> dict:
+    text = case.feedback
+    if case.note:
+        text = f"{case.note}\n{text}"
+    if case.output:
+        text += f"\n--- printed output ---\n{case.output}"
+    return {"name": case.id, "score": round(case.points, 6),
+            "max_score": round(case.max_points, 6),
+            "status": "passed" if case.passed else "failed",
+            "output": text,
+            "visibility": "visible" if case.visible else "after_published"}
 
 
 def judge(case, message: dict | None, error: str | None) -> tuple[bool, str]:
@@ -93,11 +137,19 @@ def judge(case, message: dict | None, error: str | None) -> tuple[bool, str]:
 
 
 def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
-                     functions=FUNCTION_NAMES) -> Report:
-    """Grade the submission at ``path`` (.py, .ipynb or a folder of them)."""
+                     functions=FUNCTION_NAMES, bonus=None) -> Report:
+    """Grade the submission at ``path`` (.py, .ipynb or a folder of them).
+
+    ``functions`` (of the ten) count towards ``score``; ``bonus`` (bonus
+    function names) towards ``bonus_score``. ``bonus=None`` means every
+    bonus function when all ten are graded, and none when ``functions`` is
+    a selection (grading one function grades just that one).
+    """
+    if bonus is None:
+        bonus = BONUS_FUNCTION_NAMES if tuple(functions) == FUNCTION_NAMES else ()
     start = time.monotonic()
     report = Report(submission=str(path), seed=seed, sandbox=sandbox_description())
-    all_cases = {name: cases_for(name, seed) for name in functions}
+    all_cases = {name: cases_for(name, seed) for name in (*functions, *bonus)}
     try:
         source = read_submission(path)
     except SubmissionError as error:
@@ -108,16 +160,17 @@ def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
     with tempfile.TemporaryDirectory(prefix="kin-submission-") as folder:
         program = Path(folder) / "submission.py"
         program.write_text(source.text if source else "", encoding="utf-8")
-        for name in functions:
+        for name in (*functions, *bonus):
+            is_bonus = name in BONUS_FUNCTION_NAMES
             cases = all_cases[name]
             payloads = [case.payload() for case in cases]
             by_id = {case.id: case for case in cases}
-            references = {other: getattr(reference, other) for other in FUNCTION_NAMES
-                          if other != name}
+            references = {other: getattr(reference, other)
+                          for other in (*FUNCTION_NAMES, *BONUS_FUNCTION_NAMES) if other != name}
             run = run_function(program, name, payloads, references,
                                lambda payload: by_id[payload["id"]].callbacks, limits)
             if run.problem:
-                report.problems[name] = run.problem
+                (report.bonus_problems if is_bonus else report.problems)[name] = run.problem
             for case in cases:
                 case_run = run.runs.get(case.id)
                 if case_run is None:
@@ -126,7 +179,7 @@ def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
                 else:
                     passed, feedback = judge(case, case_run.reply, case_run.error)
                     output, seconds = case_run.output, case_run.seconds
-                report.cases.append(CaseResult(
+                (report.bonus_cases if is_bonus else report.cases).append(CaseResult(
                     id=case.id, function=name, points=case.points if passed else 0.0,
                     max_points=case.points, passed=passed, feedback=feedback,
                     visible=case.visible, note=case.note, output=output, seconds=seconds))

@@ -71,10 +71,12 @@ import traceback
 from pathlib import Path
 
 import kinlib.assignment as _stubs
-from kinlib.assignment import FUNCTION_NAMES
+# the ten and the two bonus functions (notebook 08, whose test cells are worth
+# the bonus points: nbgrader grades it as its own notebook)
+from kinlib.assignment import ALL_FUNCTION_NAMES as FUNCTION_NAMES
 
 from . import reference
-from .cases import DEFAULT_SEED, POINTS, cases_for
+from .cases import DEFAULT_SEED, cases_for, points_of
 from .grade import CaseResult, judge
 from .runner import Callables, Limits
 from .sandbox.child import TRACEBACK_LIMIT, CappedWriter, Link, Remote, _one_line, run_case
@@ -353,7 +355,7 @@ def test_cell_source(function_name: str, seed: int | None = None, hidden: bool =
     body = ("import importlib\n"
             f'importlib.import_module("autograder.nbgrader_tests").points('
             f'"{function_name}", {function_name}{seed_argument})')
-    header = f"# {function_name}: the grader's cases ({POINTS[function_name]} points)"
+    header = f"# {function_name}: the grader's cases ({points_of(function_name)} points)"
     if hidden:
         body = f"### BEGIN HIDDEN TESTS\n{body}\n### END HIDDEN TESTS"
     return f"{header}\n{body}"
@@ -364,7 +366,7 @@ def test_cell(function_name: str, seed: int | None = None, hidden: bool = True):
     import nbformat
     cell = nbformat.v4.new_code_cell(test_cell_source(function_name, seed, hidden))
     cell.metadata["nbgrader"] = {"grade": True, "solution": False, "locked": True,
-                                 "points": POINTS[function_name],
+                                 "points": points_of(function_name),
                                  "grade_id": f"test_{function_name}", "schema_version": 3}
     return cell
 

@@ -3,7 +3,10 @@
     python -m autograder.release --out build/release
 
 1. ``nbgrader generate_assignment`` on the workbook's source notebooks (in a
-   throw-away course folder) strips the solutions and the hidden tests.
+   throw-away course folder) strips the solutions and the hidden tests; the
+   bonus notebook (``notebooks/bonus/``) is a second assignment, ``bonus``,
+   released into ``notebooks/bonus/`` so the workbook's own 100 points and
+   notebooks stay as they are.
 2. The bundle gets the released notebooks, ``kinlib``, ``data/``, and the
    student's own README, pyproject.toml, environment.yml and Makefile
    (``autograder/release_files/``). ``autograder`` is never copied.
@@ -21,12 +24,13 @@ import sys
 import tempfile
 from pathlib import Path
 
-from kinlib.assignment import FUNCTION_NAMES
+from kinlib.assignment import ALL_FUNCTION_NAMES
 
 from .nbgrader_course import run_nbgrader, write_course_config
 
 REPO = Path(__file__).resolve().parents[1]
 ASSIGNMENT = "workbook"
+BONUS_ASSIGNMENT = "bonus"
 STUDENT_FILES = Path(__file__).with_name("release_files")
 MARKERS = ("BEGIN SOLUTION", "END SOLUTION", "BEGIN HIDDEN TESTS", "nbgrader_tests")
 WINDOW = 3   # consecutive lines of a reference solution that count as a leak
@@ -46,7 +50,7 @@ def solution_fingerprints(window: int = WINDOW) -> set[tuple[str, ...]]:
     lines of a solution in a row do.
     """
     runs = set()
-    for name in FUNCTION_NAMES:
+    for name in ALL_FUNCTION_NAMES:
         source = (REPO / "autograder" / "reference" / f"{name}.py").read_text()
         for node in ast.walk(ast.parse(source)):
             if isinstance(node, ast.FunctionDef):
@@ -96,14 +100,17 @@ def build_release(out: Path) -> Path:
     with tempfile.TemporaryDirectory(prefix="kin-release-") as folder:
         root = Path(folder)
         write_course_config(root, "kinematics-workbook")
-        source = root / "source" / ASSIGNMENT
-        source.mkdir(parents=True)
-        for notebook in sorted((REPO / "notebooks" / "source").glob("*.ipynb")):
-            shutil.copy(notebook, source / notebook.name)
-        run_nbgrader(["generate_assignment", ASSIGNMENT, "--force"], root)
+        for assignment, folder in ((ASSIGNMENT, "source"), (BONUS_ASSIGNMENT, "bonus")):
+            source = root / "source" / assignment
+            source.mkdir(parents=True)
+            for notebook in sorted((REPO / "notebooks" / folder).glob("*.ipynb")):
+                shutil.copy(notebook, source / notebook.name)
+            run_nbgrader(["generate_assignment", assignment, "--force"], root)
         if out.exists():
             shutil.rmtree(out)
         shutil.copytree(root / "release" / ASSIGNMENT, out / "notebooks", ignore=IGNORED)
+        shutil.copytree(root / "release" / BONUS_ASSIGNMENT, out / "notebooks" / "bonus",
+                        ignore=IGNORED)
     shutil.copytree(REPO / "kinlib", out / "kinlib", ignore=IGNORED)
     shutil.copytree(REPO / "data", out / "data", ignore=IGNORED)
     for name in ("README.md", "pyproject.toml", "environment.yml", "Makefile"):

@@ -113,13 +113,16 @@ def free_angles(problem: IKProblem, z, gradient) -> np.ndarray:
 
 
 def _step(J, r, free, damping=0.0):
-    """dz minimising ||J dz + r||² + damping ||dz||² over the free angles (0 elsewhere)."""
-    Jf = J[:, free]
-    if damping > 0:
-        Jf = np.vstack([Jf, np.sqrt(damping) * np.eye(Jf.shape[1])])
-        r = np.concatenate([r, np.zeros(Jf.shape[1])])
+    """dz minimising ||J dz + r||² + damping ||dz||² over the free angles (0 elsewhere).
+
+    The steps of notebook 08's bonus exercises (reference.gauss_newton_step,
+    reference.levenberg_marquardt_step) on the free columns of J.
+    """
     dz = np.zeros(J.shape[1])
-    dz[free] = np.linalg.lstsq(Jf, -r, rcond=None)[0]
+    if damping > 0:
+        dz[free] = R.levenberg_marquardt_step(J[:, free], r, damping)
+    else:
+        dz[free] = R.gauss_newton_step(J[:, free], r)
     return dz
 
 

@@ -2,8 +2,10 @@
 
 ``python -m autograder.visible write`` evaluates the reference on every
 case marked visible whose arguments are plain data (or toy energies that
-describe themselves) and writes ``kinlib/visible_cases.json``; ``check``
-compares the committed file with a fresh computation (so does a test).
+describe themselves) and writes ``kinlib/visible_cases.json`` (the ten
+functions) and ``kinlib/visible_bonus_cases.json`` (the bonus functions of
+notebook 08); ``check`` compares the committed files with a fresh
+computation (so does a test).
 The file holds inputs and expected outputs only, never code, so it can go
 to students; ``kinlib.checks.check(name)`` runs it.
 """
@@ -15,13 +17,14 @@ from pathlib import Path
 
 import numpy as np
 
-from kinlib.assignment import FUNCTION_NAMES
+from kinlib.assignment import BONUS_FUNCTION_NAMES, FUNCTION_NAMES
 from kinlib.serialize import encode
 
 from . import reference
 from .cases import cases_for
 
 VISIBLE_FILE = Path(__file__).resolve().parents[1] / "kinlib" / "visible_cases.json"
+BONUS_FILE = VISIBLE_FILE.with_name("visible_bonus_cases.json")
 MAX_CASE_BYTES = 150_000   # keep the file small: big meshes stay in the hidden cases
 
 # Absolute tolerance = RELATIVE[name] * max(1, largest |expected|), as in the cases.
@@ -29,7 +32,9 @@ RELATIVE = {"euler_angles_to_transform": 1e-12, "forward_kinematics": 1e-9,
             "transformed_tips": 1e-9, "catmull_rom_interpolation": 1e-9,
             "linear_blend_skinning": 1e-9, "copy_skeleton_at": 0.0,
             "end_effectors_objective_and_gradient": 1e-6, "kinematics_jacobian": 1e-6,
-            "line_search": 0.0, "projected_gradient_descent": 1e-9}
+            "line_search": 0.0, "projected_gradient_descent": 1e-9,
+            # the bonus steps: as their cases (1e-8 · scale of dz)
+            "gauss_newton_step": 1e-8, "levenberg_marquardt_step": 1e-8}
 
 
 class NotDescribable(Exception):
@@ -74,9 +79,9 @@ def _scale(value) -> float:
     return max([1.0] + [float(a) for a in arrays if np.isfinite(a)])
 
 
-def visible_cases() -> dict:
+def visible_cases(names=FUNCTION_NAMES) -> dict:
     out = {}
-    for name in FUNCTION_NAMES:
+    for name in names:
         out[name] = []
         for case in cases_for(name):
             if not case.visible:
@@ -104,12 +109,13 @@ def _text(cases) -> str:
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     action = argv[0] if argv else "check"
-    text = _text(visible_cases())
+    files = {VISIBLE_FILE: _text(visible_cases()), BONUS_FILE: _text(visible_cases(BONUS_FUNCTION_NAMES))}
     if action == "write":
-        VISIBLE_FILE.write_text(text)
-        print(f"wrote {VISIBLE_FILE} ({len(text) // 1024} KB)")
+        for path, text in files.items():
+            path.write_text(text)
+            print(f"wrote {path} ({len(text) // 1024} KB)")
         return 0
-    same = VISIBLE_FILE.is_file() and VISIBLE_FILE.read_text() == text
+    same = all(path.is_file() and path.read_text() == text for path, text in files.items())
     print("visible cases are up to date" if same else
           "visible cases differ: run python -m autograder.visible write")
     return 0 if same else 1

@@ -24,9 +24,12 @@ CASES_FILE = Path(__file__).with_name("visible_cases.json")
 FIELDS = ("parent_index", "weight_index", "rest_T", "length", "xzx", "xzx_min", "xzx_max")
 
 
+BONUS_CASES_FILE = CASES_FILE.with_name("visible_bonus_cases.json")   # notebook 08's bonus functions
+
+
 @lru_cache(maxsize=1)
 def _all_cases() -> dict:
-    return json.loads(CASES_FILE.read_text())
+    return {**json.loads(CASES_FILE.read_text()), **json.loads(BONUS_CASES_FILE.read_text())}
 
 
 def _snapshot(args):

@@ -27,7 +27,7 @@ import textwrap
 from pathlib import Path
 
 from . import assignment
-from .assignment import FUNCTION_NAMES
+from .assignment import ALL_FUNCTION_NAMES as FUNCTION_NAMES   # the ten and the two bonus ones
 
 _solutions: dict = {}
 
@@ -181,8 +181,8 @@ def _late(name):
 
 
 def not_written_message(name: str) -> str:
-    from .assignment._not_written import NOTEBOOKS
-    return f"{name} is not written yet: fill it in in notebooks/{NOTEBOOKS[name]}"
+    from .assignment._not_written import BONUS_NOTEBOOKS, NOTEBOOKS
+    return f"{name} is not written yet: fill it in in notebooks/{NOTEBOOKS.get(name) or BONUS_NOTEBOOKS[name]}"
 
 
 def try_call(name: str, *args):

@@ -37,11 +37,12 @@ REPO = HERE.parent
 sys.path.insert(0, str(REPO))
 
 from autograder.nbgrader_tests import test_cell_source  # noqa: E402
-from autograder.cases import POINTS  # noqa: E402
+from autograder.cases import BONUS_POINTS, POINTS  # noqa: E402
 from kinlib import assignment  # noqa: E402
 
 TEXT, SOURCE = HERE / "text", HERE / "source"
 LECTURER = ("demo", "lecture")      # stems built into notebooks/demo/: the lecturer's, not the workbook
+BONUS = ("08-beyond-gradient-descent",)   # built into notebooks/bonus/: nbgrader's second assignment
 MARKER = re.compile(r"^%% (md|code|answer|check|tests|question)\b ?(.*)$")
 
 
@@ -103,8 +104,11 @@ def cells_of(text: str, notebook: str):
             cells.append(_nbgrader(nbformat.v4.new_code_cell(check_source(args)),
                                    f"check-{args}", locked=True))
         elif kind == "tests":
+            # a bonus function's cell is "bonus-NAME": not among the ten "tests-" cells
+            bonus = args in BONUS_POINTS
             cells.append(_nbgrader(nbformat.v4.new_code_cell(test_cell_source(args)),
-                                   f"tests-{args}", grade=True, locked=True, points=POINTS[args]))
+                                   f"{'bonus' if bonus else 'tests'}-{args}", grade=True, locked=True,
+                                   points=BONUS_POINTS[args] if bonus else POINTS[args]))
         elif kind == "question":
             grade_id, points = args.split()
             cells.append(_nbgrader(nbformat.v4.new_markdown_cell(content), grade_id,
@@ -139,6 +143,7 @@ def main(argv=None) -> int:
     for path in sorted(TEXT.glob("*.txt")):
         # The lecturer's notebooks (demo.txt, lecture.txt) go to notebooks/demo/, the workbook to source/.
         folder = HERE / "demo" if path.stem in LECTURER else SOURCE
+        folder = HERE / "bonus" if path.stem in BONUS else folder
         folder.mkdir(exist_ok=True)
         target = folder / f"{path.stem}.ipynb"
         text = nbformat.writes(build(path)) + "\n"

@@ -2,14 +2,18 @@
 
 Their specifications are the docstrings of the student stubs in
 ``kinlib.assignment`` (copied onto these functions, so ``help`` shows them).
-This package never goes to students.
+The bonus steps (gauss_newton_step, levenberg_marquardt_step) are here
+too, in ``BONUS``; ``autograder.solvers`` uses them. This package never
+goes to students.
 """
 from .catmull_rom_interpolation import catmull_rom_interpolation
 from .copy_skeleton_at import copy_skeleton_at
 from .end_effectors_objective_and_gradient import end_effectors_objective_and_gradient
 from .euler_angles_to_transform import euler_angles_to_transform
 from .forward_kinematics import forward_kinematics
+from .gauss_newton_step import gauss_newton_step
 from .kinematics_jacobian import kinematics_jacobian
+from .levenberg_marquardt_step import levenberg_marquardt_step
 from .line_search import line_search
 from .linear_blend_skinning import linear_blend_skinning
 from .projected_gradient_descent import projected_gradient_descent
@@ -21,3 +25,4 @@ __all__ = [
     "end_effectors_objective_and_gradient", "kinematics_jacobian",
     "line_search", "projected_gradient_descent",
 ]
+BONUS = ["gauss_newton_step", "levenberg_marquardt_step"]

@@ -12,9 +12,13 @@ NOTEBOOKS = {
     "line_search": "07-ik-solver.ipynb",
     "projected_gradient_descent": "07-ik-solver.ipynb",
 }
+BONUS_NOTEBOOKS = {   # released into notebooks/bonus/, nbgrader's second assignment
+    "gauss_newton_step": "bonus/08-beyond-gradient-descent.ipynb",
+    "levenberg_marquardt_step": "bonus/08-beyond-gradient-descent.ipynb",
+}
 
 
 def not_written(name: str):
     """Raise NotImplementedError saying which notebook implements ``name``."""
     raise NotImplementedError(
-        f"{name} is not written yet: fill it in in notebooks/{NOTEBOOKS[name]}")
+        f"{name} is not written yet: fill it in in notebooks/{NOTEBOOKS.get(name) or BONUS_NOTEBOOKS[name]}")
