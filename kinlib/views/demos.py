@@ -125,6 +125,7 @@ def euler_demo(**view_options):
         view.message = f"R = Rx({xzx[2]:g}°) Rz({xzx[1]:g}°) Rx({xzx[0]:g}°)"
 
     for slider in sliders:
+        slider.add_class("kin-pose-slider")   # a hook for the browser tests
         slider.observe(show, names="value")
     show()
     demo = widgets.VBox([view.widget, *sliders])

@@ -89,6 +89,7 @@ class IKTargets(QuietChanges):
         self.drag_button = widgets.ToggleButton(
             value=False, description="drag", icon="arrows",
             tooltip="while on, the chosen target follows the mouse over the picture")
+        self.drag_button.add_class("kin-ik-drag")   # a hook for the browser tests
         self.drag_button.observe(self._drag_toggled, names="value")
         self.reset_button = widgets.Button(description="Reset targets", icon="undo")
         self.reset_button.on_click(lambda _button: self.set_targets(self._initial))

@@ -98,6 +98,7 @@ class KeyframePlayer(MessageLabel):
         animated = self.duration > 0
         self.play = widgets.Play(value=0, min=0, max=frames, step=1, interval=1000 // self.fps,
                                  repeat=True, disabled=not animated, description="play")
+        self.play.add_class("kin-play")               # a hook for the browser tests
         self.time_slider = widgets.FloatSlider(
             value=0.0, min=0.0, max=max(self.duration, 1e-9), step=1 / self.fps,
             description="time (s)", continuous_update=True, readout_format=".2f",

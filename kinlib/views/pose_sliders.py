@@ -85,6 +85,7 @@ class PoseSliders(QuietChanges):
                 value=value, min=lo, max=hi, step=0.5, description=ANGLE_NAMES[index % 3],
                 disabled=lo == hi, continuous_update=True, readout_format=".1f",
                 style={"description_width": "5em"}, layout=widgets.Layout(width="30em"))
+            slider.add_class("kin-pose-slider")   # a hook for the browser tests
             slider.observe(partial(self._slider_moved, index), names="value")
             self.sliders.append(slider)
         self._bone_boxes = [widgets.VBox(self.sliders[3 * i:3 * i + 3])

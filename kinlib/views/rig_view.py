@@ -144,6 +144,7 @@ class RigView(MessageLabel):
                                        antialias=True)
         self.label = widgets.HTML()
         self.widget = widgets.VBox([self.renderer, self.label])
+        self.widget.add_class("kin-view")      # a hook for the browser tests
 
         self._message = ""
         self._targets = None
