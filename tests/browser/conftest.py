@@ -1,7 +1,7 @@
-"""Fixtures of the browser tests: Chromium, one JupyterLab server, one browser.
+"""Fixtures of the browser tests: Chromium, one JupyterLab server, one Voila, one browser.
 
-Everything is session-scoped except the page helpers, so the whole run
-starts one server and one browser and opens the notebooks in sequence.
+Everything here is session-scoped, so the whole run starts each server and
+the browser once and opens the notebooks in sequence.
 
 - ``chromium``: path of Debian's Chromium (``$KINLIB_CHROMIUM`` or
   /usr/bin/chromium); the tests skip without it, and fail when CI=true.
@@ -10,11 +10,12 @@ starts one server and one browser and opens the notebooks in sequence.
   seeded with the reference, so each notebook also works on its own; the
   notebooks overwrite it with their own answers as they run.
 - ``lab_server``: JupyterLab on a free localhost port (see lab_server.py).
+- ``voila_server``: Voila on notebooks/demo/lecture.ipynb (the lecturer's page).
 - ``browser``: a Playwright persistent context on Chromium, with its own
   fresh user-data dir and HOME (software WebGL via SwiftShader).
-- ``page``: a page for one test, with ``page.console`` (console_log.ConsoleLog);
-  afterwards it goes to about:blank and every kernel is shut down.
-- ``screenshot(name, locator=None)``: saves build/screenshots/<test>-<name>.png,
+- each test module opens its own pages from ``browser`` (one per notebook,
+  module-scoped), with a console_log.ConsoleLog attached as ``page.console``.
+- ``screenshot(page_or_locator, name)``: saves build/screenshots/<test>-<name>.png,
   prints the path, returns the pixels.
 """
 from __future__ import annotations
@@ -79,6 +80,17 @@ def lab_server(workspace):
 
 
 @pytest.fixture(scope="session")
+def voila_server(workspace):
+    """Voila on the lecture page (a temp copy of notebooks/demo/lecture.ipynb)."""
+    lecture = workspace / "notebooks" / "demo" / "lecture.ipynb"
+    require(lecture.is_file(), f"no lecture page at {lecture}")
+    server = JupyterServer.voila_app(lecture, workspace / "voila-state",
+                                     env={"KINLIB_ANSWERS": str(workspace / "answers")})
+    yield server
+    server.stop()
+
+
+@pytest.fixture(scope="session")
 def browser(chromium, workspace):
     from playwright.sync_api import sync_playwright
 
@@ -90,15 +102,6 @@ def browser(chromium, workspace):
         context.set_default_timeout(60_000)
         yield context
         context.close()
-
-
-@pytest.fixture
-def page(browser, request):
-    page = browser.new_page()
-    page.console = ConsoleLog(page)
-    yield page
-    page.console.detach()
-    page.close()
 
 
 @pytest.fixture

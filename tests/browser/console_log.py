@@ -13,8 +13,6 @@ WHITELIST = {
     # Voila's page loads Font Awesome from a CDN; offline only icons are missing.
     "font-awesome": "icons from a CDN, offline",
     "fontawesome": "icons from a CDN, offline",
-    "net::ERR_NAME_NOT_RESOLVED": "a CDN request offline (fonts/icons)",
-    "net::ERR_INTERNET_DISCONNECTED": "a CDN request offline (fonts/icons)",
 }
 
 

@@ -109,7 +109,7 @@ class JupyterServer:
         server = cls.__new__(cls)
         port, token = free_port(), secrets.token_hex(16)
         command = [str(Path(sys.executable).parent / "voila"), str(notebook.name), "--no-browser",
-                   f"--port={port}", "--Voila.ip=127.0.0.1", f"--token={token}",
+                   f"--Voila.port={port}", "--Voila.ip=127.0.0.1", f"--Voila.token={token}",
                    "--VoilaConfiguration.extension_denylist=" + json.dumps(VOILA_DENYLIST)]
         server._start(command, notebook.parent, state_dir, env, port, token, voila=True)
         return server

@@ -24,17 +24,13 @@ from conftest import REPO
 
 from .kernel_probe import KERNEL_PROBE
 from .lab_notebook import LabNotebook
-from .pixels import changed, covered_near, decode_png, not_background
+from .picture_waits import MIN_CHANGED_PIXELS, MIN_RIG_PIXELS, PICTURE_TIMEOUT, wait_for_picture
+from .pixels import changed, covered_near, not_background
 
 NOTEBOOKS = sorted((REPO / "notebooks" / "source").glob("*.ipynb"))
 WIDGET_CALLS = {"sliders": ("rig_demo(", "euler_demo("), "play": ("animation_demo(",),
                 "ik": ("ik_demo(",), "view": ("RigView(", "rig_demo(", "euler_demo(",
                                               "animation_demo(", "ik_demo(")}
-PICTURE_TIMEOUT = 30.0
-"""Seconds to wait for a picture to appear or change (software WebGL on 2 busy cores)."""
-MIN_RIG_PIXELS = 3000
-"""A 640x480 view showing a rig has at least this many non-background pixels."""
-MIN_CHANGED_PIXELS = 200
 
 
 def notebooks_with(widget: str) -> list:
@@ -85,23 +81,6 @@ def opened(request, browser, lab_server):
         lab.shutdown_kernel()
     finally:
         page.close()
-
-
-def grab(locator) -> np.ndarray:
-    """The pixels of ``locator`` now (scrolled into view first)."""
-    return decode_png(locator.screenshot())
-
-
-def wait_for_picture(locator, condition, what: str, timeout=PICTURE_TIMEOUT) -> np.ndarray:
-    """Grab ``locator`` until ``condition(pixels)`` holds; fail naming ``what`` after ``timeout``."""
-    deadline = time.monotonic() + timeout
-    while True:
-        image = grab(locator)
-        if condition(image):
-            return image
-        if time.monotonic() > deadline:
-            pytest.fail(f"after {timeout:.0f} s: {what}")
-        time.sleep(0.2)
 
 
 # --- the tests (in this order for each notebook) ---------------------------------------------
