@@ -8,6 +8,7 @@ import json
 import nbformat
 import pytest
 from nbclient import NotebookClient
+from nbclient.exceptions import CellExecutionError
 
 from autograder import cli, reference, visible
 from autograder.cases import BONUS_POINTS, POINTS, cases_for
@@ -147,28 +148,45 @@ def test_bonus_notebook_is_graded_apart_from_the_ten():
 
 
 def test_bonus_notebook_runs_with_the_reference_answers(tmp_path, monkeypatch):
-    answers = tmp_path / "my-answers"
-    answers.mkdir()
-    for name in FUNCTION_NAMES:      # as @student would have saved them in notebooks 2 to 7
-        (answers / f"{name}.py").write_text(solution_source(name))
-    monkeypatch.setenv("KINLIB_ANSWERS", str(answers))
-    monkeypatch.setenv("MPLBACKEND", "Agg")
-    monkeypatch.setenv("MPLCONFIGDIR", str(tmp_path))
-    notebook = nbformat.read(NOTEBOOK, as_version=4)
-    NotebookClient(notebook, timeout=300, kernel_name="python3",
-                   resources={"metadata": {"path": str(tmp_path)}}).execute()
+    notebook, error = _execute(NOTEBOOK, tmp_path, monkeypatch, _reference_answers(tmp_path / "answers"))
+    assert error is None, error
     outputs = [o for c in notebook.cells if c.cell_type == "code" for o in c.get("outputs", [])]
     assert [o for o in outputs if o.output_type == "error"] == []
     printed = "".join(o.get("text", "") for o in outputs if o.output_type == "stream")
     for method in ("gradient descent", "Gauss-Newton", "Levenberg-Marquardt"):
         assert printed.count(f" {method:20s} E = ") == 4, method     # one line per scene
-    assert "is not ready" not in printed
+    assert "is not ready" not in printed and "loaded 10 of your functions" in printed
     # the bonus test cells gave full points
     results = [o["data"]["text/plain"] for o in outputs if o.output_type == "execute_result"]
     assert "4.0" in results and "6.0" in results
 
 
-def test_release_puts_the_bonus_notebook_in_notebooks_bonus_without_solutions(tmp_path):
+def _reference_answers(folder):
+    folder.mkdir()
+    for name in FUNCTION_NAMES:      # as @student would have saved them in notebooks 2 to 7
+        (folder / f"{name}.py").write_text(solution_source(name))
+    return folder
+
+
+def _execute(path, tmp_path, monkeypatch, answers=None, folder=None):
+    """Run the notebook at ``path`` in ``folder`` (default tmp_path); answers: $KINLIB_ANSWERS."""
+    if answers is None:
+        monkeypatch.delenv("KINLIB_ANSWERS", raising=False)
+    else:
+        monkeypatch.setenv("KINLIB_ANSWERS", str(answers))
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    monkeypatch.setenv("MPLCONFIGDIR", str(tmp_path))
+    notebook = nbformat.read(path, as_version=4)
+    client = NotebookClient(notebook, timeout=300, kernel_name="python3",
+                            resources={"metadata": {"path": str(folder or tmp_path)}})
+    try:
+        client.execute()
+    except CellExecutionError as error:
+        return notebook, str(error)
+    return notebook, None
+
+
+def test_release_puts_the_bonus_notebook_in_notebooks_bonus_without_solutions(tmp_path, monkeypatch):
     from autograder.release import build_release, find_solutions
 
     bundle = build_release(tmp_path / "bundle")
@@ -181,3 +199,15 @@ def test_release_puts_the_bonus_notebook_in_notebooks_bonus_without_solutions(tm
     assert not any("points(" in c.source for c in cells)
     # the scan would find the bonus solution if it leaked
     assert any("solution lines" in leak for leak in find_solutions(REPO / "notebooks" / "bonus"))
+    # A student's copy, run where it is, finds the answers of notebooks 2-7 in notebooks/my-answers
+    # and stops at the first bonus check, which says where to write the function.
+    monkeypatch.setenv("PYTHONPATH", str(bundle))
+    _reference_answers(bundle / "notebooks" / "my-answers")
+    notebook, error = _execute(released, tmp_path, monkeypatch, folder=released.parent)
+    assert error is not None and "fill it in in notebooks/bonus/08-beyond-gradient-descent" in error
+    failed = [c for c in notebook.cells if c.cell_type == "code"
+              and any(o.output_type == "error" for o in c.get("outputs", []))]
+    assert [c.metadata["nbgrader"]["grade_id"] for c in failed] == ["check-gauss_newton_step"]
+    printed = "".join(o.get("text", "") for c in notebook.cells if c.cell_type == "code"
+                      for o in c.get("outputs", []) if o.output_type == "stream")
+    assert "loaded 10 of your functions from notebooks 2 to 7" in printed
