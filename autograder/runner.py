@@ -227,7 +227,9 @@ class Child:
                 raise ChildGone(self.exit_description()) from None
 
     def receive(self, deadline: float) -> dict:
-        while b"\n" not in self._pending:
+        scanned = 0   # bytes of _pending known to hold no newline: search only what is new
+        while (end := self._pending.find(b"\n", scanned)) < 0:
+            scanned = len(self._pending)
             timeout = deadline - time.monotonic()
             if timeout <= 0:
                 raise CaseTimeout()
@@ -240,7 +242,6 @@ class Child:
             self._pending += chunk
             if len(self._pending) > MAX_MESSAGE_BYTES:
                 raise ChildGone("sent a message larger than 64 MB")
-        end = self._pending.index(b"\n")
         line = bytes(self._pending[:end])
         del self._pending[:end + 1]
         try:

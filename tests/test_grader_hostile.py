@@ -453,7 +453,7 @@ def test_huge_results_fail_cleanly(tmp_path):
             if angles == (0, 0, 0):          # the first case
                 return np.ones(10**8)                      # 800 MB: the child cannot even encode it
             if angles == (90, 0, 0):         # the second
-                return "x" * 10**8                         # a 100 MB message: refused
+                return "x" * (65 * 2**20)                  # a 65 MB message: refused
             if angles == (0, 90, 0):         # the third
                 nested = []
                 for _ in range(100_000):

@@ -16,7 +16,7 @@ class Channel:
     def __init__(self, read_fd: int, write_fd: int):
         self._reader = open(read_fd, "rb", buffering=0, closefd=False)
         self._writer = open(write_fd, "wb", buffering=0, closefd=False)
-        self._pending = b""
+        self._pending = bytearray()   # (+= on bytes would copy the whole buffer per chunk)
 
     def send(self, message: dict):
         data = json.dumps(message, allow_nan=True).encode() + b"\n"
@@ -27,14 +27,17 @@ class Channel:
 
     def receive(self) -> dict:
         """The next message; raises EOFError when the other side is gone."""
-        while b"\n" not in self._pending:
+        scanned = 0   # bytes of _pending known to hold no newline: search only what is new
+        while (end := self._pending.find(b"\n", scanned)) < 0:
+            scanned = len(self._pending)
             chunk = self._reader.read(1 << 20)
             if not chunk:
                 raise EOFError("the other side closed the channel")
             self._pending += chunk
             if len(self._pending) > MAX_MESSAGE_BYTES:
                 raise ValueError("message too large")
-        line, self._pending = self._pending.split(b"\n", 1)
+        line = bytes(self._pending[:end])
+        del self._pending[:end + 1]
         message = json.loads(line)
         if not isinstance(message, dict):
             raise ValueError("message is not a JSON object")
