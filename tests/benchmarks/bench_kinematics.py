@@ -14,7 +14,7 @@ build/bench/kinematics.json. Rows (see bench_rows.py for the format):
    reference, ``batched.BoneMajorSkin`` (weights stored bone-major once)
    and ``batched.linear_blend_skinning_sparse`` (k indices and weights per
    vertex), in bytes per second (V and the weights read, U written).
-   Target: at 1M vertices >= 0.3x the copy bandwidth;
+   Target for the two fast paths: at 1M vertices >= 0.3x the copy bandwidth;
 3. the kernel-side cost of ``RigView.show_pose`` on the hand (pose ->
    buffers, the reference plugged in).
 
@@ -99,14 +99,14 @@ def lbs_rows(rng, quick):
             ("4 influences, BoneMajorSkin (dense W)", lambda: limited_skin.pose(T), W4.nbytes, True),
             ("4 influences, sparse (indices + weights)",
              lambda: linear_blend_skinning_sparse(V, T, indices, weights),
-             indices.nbytes + weights.nbytes, False),
+             indices.nbytes + weights.nbytes, True),
         )
         for case, function, weight_bytes, fast in cases:
             seconds = best_seconds(function, repeat)
             moved = V.nbytes + weight_bytes + V.nbytes          # U is as big as V
             fraction = moved / seconds / bandwidth
             target = met = None
-            if n == VERTICES[-1]:
+            if n == VERTICES[-1] and fast:      # the reference is written to be read, not to be fast
                 target, met = f">= {BANDWIDTH_FRACTION}x copy", fraction >= BANDWIDTH_FRACTION
             rows.append(row("LBS", f"{case}, n = {n:,}", moved / seconds / 1e9, "GB/s", target, met,
                             note=f"{fraction:.2f}x copy, {1e3 * seconds:.1f} ms", seconds=seconds,
