@@ -101,9 +101,19 @@ def compiled_tips(skeleton, b):
 class CompiledIKProblem(IKProblem):
     """``IKProblem(skeleton, b, targets)`` with CasADi-compiled residual and Jacobian.
 
-    Same attributes and methods as IKProblem (``residual``, ``jacobian``,
-    ``energy``, ``gradient``, ``project``, ``lower``, ``upper``) and the same
-    values to rounding. The angles of ``skeleton`` itself are not used.
+    Parameters
+    ----------
+    skeleton : list of m kinlib.Bone
+        Its angles are not used (A is the unknown); limits give ``project``.
+    b : (k,) array_like of int
+        Effector bones.
+    targets : (3k,) or (k, 3) array_like of float
+        Where the effectors' tips should go.
+
+    Same attributes and methods as IKProblem (``residual`` (3k,),
+    ``jacobian`` (3k, 3m), ``energy``, ``gradient`` (3m,), ``project``,
+    ``lower``, ``upper``) and the same values to rounding. A wrong number of
+    targets or of angles raises ValueError naming the argument.
     """
 
     def __post_init__(self):
