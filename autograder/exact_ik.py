@@ -24,6 +24,7 @@ NO_LIMIT = 1e9   # |limits| beyond this are treated as no limit
 # depend on (a tip bone's own twist) would otherwise let IPOPT's iterates
 # run off to 1e20 ("Diverging_Iterates") on a flat direction.
 UNLIMITED_WINDOW = 540.0
+REACHED = 1e-20   # an energy this small is zero up to rounding (tips within 1e-10)
 
 
 def _rotation_x(degrees):
@@ -75,7 +76,9 @@ def _limits(skeleton):
 def solve_exact_ik(skeleton, b, targets, z0=None, starts: int = 1, seed: int = 0) -> ExactIK:
     """Minimise Σ ||x_b(A) - q||² within the joint limits with IPOPT.
 
-    ``starts > 1`` adds random starts within the limits; the best is kept.
+    ``starts > 1`` adds random starts within the limits; the best is kept,
+    and the starts stop at the first with E < REACHED (the target is reached:
+    no start can do better than rounding).
     The starts are ``autograder.solvers.random_starts``: Levenberg-Marquardt
     with the same ``starts`` and ``seed`` begins from the same points.
     """
@@ -100,6 +103,8 @@ def solve_exact_ik(skeleton, b, targets, z0=None, starts: int = 1, seed: int = 0
         if best is None or value < best[1]:
             best = (angles, value, solver.stats())
             best[2]["objective"] = [float(e) for e in best[2]["iterations"]["obj"]]
+        if value < REACHED:
+            break
     angles, value, stats = best
     g = np.array(gradient(angles)).reshape(-1)
     # Optimality with bounds: the projected gradient step must vanish.
