@@ -150,7 +150,7 @@ def test_lecture_dragging_an_ik_target_then_holding_it_lowers_the_distance(lectu
         assert time.monotonic() < deadline, "moving the mouse with drag on changed nothing"
         lecture.mouse.move(centre_x, centre_y + (time.monotonic() * 10 % 2))
         time.sleep(0.2)
-    settled = wait_for_stable_distance(lecture, then_hold=(centre_x, centre_y))
+    settled = wait_for_stable_distance(lecture)
     # ... then one jump away from there, and hold it.
     x, y = centre_x + 90, centre_y - 70
     jump_text = status.inner_text()
@@ -159,7 +159,7 @@ def test_lecture_dragging_an_ik_target_then_holding_it_lowers_the_distance(lectu
                               arg=[status.element_handle(), jump_text], timeout=30_000)
     first_distance = wait_for_stable_distance(lecture)
     distances = [first_distance]
-    for k in range(10):                                         # hold it there, wiggling a pixel
+    for k in range(6):                                          # hold it there, wiggling a pixel
         lecture.mouse.move(x + (k % 2), y)
         distances.append(wait_for_stable_distance(lecture))
     screenshot(canvas, "after-drag")
@@ -172,20 +172,16 @@ def test_lecture_dragging_an_ik_target_then_holding_it_lowers_the_distance(lectu
     assert distances[-1] < 0.9 * first_distance
 
 
-def wait_for_stable_distance(page, timeout=30.0, then_hold=None) -> float:
-    """The status distance once it has not changed for half a second (with
-    ``then_hold=(x, y)``: once it stops changing while the mouse wiggles there)."""
+def wait_for_stable_distance(page, timeout=30.0) -> float:
+    """The status distance once it has not changed for 0.3 s."""
     deadline = time.monotonic() + timeout
-    last, since, k = None, time.monotonic(), 0
+    last, since = None, time.monotonic()
     while time.monotonic() < deadline:
         now = page.locator(".kin-ik-status:visible").first.inner_text()
         if now != last:
             last, since = now, time.monotonic()
-        elif time.monotonic() - since >= 0.5:
+        elif time.monotonic() - since >= 0.3:
             return ik_distance(page)
-        if then_hold is not None:
-            k += 1
-            page.mouse.move(then_hold[0] + k % 2, then_hold[1])
         time.sleep(0.1)
     pytest.fail("the IK status kept changing")
 

@@ -142,7 +142,7 @@ def choose_enabled_slider(lab, output):
         if bone > 0:
             bone_list.first.select_option(index=bone)
             lab.execute("pass")            # the kernel has swapped the sliders shown
-        deadline = time.monotonic() + 5
+        deadline = time.monotonic() + 1.5      # the page shows the kernel's new sliders by then
         while True:
             sliders = output.locator(".kin-pose-slider")
             enabled = [i for i in range(sliders.count()) if sliders.nth(i).is_visible()
