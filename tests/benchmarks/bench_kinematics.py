@@ -77,7 +77,7 @@ def lbs_rows(rng, quick):
     assert len(skeleton) == BONES and [b.weight_index for b in skeleton] == list(range(BONES))
     T = R.forward_kinematics(R.copy_skeleton_at(skeleton, random_pose(rng, skeleton)))
     for n in VERTICES[:1] if quick else VERTICES:
-        repeat = 2 if quick else max(5, 300_000 // n)
+        repeat = 2 if quick else max(15, 300_000 // n)
         V = rng.standard_normal((n, 3)) * 0.1
         W = rng.random((n, BONES))
         W /= W.sum(axis=1, keepdims=True)
