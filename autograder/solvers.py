@@ -126,14 +126,26 @@ def _step(J, r, free, damping=0.0):
     return dz
 
 
-def gauss_newton(problem: IKProblem, iterations: int, z0) -> Run:
+def gauss_newton(problem: IKProblem, iterations: int, z0, *, tolerance: float = 1e-13) -> Run:
+    """Gauss-Newton with the limits (held angles left out, step projected) and the line search.
+
+    Stops after ``iterations``, at a KKT point (``projected_gradient_norm``
+    below ``tolerance``), when E < 1e-30, or when the line search finds no
+    step that lowers E: the next iteration would then repeat this one exactly
+    (Gauss-Newton has no damping to change), which is how it stalls.
+    """
     start, z = time.perf_counter(), problem.project(z0)
     run = Run("Gauss-Newton", z)
     _record(run, start, z, problem)
     for _ in range(iterations):
         J, r = problem.jacobian(z), problem.residual(z)
-        dz = _step(J, r, free_angles(problem, z, 2 * J.T @ r))
+        gradient = 2 * J.T @ r
+        if r @ r < 1e-30 or projected_gradient_norm(problem, z, gradient) < tolerance:
+            break
+        dz = _step(J, r, free_angles(problem, z, gradient))
         sigma = R.line_search(problem.energy, problem.project, z, dz, 1.0)
+        if sigma == 0:
+            break
         z = problem.project(z + sigma * dz)
         _record(run, start, z, problem)
     run.angles = z
@@ -325,16 +337,35 @@ def compare_solvers(rig, targets, iterations: int = 100, z0=None, plot: bool = T
     if plot:
         import matplotlib.pyplot as plt
 
-        figure, (by_iteration, by_time) = plt.subplots(1, 2, figsize=(11, 3.8))
-        for run in runs:
-            energies = np.maximum(run.energies, 1e-30)
-            style = "o" if run.solver.startswith("IPOPT") else "-"
-            by_iteration.semilogy(np.arange(len(energies)) if style == "-" else [0, len(runs[0].energies) - 1],
-                                  energies, style, label=run.solver.split(" (")[0])
-            by_time.semilogy(run.seconds, energies, style, label=run.solver.split(" (")[0])
-        by_iteration.set(xlabel="iteration", ylabel="energy E")
-        by_time.set(xlabel="wall time (s)")
-        by_iteration.legend()
-        figure.suptitle(f"{rig.name}: IK solvers from the rest pose")
+        race_figure(runs, f"{rig.name}: IK solvers from the rest pose", figure=plt.figure(figsize=(11, 3.8)))
         plt.show()
     return runs
+
+
+def race_figure(runs, title: str, figure=None):
+    """Energy against iteration and against wall time (log scale), one line per Run.
+
+    IPOPT is drawn against its own iterations (``ipopt_energies``) on the
+    left and as its start and end on the right (its iterations are not timed
+    one by one). Energies of 0 are drawn at 1e-30. Returns the matplotlib
+    Figure (a new ``matplotlib.figure.Figure`` unless ``figure`` is given).
+    """
+    if figure is None:
+        from matplotlib.figure import Figure
+
+        figure = Figure(figsize=(10, 3.6))
+    by_iteration, by_time = figure.subplots(1, 2)
+    for run in runs:
+        name = run.solver.split(" (")[0]
+        if run.ipopt_energies:
+            by_iteration.semilogy(np.maximum(run.ipopt_energies, 1e-30), "o--", markersize=3, label=name)
+            by_time.semilogy(1e3 * np.asarray(run.seconds), np.maximum(run.energies, 1e-30), "o--", label=name)
+        else:
+            by_iteration.semilogy(np.maximum(run.energies, 1e-30), "-", label=name)
+            by_time.semilogy(1e3 * np.asarray(run.seconds), np.maximum(run.energies, 1e-30), "-", label=name)
+    by_iteration.set(xlabel="iteration", ylabel="energy E")
+    by_time.set(xlabel="wall time (ms)")
+    by_iteration.legend(fontsize="small")
+    figure.suptitle(title)
+    figure.set_layout_engine("constrained")
+    return figure

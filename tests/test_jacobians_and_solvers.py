@@ -58,7 +58,10 @@ def test_gauss_newton_stalls_out_of_reach_where_levenberg_marquardt_converges():
     lm = levenberg_marquardt(problem, 60, start)
     assert abs(lm.energy - exact) < 1e-8
     assert gn.energy > exact + 1e-3           # stuck well above the optimum
-    assert gn.energies[-1] == gn.energies[-10]  # ... and no longer moving
+    # ... and stopped before its 60 iterations because no step along its direction
+    # lowers E, at a point that is no minimum (the projected gradient is far from 0)
+    assert len(gn.energies) - 1 < 60
+    assert projected_gradient_norm(problem, gn.angles, problem.gradient(gn.angles)) > 1e-4
 
 
 @pytest.mark.parametrize("name", ["desk-lamp-reachable", "desk-lamp-unreachable",

@@ -15,7 +15,7 @@ import io
 import ipywidgets as widgets
 import numpy as np
 
-from ..solvers import compare_solvers
+from ..solvers import compare_solvers, race_figure
 
 CONVERGED = 1e-10
 """Energy below which a run counts as having reached the target."""
@@ -35,30 +35,6 @@ def race_table(runs) -> str:
                     f"<td>{1e3 * run.seconds[-1]:.1f}</td></tr>")
     return ("<table><tr><th>solver</th><th>energy E</th>"
             f"<th>iterations to E &lt; {CONVERGED:g}</th><th>ms</th></tr>" + "".join(rows) + "</table>")
-
-
-def race_figure(runs, title: str):
-    """Energy against iteration and against wall time (log scale), one line per
-    run; IPOPT (two points: start and end) as dots. Returns the Figure."""
-    from matplotlib.figure import Figure
-
-    figure = Figure(figsize=(10, 3.6), layout="constrained")
-    by_iteration, by_time = figure.subplots(1, 2)
-    longest = max(len(run.energies) for run in runs) - 1
-    for run in runs:
-        energies = np.maximum(run.energies, 1e-30)       # log scale: 0 is drawn at 1e-30
-        name = run.solver.split(" (")[0]
-        if name == "IPOPT":
-            by_iteration.semilogy([0, longest], energies, "o", label=name)
-            by_time.semilogy(1e3 * np.asarray(run.seconds), energies, "o", label=name)
-        else:
-            by_iteration.semilogy(energies, "-", label=name)
-            by_time.semilogy(1e3 * np.asarray(run.seconds), energies, "-", label=name)
-    by_iteration.set(xlabel="iteration", ylabel="energy E")
-    by_time.set(xlabel="wall time (ms)")
-    by_iteration.legend(fontsize="small")
-    figure.suptitle(title)
-    return figure
 
 
 def race_tab(rig, current_targets, iterations: int = 100):
