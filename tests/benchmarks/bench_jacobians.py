@@ -59,20 +59,20 @@ def seconds_by_method(m, quick):
     few = 1 if quick or m > 100 else 3
     times = {
         "finite differences": best_seconds(lambda: R.kinematics_jacobian(skeleton, b), 1, warm_up=m <= 100),
-        "analytic": best_seconds(lambda: analytic_jacobian(skeleton, b), 3 if quick else 10),
+        "analytic": best_seconds(lambda: analytic_jacobian(skeleton, b), 3 if quick else 20),
         "forward mode (ours)": best_seconds(lambda: forward_mode_jacobian(skeleton, b), few),
     }
     start = time.perf_counter()
     A, x = symbolic_tips(skeleton, b)
     reverse = ca.Function("JT", [A], [ca.jtimes(x, A, ca.SX.eye(x.shape[0]), True)])
     builds = {"reverse mode (CasADi jtimes)": time.perf_counter() - start}
-    times["reverse mode (CasADi jtimes)"] = best_seconds(lambda: reverse(a), 3 if quick else 20)
+    times["reverse mode (CasADi jtimes)"] = best_seconds(lambda: reverse(a), 3 if quick else 100)
     start = time.perf_counter()
     compiled_tips(skeleton, b)
     problem = CompiledIKProblem(skeleton, b, np.zeros(3))
     builds["CasADi jacobian (compiled_ik)"] = time.perf_counter() - start
     times["CasADi jacobian (compiled_ik)"] = best_seconds(
-        lambda: problem._tips_jacobian.evaluate(a), 3 if quick else 20)
+        lambda: problem._tips_jacobian.evaluate(a), 3 if quick else 100)
     return times, builds
 
 
