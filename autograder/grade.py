@@ -136,6 +136,25 @@ def judge(case, message: dict | None, error: str | None) -> tuple[bool, str]:
     return bool(passed), str(feedback)
 
 
+_CASES = {}
+
+
+def _cases_of(name: str, seed: int):
+    """``cases_for(name, seed)``, built once per process (and course-data folder).
+
+    Building the cases computes the reference's expected values (about a
+    second for all twelve functions); a batch reuses them. Grading never
+    changes a Case: its arguments reach the child as JSON, and ``payload``
+    registers the same callables under the same ids every time.
+    """
+    from .cases import common
+
+    key = (name, seed, str(common.COURSE_DATA))
+    if key not in _CASES:
+        _CASES[key] = cases_for(name, seed)
+    return _CASES[key]
+
+
 def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
                      functions=FUNCTION_NAMES, bonus=None) -> Report:
     """Grade the submission at ``path`` (.py, .ipynb or a folder of them).
@@ -149,7 +168,7 @@ def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
         bonus = BONUS_FUNCTION_NAMES if tuple(functions) == FUNCTION_NAMES else ()
     start = time.monotonic()
     report = Report(submission=str(path), seed=seed, sandbox=sandbox_description())
-    all_cases = {name: cases_for(name, seed) for name in (*functions, *bonus)}
+    all_cases = {name: _cases_of(name, seed) for name in (*functions, *bonus)}
     try:
         source = read_submission(path)
     except SubmissionError as error:
