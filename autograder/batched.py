@@ -4,7 +4,12 @@ at once, and linear blend skinning with a few influences per vertex.
 Same conventions and results (to rounding) as ``autograder.reference``;
 only the loops are different: numpy runs over the poses (or vertices), the
 Python loop only over the tree's levels (FK) or blocks of vertices (skinning).
+Sparse skinning (``SparseSkin``, ``linear_blend_skinning_sparse``) runs in
+scipy.sparse's C++ CSR loops, on two threads where there are two CPUs.
 """
+import os
+import threading
+
 import numpy as np
 
 from kinlib import topological_order
@@ -82,26 +87,193 @@ def linear_blend_skinning_sparse(V, T, indices, weights):
     T : (m, 4, 4) array_like of float
         Pose transforms of the bones (``forward_kinematics``).
     indices : (n, k) array_like of int
-        ``indices[i, l]`` is the bone (row of ``T``) of vertex i's l-th influence.
+        ``indices[i, l]`` is the bone (row of ``T``) of vertex i's l-th
+        influence, in ``[0, m)`` (negative numbers are refused, not wrapped).
     weights : (n, k) array_like of float
         Its weight; a dense ``W`` with these entries (at the bones'
         ``weight_index`` columns) and zeros elsewhere gives the same skin.
 
     Returns
     -------
-    U : (n, 3) float ndarray
+    U : (n, 3) float ndarray, C-contiguous
         ``U[i] = Σ_l weights[i, l] (T[indices[i, l]] @ [V[i], 1])[:3]``.
+
+    ``SparseSkin(V, indices, weights).pose(T)``: the arrays are laid out
+    once per call here; keep a ``SparseSkin`` to skin one mesh at many poses.
     """
-    V = np.asarray(V, dtype=float)
-    rows = np.asarray(T, dtype=float)[:, :3, :].reshape(-1, 12)            # (m, 12)
-    indices, weights = np.asarray(indices), np.asarray(weights, dtype=float)
-    # Blend the 3x4 matrices first (k gathers of 12 numbers per vertex), then
-    # move each vertex once by its blended matrix.
-    M = np.zeros((len(V), 12))
-    for l in range(indices.shape[1]):
-        M += weights[:, l, None] * rows[indices[:, l]]
-    M = M.reshape(-1, 3, 4)
-    return np.einsum("nij,nj->ni", M[:, :, :3], V) + M[:, :, 3]
+    T = np.asarray(T, dtype=float)
+    if T.ndim != 3 or T.shape[1:] != (4, 4):
+        raise ValueError(f"linear_blend_skinning_sparse: T must be (m, 4, 4), got shape {T.shape}")
+    skin = SparseSkin(V, indices, weights, _caller="linear_blend_skinning_sparse")
+    if skin.bones_needed > len(T):
+        raise ValueError(f"linear_blend_skinning_sparse: indices must be bone numbers in [0, m) ="
+                         f" [0, {len(T)}) (T has {len(T)} transforms), got {skin.bones_needed - 1}")
+    return skin.pose(T)
+
+
+try:        # the C++ loops behind scipy.sparse's CSR products, called on preallocated buffers
+    from scipy.sparse import _sparsetools
+except ImportError:                                     # pragma: no cover - a future scipy
+    _sparsetools = None
+
+
+class SparseSkin:
+    """Linear blend skinning with k influences per vertex, its arrays laid out once for speed.
+
+    ``SparseSkin(V, indices, weights).pose(T)`` equals
+    ``linear_blend_skinning_sparse(V, T, indices, weights)`` (which makes one
+    per call) and the reference with the matching dense ``W`` (to rounding,
+    tested). The indices are stored as contiguous int32 and the weights
+    contiguous, once; each pose then costs, per block of ``block`` vertices
+    (small enough for the CPU cache), two sparse-matrix products in
+    scipy.sparse's C++ loops and no numpy temporaries:
+
+    1. blend: ``M = S @ rows`` with ``S`` the (block, m) CSR matrix of the
+       weights (k per row) and ``rows`` (m, 12) the 3x4 parts of ``T``, so
+       ``M[i]`` is vertex i's blended 3x4 matrix;
+    2. move: ``u = B @ [v, 1]`` with ``B`` block-diagonal, ``M[i]`` as its
+       3x4 block at vertex i (row 3i + r reads ``v[3i:3i+3]`` and the 1).
+
+    Parameters
+    ----------
+    V : (n, 3) array_like of float
+        Rest positions.
+    indices : (n, k) array_like of int
+        Bone (row of the ``T`` given to ``pose``) of each influence, >= 0.
+    weights : (n, k) array_like of float
+        Their weights, used as given (no renormalisation).
+    block : int
+        Vertices per block.
+    threads : int, optional
+        Threads the blocks are split between (scipy's loops release the
+        GIL); default (and at most) min(2, CPUs).
+    """
+
+    def __init__(self, V, indices, weights, block: int = 8192, threads: int | None = None,
+                 _caller: str = "SparseSkin"):
+        V = np.asarray(V, dtype=float)
+        indices, weights = np.asarray(indices), np.asarray(weights, dtype=float)
+        if V.ndim != 2 or V.shape[1] != 3:
+            raise ValueError(f"{_caller}: V must be (n, 3), got shape {V.shape}")
+        if indices.ndim != 2 or indices.shape[0] != V.shape[0]:
+            raise ValueError(f"{_caller}: indices must be (n, k) with n = {V.shape[0]} rows,"
+                             f" got shape {indices.shape}")
+        if indices.size and not np.issubdtype(indices.dtype, np.integer):
+            raise ValueError(f"{_caller}: indices must be integers (bone numbers), got {indices.dtype}")
+        if weights.shape != indices.shape:
+            raise ValueError(f"{_caller}: weights must have the shape of indices {indices.shape},"
+                             f" got shape {weights.shape}")
+        if int(block) < 1:
+            raise ValueError(f"{_caller}: block must be >= 1, got {block}")
+        threads = _THREADS if threads is None else int(threads)
+        if not 1 <= threads <= _THREADS:
+            raise ValueError(f"{_caller}: threads must be in [1, {_THREADS}], got {threads}")
+        self.threads = threads
+        n, k = indices.shape
+        # One (strided) pass over the caller's indices; the checks then run on the compact copy.
+        compact = np.ascontiguousarray(indices, dtype=np.int64)
+        self.bones_needed = int(compact.max()) + 1 if compact.size else 0
+        if compact.size and int(compact.min()) < 0:
+            raise ValueError(f"{_caller}: indices must be bone numbers >= 0, got {int(compact.min())}")
+        if self.bones_needed > np.iinfo(np.int32).max:
+            raise ValueError(f"{_caller}: indices must be < 2**31 - 1, got {self.bones_needed - 1}")
+        self.vertices = np.ascontiguousarray(V).reshape(-1)                 # (3n,)
+        self.indices = compact.astype(np.int32).reshape(-1)                 # (k n,) row by row
+        self.weights = np.ascontiguousarray(weights).reshape(-1)            # (k n,)
+        self.n, self.k = n, k
+        self.block = b = min(int(block), max(n, 1))
+        # Block-local CSR structure, the same for every block (a shorter last
+        # block uses its prefix): S has k entries a row, B 4 entries a row,
+        # at columns 3i, 3i + 1, 3i + 2 and 3b (where the 1 is).
+        self._s_indptr = np.arange(0, k * b + 1, max(k, 1), dtype=np.int32)
+        self._b_indptr = np.arange(0, 12 * b + 1, 4, dtype=np.int32)
+        columns = np.empty((b, 3, 4), dtype=np.int32)
+        columns[..., :3] = 3 * np.arange(b, dtype=np.int32)[:, None, None] + np.arange(3, dtype=np.int32)
+        columns[..., 3] = 3 * b
+        self._b_indices = columns.reshape(-1)
+
+    def pose(self, T) -> np.ndarray:
+        """Skinned positions (n, 3), C-contiguous, for the pose transforms ``T`` (m, 4, 4)."""
+        T = np.asarray(T, dtype=float)
+        if T.ndim != 3 or T.shape[1:] != (4, 4):
+            raise ValueError(f"SparseSkin.pose: T must be (m, 4, 4), got shape {T.shape}")
+        if len(T) < self.bones_needed:
+            raise ValueError(f"SparseSkin.pose: T must have a transform for every bone in indices,"
+                             f" >= {self.bones_needed}, got {len(T)}")
+        n, k, b = self.n, self.k, self.block
+        U = np.zeros((n, 3))
+        if n == 0 or k == 0:
+            return U
+        rows = np.ascontiguousarray(T[:, :3, :]).reshape(-1)               # (12 m,): rows[12 j + 4 r + c]
+        starts = range(0, n, b)
+        threads = min(self.threads, len(starts))
+        if threads == 1:
+            self._blocks(iter(starts), rows, len(T), U.reshape(-1))
+        else:   # scipy's C++ loops let go of the GIL: the threads take the next block as they finish
+            queue = _Blocks(starts)
+            for done in [_pool().submit(self._blocks, queue, rows, len(T), U.reshape(-1))
+                         for _ in range(threads)]:
+                done.result()
+        return U
+
+    def _blocks(self, starts, rows, m, out):
+        """Skin the blocks beginning at ``starts`` (an iterator) into ``out`` (3n,), zero there."""
+        k, b = self.k, self.block
+        M = np.empty(12 * b)                                                # blended 3x4 per vertex
+        X = np.empty(3 * b + 1)                                             # [v of the block, 1]
+        X[3 * b] = 1.0
+        for start in starts:
+            c = min(b, self.n - start)
+            u = out[3 * start:3 * (start + c)]
+            weights = self.weights[k * start:k * (start + c)]
+            indices = self.indices[k * start:k * (start + c)]
+            X[:3 * c] = self.vertices[3 * start:3 * (start + c)]
+            if _sparsetools is not None:                                    # Y += A X, in place
+                M[:12 * c] = 0
+                _sparsetools.csr_matvecs(c, m, 12, self._s_indptr, indices, weights, rows, M)
+                _sparsetools.csr_matvec(3 * c, 3 * b + 1, self._b_indptr, self._b_indices, M, X, u)
+            else:
+                u += _public_products(c, m, b, self, indices, weights, rows, X)
+
+
+class _Blocks:
+    """The blocks' first vertices, handed out one at a time to whichever thread asks."""
+
+    def __init__(self, starts):
+        self._starts, self._lock = iter(starts), threading.Lock()
+
+    def __iter__(self):
+        return self
+
+    def __next__(self):
+        with self._lock:
+            return next(self._starts)
+
+
+_POOL, _POOL_LOCK = None, threading.Lock()
+
+
+def _pool():
+    """One small thread pool for SparseSkin, made when first needed."""
+    global _POOL
+    with _POOL_LOCK:
+        if _POOL is None:
+            from concurrent.futures import ThreadPoolExecutor
+            _POOL = ThreadPoolExecutor(max_workers=_THREADS, thread_name_prefix="SparseSkin")
+    return _POOL
+
+
+_THREADS = max(1, min(2, os.cpu_count() or 1))
+
+
+def _public_products(c, m, b, skin, indices, weights, rows, X):
+    """``SparseSkin.pose``'s two products for one block of ``c`` vertices with the public API."""
+    from scipy.sparse import csr_array
+    S = csr_array((weights, indices, skin._s_indptr[:c + 1]), shape=(c, m))
+    M = S @ rows.reshape(m, 12)
+    B = csr_array((M.reshape(-1), skin._b_indices[:12 * c], skin._b_indptr[:3 * c + 1]),
+                  shape=(3 * c, 3 * b + 1))
+    return B @ X
 
 
 class BoneMajorSkin:

@@ -10,7 +10,9 @@ import pytest
 
 import kinlib
 from autograder import reference as R
-from autograder.batched import BoneMajorSkin, forward_kinematics_batched, linear_blend_skinning_sparse
+from autograder import batched
+from autograder.batched import (BoneMajorSkin, SparseSkin, forward_kinematics_batched,
+                                linear_blend_skinning_sparse)
 from autograder.compiled_ik import CompiledIKProblem
 from autograder.solvers import IKProblem, gauss_newton, levenberg_marquardt
 from kinlib.random_skeleton import random_pose, random_skeleton
@@ -129,3 +131,93 @@ def test_sparse_skinning_agrees_with_the_reference_on_the_hand():
     bones = np.vectorize(bone_of_column.__getitem__)(indices)
     expected = R.linear_blend_skinning(rig.V, rig.skeleton, T, W4)
     assert np.abs(linear_blend_skinning_sparse(rig.V, T, bones, weights) - expected).max() <= TOLERANCE
+
+
+def random_sparse_rig(seed, n=300, k=4):
+    """(V, T, indices, weights, expected): a random skeleton, k distinct weighted bones per vertex.
+
+    ``indices`` is a strided view (as ``np.argpartition(...)[:, :k]`` gives),
+    ``expected`` the reference with the matching dense W.
+    """
+    rng = np.random.default_rng(seed)
+    skeleton = random_skeleton(rng, 9)
+    weighted = np.array([j for j, bone in enumerate(skeleton) if bone.weight_index != -1])
+    while len(weighted) < k:                            # random_skeleton may weight fewer bones
+        skeleton = random_skeleton(rng, 9)
+        weighted = np.array([j for j, bone in enumerate(skeleton) if bone.weight_index != -1])
+    T = R.forward_kinematics(R.copy_skeleton_at(skeleton, random_pose(rng, skeleton)))
+    V = rng.standard_normal((n, 3))
+    indices = weighted[np.argpartition(rng.random((n, len(weighted))), k - 1, axis=1)][:, :k]
+    indices = np.ascontiguousarray(indices.T).T          # non-contiguous, like the bench's
+    weights = rng.random((n, k))
+    W = np.zeros((n, max(bone.weight_index for bone in skeleton) + 1))
+    columns = np.array([bone.weight_index for bone in skeleton])[indices]
+    np.put_along_axis(W, columns, weights, axis=1)
+    return V, T, indices, weights, R.linear_blend_skinning(V, skeleton, T, W)
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("k", [1, 4])
+def test_sparse_skinning_agrees_with_the_reference_on_random_rigs(seed, k):
+    V, T, indices, weights, expected = random_sparse_rig(seed, k=k)
+    U = linear_blend_skinning_sparse(V, T, indices, weights)
+    assert U.shape == (len(V), 3) and U.flags.c_contiguous
+    assert np.abs(U - expected).max() <= TOLERANCE
+    assert np.abs(linear_blend_skinning_sparse(V, T, indices.astype(np.int32), weights) - expected).max() \
+        <= TOLERANCE
+
+
+@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("block, threads", [(64, 1), (64, 2), (7, 2), (100_000, 1)])
+def test_sparse_skin_agrees_with_the_reference_at_many_poses(seed, block, threads):
+    """Several blocks and a partial last one (or one block), one thread or two, pose after pose."""
+    V, T, indices, weights, expected = random_sparse_rig(seed, n=301)
+    skin = SparseSkin(V, indices, weights, block=block, threads=min(threads, batched._THREADS))
+    for scale in (1.0, 0.5, 1.0):                       # a pose must not see the previous one's buffers
+        Ts = T.copy()
+        Ts[:, :3, 3] *= scale
+        moved = expected if scale == 1.0 else linear_blend_skinning_sparse(V, Ts, indices, weights)
+        assert np.abs(skin.pose(Ts) - moved).max() <= TOLERANCE
+    assert np.abs(skin.pose(np.concatenate([T, T[:2]])) - expected).max() <= TOLERANCE  # unused bones
+
+
+def test_sparse_skin_without_the_private_scipy_loops(monkeypatch):
+    """The public scipy.sparse fallback (a scipy without ``_sparsetools``) gives the same skin."""
+    V, T, indices, weights, expected = random_sparse_rig(0, n=130)
+    monkeypatch.setattr(batched, "_sparsetools", None)
+    assert np.abs(SparseSkin(V, indices, weights, block=32).pose(T) - expected).max() <= TOLERANCE
+
+
+def test_sparse_skinning_of_nothing():
+    T = np.tile(np.eye(4), (3, 1, 1))
+    assert linear_blend_skinning_sparse(np.zeros((0, 3)), T, np.zeros((0, 4), int), np.zeros((0, 4))).shape \
+        == (0, 3)
+    assert np.array_equal(linear_blend_skinning_sparse(np.ones((5, 3)), T, np.zeros((5, 0), int),
+                                                       np.zeros((5, 0))), np.zeros((5, 3)))
+
+
+def test_sparse_skinning_names_a_wrong_argument():
+    V, T, indices, weights, _ = random_sparse_rig(0, n=10)
+    bad = [
+        ("V must", dict(V=np.zeros((10, 2)))),
+        ("indices must be \\(n, k\\)", dict(indices=indices[:9])),
+        ("indices must be integers", dict(indices=indices.astype(float))),
+        ("weights must", dict(weights=weights[:, :3])),
+        ("indices must be bone numbers >= 0", dict(indices=np.where(indices == indices[0, 0], -1, indices))),
+        ("indices must be bone numbers in",
+         dict(indices=np.where(indices == indices[0, 0], len(T), indices))),
+        ("T must be", dict(T=T[:, :3])),
+    ]
+    for message, change in bad:
+        arguments = dict(V=V, T=T, indices=indices, weights=weights) | change
+        with pytest.raises(ValueError, match="linear_blend_skinning_sparse: " + message):
+            linear_blend_skinning_sparse(**arguments)
+    skin = SparseSkin(V, indices, weights)
+    with pytest.raises(ValueError, match="SparseSkin.pose: T must have a transform for every bone"):
+        skin.pose(T[:int(indices.max())])
+    with pytest.raises(ValueError, match="SparseSkin.pose: T must be"):
+        skin.pose(T[:, :3])
+    with pytest.raises(ValueError, match="SparseSkin: block must"):
+        SparseSkin(V, indices, weights, block=0)
+    with pytest.raises(ValueError, match="SparseSkin: threads must"):
+        SparseSkin(V, indices, weights, threads=0)
