@@ -98,17 +98,14 @@ def linear_blend_skinning_sparse(V, T, indices, weights):
     U : (n, 3) float ndarray, C-contiguous
         ``U[i] = Σ_l weights[i, l] (T[indices[i, l]] @ [V[i], 1])[:3]``.
 
-    ``SparseSkin(V, indices, weights).pose(T)``: the arrays are laid out
-    once per call here; keep a ``SparseSkin`` to skin one mesh at many poses.
+    ``SparseSkin(V, indices, weights).pose(T)``, except that the caller's
+    arrays are read block by block as they are (checked there), not first
+    copied whole: keep a ``SparseSkin`` to skin one mesh at many poses.
     """
     T = np.asarray(T, dtype=float)
     if T.ndim != 3 or T.shape[1:] != (4, 4):
         raise ValueError(f"linear_blend_skinning_sparse: T must be (m, 4, 4), got shape {T.shape}")
-    skin = SparseSkin(V, indices, weights, _caller="linear_blend_skinning_sparse")
-    if skin.bones_needed > len(T):
-        raise ValueError(f"linear_blend_skinning_sparse: indices must be bone numbers in [0, m) ="
-                         f" [0, {len(T)}) (T has {len(T)} transforms), got {skin.bones_needed - 1}")
-    return skin.pose(T)
+    return SparseSkin(V, indices, weights, _caller="linear_blend_skinning_sparse", _streamed=True).pose(T)
 
 
 try:        # the C++ loops behind scipy.sparse's CSR products, called on preallocated buffers
@@ -150,7 +147,7 @@ class SparseSkin:
     """
 
     def __init__(self, V, indices, weights, block: int = 8192, threads: int | None = None,
-                 _caller: str = "SparseSkin"):
+                 _caller: str = "SparseSkin", _streamed: bool = False):
         V = np.asarray(V, dtype=float)
         indices, weights = np.asarray(indices), np.asarray(weights, dtype=float)
         if V.ndim != 2 or V.shape[1] != 3:
@@ -170,6 +167,12 @@ class SparseSkin:
             raise ValueError(f"{_caller}: threads must be in [1, {_THREADS}], got {threads}")
         self.threads = threads
         n, k = indices.shape
+        self.n, self.k, self._caller, self._streamed = n, k, _caller, _streamed
+        self.block = b = min(int(block), max(n, 1))
+        self._build_structure()
+        if _streamed:       # read (and the indices checked) block by block in pose
+            self.vertices, self.indices, self.weights, self.bones_needed = V, indices, weights, 0
+            return
         # One (strided) pass over the caller's indices; the checks then run on the compact copy.
         compact = np.ascontiguousarray(indices, dtype=np.int64)
         self.bones_needed = int(compact.max()) + 1 if compact.size else 0
@@ -180,12 +183,13 @@ class SparseSkin:
         self.vertices = np.ascontiguousarray(V).reshape(-1)                 # (3n,)
         self.indices = compact.astype(np.int32).reshape(-1)                 # (k n,) row by row
         self.weights = np.ascontiguousarray(weights).reshape(-1)            # (k n,)
-        self.n, self.k = n, k
-        self.block = b = min(int(block), max(n, 1))
+
+    def _build_structure(self):
+        k, b = self.k, self.block
         # Block-local CSR structure, the same for every block (a shorter last
         # block uses its prefix): S has k entries a row, B 4 entries a row,
         # at columns 3i, 3i + 1, 3i + 2 and 3b (where the 1 is).
-        self._s_indptr = np.arange(0, k * b + 1, max(k, 1), dtype=np.int32)
+        self._s_indptr = np.arange(0, k * b + 1, max(k, 1), dtype=np.int64 if self._streamed else np.int32)
         self._b_indptr = np.arange(0, 12 * b + 1, 4, dtype=np.int32)
         columns = np.empty((b, 3, 4), dtype=np.int32)
         columns[..., :3] = 3 * np.arange(b, dtype=np.int32)[:, None, None] + np.arange(3, dtype=np.int32)
@@ -222,18 +226,46 @@ class SparseSkin:
         M = np.empty(12 * b)                                                # blended 3x4 per vertex
         X = np.empty(3 * b + 1)                                             # [v of the block, 1]
         X[3 * b] = 1.0
+        if self._streamed:
+            I, Wb = np.empty((b, k), dtype=np.int64), np.empty((b, k))
         for start in starts:
             c = min(b, self.n - start)
             u = out[3 * start:3 * (start + c)]
-            weights = self.weights[k * start:k * (start + c)]
-            indices = self.indices[k * start:k * (start + c)]
-            X[:3 * c] = self.vertices[3 * start:3 * (start + c)]
+            if self._streamed:
+                _copy_rows(I[:c], self.indices[start:start + c])
+                _copy_rows(Wb[:c], self.weights[start:start + c])
+                X[:3 * c].reshape(c, 3)[...] = self.vertices[start:start + c]
+                indices, weights = I[:c].reshape(-1), Wb[:c].reshape(-1)
+                if indices.view(np.uint64).max() >= m:                      # negative ones too
+                    self._refuse(indices, m)
+            else:
+                weights = self.weights[k * start:k * (start + c)]
+                indices = self.indices[k * start:k * (start + c)]
+                X[:3 * c] = self.vertices[3 * start:3 * (start + c)]
             if _sparsetools is not None:                                    # Y += A X, in place
                 M[:12 * c] = 0
                 _sparsetools.csr_matvecs(c, m, 12, self._s_indptr, indices, weights, rows, M)
                 _sparsetools.csr_matvec(3 * c, 3 * b + 1, self._b_indptr, self._b_indices, M, X, u)
             else:
                 u += _public_products(c, m, b, self, indices, weights, rows, X)
+
+    def _refuse(self, indices, m):
+        if indices.min() < 0:
+            raise ValueError(f"{self._caller}: indices must be bone numbers >= 0, got {indices.min()}")
+        raise ValueError(f"{self._caller}: indices must be bone numbers in [0, m) = [0, {m})"
+                         f" (T has {m} transforms), got {indices.max()}")
+
+
+def _copy_rows(target, source):
+    """``target[...] = source`` for (c, k) arrays, a column at a time if ``source``'s rows are apart.
+
+    (numpy copies a strided (c, 4) array row by row, four numbers a call.)
+    """
+    if source.flags.c_contiguous:
+        np.copyto(target, source, casting="unsafe")
+    else:
+        for column in range(source.shape[1]):
+            np.copyto(target[:, column], source[:, column], casting="unsafe")
 
 
 class _Blocks:

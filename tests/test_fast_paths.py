@@ -186,6 +186,20 @@ def test_sparse_skin_without_the_private_scipy_loops(monkeypatch):
     V, T, indices, weights, expected = random_sparse_rig(0, n=130)
     monkeypatch.setattr(batched, "_sparsetools", None)
     assert np.abs(SparseSkin(V, indices, weights, block=32).pose(T) - expected).max() <= TOLERANCE
+    assert np.abs(linear_blend_skinning_sparse(V, T, indices, weights) - expected).max() <= TOLERANCE
+
+
+def test_sparse_skinning_reads_any_layout():
+    """Transposed views, int32/uint8 indices and float32 weights give the same skin."""
+    V, T, indices, weights, expected = random_sparse_rig(1, n=200)
+    Vt, Wt = np.asfortranarray(V), np.asfortranarray(weights)
+    for function in (linear_blend_skinning_sparse, lambda *a: SparseSkin(a[0], *a[2:], block=16).pose(a[1])):
+        assert np.abs(function(Vt, T, indices.astype(np.uint8), Wt) - expected).max() <= TOLERANCE
+        U = function(V[::-1], T, indices[::-1].astype(np.int32), weights[::-1])
+        assert np.abs(U[::-1] - expected).max() <= TOLERANCE
+    W32 = weights.astype(np.float32)
+    assert np.abs(linear_blend_skinning_sparse(V, T, indices, W32)
+                  - SparseSkin(V, indices, W32.astype(float)).pose(T)).max() <= TOLERANCE
 
 
 def test_sparse_skinning_of_nothing():
