@@ -12,8 +12,8 @@ build/bench/kinematics.json. Rows (see bench_rows.py for the format):
    then linear blend skinning on 10k, 100k and 1M random vertices with the
    hand's 20 bones, dense weights and 4 influences per vertex: the
    reference, ``batched.BoneMajorSkin`` (weights stored bone-major once)
-   and ``batched.linear_blend_skinning_sparse`` (k indices and weights per
-   vertex), in bytes per second (V and the weights read, U written).
+   and ``batched.linear_blend_skinning_sparse`` / ``batched.SparseSkin`` (k
+   indices and weights per vertex, per call / set up once), in bytes per second (V and the weights read, U written).
    Target for the two fast paths: at 1M vertices >= 0.3x the copy bandwidth;
 3. the kernel-side cost of ``RigView.show_pose`` on the hand (pose ->
    buffers, the reference plugged in).
@@ -33,7 +33,7 @@ sys.path[:0] = [str(HERE), str(HERE.parents[1])]
 
 import kinlib  # noqa: E402
 from autograder import reference as R  # noqa: E402
-from autograder.batched import (BoneMajorSkin, forward_kinematics_batched,  # noqa: E402
+from autograder.batched import (BoneMajorSkin, SparseSkin, forward_kinematics_batched,  # noqa: E402
                                 linear_blend_skinning_sparse)
 from bench_rows import best_seconds, row, run_module  # noqa: E402
 from kinlib.random_skeleton import random_pose  # noqa: E402
@@ -91,15 +91,19 @@ def lbs_rows(rng, quick):
         assert np.abs(dense_skin.pose(T) - U).max() <= 1e-12, n
         assert np.abs(limited_skin.pose(T) - U4).max() <= 1e-12, n
         assert np.abs(linear_blend_skinning_sparse(V, T, indices, weights) - U4).max() <= 1e-12, n
+        sparse_skin = SparseSkin(V, indices, weights)
+        assert np.abs(sparse_skin.pose(T) - U4).max() <= 1e-12, n
         cases = (
             ("dense W, reference", lambda: R.linear_blend_skinning(V, skeleton, T, W), W.nbytes, False),
             ("dense W, BoneMajorSkin", lambda: dense_skin.pose(T), W.nbytes, True),
             ("4 influences, reference (dense W)", lambda: R.linear_blend_skinning(V, skeleton, T, W4),
              W4.nbytes, False),
             ("4 influences, BoneMajorSkin (dense W)", lambda: limited_skin.pose(T), W4.nbytes, True),
-            ("4 influences, sparse (indices + weights)",
+            ("4 influences, sparse (indices + weights), per call",
              lambda: linear_blend_skinning_sparse(V, T, indices, weights),
              indices.nbytes + weights.nbytes, True),
+            ("4 influences, SparseSkin (indices + weights, set up once)",
+             lambda: sparse_skin.pose(T), indices.nbytes + weights.nbytes, True),
         )
         for case, function, weight_bytes, fast in cases:
             seconds = best_seconds(function, repeat)
