@@ -27,3 +27,15 @@ def course_data() -> Path:
     require((COURSE_DATA / "robot-arm.json").is_file(),
             f"course rigs not found in {COURSE_DATA} (set KINLIB_COURSE_DATA)")
     return COURSE_DATA
+
+
+@pytest.fixture
+def with_reference():
+    """The reference solution plugged into kinlib's views for the test (kinlib.workbook.use)."""
+    from autograder import reference
+    from kinlib import workbook
+
+    workbook.forget()
+    workbook.use(reference)
+    yield
+    workbook.forget()

@@ -22,14 +22,6 @@ def lamp():
     return kinlib.bundled_rig("desk-lamp")
 
 
-@pytest.fixture
-def with_reference():
-    workbook.forget()
-    workbook.use(reference)
-    yield
-    workbook.forget()
-
-
 def bends(rig, degrees):
     """One pose per entry of ``degrees``: every bone bent by that much."""
     poses = np.zeros((len(degrees), 3 * len(rig.skeleton)))

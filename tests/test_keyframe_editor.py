@@ -20,14 +20,6 @@ def arm():
     return kinlib.bundled_rig("robot-arm")
 
 
-@pytest.fixture
-def with_reference():
-    workbook.forget()
-    workbook.use(reference)
-    yield
-    workbook.forget()
-
-
 def editor_of(rig, **options):
     options.setdefault("interpolations", INTERPOLATIONS)
     return KeyframeEditor(rig, show_view=False, **options)

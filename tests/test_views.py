@@ -29,14 +29,6 @@ def rigs():
 
 
 @pytest.fixture
-def with_reference():
-    workbook.forget()
-    workbook.use(reference)
-    yield
-    workbook.forget()
-
-
-@pytest.fixture
 def nothing_written():
     workbook.forget()
     yield
