@@ -70,19 +70,11 @@ class Report:
 
     def bonus_by_function(self) -> dict[str, tuple[float, float]]:
         """``{bonus function: (score, max_score)}`` for the bonus functions graded."""
-        totals = {}
-        for case in self.bonus_cases:
-            score, most = totals.get(case.function, (0.0, 0.0))
-            totals[case.function] = (score + case.points, most + case.max_points)
-        return {name: (round(s, 6), round(m, 6)) for name, (s, m) in totals.items()}
+        return _totals(self.bonus_cases)
 
     def by_function(self) -> dict[str, tuple[float, float]]:
         """``{function: (score, max_score)}`` in the workbook's order."""
-        totals = {name: [0.0, 0.0] for name in FUNCTION_NAMES}
-        for case in self.cases:
-            totals[case.function][0] += case.points
-            totals[case.function][1] += case.max_points
-        return {name: (round(s, 6), round(m, 6)) for name, (s, m) in totals.items()}
+        return _totals(self.cases, FUNCTION_NAMES)
 
     def gradescope(self) -> dict:
         """Gradescope's results.json: the ten functions' cases as its tests (score out
@@ -112,6 +104,17 @@ class Report:
                               "tests": [_gradescope_test(case) for case in self.bonus_cases]}
         return {"score": self.score, "max_score": self.max_score, "tests": tests,
                 "output": "\n".join(summary), "visibility": "visible", "extra_data": extra}
+
+
+def _totals(cases, names=()) -> dict[str, tuple[float, float]]:
+    """``{function: (score, max_score)}`` over ``cases``: ``names`` first (0 of 0 when
+    none of their cases ran), then any other function in the order met."""
+    totals = {name: [0.0, 0.0] for name in names}
+    for case in cases:
+        total = totals.setdefault(case.function, [0.0, 0.0])
+        total[0] += case.points
+        total[1] += case.max_points
+    return {name: (round(score, 6), round(most, 6)) for name, (score, most) in totals.items()}
 
 
 def _gradescope_test(case: CaseResult) -> dict:

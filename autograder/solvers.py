@@ -290,7 +290,7 @@ def ipopt(problem: IKProblem, z0, starts: int = 1, seed: int = 0) -> Run:
 
 def iterations_to(run: Run, level: float = 1e-10):
     """The first iteration after which E < level (None if never); IPOPT counts its own iterations."""
-    energies = getattr(run, "ipopt_energies", None) or run.energies
+    energies = run.ipopt_energies or run.energies
     return next((k for k, e in enumerate(energies) if e < level), None)
 
 

@@ -15,7 +15,7 @@ import io
 import ipywidgets as widgets
 import numpy as np
 
-from ..solvers import compare_solvers, race_figure
+from ..solvers import compare_solvers, iterations_to, race_figure
 
 CONVERGED = 1e-10
 """Energy below which a run counts as having reached the target."""
@@ -26,10 +26,7 @@ def race_table(runs) -> str:
     ``CONVERGED`` ("-": never), wall time."""
     rows = []
     for run in runs:
-        # IPOPT's Run has two points (start, end); where it carries its own
-        # per-iteration energies, count those.
-        energies = getattr(run, "ipopt_energies", None) or run.energies
-        reached = next((k for k, e in enumerate(energies) if e < CONVERGED), None)
+        reached = iterations_to(run, CONVERGED)     # IPOPT counts its own iterations
         rows.append(f"<tr><td>{html.escape(run.solver)}</td><td>{run.energy:.4g}</td>"
                     f"<td>{'-' if reached is None else reached}</td>"
                     f"<td>{1e3 * run.seconds[-1]:.1f}</td></tr>")
