@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from .views.colours import weight_colours
-from .views.posing import check_array, pose_skeleton
+from .views.posing import check_array, pose_skeleton, tips_from_transforms
 from .workbook import try_call
 
 BONE_COLOUR = "#1f3b73"
@@ -125,10 +125,8 @@ def pose_frame(rig, A, skinning=None):
         T, error = check_array(T, (m, 4, 4), "forward_kinematics")
     if error is not None:
         raise RuntimeError(f"export_gif: {error}")
-    frames_of_bones = np.array([T[b] @ bone.rest_T for b, bone in enumerate(posed)]).reshape(m, 4, 4)
-    tails = frames_of_bones[:, :3, 3]
-    tips = np.array([F[:3, :3] @ [bone.length, 0, 0] + F[:3, 3]
-                     for F, bone in zip(frames_of_bones, posed)]).reshape(m, 3)
+    tails = (T @ np.array([bone.rest_T for bone in posed]).reshape(m, 4, 4))[:, :3, 3]
+    tips = tips_from_transforms(posed, T, range(m))
     U = None
     if skinning == "dqs":
         from .dual_quaternion_skinning import dual_quaternion_skinning

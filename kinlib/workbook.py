@@ -181,8 +181,8 @@ def _late(name):
 
 
 def not_written_message(name: str) -> str:
-    from .assignment._not_written import BONUS_NOTEBOOKS, NOTEBOOKS
-    return f"{name} is not written yet: fill it in in notebooks/{NOTEBOOKS.get(name) or BONUS_NOTEBOOKS[name]}"
+    from .assignment._not_written import message
+    return message(name)
 
 
 def try_call(name: str, *args):

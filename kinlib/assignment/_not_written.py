@@ -18,7 +18,12 @@ BONUS_NOTEBOOKS = {   # released into notebooks/bonus/, nbgrader's second assign
 }
 
 
+def message(name: str) -> str:
+    """What an unwritten ``name`` says: which notebook it is filled in in."""
+    notebook = {**NOTEBOOKS, **BONUS_NOTEBOOKS}[name]
+    return f"{name} is not written yet: fill it in in notebooks/{notebook}"
+
+
 def not_written(name: str):
     """Raise NotImplementedError saying which notebook implements ``name``."""
-    raise NotImplementedError(
-        f"{name} is not written yet: fill it in in notebooks/{NOTEBOOKS.get(name) or BONUS_NOTEBOOKS[name]}")
+    raise NotImplementedError(message(name))

@@ -124,7 +124,7 @@ class KeyframeEditor(QuietChanges, MessageLabel):
     plot : ipywidgets.Output
         The curve plot, redrawn (as a PNG, ``plot_png``) after every change.
     curve_times, curve_values : (s,) float ndarray
-        The plotted curve (NaN where the interpolation failed).
+        The plotted curve (NaN from the first time the interpolation failed).
     key_times, key_values : (k,) float ndarray
         The plotted dots: the keys' times and the chosen angle at each.
     label : ipywidgets.HTML
@@ -184,12 +184,10 @@ class KeyframeEditor(QuietChanges, MessageLabel):
             control.observe(lambda _change: self._interpolation_changed(), names="value")
 
         # --- the curve
-        if bone is None:
-            bone, best_angle = self._liveliest_angle()
-            angle = best_angle if angle is None else angle
+        bone = self._liveliest_bone() if bone is None else bone
         if not 0 <= int(bone) < self._m:
             raise ValueError(f"KeyframeEditor: bone must be in [0, {self._m}), got {bone!r}")
-        angle = 0 if angle is None else angle
+        angle = self._liveliest_angle(int(bone)) if angle is None else angle
         if angle not in (0, 1, 2):
             raise ValueError(f"KeyframeEditor: angle must be 0, 1 or 2, got {angle!r}")
         self.curve_bone = widgets.Dropdown(options=[(bone_label(rig, i), i) for i in range(self._m)],
@@ -197,8 +195,9 @@ class KeyframeEditor(QuietChanges, MessageLabel):
                                            layout=widgets.Layout(width="22em"))
         self.curve_angle = widgets.Dropdown(options=[(name, j) for j, name in enumerate(ANGLE_NAMES)],
                                             value=angle, layout=widgets.Layout(width="9em"))
-        self.curve_bone.observe(self._curve_bone_chosen, names="value")
-        self.pose_sliders.bone_selector.value = int(bone)   # the sliders of the plotted bone
+        # the pose sliders show the plotted bone, and choosing either changes both
+        widgets.link((self.curve_bone, "value"), (self.pose_sliders.bone_selector, "value"))
+        self.curve_bone.observe(lambda _change: self.redraw(), names="value")
         self.curve_angle.observe(lambda _change: self.redraw(), names="value")
         self.plot = widgets.Output(layout=widgets.Layout(min_height="260px"))
         self._figure = None
@@ -227,7 +226,7 @@ class KeyframeEditor(QuietChanges, MessageLabel):
         self.widget = widgets.VBox(parts)
 
         self._keys_changed()
-        self._show_time(notify_sliders=True)
+        self._show_time()
 
     # --- checking what we are given ---------------------------------------------------
 
@@ -272,13 +271,15 @@ class KeyframeEditor(QuietChanges, MessageLabel):
                                  f"assignment function or a function, got {type(function).__name__}")
         return interpolations
 
-    def _liveliest_angle(self):
-        """The bone with the most keys in the rig's own animation (else bone 0),
-        and its angle that changes most over the editor's keys."""
+    def _liveliest_bone(self):
+        """The bone with the most keys in the rig's own animation (else bone 0)."""
         counts = [len(keys) for keys in self.rig.fk_anim]
-        bone = int(np.argmax(counts)) if counts and max(counts) > 0 else 0
+        return int(np.argmax(counts)) if counts and max(counts) > 0 else 0
+
+    def _liveliest_angle(self, bone):
+        """The angle of ``bone`` that changes most over the editor's keys."""
         poses = np.array([pose[3 * bone:3 * bone + 3] for _, pose in self._keys])
-        return bone, int(np.argmax(np.ptp(poses, axis=0)))
+        return int(np.argmax(np.ptp(poses, axis=0)))
 
     # --- the keys -----------------------------------------------------------------------
 
@@ -434,7 +435,7 @@ class KeyframeEditor(QuietChanges, MessageLabel):
 
     def curve(self, bone=None, angle=None, samples=CURVE_SAMPLES):
         """The plotted curve: ``(times, values)`` of angle ``angle`` of ``bone``
-        over the timeline (NaN where the interpolation fails), and the message."""
+        over the timeline (NaN from the first time the interpolation fails), and the message."""
         bone = self.curve_bone.value if bone is None else bone
         angle = self.curve_angle.value if angle is None else angle
         times = np.linspace(0.0, float(self.time_slider.max), samples)
@@ -454,9 +455,9 @@ class KeyframeEditor(QuietChanges, MessageLabel):
         return times, values, message
 
     def _update_message(self):
-        parts = [self._curve_message] + ([self._frame_message]
-                                         if self._frame_message != self._curve_message else [])
-        self.message = "\n".join(part for part in parts if part)
+        # the curve and the current frame often fail for the same reason: say it once
+        lines = (self._curve_message + "\n" + self._frame_message).splitlines()
+        self.message = "\n".join(dict.fromkeys(line for line in lines if line))
 
     # --- drawing -------------------------------------------------------------------------
 
@@ -500,19 +501,14 @@ class KeyframeEditor(QuietChanges, MessageLabel):
 
     # --- time --------------------------------------------------------------------------
 
-    def _curve_bone_chosen(self, change):
-        self.pose_sliders.bone_selector.value = change["new"]
-        self.redraw()
-
     def _interpolation_changed(self):
         self.redraw()
         self._show_time()
 
-    def _show_time(self, notify_sliders=True):
+    def _show_time(self):
         """Pose the view (and the pose sliders) at the current time."""
         angles = self.angles_at(self.time)
-        if notify_sliders:
-            self.pose_sliders.set_angles(angles, notify=False)
+        self.pose_sliders.set_angles(angles, notify=False)
         if self.view is not None:
             self.view.show_pose(angles)
         self.frame_angles = angles
