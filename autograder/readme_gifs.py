@@ -75,7 +75,7 @@ def lamp_ik_session(moves=36, iterations=5):
     for angle in np.linspace(0.0, 2 * np.pi, moves):
         offset = radius * np.array([np.sin(angle), np.cos(angle) - 1.0, 0.5 * np.sin(angle)])
         demo.targets.set_targets(start + offset)
-    return lamp, np.array(demo.history), dict(title="desk lamp: IK, 5 descent steps per move",
+    return lamp, np.array(demo.history), dict(title=f"desk lamp: IK, {iterations} descent steps per move",
                                                elevation=20, azimuth=-50)
 
 

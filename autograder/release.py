@@ -100,10 +100,10 @@ def build_release(out: Path) -> Path:
     with tempfile.TemporaryDirectory(prefix="kin-release-") as folder:
         root = Path(folder)
         write_course_config(root, "kinematics-workbook")
-        for assignment, folder in ((ASSIGNMENT, "source"), (BONUS_ASSIGNMENT, "bonus")):
+        for assignment, notebooks in ((ASSIGNMENT, "source"), (BONUS_ASSIGNMENT, "bonus")):
             source = root / "source" / assignment
             source.mkdir(parents=True)
-            for notebook in sorted((REPO / "notebooks" / folder).glob("*.ipynb")):
+            for notebook in sorted((REPO / "notebooks" / notebooks).glob("*.ipynb")):
                 shutil.copy(notebook, source / notebook.name)
             run_nbgrader(["generate_assignment", assignment, "--force"], root)
         if out.exists():

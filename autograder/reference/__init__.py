@@ -2,9 +2,9 @@
 
 Their specifications are the docstrings of the student stubs in
 ``kinlib.assignment`` (copied onto these functions, so ``help`` shows them).
-The bonus steps (gauss_newton_step, levenberg_marquardt_step) are here
-too, in ``BONUS``; ``autograder.solvers`` uses them. This package never
-goes to students.
+The bonus steps of notebook 08 (gauss_newton_step, levenberg_marquardt_step)
+are here too; ``autograder.solvers`` uses them. This package never goes to
+students.
 """
 from .catmull_rom_interpolation import catmull_rom_interpolation
 from .copy_skeleton_at import copy_skeleton_at
@@ -24,5 +24,4 @@ __all__ = [
     "catmull_rom_interpolation", "linear_blend_skinning", "copy_skeleton_at",
     "end_effectors_objective_and_gradient", "kinematics_jacobian",
     "line_search", "projected_gradient_descent",
-]
-BONUS = ["gauss_newton_step", "levenberg_marquardt_step"]
+]   # the ten; the two bonus steps are imported above but not listed
