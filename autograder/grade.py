@@ -22,8 +22,8 @@ from kinlib.assignment import ALL_FUNCTION_NAMES, BONUS_FUNCTION_NAMES, FUNCTION
 
 from . import reference
 from .cases import DEFAULT_SEED, cases_for, decode_reply
-from .runner import Limits, run_function, sandbox_description
-from .submission import SubmissionError, read_submission
+from .runner import FunctionRun, Limits, run_function, sandbox_description
+from .submission import Source, SubmissionError, read_submission
 
 
 @dataclass
@@ -88,15 +88,7 @@ class Report:
                                  for name, (score, most) in self.by_function().items()},
                  "seconds": round(self.seconds, 3)}
         if self.bonus_cases:
-            summary.append(f"BONUS (not part of the 100): {self.bonus_score:g} of "
-                           f"{self.bonus_max_score:g} points")
-            for name, (score, most) in self.bonus_by_function().items():
-                why = self.bonus_problems.get(name)
-                summary.append(f"  {name}: {score:g} of {most:g}" + (f" ({why})" if why else ""))
-            for case in self.bonus_cases:
-                if case.visible:
-                    summary.append(f"  {'passed' if case.passed else 'FAILED'} {case.id}: "
-                                   f"{case.feedback.splitlines()[0] if case.feedback else ''}")
+            summary += self._bonus_summary()
             extra["bonus"] = {"score": self.bonus_score, "max_score": self.bonus_max_score,
                               "by_function": {name: {"score": score, "max_score": most}
                                               for name, (score, most)
@@ -104,6 +96,21 @@ class Report:
                               "tests": [_gradescope_test(case) for case in self.bonus_cases]}
         return {"score": self.score, "max_score": self.max_score, "tests": tests,
                 "output": "\n".join(summary), "visibility": "visible", "extra_data": extra}
+
+
+    def _bonus_summary(self) -> list[str]:
+        """The bonus's lines of the summary: one when it was not attempted."""
+        if all(name in self.bonus_problems for name in self.bonus_by_function()):
+            return ["BONUS (not part of the 100): not attempted"]
+        lines = [f"BONUS (not part of the 100): {self.bonus_score:g} of {self.bonus_max_score:g} points"]
+        for name, (score, most) in self.bonus_by_function().items():
+            why = self.bonus_problems.get(name)
+            lines.append(f"  {name}: {score:g} of {most:g}" + (f" ({why.splitlines()[0]})" if why else ""))
+        for case in self.bonus_cases:
+            if case.visible:
+                lines.append(f"  {'passed' if case.passed else 'FAILED'} {case.id}: "
+                             f"{case.feedback.splitlines()[0] if case.feedback else ''}")
+        return lines
 
 
 def _totals(cases, names=()) -> dict[str, tuple[float, float]]:
@@ -175,29 +182,37 @@ def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
     try:
         source = read_submission(path)
     except SubmissionError as error:
-        source = None
+        source = Source()
         report.warnings.append(str(error))
-    if source is not None:
-        report.warnings += source.warnings
+    report.warnings += source.warnings
     with tempfile.TemporaryDirectory(prefix="kin-submission-") as folder:
-        program = Path(folder) / "submission.py"
-        program.write_text(source.text if source else "", encoding="utf-8")
+        program = Path(folder) / "submission.json"
+        program.write_text(source.to_json(), encoding="utf-8")
         for name in (*functions, *bonus):
             is_bonus = name in BONUS_FUNCTION_NAMES
             cases = all_cases[name]
-            payloads = [case.payload() for case in cases]
-            by_id = {case.id: case for case in cases}
-            references = {other: getattr(reference, other)
-                          for other in ALL_FUNCTION_NAMES if other != name}
-            run = run_function(program, name, payloads, references,
-                               lambda payload: by_id[payload["id"]].callbacks, limits)
+            if name in source.not_written:   # the released stub, untouched: nothing to run
+                run = FunctionRun(name, problem=f"{name} is not written yet: its answer cell "
+                                                f"({source.not_written[name]}) still raises "
+                                                "NotImplementedError")
+            else:
+                payloads = [case.payload() for case in cases]
+                by_id = {case.id: case for case in cases}
+                references = {other: getattr(reference, other)
+                              for other in ALL_FUNCTION_NAMES if other != name}
+                run = run_function(program, name, payloads, references,
+                                   lambda payload: by_id[payload["id"]].callbacks, limits)
+            for failure in run.load_failures:   # the same in every child: said once
+                warning = f"ignored while loading: {failure}"
+                if warning not in report.warnings:
+                    report.warnings.append(warning)
             if run.problem:
                 (report.bonus_problems if is_bonus else report.problems)[name] = run.problem
             for case in cases:
                 case_run = run.runs.get(case.id)
-                if case_run is None:
-                    passed, feedback = False, run.problem or "not run"
-                    output, seconds = "", 0.0
+                if case_run is None:   # the reason is the function's problem, said once above
+                    passed, output, seconds = False, "", 0.0
+                    feedback = f"not run: {(run.problem or 'not run').splitlines()[0]}"
                 else:
                     passed, feedback = judge(case, case_run.reply, case_run.error)
                     output, seconds = case_run.output, case_run.seconds

@@ -147,7 +147,7 @@ def _bwrap_command(submission: Path, fds, limits: Limits) -> list[str]:
         command += ["--ro-bind", prefix, prefix]
     command += ["--ro-bind", str(KINLIB), "/sandbox/lib/kinlib",
                 "--ro-bind", str(CHILD_PACKAGE), "/sandbox/lib/grader_child",
-                "--ro-bind", str(submission), "/sandbox/submission.py"]
+                "--ro-bind", str(submission), "/sandbox/submission.json"]
     for key, value in _child_environment("/sandbox/lib").items():
         command += ["--setenv", key, value]
     command += ["--remount-ro", "/"]   # last: the binds above need their mount points made first
@@ -189,7 +189,7 @@ class Child:
             # the sandbox, and the child can read /proc/1/environ (--clearenv
             # only cleans the child's own); with env=None it held the grader's.
             env = _child_environment("/sandbox/lib")
-            source = "/sandbox/submission.py"
+            source = "/sandbox/submission.json"
         else:
             command = [sys.executable, "-s", "-m", "grader_child.child", *map(str, fds)]
             env, source = _child_environment(str(staging)), str(submission)
@@ -366,6 +366,7 @@ class FunctionRun:
     function: str
     runs: dict = field(default_factory=dict)   # case id -> CaseRun
     problem: str | None = None                 # load error, missing function
+    load_failures: list = field(default_factory=list)   # statements of others that raised on loading
 
 
 class Callables:
@@ -473,12 +474,17 @@ def _run_in_child(child, function, cases, references, callbacks_for, limits, res
         result.problem = f"loading the submission failed: {gone}"
         return []
     if message["type"] == "load_error":
-        result.problem = (f"loading the submission raised {_cut(message.get('message'), MESSAGE_CHARACTERS)}\n"
+        where = _cut(message.get("where") or "the submission", 200)
+        result.problem = (f"loading {where} raised {_cut(message.get('message'), MESSAGE_CHARACTERS)}\n"
                           f"{str(message.get('traceback', ''))[-1500:]}")
         return []
     if message["type"] == "missing":
         result.problem = f"the submission does not define {function}()"
         return []
+    failures = message.get("failures")
+    if isinstance(failures, list):   # statements that raised while loading (they cost nothing here)
+        result.load_failures = [_cut(f"{f.get('where')}, line {f.get('line')}: {f.get('message')}", 300)
+                                for f in failures[:20] if isinstance(f, dict)]
     for index, case in enumerate(cases):
         run = CaseRun(case["id"])
         result.runs[case["id"]] = run

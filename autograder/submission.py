@@ -1,16 +1,54 @@
-"""Turn a submission (.py, .ipynb, or a folder of them) into one Python source.
+"""Turn a submission (.py, .ipynb, or a folder of them) into the statements to load.
 
-From notebooks, answer cells (nbgrader ``solution`` cells) are kept whole;
-from every other code cell only definitions are kept: imports, functions,
-classes and assignments that call nothing, so that widgets, plots and demo
-cells do not run while grading. Nothing here executes the submission's code.
+What is taken, and why
+----------------------
+A student's notebook holds much more than answers: set-up cells, 3D views,
+plots, IK demos, scratch cells that use variables of earlier cells. None of
+that may run while grading (it would be slow, and a demo variable that is
+not there would break loading), so from a notebook the grader takes:
+
+* **answer cells** — nbgrader ``solution`` code cells, and any code cell
+  that defines a function under ``@student``: their imports, definitions
+  (functions, classes), assignments and ``if``/``try`` blocks. Bare
+  expressions (``print(...)``, ``check(...)``, a view) and loops are left out.
+* **every other code cell** — only imports, helper functions and classes,
+  and assignments of plain literals (``TOL = 1e-9``). A definition there of
+  an assignment function's own name counts only when nothing else defines
+  it (a notebook without answer cells, say): the answer cell is the answer.
+
+A ``.py`` file is read like an answer cell. An answer that is still the
+released stub (its body only raises ``NotImplementedError``) defines
+nothing: the function is "not written yet".
+
+``my-answers/`` and what wins
+-----------------------------
+``@student`` saves each function the student ran to ``my-answers/NAME.py``.
+In a folder submission those files are a fallback. For each function the
+first of these that has it wins:
+
+1. an answer cell (or ``.py`` file) of the submission, the last one in path
+   and cell order — **the notebook wins** over ``my-answers/``, even where
+   they differ: the notebook is what the student handed in and sees;
+2. ``my-answers/NAME.py`` (the first found, in path order);
+3. a definition in another code cell (the last one).
+
+Each statement is loaded on its own, in order (``Statement``); the child
+records which ones failed, so a failure costs only the functions the failed
+statement defines, and the feedback names the notebook and cell. Nothing
+here executes the submission's code.
 """
 from __future__ import annotations
 
 import ast
 import json
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
+
+from kinlib.assignment import ALL_FUNCTION_NAMES
+
+ANSWERS_FOLDER = "my-answers"
+SKIPPED_FOLDERS = ("__pycache__", ANSWERS_FOLDER)
+MAX_CELL_CHARACTERS = 200_000   # larger cells are refused, not parsed (ast.parse of huge input)
 
 
 class SubmissionError(ValueError):
@@ -18,96 +56,248 @@ class SubmissionError(ValueError):
 
 
 @dataclass
+class Statement:
+    """One top-level statement of the submission, loaded on its own."""
+    where: str                 # "03-forward-kinematics.ipynb, cell 3 (answer-forward_kinematics)"
+    line: int                  # its first line within that cell or file
+    code: str
+    defines: list[str]         # names it binds at top level
+
+
+@dataclass
 class Source:
-    text: str
+    """What the child loads: the statements, and what was found on the way."""
+    statements: list[Statement] = field(default_factory=list)
     files: list[str] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    not_written: dict = field(default_factory=dict)   # function -> where its stub answer is
+    origin: dict = field(default_factory=dict)        # function -> where its answer was taken from
+
+    @property
+    def text(self) -> str:
+        """The kept statements as one text, to read (the child loads them one by one)."""
+        return "\n\n".join(s.code for s in self.statements) + "\n"
+
+    def to_json(self) -> str:
+        """The statements as the sandboxed child reads them."""
+        return json.dumps([asdict(s) for s in self.statements])
 
 
-DEFINITIONS = (ast.Import, ast.ImportFrom, ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)
+# ---- reading one cell or file ------------------------------------------------
+
+KEPT_IN_ANSWERS = (ast.Import, ast.ImportFrom, ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef,
+                   ast.Assign, ast.AnnAssign, ast.AugAssign, ast.If, ast.Try)
+KEPT_ELSEWHERE = (ast.Import, ast.ImportFrom, ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)
 
 
-def _calls_nothing(node) -> bool:
-    return not any(isinstance(n, (ast.Call, ast.Await, ast.Yield)) for n in ast.walk(node.value))
+def _without_magics(code: str) -> str:
+    """IPython magics and shell lines blanked (line numbers stay)."""
+    return "\n".join("" if line.lstrip().startswith(("%", "!")) else line
+                     for line in code.splitlines())
 
 
-def _definitions(code: str, where: str, warnings: list[str]) -> str:
-    """The top-level definitions of a notebook cell, as source text."""
-    lines = [line for line in code.splitlines()
-             if not line.lstrip().startswith(("%", "!"))]   # IPython magics and shell lines
-    code = "\n".join(lines)
+def _parse(code: str, where: str, warnings: list[str]):
+    if len(code) > MAX_CELL_CHARACTERS:
+        warnings.append(f"{where}: skipped, it is longer than {MAX_CELL_CHARACTERS} characters")
+        return None
     try:
-        tree = ast.parse(code)
+        return ast.parse(code)
     except SyntaxError as error:
         warnings.append(f"{where}: skipped, it has a syntax error: {error.msg} (line {error.lineno})")
-        return ""
-    lines, text = code.splitlines(), []
+    except (RecursionError, MemoryError, ValueError):   # nested too deeply; NUL bytes
+        warnings.append(f"{where}: skipped, it cannot be parsed (nested too deeply or not text)")
+    return None
+
+
+def _bound_names(node) -> list[str]:
+    """Names a top-level statement binds (not looking inside function bodies)."""
+    names, pending = [], [node]
+    while pending:
+        current = pending.pop()
+        if isinstance(current, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            names.append(current.name)
+            continue
+        if isinstance(current, (ast.Import, ast.ImportFrom)):
+            names += [(a.asname or a.name).split(".")[0] for a in current.names]
+        elif isinstance(current, ast.Name) and isinstance(current.ctx, ast.Store):
+            names.append(current.id)
+        pending.extend(ast.iter_child_nodes(current))
+    return names
+
+
+def _is_stub(node) -> bool:
+    """A definition whose body only raises NotImplementedError (the released answer cell)."""
+    if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+        return False
+    body = node.body[1:] if ast.get_docstring(node) is not None else node.body
+    body = [s for s in body if not isinstance(s, ast.Pass)]
+    if len(body) != 1 or not isinstance(body[0], ast.Raise) or body[0].exc is None:
+        return False
+    raised = body[0].exc.func if isinstance(body[0].exc, ast.Call) else body[0].exc
+    return isinstance(raised, ast.Name) and raised.id == "NotImplementedError"
+
+
+def _is_literal_assignment(node) -> bool:
+    if not isinstance(node, ast.Assign) or not all(isinstance(t, ast.Name) for t in node.targets):
+        return False
+    try:
+        ast.literal_eval(node.value)
+    except (ValueError, TypeError, SyntaxError, MemoryError, RecursionError):
+        return False
+    return True
+
+
+def _has_student_definition(tree) -> bool:
+    def is_student(decorator):
+        target = decorator.func if isinstance(decorator, ast.Call) else decorator
+        return (isinstance(target, ast.Name) and target.id == "student") or \
+               (isinstance(target, ast.Attribute) and target.attr == "student")
+    return any(isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
+               and any(is_student(d) for d in node.decorator_list) for node in tree.body)
+
+
+def _take(code: str, where: str, answer: bool, source: Source, written: dict, scratch: list):
+    """Append the statements of one cell or file that grading keeps (definitions of
+    assignment functions outside answer cells go to ``scratch``, the last resort)."""
+    code = _without_magics(code)
+    tree = _parse(code, where, source.warnings)
+    if tree is None:
+        return
+    answer = answer or _has_student_definition(tree)
+    lines = code.splitlines()
     for node in tree.body:
-        if isinstance(node, DEFINITIONS) or (isinstance(node, (ast.Assign, ast.AnnAssign))
-                                             and node.value is not None and _calls_nothing(node)):
-            decorators = getattr(node, "decorator_list", None)
-            first = decorators[0].lineno if decorators else node.lineno
-            text.append("\n".join(lines[first - 1:node.end_lineno]))
-    return "\n\n".join(text)
+        if _is_stub(node):
+            if node.name in ALL_FUNCTION_NAMES:
+                source.not_written.setdefault(node.name, where)
+            continue
+        kept = isinstance(node, KEPT_IN_ANSWERS) if answer else \
+            (isinstance(node, KEPT_ELSEWHERE) or _is_literal_assignment(node))
+        if not kept:
+            continue
+        first = node.decorator_list[0].lineno if getattr(node, "decorator_list", None) else node.lineno
+        statement = Statement(where, first, "\n".join(lines[first - 1:node.end_lineno]),
+                              _bound_names(node))
+        if not answer and any(name in ALL_FUNCTION_NAMES for name in statement.defines):
+            scratch.append(statement)
+            continue
+        source.statements.append(statement)
+        for name in statement.defines:
+            if name in ALL_FUNCTION_NAMES:
+                written[name] = where
 
 
-def _answer_cell(code: str, where: str, warnings: list[str]) -> str:
-    """An answer cell, whole (magics dropped), if it parses."""
-    code = "\n".join(line for line in code.splitlines()
-                     if not line.lstrip().startswith(("%", "!")))
-    try:
-        ast.parse(code)
-    except SyntaxError as error:
-        warnings.append(f"{where}: skipped, it has a syntax error: {error.msg} (line {error.lineno})")
-        return ""
-    return code
+def _cell_text(cell) -> str | None:
+    text = cell.get("source", "")
+    if isinstance(text, list) and all(isinstance(part, str) for part in text):
+        return "".join(text)
+    return text if isinstance(text, str) else None
 
 
-def _notebook(path: Path, warnings: list[str]) -> str:
+def _read_notebook(path: Path, label: str, source: Source, written: dict, scratch: list):
     try:
         notebook = json.loads(path.read_text(encoding="utf-8"))
-        cells = notebook["cells"]
-    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as error:
-        raise SubmissionError(f"{path.name}: not a readable notebook ({error})") from None
-    parts = []
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError, MemoryError) as error:
+        raise SubmissionError(f"{label}: not a readable notebook ({type(error).__name__})") from None
+    cells = notebook.get("cells") if isinstance(notebook, dict) else None
+    if not isinstance(cells, list):
+        raise SubmissionError(f"{label}: not a notebook (no list of cells)")
     for number, cell in enumerate(cells):
         if not isinstance(cell, dict) or cell.get("cell_type") != "code":
             continue
-        source = cell.get("source", "")
-        source = "".join(source) if isinstance(source, list) else str(source)
-        where = f"{path.name}: cell {number}"
-        metadata = cell.get("metadata", {})
-        is_answer = isinstance(metadata, dict) and isinstance(metadata.get("nbgrader"), dict) \
-            and metadata["nbgrader"].get("solution") is True
-        part = _answer_cell(source, where, warnings) if is_answer else _definitions(source, where, warnings)
-        if part:
-            parts.append(f"# --- {path.name}, cell {number}\n{part}")
-    return "\n\n".join(parts)
+        metadata = cell.get("metadata")
+        nbgrader = metadata.get("nbgrader") if isinstance(metadata, dict) else None
+        nbgrader = nbgrader if isinstance(nbgrader, dict) else {}
+        grade_id = nbgrader.get("grade_id")
+        where = f"{label}, cell {number}" + (f" ({grade_id})" if isinstance(grade_id, str) else "")
+        text = _cell_text(cell)
+        if text is None:
+            source.warnings.append(f"{where}: skipped, its source is not text")
+            continue
+        _take(text, where, nbgrader.get("solution") is True, source, written, scratch)
+
+
+def _read_file(path: Path, label: str, source: Source, written: dict, scratch: list):
+    if path.suffix == ".ipynb":
+        _read_notebook(path, label, source, written, scratch)
+        return
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise SubmissionError(f"{label}: cannot read ({type(error).__name__})") from None
+    _take(text, label, True, source, written, scratch)
+
+
+# ---- a whole submission ------------------------------------------------------
+
+def _visible(path: Path, root: Path) -> bool:
+    return not any(part.startswith(".") or part in SKIPPED_FOLDERS
+                   for part in path.relative_to(root).parts[:-1]) and not path.name.startswith(".")
+
+
+def _answers_fallback(root: Path, written: dict, source: Source):
+    """Statements from my-answers/ for the functions the submission has not written."""
+    folders = sorted(p for p in root.rglob(ANSWERS_FOLDER) if p.is_dir()
+                     and not any(part.startswith(".") for part in p.relative_to(root).parts))
+    fallback, found = Source(), {}
+    for name in ALL_FUNCTION_NAMES:
+        if name in written:
+            continue
+        for folder in folders:
+            path = folder / f"{name}.py"
+            if path.is_file():
+                label = str(path.relative_to(root))
+                try:
+                    _read_file(path, label, fallback, found, [])
+                except SubmissionError as error:
+                    source.warnings.append(str(error))
+                    continue
+                if name in found:
+                    source.origin[name] = label
+                    source.not_written.pop(name, None)
+                    break
+    source.statements[:0] = fallback.statements   # before the notebooks: theirs win on a clash
+    source.warnings += fallback.warnings
 
 
 def read_submission(path) -> Source:
-    """One Python source from a .py file, a notebook, or a folder of them."""
+    """The statements to load from a .py file, a notebook, or a folder of them.
+
+    In a folder every ``.py`` and ``.ipynb`` file is read, in subfolders too
+    (hidden ones such as ``.ipynb_checkpoints`` and ``__pycache__`` left out),
+    in path order; ``my-answers/`` is the fallback described above. A file
+    of a folder that cannot be read is a warning; a single file that cannot
+    be read, or a folder with nothing in it, raises SubmissionError.
+    """
     path = Path(path)
+    source, written, scratch = Source(), {}, []
     if path.is_dir():
-        files = sorted(p for p in path.iterdir()
-                       if p.suffix in (".py", ".ipynb") and not p.name.startswith("."))
-        if not files:
+        files = sorted(p for p in path.rglob("*") if p.suffix in (".py", ".ipynb")
+                       and p.is_file() and _visible(p, path))
+        for file in files:
+            label = str(file.relative_to(path))
+            source.files.append(str(file))
+            try:
+                _read_file(file, label, source, written, scratch)
+            except SubmissionError as error:
+                source.warnings.append(str(error))
+        _answers_fallback(path, written, source)
+        if not files and not source.origin:
             raise SubmissionError(f"{path.name}: folder has no .py or .ipynb files")
     elif path.is_file():
-        files = [path]
+        if path.suffix not in (".py", ".ipynb"):
+            raise SubmissionError(f"{path.name}: expected a .py or .ipynb file")
+        source.files.append(str(path))
+        _read_file(path, path.name, source, written, scratch)
     else:
         raise SubmissionError(f"{path}: no such file or folder")
-    source = Source("", [str(f) for f in files])
-    parts = []
-    for file in files:
-        if file.suffix == ".ipynb":
-            parts.append(_notebook(file, source.warnings))
-        elif file.suffix == ".py":
-            try:
-                parts.append(file.read_text(encoding="utf-8"))
-            except (OSError, UnicodeDecodeError) as error:
-                raise SubmissionError(f"{file.name}: cannot read ({error})") from None
-        else:
-            raise SubmissionError(f"{file.name}: expected a .py or .ipynb file")
-    source.text = "\n\n".join(parts) + "\n"
+    for name, where in written.items():
+        source.origin.setdefault(name, where)
+    for statement in scratch:   # the last resort, for what nothing else defines
+        if any(name not in source.origin for name in statement.defines if name in ALL_FUNCTION_NAMES):
+            source.statements.append(statement)
+            for name in statement.defines:
+                written.setdefault(name, statement.where)
+    for name, where in written.items():
+        source.origin.setdefault(name, where)
+        source.not_written.pop(name, None)
     return source

@@ -14,6 +14,7 @@ the function (the energy ``f`` of a line search, say) are proxies too.
 import os
 import signal
 import sys
+import tempfile
 import traceback
 
 import numpy as np
@@ -131,16 +132,31 @@ def _shares_memory_with(result, args, before) -> bool:
     return _snapshot(args) != before
 
 
-def load_submission(path: str) -> dict:
-    with open(path, encoding="utf-8") as file:
-        source = file.read()
-    namespace = {"__name__": "submission", "__file__": "submission.py"}
+def load_submission(path: str):
+    """Load the submission's statements one by one (see autograder/submission.py).
+
+    Returns the namespace and the failures: ``{"where", "line", "defines",
+    "message", "traceback"}`` for each statement that raised. A statement
+    that fails costs only what it defines; the others still load.
+    """
+    import json
     import types
+    with open(path, encoding="utf-8") as file:
+        statements = json.load(file)
     module = types.ModuleType("submission")
-    module.__dict__.update(namespace)
+    module.__dict__["__file__"] = "submission.py"
     sys.modules["submission"] = module
-    exec(compile(source, "submission.py", "exec"), module.__dict__)
-    return module.__dict__
+    failures = []
+    for statement in statements:
+        # blank lines first, so that tracebacks give the line within the cell
+        code = "\n" * (int(statement["line"]) - 1) + statement["code"]
+        try:
+            exec(compile(code, statement["where"], "exec"), module.__dict__)
+        except BaseException as error:  # noqa: BLE001 - SystemExit too: it is the submission's
+            failures.append({"where": statement["where"], "line": statement["line"],
+                             "defines": statement["defines"], "message": _one_line(error),
+                             "traceback": traceback.format_exc()[-TRACEBACK_LIMIT:]})
+    return module.__dict__, failures
 
 
 def install_proxies(namespace, link, names):
@@ -183,19 +199,27 @@ def main(read_fd: int, write_fd: int):
     job = channel.receive()
     writer = CappedWriter()
     sys.stdout = sys.stderr = writer
+    os.environ["KINLIB_ANSWERS"] = tempfile.mkdtemp()   # where @student saves: nowhere that matters
     try:
-        namespace = load_submission(job["source"])
-    except BaseException as error:  # noqa: BLE001 - SystemExit too: it is the submission's
+        namespace, failures = load_submission(job["source"])
+    except BaseException as error:  # noqa: BLE001 - an unreadable statements file
         channel.send({"type": "load_error", "message": _one_line(error),
                       "traceback": traceback.format_exc()[-TRACEBACK_LIMIT:],
                       "output": writer.take()})
         return
     function = namespace.get(job["function"])
     if not callable(function):
-        channel.send({"type": "missing", "output": writer.take()})
+        own = [f for f in failures if job["function"] in f["defines"]]
+        if own:   # the statement that defines it raised: say where, once
+            channel.send({"type": "load_error", "where": own[-1]["where"],
+                          "message": own[-1]["message"], "traceback": own[-1]["traceback"],
+                          "output": writer.take()})
+        else:
+            channel.send({"type": "missing", "output": writer.take()})
         return
     install_proxies(namespace, link, job["proxies"])
-    channel.send({"type": "loaded", "output": writer.take()})
+    channel.send({"type": "loaded", "output": writer.take(),
+                  "failures": [{k: f[k] for k in ("where", "line", "message")} for f in failures]})
     for case in job["cases"]:
         channel.send({"type": "start", "case": case["id"]})
         try:
