@@ -8,8 +8,8 @@ An autograded test cell of the workbook is, for each assignment function::
     importlib.import_module("autograder.nbgrader_tests").points("forward_kinematics", forward_kinematics)
     ### END HIDDEN TESTS
 
-(``test_cell_source(name)`` writes it; ``test_cell(name)`` the whole cell with
-its nbgrader metadata: ``grade=True``, ``points=POINTS[name]``.)
+(``autograder.workbook_cells`` builds it, with every other cell of the
+workbook's notebooks: ``grade=True``, ``points=POINTS[name]``.)
 
 Partial credit
 --------------
@@ -62,13 +62,11 @@ from __future__ import annotations
 import contextlib
 import inspect
 import json
-import re
 import signal
 import sys
 import threading
 import time
 import traceback
-from pathlib import Path
 
 import kinlib.assignment as _stubs
 # the ten and the two bonus functions (notebook 08, whose test cells are worth
@@ -76,16 +74,14 @@ import kinlib.assignment as _stubs
 from kinlib.assignment import ALL_FUNCTION_NAMES as FUNCTION_NAMES
 
 from . import reference
-from .cases import DEFAULT_SEED, cases_for, points_of
+from .cases import DEFAULT_SEED, cases_for
 from .grade import CaseResult, judge
 from .runner import Callables, Limits
 from .sandbox.child import TRACEBACK_LIMIT, CappedWriter, Link, Remote, _one_line, run_case
 from .sandbox.protocol import decode, encode
 
-__all__ = ["check", "points", "run_cases", "score_of", "table", "test_cell_source",
-           "test_cell", "solution_source", "solution_cell"]
+__all__ = ["check", "points", "run_cases", "score_of", "table"]
 
-REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
 _MISSING = object()
 
 
@@ -335,65 +331,3 @@ def check(function_name: str, function, seed: int = DEFAULT_SEED,
         raise AssertionError(f"{function_name}: {len(failed)} of {len(results)} cases failed "
                              f"({score:g} / {maximum:g} points)\n" + "\n".join(details))
     return score, maximum
-
-
-# ---- cells for the workbook's notebooks --------------------------------------
-
-def test_cell_source(function_name: str, seed: int | None = None, hidden: bool = True) -> str:
-    """Source of the autograded test cell for ``function_name``.
-
-    The call sits between ``### BEGIN/END HIDDEN TESTS`` (unless ``hidden``
-    is false): students, who do not have ``autograder``, see only the comment;
-    ``nbgrader autograde`` puts the call back. There is no ``from autograder
-    import ...``: the CLI keeps a notebook's imports, and the sandboxed child
-    cannot import ``autograder``, so grading an autograded notebook (tests put
-    back) with the CLI would fail to load; an expression is dropped instead.
-    """
-    if function_name not in FUNCTION_NAMES:
-        raise ValueError(f"test_cell_source: unknown function {function_name!r}")
-    seed_argument = "" if seed is None else f", seed={int(seed)}"
-    body = ("import importlib\n"
-            f'importlib.import_module("autograder.nbgrader_tests").points('
-            f'"{function_name}", {function_name}{seed_argument})')
-    header = f"# {function_name}: the grader's cases ({points_of(function_name)} points)"
-    if hidden:
-        body = f"### BEGIN HIDDEN TESTS\n{body}\n### END HIDDEN TESTS"
-    return f"{header}\n{body}"
-
-
-def test_cell(function_name: str, seed: int | None = None, hidden: bool = True):
-    """The autograded test cell (an nbformat code cell with nbgrader metadata)."""
-    import nbformat
-    cell = nbformat.v4.new_code_cell(test_cell_source(function_name, seed, hidden))
-    cell.metadata["nbgrader"] = {"grade": True, "solution": False, "locked": True,
-                                 "points": points_of(function_name),
-                                 "grade_id": f"test_{function_name}", "schema_version": 3}
-    return cell
-
-
-_DROPPED = re.compile(r"^(from \.\S* import .*|from kinlib\.assignment import \w+ as _stub"
-                      r"|@specified_by\(.*\))$")
-
-
-def solution_source(function_name: str) -> str:
-    """The reference of ``function_name`` as a student would write it in a notebook.
-
-    ``autograder/reference/<name>.py`` without its relative imports, the stub
-    import and the ``@specified_by`` decorator: the other assignment functions
-    are then called by their global names.
-    """
-    if function_name not in FUNCTION_NAMES:
-        raise ValueError(f"solution_source: unknown function {function_name!r}")
-    text = (REFERENCE_DIR / f"{function_name}.py").read_text(encoding="utf-8")
-    kept = [line for line in text.splitlines() if not _DROPPED.match(line)]
-    return re.sub(r"\n{3,}", "\n\n\n", "\n".join(kept)).strip() + "\n"
-
-
-def solution_cell(function_name: str, source: str | None = None):
-    """An nbgrader answer cell holding ``source`` (the reference by default) as the solution."""
-    import nbformat
-    source = solution_source(function_name) if source is None else source
-    cell = nbformat.v4.new_code_cell(f"### BEGIN SOLUTION\n{source.rstrip()}\n### END SOLUTION")
-    cell.metadata["nbgrader"] = {"grade": False, "solution": True, "locked": False,
-                                 "grade_id": f"answer_{function_name}", "schema_version": 3}
-    return cell

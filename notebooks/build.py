@@ -15,19 +15,18 @@ to review), made of cells that start with a line ``%% KIND [ARGS]``:
 ``%% check NAME``             the visible check of NAME (kinlib.checks)
 ``%% tests NAME``             the autograded cell of NAME: the grader's cases,
                               hidden from students, worth the function's points
-``%% question ID POINTS``     a question answered in markdown (graded by hand);
-                              the text after the marker is the model answer
+``%% question ID POINTS``     a question answered in markdown (graded by hand):
+                              ``**the question** the model answer``; it becomes a
+                              read-only cell with the question and the answer cell
 
-The answer's body comes from ``autograder/reference/NAME.py`` at build time,
-so the reference is written once. The built notebooks have no outputs.
+The cells themselves (metadata, grade ids, the answers' solutions taken from
+``autograder/reference/NAME.py``) come from ``autograder.workbook_cells``, the
+one builder of the workbook's cells. The built notebooks have no outputs.
 """
 from __future__ import annotations
 
-import ast
-import inspect
 import re
 import sys
-import textwrap
 from pathlib import Path
 
 import nbformat
@@ -36,52 +35,12 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 sys.path.insert(0, str(REPO))
 
-from autograder.nbgrader_tests import test_cell_source  # noqa: E402
-from autograder.cases import BONUS_POINTS, POINTS  # noqa: E402
-from kinlib import assignment  # noqa: E402
+from autograder import workbook_cells as cell  # noqa: E402
 
 TEXT, SOURCE = HERE / "text", HERE / "source"
 LECTURER = ("demo", "lecture")      # stems built into notebooks/demo/: the lecturer's, not the workbook
 BONUS = ("08-beyond-gradient-descent",)   # built into notebooks/bonus/: nbgrader's second assignment
 MARKER = re.compile(r"^%% (md|code|answer|check|tests|question)\b ?(.*)$")
-
-
-def _nbgrader(cell, grade_id, *, solution=False, grade=False, locked=False, points=None):
-    cell.metadata["nbgrader"] = {"grade": grade, "solution": solution, "locked": locked,
-                                 "grade_id": grade_id, "schema_version": 3}
-    if points is not None:
-        cell.metadata["nbgrader"]["points"] = points
-    return cell
-
-
-def reference_body(name: str) -> str:
-    """The body of the reference function, with its module's helpers nested in it."""
-    source = (REPO / "autograder" / "reference" / f"{name}.py").read_text()
-    tree = ast.parse(source)
-    lines = source.splitlines()
-    helpers, body = [], None
-    for node in tree.body:
-        if isinstance(node, ast.FunctionDef) and node.name == name:
-            start = node.body[0].lineno
-            body = textwrap.dedent("\n".join(lines[start - 1:node.end_lineno]))
-        elif isinstance(node, ast.FunctionDef):
-            helpers.append(textwrap.dedent("\n".join(lines[node.lineno - 1:node.end_lineno])))
-        elif isinstance(node, ast.Assign):
-            helpers.append("\n".join(lines[node.lineno - 1:node.end_lineno]))
-    return "\n\n".join(helpers + [body])
-
-
-def answer_source(name: str) -> str:
-    stub = getattr(assignment, name)
-    signature = f"def {name}{inspect.signature(stub)}:"
-    docstring = textwrap.indent(f'"""{inspect.getdoc(stub)}\n"""', "    ")
-    body = textwrap.indent(reference_body(name), "    ")
-    return (f"@student\n{signature}\n{docstring}\n"
-            f"    ### BEGIN SOLUTION\n{body}\n    ### END SOLUTION")
-
-
-def check_source(name: str) -> str:
-    return f"check({name!r})  # the visible cases; the grader has more"
 
 
 def cells_of(text: str, notebook: str):
@@ -91,28 +50,19 @@ def cells_of(text: str, notebook: str):
         if kind is None:
             return
         content = "\n".join(lines).strip("\n")
-        number = len(cells)
         if kind == "md":
             cells.append(nbformat.v4.new_markdown_cell(content))
         elif kind == "code":
-            cells.append(_nbgrader(nbformat.v4.new_code_cell(content), f"{notebook}-{number}",
-                                   locked=True))
+            cells.append(cell.code_cell(content, f"{notebook}-{len(cells)}"))
         elif kind == "answer":
-            cells.append(_nbgrader(nbformat.v4.new_code_cell(answer_source(args)),
-                                   f"answer-{args}", solution=True))
+            cells.append(cell.answer_cell(args))
         elif kind == "check":
-            cells.append(_nbgrader(nbformat.v4.new_code_cell(check_source(args)),
-                                   f"check-{args}", locked=True))
+            cells.append(cell.check_cell(args))
         elif kind == "tests":
-            # a bonus function's cell is "bonus-NAME": not among the ten "tests-" cells
-            bonus = args in BONUS_POINTS
-            cells.append(_nbgrader(nbformat.v4.new_code_cell(test_cell_source(args)),
-                                   f"{'bonus' if bonus else 'tests'}-{args}", grade=True, locked=True,
-                                   points=BONUS_POINTS[args] if bonus else POINTS[args]))
+            cells.append(cell.tests_cell(args))
         elif kind == "question":
             grade_id, points = args.split()
-            cells.append(_nbgrader(nbformat.v4.new_markdown_cell(content), grade_id,
-                                   solution=True, grade=True, points=float(points)))
+            cells.extend(cell.question_cells(grade_id, float(points), content))
 
     for line in text.splitlines():
         match = MARKER.match(line)

@@ -13,7 +13,8 @@ from nbclient.exceptions import CellExecutionError
 from autograder import cli, reference, visible
 from autograder.cases import BONUS_POINTS, POINTS, cases_for
 from autograder.grade import grade_submission
-from autograder.nbgrader_tests import points, solution_source
+from autograder.nbgrader_tests import points
+from autograder.workbook_cells import solution_source
 from conftest import REPO
 from kinlib import assignment, checks, workbook
 from kinlib.assignment import BONUS_FUNCTION_NAMES, FUNCTION_NAMES

@@ -1,150 +1,20 @@
-"""nbgrader's front end gives each function what the CLI gives it.
+"""nbgrader's front end in process: ``points``, ``check`` and ``run_cases``.
 
-A real nbgrader course in tmp_path: a source notebook with an answer cell
-and an autograded test cell per function (``autograder.nbgrader_tests``),
-``nbgrader generate_assignment``, three submissions (correct; a bug in
-forward_kinematics; a bug in line_search), ``nbgrader autograde``; then the
-gradebook's per-cell scores are compared, function by function, with
-``grade_submission`` on the same submitted notebooks.
+The real nbgrader course (the workbook's own notebooks, released, filled in
+by a student, submitted, autograded and compared with the CLI function by
+function) is tests/test_student_robot.py.
 """
 import sys
-from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
 
-import nbformat
 import pytest
 
 from autograder import nbgrader_tests
 from autograder.cases import POINTS
-from autograder.grade import grade_submission
-from autograder.nbgrader_course import course_environment, run_nbgrader, scripts_path, write_course_config
+from autograder import workbook_cells
+from autograder.workbook_cells import solution_source
 from kinlib.assignment import FUNCTION_NAMES
 
-COURSE = "kinematics"
-ASSIGNMENT = "ps1"
-BUGS = {  # student -> (function, what to replace, replacement)
-    "alice": None,
-    "bob": ("forward_kinematics", "\n                    @ rigid_inverse(bone.rest_T))", ")"),
-    "carol": ("line_search", "< energy", "<= energy"),
-}
-
-
-def _run(command: list[str], root: Path, env: dict):
-    return run_nbgrader(command, root, env, timeout=300)
-
-
-def source_notebook():
-    cells = [nbformat.v4.new_markdown_cell("# Problem set 1: the ten functions")]
-    for name in FUNCTION_NAMES:
-        cells.append(nbgrader_tests.solution_cell(name))
-        cells.append(nbgrader_tests.test_cell(name))
-    notebook = nbformat.v4.new_notebook(cells=cells)
-    notebook.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
-                                       "language": "python"}
-    return notebook
-
-
-def submission(release, bug):
-    """The released notebook with the answers filled in (one bug if ``bug``)."""
-    notebook = nbformat.from_dict(release)
-    for cell in notebook.cells:
-        grade_id = cell.metadata.get("nbgrader", {}).get("grade_id", "")
-        if not grade_id.startswith("answer_"):
-            continue
-        name = grade_id[len("answer_"):]
-        text = nbgrader_tests.solution_source(name)
-        if bug and bug[0] == name:
-            changed = text.replace(bug[1], bug[2])
-            assert changed != text, f"the bug for {name} did not apply"
-            text = changed
-        cell.source = text
-    return notebook
-
-
-@pytest.fixture(scope="module")
-def course(tmp_path_factory):
-    root = tmp_path_factory.mktemp("nbgrader-course")
-    env = course_environment(root)
-    write_course_config(root, COURSE)
-    source = root / "source" / ASSIGNMENT
-    source.mkdir(parents=True)
-    nbformat.write(source_notebook(), source / f"{ASSIGNMENT}.ipynb")
-    _run(["generate_assignment", ASSIGNMENT], root, env)
-    release = nbformat.read(root / "release" / ASSIGNMENT / f"{ASSIGNMENT}.ipynb", as_version=4)
-    for student, bug in BUGS.items():
-        _submitted(root, student).parent.mkdir(parents=True)
-        nbformat.write(submission(release, bug), _submitted(root, student))
-    # The CLI grades the same submitted notebooks while nbgrader autogrades them.
-    with ProcessPoolExecutor(max_workers=len(BUGS)) as pool:
-        futures = {student: pool.submit(_cli_by_function, str(_submitted(root, student)))
-                   for student in BUGS}
-        _run(["autograde", ASSIGNMENT], root, env)
-        # and on an autograded notebook, whose test cells hold the grader's call again
-        autograded = pool.submit(_cli_by_function, str(root / "autograded" / "bob" / ASSIGNMENT
-                                                       / f"{ASSIGNMENT}.ipynb"))
-        cli = {student: future.result() for student, future in futures.items()}
-        cli["bob-autograded"] = autograded.result()
-    return root, cli
-
-
-def _submitted(root: Path, student: str) -> Path:
-    return root / "submitted" / student / ASSIGNMENT / f"{ASSIGNMENT}.ipynb"
-
-
-def _cli_by_function(path: str):
-    report = grade_submission(path)
-    return report.by_function(), report.score
-
-
-def test_release_hides_the_tests_and_the_solutions(course):
-    course, _ = course
-    release = (course / "release" / ASSIGNMENT / f"{ASSIGNMENT}.ipynb").read_text()
-    assert "BEGIN SOLUTION" not in release and "rigid_inverse" not in release
-    assert "nbgrader_tests" not in release and "HIDDEN TESTS" not in release
-    notebook = nbformat.read(course / "release" / ASSIGNMENT / f"{ASSIGNMENT}.ipynb", as_version=4)
-    points = {c.metadata["nbgrader"]["grade_id"]: c.metadata["nbgrader"]["points"]
-              for c in notebook.cells if c.metadata.get("nbgrader", {}).get("grade")}
-    assert points == {f"test_{name}": POINTS[name] for name in FUNCTION_NAMES}
-
-
-def test_gradebook_scores_equal_the_cli_scores(course, monkeypatch):
-    from nbgrader.api import Gradebook
-
-    course, cli_results = course
-    monkeypatch.setenv("PATH", scripts_path())
-
-    db_url = "sqlite:///" + str(course / "gradebook.db")
-    with Gradebook(db_url, course_id=COURSE) as gradebook:
-        nbgrader_scores = {}
-        for student in BUGS:
-            notebook = gradebook.find_submission_notebook(ASSIGNMENT, ASSIGNMENT, student)
-            nbgrader_scores[student] = {g.name: (g.score, g.max_score) for g in notebook.grades}
-    for student, bug in BUGS.items():
-        cli, cli_total = cli_results[student]
-        got = {name: nbgrader_scores[student][f"test_{name}"] for name in FUNCTION_NAMES}
-        assert got == {name: (cli[name][0], float(POINTS[name])) for name in FUNCTION_NAMES}, student
-        for name in FUNCTION_NAMES:
-            if bug and name == bug[0]:   # partial credit, not all or nothing
-                assert 0 < got[name][0] < POINTS[name], (student, name, got[name])
-            else:
-                assert got[name][0] == POINTS[name], (student, name, got[name])
-        assert sum(score for score, _ in got.values()) == pytest.approx(cli_total, abs=1e-9)
-    assert cli_results["bob-autograded"] == cli_results["bob"]
-
-
-def test_autograded_cells_show_the_case_table(course):
-    course, _ = course
-    notebook = nbformat.read(course / "autograded" / "bob" / ASSIGNMENT / f"{ASSIGNMENT}.ipynb",
-                             as_version=4)
-    cells = {c.metadata["nbgrader"]["grade_id"]: c for c in notebook.cells
-             if c.metadata.get("nbgrader", {}).get("grade")}
-    cell = cells["test_forward_kinematics"]
-    assert "nbgrader_tests" in cell.source   # the hidden call was put back
-    printed = "".join(o.get("text", "") for o in cell.outputs if o.output_type == "stream")
-    assert "forward_kinematics:" in printed and "FAIL" in printed and "ok" in printed
-    assert not any(o.output_type == "error" or o.get("name") == "stderr" for o in cell.outputs)
-    result = [o for o in cell.outputs if o.output_type == "execute_result"]
-    assert len(result) == 1 and 0 < float(result[0]["data"]["text/plain"]) < POINTS["forward_kinematics"]
+LINE_SEARCH_BUG = ("line_search", "< energy", "<= energy")
 
 
 # ---- the in-process runner on its own (no nbgrader) -----------------------------
@@ -152,7 +22,7 @@ def test_autograded_cells_show_the_case_table(course):
 def _namespace(bug=None) -> dict:
     namespace = {"__name__": "__main__"}
     for name in FUNCTION_NAMES:
-        text = nbgrader_tests.solution_source(name)
+        text = solution_source(name)
         if bug and bug[0] == name:
             text = text.replace(bug[1], bug[2])
         exec(compile(text, f"<{name}>", "exec"), namespace)
@@ -172,7 +42,7 @@ def test_check_passes_the_reference_and_restores_the_globals(capsys):
 
 
 def test_check_raises_with_the_feedback_and_points_gives_partial_credit(capsys):
-    namespace = _namespace(BUGS["carol"])
+    namespace = _namespace(LINE_SEARCH_BUG)
     with pytest.raises(AssertionError, match="line_search/projection-makes-it-flat"):
         nbgrader_tests.check("line_search", namespace["line_search"])
     score = nbgrader_tests.points("line_search", namespace["line_search"], show=False)
@@ -216,13 +86,13 @@ def test_a_missing_function_and_a_hanging_one_cost_their_cases():
 
 
 def test_test_cell_source_is_a_hidden_call_of_points():
-    text = nbgrader_tests.test_cell_source("forward_kinematics")
+    text = workbook_cells.test_cell_source("forward_kinematics")
     assert text.splitlines()[1:] == [
         "### BEGIN HIDDEN TESTS", "import importlib",
         'importlib.import_module("autograder.nbgrader_tests").points("forward_kinematics", '
         'forward_kinematics)',
         "### END HIDDEN TESTS"]
-    assert "seed=7" in nbgrader_tests.test_cell_source("line_search", seed=7, hidden=False)
+    assert "seed=7" in workbook_cells.test_cell_source("line_search", seed=7, hidden=False)
     with pytest.raises(ValueError):
-        nbgrader_tests.test_cell_source("no_such_function")
+        workbook_cells.test_cell_source("no_such_function")
 

@@ -58,7 +58,7 @@ def chromium() -> Path:
 @pytest.fixture(scope="session")
 def workspace(tmp_path_factory, chromium) -> Path:
     """A temp folder with ``notebooks/`` (a copy) and ``answers/`` (seeded with the reference)."""
-    from autograder.nbgrader_tests import solution_source
+    from autograder.workbook_cells import solution_source
     from kinlib.assignment import FUNCTION_NAMES
 
     root = tmp_path_factory.mktemp("browser-workspace")

@@ -1,0 +1,178 @@
+"""The workbook's notebook cells: the one builder of every cell nbgrader reads.
+
+``notebooks/build.py`` turns the text sources in ``notebooks/text/`` into
+notebooks with these cells; tests build their notebooks from the same
+sources (or grade the release made from them), so there is one set of
+grade ids and one way of writing a cell:
+
+=====================  ==========================  ==========================================
+cell                   grade id                    nbgrader
+=====================  ==========================  ==========================================
+answer of NAME         ``answer-NAME``             solution (students write here)
+visible check of NAME  ``check-NAME``              read-only
+grader's cases         ``tests-NAME``              autograded, worth ``POINTS[NAME]``
+  (bonus function)     ``bonus-NAME``              autograded, worth ``BONUS_POINTS[NAME]``
+question ID            ``ID-question``             read-only markdown: the question
+answer to question ID  ``ID``                      manually graded markdown (model answer)
+other code             ``NOTEBOOK-N``              read-only
+=====================  ==========================  ==========================================
+
+The answers' solutions come from ``autograder/reference/NAME.py`` at build
+time (``answer_source``), so the reference is written once;
+``solution_source`` is the same reference as a student's ``.py`` file.
+"""
+from __future__ import annotations
+
+import ast
+import inspect
+import re
+import textwrap
+from pathlib import Path
+
+import nbformat
+
+from kinlib import assignment
+from kinlib.assignment import ALL_FUNCTION_NAMES
+
+from .cases import BONUS_POINTS, POINTS, points_of
+
+REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
+
+
+def answer_id(name: str) -> str:
+    return f"answer-{name}"
+
+
+def tests_id(name: str) -> str:
+    """``tests-NAME`` for the ten functions, ``bonus-NAME`` for the bonus ones
+    (so that the ten's cells are exactly the ``tests-`` cells)."""
+    return f"{'bonus' if name in BONUS_POINTS else 'tests'}-{name}"
+
+
+def _known(name: str, who: str):
+    if name not in ALL_FUNCTION_NAMES:
+        raise ValueError(f"{who}: unknown assignment function {name!r}")
+
+
+def with_nbgrader(cell, grade_id: str, *, solution=False, grade=False, locked=False, points=None):
+    """``cell`` with nbgrader's metadata (schema 3)."""
+    cell.metadata["nbgrader"] = {"grade": grade, "solution": solution, "locked": locked,
+                                 "grade_id": grade_id, "schema_version": 3}
+    if points is not None:
+        cell.metadata["nbgrader"]["points"] = points
+    return cell
+
+
+# ---- the reference, as students write it ----------------------------------------
+
+def reference_body(name: str) -> str:
+    """The body of the reference function, with its module's helpers nested in it."""
+    _known(name, "reference_body")
+    source = (REFERENCE_DIR / f"{name}.py").read_text()
+    tree = ast.parse(source)
+    lines = source.splitlines()
+    helpers, body = [], None
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef) and node.name == name:
+            start = node.body[0].lineno
+            body = textwrap.dedent("\n".join(lines[start - 1:node.end_lineno]))
+        elif isinstance(node, ast.FunctionDef):
+            helpers.append(textwrap.dedent("\n".join(lines[node.lineno - 1:node.end_lineno])))
+        elif isinstance(node, ast.Assign):
+            helpers.append("\n".join(lines[node.lineno - 1:node.end_lineno]))
+    return "\n\n".join(helpers + [body])
+
+
+def answer_source(name: str) -> str:
+    """An answer cell: ``@student``, the stub's signature and docstring (the spec),
+    and the reference's body between nbgrader's solution markers."""
+    stub = getattr(assignment, name)
+    signature = f"def {name}{inspect.signature(stub)}:"
+    docstring = textwrap.indent(f'"""{inspect.getdoc(stub)}\n"""', "    ")
+    body = textwrap.indent(reference_body(name), "    ")
+    return (f"@student\n{signature}\n{docstring}\n"
+            f"    ### BEGIN SOLUTION\n{body}\n    ### END SOLUTION")
+
+
+_DROPPED = re.compile(r"^(from \.\S* import .*|from kinlib\.assignment import \w+ as _stub"
+                      r"|@specified_by\(.*\))$")
+
+
+def solution_source(name: str) -> str:
+    """The reference of ``name`` as a student's ``.py`` file would have it.
+
+    ``autograder/reference/<name>.py`` without its relative imports, the stub
+    import and the ``@specified_by`` decorator: the other assignment functions
+    are then called by their global names.
+    """
+    _known(name, "solution_source")
+    text = (REFERENCE_DIR / f"{name}.py").read_text(encoding="utf-8")
+    kept = [line for line in text.splitlines() if not _DROPPED.match(line)]
+    return re.sub(r"\n{3,}", "\n\n\n", "\n".join(kept)).strip() + "\n"
+
+
+# ---- cells ----------------------------------------------------------------------
+
+def check_source(name: str) -> str:
+    """The visible check (the semicolon keeps IPython from echoing its count)."""
+    return f"check({name!r});  # the visible cases; the grader has more"
+
+
+def test_cell_source(name: str, seed: int | None = None, hidden: bool = True) -> str:
+    """Source of the autograded test cell of ``name``.
+
+    The call sits between ``### BEGIN/END HIDDEN TESTS`` (unless ``hidden``
+    is false): students, who do not have ``autograder``, see only the comment;
+    ``nbgrader autograde`` puts the call back. There is no ``from autograder
+    import ...``: the grader keeps a notebook's imports, and the sandboxed
+    child cannot import ``autograder``; an expression is dropped instead.
+    """
+    _known(name, "test_cell_source")
+    seed_argument = "" if seed is None else f", seed={int(seed)}"
+    body = ("import importlib\n"
+            f'importlib.import_module("autograder.nbgrader_tests").points('
+            f'"{name}", {name}{seed_argument})')
+    header = f"# {name}: the grader's cases ({points_of(name)} points)"
+    if hidden:
+        body = f"### BEGIN HIDDEN TESTS\n{body}\n### END HIDDEN TESTS"
+    return f"{header}\n{body}"
+
+
+def answer_cell(name: str):
+    return with_nbgrader(nbformat.v4.new_code_cell(answer_source(name)), answer_id(name),
+                         solution=True)
+
+
+def check_cell(name: str):
+    return with_nbgrader(nbformat.v4.new_code_cell(check_source(name)), f"check-{name}",
+                         locked=True)
+
+
+def tests_cell(name: str, seed: int | None = None):
+    points = BONUS_POINTS[name] if name in BONUS_POINTS else POINTS[name]
+    return with_nbgrader(nbformat.v4.new_code_cell(test_cell_source(name, seed)), tests_id(name),
+                         grade=True, locked=True, points=points)
+
+
+def code_cell(source: str, grade_id: str):
+    return with_nbgrader(nbformat.v4.new_code_cell(source), grade_id, locked=True)
+
+
+QUESTION = re.compile(r"^\*\*(?P<question>.+?)\*\*\s*(?P<answer>.*)$", re.S)
+
+
+def question_cells(grade_id: str, points: float, text: str) -> list:
+    """A question: a read-only markdown cell with the question (it survives the
+    release), then the manually graded answer cell holding the model answer
+    (nbgrader replaces it with "YOUR ANSWER HERE" for students).
+
+    ``text`` is ``**the question** the model answer``.
+    """
+    match = QUESTION.match(text.strip())
+    if match is None or not match.group("answer").strip():
+        raise ValueError(f"question {grade_id}: expected '**question** model answer', got {text[:60]!r}")
+    question = (f"**Question ({points:g} points).** {match.group('question').strip()}\n\n"
+                "*Answer in the cell below.*")
+    return [with_nbgrader(nbformat.v4.new_markdown_cell(question), f"{grade_id}-question", locked=True),
+            with_nbgrader(nbformat.v4.new_markdown_cell(match.group("answer").strip()), grade_id,
+                          solution=True, grade=True, points=float(points))]
