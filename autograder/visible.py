@@ -5,7 +5,8 @@ case marked visible whose arguments are plain data (or toy energies that
 describe themselves) and writes ``kinlib/visible_cases.json`` (the ten
 functions) and ``kinlib/visible_bonus_cases.json`` (the bonus functions of
 notebook 08); ``check`` compares the committed files with a fresh
-computation (so does a test).
+computation (so does a test): the same cases, numbers equal up to the last
+bits a machine's BLAS may change (``differences``).
 The file holds inputs and expected outputs only, never code, so it can go
 to students; ``kinlib.checks.check(name)`` runs it.
 """
@@ -115,10 +116,48 @@ def main(argv=None) -> int:
             path.write_text(text)
             print(f"wrote {path} ({len(text) // 1024} KB)")
         return 0
-    same = all(path.is_file() and path.read_text() == text for path, text in files.items())
-    print("visible cases are up to date" if same else
-          "visible cases differ: run python -m autograder.visible write")
-    return 0 if same else 1
+    problems = [f"{path.name}: {problem}" for path, text in files.items()
+                for problem in differences(json.loads(path.read_text()) if path.is_file() else None,
+                                           json.loads(text))]
+    print("visible cases are up to date" if not problems else
+          "visible cases differ: run python -m autograder.visible write\n" + "\n".join(problems[:20]))
+    return 0 if not problems else 1
+
+
+# Recomputed numbers may differ from the committed ones in the last bits only
+# (BLAS and libm differ between machines; a forward difference divides that by
+# h = 1e-7): allowed is 1e-12 relative, or 1 % of the case's own tolerance.
+SAME_RELATIVE, SAME_FRACTION_OF_TOLERANCE = 1e-12, 0.01
+
+
+def differences(committed, fresh) -> list[str]:
+    """What differs between the committed visible cases and a fresh computation."""
+    if not isinstance(committed, dict) or committed.keys() != fresh.keys():
+        return ["not the same functions"]
+    found = []
+    for name, cases in fresh.items():
+        if [c["id"] for c in committed[name]] != [c["id"] for c in cases]:
+            found.append(f"{name}: not the same cases")
+            continue
+        for old, new in zip(committed[name], cases):
+            allowed = SAME_FRACTION_OF_TOLERANCE * new["tolerance"]
+            if not _close(old, new, allowed):
+                found.append(f"{name}/{new['id']}: differs beyond {max(allowed, SAME_RELATIVE):.3g}")
+    return found
+
+
+def _close(a, b, allowed: float) -> bool:
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_close(a[k], b[k], allowed) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_close(x, y, allowed) for x, y in zip(a, b))
+    numbers = (int, float)
+    if isinstance(a, numbers) and isinstance(b, numbers) and not isinstance(a, bool) \
+            and not isinstance(b, bool):
+        if a == b or (a != a and b != b):   # equal, or both NaN
+            return True
+        return abs(a - b) <= max(allowed, SAME_RELATIVE * max(1.0, abs(a)))
+    return a == b
 
 
 if __name__ == "__main__":

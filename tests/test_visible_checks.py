@@ -50,3 +50,28 @@ def test_visible_checks_catch_common_bugs(mutant, capsys):
     with pytest.raises(AssertionError, match=target):
         checks.check(target)
     assert "✗" in capsys.readouterr().out
+
+
+def test_the_currency_check_allows_last_bits_and_finds_a_real_change():
+    import copy
+    import json
+
+    from autograder import visible
+    committed = json.loads(visible.VISIBLE_FILE.read_text())
+    assert visible.differences(committed, committed) == []
+    last_bits, changed = copy.deepcopy(committed), copy.deepcopy(committed)
+    case = next(c for c in committed["forward_kinematics"] if c["tolerance"] > 0)
+    index = committed["forward_kinematics"].index(case)
+
+    def nudge(value, by):   # the first number of the expected answer, moved by ``by``
+        if isinstance(value, list):
+            return [nudge(value[0], by)] + value[1:]
+        if isinstance(value, dict):
+            key = next(iter(value))
+            return {**value, key: nudge(value[key], by)}
+        return value + by
+    last_bits["forward_kinematics"][index]["expected"] = nudge(case["expected"], 1e-15)
+    changed["forward_kinematics"][index]["expected"] = nudge(case["expected"], 1e-6)
+    assert visible.differences(committed, last_bits) == []
+    assert visible.differences(committed, changed) == [
+        f"forward_kinematics/{case['id']}: differs beyond {max(0.01 * case['tolerance'], 1e-12):.3g}"]

@@ -35,6 +35,7 @@ TOLERANCES = {
     "line_search": 1e-9,
     "projected_gradient_descent": 1e-2,
     "projected_gradient_descent_energy": 1e-4,
+    "target": 1e-12,   # IK targets: the tips of a pose, forward kinematics' arithmetic
 }
 
 EULER_CASES = np.array([
