@@ -12,7 +12,8 @@ not there would break loading), so from a notebook the grader takes:
   (functions, classes), assignments and ``if``/``try`` blocks. Bare
   expressions (``print(...)``, ``check(...)``, a view) and loops are left out.
 * **every other code cell** — only imports, helper functions and classes,
-  and assignments of plain literals (``TOL = 1e-9``). A definition there of
+  and constants made of numbers, numpy and math (``TOL = 1e-9``,
+  ``DEG = np.pi / 180``; see ``CONSTANT_NAMES``). A definition there of
   an assignment function's own name counts only when nothing else defines
   it (a notebook without answer cells, say): the answer cell is the answer.
 
@@ -72,6 +73,7 @@ class Source:
     warnings: list[str] = field(default_factory=list)
     not_written: dict = field(default_factory=dict)   # function -> where its stub answer is
     origin: dict = field(default_factory=dict)        # function -> where its answer was taken from
+    constants: set = field(default_factory=set)       # names of the constants kept so far
 
     @property
     def text(self) -> str:
@@ -137,14 +139,23 @@ def _is_stub(node) -> bool:
     return isinstance(raised, ast.Name) and raised.id == "NotImplementedError"
 
 
-def _is_literal_assignment(node) -> bool:
+# What a constant of a student's own cell may be made of: numbers and strings,
+# numpy and math (``DEG = np.pi / 180``, ``I3 = np.eye(3)``), a few builtins,
+# and constants defined before it. Nothing that reads a rig or runs a demo.
+CONSTANT_NAMES = {"np", "numpy", "math", "float", "int", "bool", "str", "tuple", "list", "dict",
+                  "range", "abs", "min", "max", "round", "len", "sum", "pow", "True", "False", "None"}
+
+
+def _is_constant_assignment(node, constants: set) -> bool:
+    """``NAME = expression`` built only from ``CONSTANT_NAMES`` and earlier constants."""
     if not isinstance(node, ast.Assign) or not all(isinstance(t, ast.Name) for t in node.targets):
         return False
-    try:
-        ast.literal_eval(node.value)
-    except (ValueError, TypeError, SyntaxError, MemoryError, RecursionError):
+    if any(isinstance(n, (ast.Lambda, ast.NamedExpr, ast.Await, ast.Yield, ast.YieldFrom,
+                          ast.ListComp, ast.SetComp, ast.DictComp, ast.GeneratorExp))
+           for n in ast.walk(node.value)):
         return False
-    return True
+    names = {n.id for n in ast.walk(node.value) if isinstance(n, ast.Name)}
+    return names <= CONSTANT_NAMES | constants
 
 
 def _has_student_definition(tree) -> bool:
@@ -171,7 +182,7 @@ def _take(code: str, where: str, answer: bool, source: Source, written: dict, sc
                 source.not_written.setdefault(node.name, where)
             continue
         kept = isinstance(node, KEPT_IN_ANSWERS) if answer else \
-            (isinstance(node, KEPT_ELSEWHERE) or _is_literal_assignment(node))
+            (isinstance(node, KEPT_ELSEWHERE) or _is_constant_assignment(node, source.constants))
         if not kept:
             continue
         first = node.decorator_list[0].lineno if getattr(node, "decorator_list", None) else node.lineno
@@ -181,6 +192,8 @@ def _take(code: str, where: str, answer: bool, source: Source, written: dict, sc
             scratch.append(statement)
             continue
         source.statements.append(statement)
+        if isinstance(node, ast.Assign):
+            source.constants.update(statement.defines)
         for name in statement.defines:
             if name in ALL_FUNCTION_NAMES:
                 written[name] = where

@@ -1,6 +1,10 @@
 """make release: a student bundle without solutions that works up to the first blank."""
 import json
+import os
 import shutil
+import subprocess
+import sys
+import tomllib
 
 import nbformat
 import pytest
@@ -113,3 +117,44 @@ def test_nbgrader_gives_the_source_full_marks_and_the_untouched_release_zero(tmp
             for cell in notebook.cells:
                 if cell.metadata.get("nbgrader", {}).get("grade_id", "").startswith("tests-"):
                     assert not any(o.output_type == "error" for o in cell.outputs), (student, path.name)
+
+
+def test_every_question_reaches_students_with_its_text_and_an_answer_cell(bundle):
+    asked = sum(path.read_text().count("\n%% question ") for path in (REPO / "notebooks" / "text").glob("0*.txt"))
+    found = 0
+    for path in sorted((bundle / "notebooks").rglob("*.ipynb")):
+        cells = nbformat.read(path, as_version=4).cells
+        ids = [c.metadata.get("nbgrader", {}).get("grade_id", "") for c in cells]
+        for k, grade_id in enumerate(ids):
+            if not grade_id.endswith("-question"):
+                continue
+            found += 1
+            question, answer = cells[k], cells[k + 1]
+            assert question.cell_type == "markdown" and "?" in question.source, (path.name, grade_id)
+            assert question.metadata["nbgrader"]["locked"] and not question.metadata["nbgrader"]["solution"]
+            assert ids[k + 1] == grade_id[:-len("-question")]
+            assert answer.metadata["nbgrader"]["grade"] and answer.metadata["nbgrader"]["solution"]
+            assert answer.source.strip() == "YOUR ANSWER HERE"
+    assert found == asked >= 5
+
+
+def test_the_set_up_cell_runs_where_only_the_release_is_installed(bundle):
+    """01's first cell prints versions: it must not ask for a distribution the release does
+    not install (it asked for this repo's "kinematics-workbook", which students never have)."""
+    dependencies = tomllib.loads((bundle / "pyproject.toml").read_text())["project"]["dependencies"]
+    installed = sorted({d.split(">")[0].split("<")[0].split("=")[0].strip().lower() for d in dependencies})
+    cell = next(c for c in nbformat.read(bundle / "notebooks" / "01-welcome.ipynb", as_version=4).cells
+                if c.cell_type == "code" and "version" in c.source)
+    only_the_release = (
+        "import importlib.metadata as metadata\n"
+        f"installed, real = {installed!r}, metadata.version\n"
+        "def version(name):\n"
+        "    if name.lower() not in installed:\n"
+        "        raise metadata.PackageNotFoundError(name)\n"
+        "    return real(name)\n"
+        "metadata.version = version\n")
+    done = subprocess.run([sys.executable, "-c", only_the_release + cell.source], capture_output=True,
+                          text=True, timeout=120, cwd=bundle / "notebooks",
+                          env={**os.environ, "PYTHONPATH": str(bundle)})
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "numpy" in done.stdout and str(bundle / "kinlib") in done.stdout

@@ -49,6 +49,14 @@ def test_demo_cells_and_the_answers_prints_and_loops_are_left_out(tmp_path):
     assert report.score == report.max_score == 8 and report.problems == {}
 
 
+def test_constants_of_a_students_own_cell_are_kept_but_nothing_that_reads_a_rig(tmp_path):
+    own = nbformat.v4.new_code_cell("import numpy as np\nDEG = np.pi / 180\nI3 = np.eye(3)\nHALF = DEG / 2\n"
+                                    "lamp = bundled_rig('desk-lamp')\nb = lamp.ik_constraints\n"
+                                    "table = [k for k in range(3)]")
+    source = read_submission(_write(tmp_path / "own.ipynb", own))
+    assert [s.defines for s in source.statements] == [["np"], ["DEG"], ["I3"], ["HALF"]]
+
+
 def test_a_failing_answer_costs_its_own_function_and_is_named_once(tmp_path):
     broken = EULER.replace("def euler_angles_to_transform", "@undefined_decorator\ndef euler_angles_to_transform")
     path = _write(tmp_path / "02.ipynb", _answer(broken),
