@@ -220,9 +220,10 @@ def levenberg_marquardt(problem: IKProblem, iterations: int, z0, *, starts: int 
         if best is None:
             best = run
         else:
+            improved = run.energy < best.energy      # before the energies below lower best.energy
             best.energies += list(np.minimum(run.energies, best.energy))
             best.seconds += run.seconds
-            if run.energy < best.energy:
+            if improved:
                 best.angles = run.angles
         if best.energy < 1e-20:
             break

@@ -1,0 +1,258 @@
+"""IK in one compiled call: Gauss-Newton and Levenberg-Marquardt in C.
+
+``autograder.solvers`` is the readable version: one Python function per idea
+(free_angles, bounded_step, the line search, the damping rule). Each of its
+iterations makes a few hundred Python calls, which costs 0.5-1 ms; the
+arithmetic itself (FK, Jacobian, a small least-squares solve) is a few
+microseconds. Here the same algorithm, step for step, runs in C
+(``ik_solve.c``), the whole solve (every iteration, every start) in one call,
+FK and the Jacobian inside it. Tests (tests/test_native_ik.py) check that it
+takes the same iterates as ``solvers.gauss_newton`` and
+``solvers.levenberg_marquardt`` to 1e-10 on every bundled and course rig.
+
+One line for a caller (the lecture page's drag and race)::
+
+    from autograder.native import solve
+    run = solve(rig.skeleton, effectors, targets, z0, method="LM", iterations=5)
+    run.angles, run.energy, run.energies, run.seconds     # a solvers.Run
+
+``solve`` keeps the prepared skeleton (``NativeIK``) per (skeleton, effectors),
+so moving the targets costs nothing more than the solve.
+
+Why C and ctypes (and not numba or CasADi's generated code): one small C file
+is generic over every skeleton (the tree comes as arrays), is built once in
+under a second by the system gcc and cached (``library.py``), adds no Python
+dependency, and gives the same bits run to run. numba would add llvmlite and
+seconds of JIT start-up to every process; CasADi's code generation is per rig
+and cannot express the solver's data-dependent loops (line search halvings,
+the active set). Where no compiler is found the same calls run the Python
+solvers instead (``available()`` tells, ``library.why_not()`` says why), so
+nothing breaks: it is only slower. Students never need it.
+
+Multi-start (``starts > 1``): the rest pose first, then ``solvers.random_starts``
+with ``seed``; each start runs to its end and the next one starts only if the
+best energy so far is not below ``enough`` (1e-20; a reachable target). On
+reachable targets this costs nothing when the rest pose reaches them and one
+or two more starts when it stops at a limit-pinned KKT point
+(tests/benchmarks/bench_peers.py measures the success rate and the cost).
+"""
+from __future__ import annotations
+
+import ctypes
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from kinlib import topological_order
+from kinlib.assignment.line_search import MAX_HALVINGS
+
+from .. import solvers
+from . import library
+
+METHODS = {"GN": 0, "LM": 1}
+NAMES = {"GN": "Gauss-Newton", "LM": "Levenberg-Marquardt"}
+_INFO = ("recorded", "starts_run", "best_start", "iterations", "evaluations")
+_PREPARED = {}
+_CACHE_SIZE = 32
+
+
+def available() -> bool:
+    """True when the compiled solver is there (else ``solve`` runs the Python solvers)."""
+    return library.load() is not None
+
+
+@dataclass
+class NativeRun(solvers.Run):
+    """A ``solvers.Run`` with what the compiled solve also reports.
+
+    iterates : (len(energies), 3m) array or None
+        The angles after each recorded iteration (``record_iterates=True``).
+    starts_run, best_start, iterations, evaluations : int
+        Starts run, the one that gave ``angles``, iterations in all, FK evaluations in all.
+    """
+    iterates: np.ndarray | None = None
+    starts_run: int = 1
+    best_start: int = 0
+    iterations: int = 0
+    evaluations: int = 0
+    native: bool = True
+    extra: dict = field(default_factory=dict)
+
+
+def _pointer(array, kind):
+    return array.ctypes.data_as(ctypes.POINTER(kind))
+
+
+class NativeIK:
+    """A skeleton and its effector bones, as the arrays ``ik_solve.c`` reads.
+
+    Parameters
+    ----------
+    skeleton : list of m kinlib.Bone
+        ``parent_index``, ``rest_T``, ``length``, ``xzx_min``, ``xzx_max``
+        are used (bones in any order); the angles are not.
+    effectors : (k,) array_like of int
+        The bones whose tips go to the targets (k >= 1).
+    """
+
+    def __init__(self, skeleton, effectors):
+        self.skeleton = skeleton
+        self.effectors = np.asarray(effectors, dtype=int).reshape(-1)
+        m = len(skeleton)
+        if not self.effectors.size:
+            raise ValueError("NativeIK: effectors is empty: give at least one bone")
+        if self.effectors.min() < 0 or self.effectors.max() >= m:
+            raise ValueError(f"NativeIK: effectors must be bone indices in 0..{m - 1}, "
+                             f"got {self.effectors.tolist()}")
+        self.problem = solvers.IKProblem(skeleton, self.effectors, np.zeros(3 * self.effectors.size))
+        self.order = np.ascontiguousarray(topological_order(skeleton), dtype=np.intc)
+        self.parent = np.array([bone.parent_index for bone in skeleton], dtype=np.intc)
+        self.rest = np.ascontiguousarray([np.asarray(bone.rest_T, dtype=float) for bone in skeleton])
+        self.length = np.array([bone.length for bone in skeleton], dtype=float)
+        self.lower = np.ascontiguousarray(self.problem.lower, dtype=float)
+        self.upper = np.ascontiguousarray(self.problem.upper, dtype=float)
+        self.b = np.ascontiguousarray(self.effectors, dtype=np.intc)
+        self._library = library.load()
+        self._random = {}            # (starts, seed) -> the random starts (the same every time)
+        if self._library is not None:
+            self._fixed_arguments = (
+                ctypes.c_int(m), _pointer(self.order, ctypes.c_int), _pointer(self.parent, ctypes.c_int),
+                _pointer(self.rest, ctypes.c_double), _pointer(self.length, ctypes.c_double),
+                _pointer(self.lower, ctypes.c_double), _pointer(self.upper, ctypes.c_double),
+                ctypes.c_int(self.b.size), _pointer(self.b, ctypes.c_int))
+
+    @property
+    def native(self) -> bool:
+        """True when solves run compiled (False: the Python fallback)."""
+        return self._library is not None
+
+    def start_points(self, z0, starts: int, seed: int) -> np.ndarray:
+        """(starts, 3m): z0 projected, then ``solvers.random_starts``' random points."""
+        if starts < 1:
+            raise ValueError(f"NativeIK: starts must be at least 1, got {starts}")
+        points = np.empty((starts, self.lower.size))
+        points[0] = self.problem.project(z0)
+        if starts > 1:
+            key = (starts, seed)
+            if key not in self._random:
+                self._random[key] = np.array(solvers.random_starts(self.problem, z0, starts, seed)[1:])
+            points[1:] = self._random[key]
+        return points
+
+    def solve(self, targets, z0=None, *, method: str = "LM", iterations: int = 100, starts: int = 1,
+              seed: int = 0, tolerance: float = 1e-13, converged: float = 1e-30,
+              enough: float = 1e-20, record_iterates: bool = False) -> NativeRun:
+        """One IK solve, all iterations and starts in one compiled call.
+
+        Parameters
+        ----------
+        targets : (k, 3) or (3k,) array_like of float
+        z0 : (3m,) array_like or None
+            The first start (projected onto the limits); None: the rest pose (zeros).
+        method : "GN" or "LM"
+            ``solvers.gauss_newton`` or ``solvers.levenberg_marquardt``, step for step.
+        iterations : int
+            At most this many iterations per start.
+        starts : int
+            z0, then ``starts - 1`` points of ``solvers.random_starts(..., seed)``.
+        tolerance : float
+            A start ends at a KKT point: ``projected_gradient_norm < tolerance``.
+        converged : float
+            A start ends when E < converged (the Python solvers: 1e-30).
+        enough : float
+            No further start once the best E < enough (levenberg_marquardt: 1e-20).
+        record_iterates : bool
+            Keep the angles after every iteration (``run.iterates``).
+
+        Returns
+        -------
+        NativeRun (a solvers.Run): ``angles`` (3m,) the best end, ``energies``
+        after each iteration of every start run as the best so far, ``seconds``
+        since the call.
+        """
+        begin = time.perf_counter()
+        if method not in METHODS:
+            raise ValueError(f"NativeIK.solve: method must be one of {tuple(METHODS)}, got {method!r}")
+        n, rows = self.lower.size, 3 * self.b.size
+        targets = np.ascontiguousarray(targets, dtype=float).reshape(-1)
+        if targets.size != rows or not np.all(np.isfinite(targets)):
+            raise ValueError(f"NativeIK.solve: targets must be {rows} finite numbers (3 per effector),"
+                             f" got {targets.size}{'' if np.all(np.isfinite(targets)) else ' with non-finite ones'}")
+        z0 = np.zeros(n) if z0 is None else np.asarray(z0, dtype=float).reshape(-1)
+        if z0.size != n or not np.all(np.isfinite(z0)):
+            raise ValueError(f"NativeIK.solve: z0 must be {n} finite angles (3 per bone), got {z0.size}")
+        points = self.start_points(z0, starts, seed)
+        if self._library is None:
+            return self._python_solve(targets, points, method, iterations, tolerance, enough, begin)
+        capacity = starts * (iterations + 1)
+        energies, seconds = np.empty(capacity), np.empty(capacity)
+        iterates = np.empty((capacity, n)) if record_iterates else None
+        angles, info = np.empty(n), np.zeros(len(_INFO), dtype=np.int_)
+        double = ctypes.c_double
+        offset = time.perf_counter() - begin
+        status = self._library.ik_solve(
+            *self._fixed_arguments, _pointer(targets, double), METHODS[method], iterations,
+            tolerance, converged, enough, MAX_HALVINGS, starts, _pointer(points, double),
+            _pointer(angles, double), capacity, _pointer(energies, double), _pointer(seconds, double),
+            None if iterates is None else _pointer(iterates, double), _pointer(info, ctypes.c_long))
+        if status != 0:
+            raise MemoryError("NativeIK.solve: ik_solve could not allocate its workspace")
+        counts = dict(zip(_INFO, map(int, info)))
+        recorded = counts.pop("recorded")
+        return NativeRun(f"{NAMES[method]} (compiled)", angles, energies[:recorded].tolist(),
+                         (seconds[:recorded] + offset).tolist(),
+                         iterates=None if iterates is None else iterates[:recorded], **counts)
+
+    def _python_solve(self, targets, points, method, iterations, tolerance, enough, begin):
+        """The fallback without a compiler: the Python solvers, the same multi-start rule."""
+        problem = solvers.IKProblem(self.skeleton, self.effectors, targets)
+        best, run_count, iterations_done = None, 0, 0
+        for start, z in enumerate(points):
+            if method == "GN":
+                run = solvers.gauss_newton(problem, iterations, z, tolerance=tolerance)
+            else:
+                run = solvers.levenberg_marquardt(problem, iterations, z, tolerance=tolerance)
+            run_count, iterations_done = start + 1, iterations_done + len(run.energies) - 1
+            if best is None:
+                best = NativeRun(f"{NAMES[method]} (Python fallback)", run.angles, run.energies,
+                                 run.seconds, native=False)
+            else:
+                improved = run.energy < best.energy
+                best.energies += list(np.minimum(run.energies, best.energy))
+                best.seconds += [best.seconds[-1] + s for s in run.seconds]
+                if improved:
+                    best.angles, best.best_start = run.angles, start
+            if best.energy < enough:
+                break
+        best.starts_run, best.iterations = run_count, iterations_done
+        return best
+
+
+def _fingerprint(skeleton, effectors) -> bytes:
+    parts = [np.asarray(effectors, dtype=np.int64).tobytes()]
+    for bone in skeleton:
+        parts.append(np.array([bone.parent_index, bone.length], dtype=float).tobytes())
+        parts.append(np.asarray(bone.rest_T, dtype=float).tobytes())
+        parts.append(np.asarray(bone.xzx_min, dtype=float).tobytes())
+        parts.append(np.asarray(bone.xzx_max, dtype=float).tobytes())
+    return b"".join(parts)
+
+
+def prepared(skeleton, effectors) -> NativeIK:
+    """The ``NativeIK`` of (skeleton, effectors), made once and kept (a few dozen at most)."""
+    key = _fingerprint(skeleton, effectors)
+    if key not in _PREPARED:
+        if len(_PREPARED) >= _CACHE_SIZE:
+            _PREPARED.pop(next(iter(_PREPARED)))
+        _PREPARED[key] = NativeIK(skeleton, effectors)
+    return _PREPARED[key]
+
+
+def solve(skeleton, effectors, targets, z0=None, **options) -> NativeRun:
+    """``prepared(skeleton, effectors).solve(targets, z0, **options)``: one IK solve in one line.
+
+    See ``NativeIK.solve`` for the options (method "LM" or "GN", iterations,
+    starts, seed, tolerance, converged, enough, record_iterates).
+    """
+    return prepared(skeleton, effectors).solve(targets, z0, **options)

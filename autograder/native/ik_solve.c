@@ -1,0 +1,572 @@
+/* One IK solve in one call: Gauss-Newton or Levenberg-Marquardt with the
+ * limits, the assignment's line search and projection, and several starts.
+ *
+ * The same algorithm, step for step, as autograder/solvers.py (gauss_newton,
+ * levenberg_marquardt, free_angles, bounded_step, projected_gradient_norm)
+ * with reference.line_search; tests/test_native_ik.py checks the iterates
+ * against it. Read that Python first: this file adds nothing to the method,
+ * it only runs it without the interpreter (autograder/native/__init__.py
+ * explains why and how it is built and loaded).
+ *
+ * Conventions (kinlib/conventions.py): angles in degrees, R = Rx(t3) Rz(t2)
+ * Rx(t1); T_i = T_parent rest_T_i R(xzx_i) rest_T_i^-1; the tip of bone b is
+ * T_b rest_T_b (length_b, 0, 0, 1); the angle vector stacks [t11 t12 t13 t21 ...].
+ *
+ * The skeleton comes as arrays, generic over any tree:
+ *   order[m]   bone indices, parents before children
+ *   parent[m]  parent index or -1
+ *   rest[m*16] rest_T, row-major 4x4 (rigid)
+ *   length[m], lower[3m], upper[3m]
+ *   effector[k] the bones whose tips go to targets[3k]
+ *
+ * Transforms are kept as 3x4 row-major affine matrices (the last row of a
+ * rigid 4x4 is 0 0 0 1).
+ *
+ * The least-squares steps are solved with the singular value decomposition
+ * of the free columns of J (Householder QR, then one-sided Jacobi on R),
+ * which gives numpy.linalg.lstsq's answers to rounding: the least-norm
+ * Gauss-Newton step with lstsq's cutoff (singular values at or below
+ * eps * max(rows, columns) * the largest count as zero), and the damped step
+ * min ||J dz + r||^2 + damping ||dz||^2, which lstsq solves on the stacked
+ * matrix [J; sqrt(damping) I] whose singular values are sqrt(s^2 + damping).
+ *
+ * Deterministic: no threads, no randomness (random starts come from the
+ * caller), compiled without -ffast-math and with -ffp-contract=off.
+ */
+#define _POSIX_C_SOURCE 199309L   /* clock_gettime */
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define DEGREE (3.14159265358979323846 / 180.0)
+
+enum { GAUSS_NEWTON = 0, LEVENBERG_MARQUARDT = 1 };
+enum { INFO_RECORDED, INFO_STARTS_RUN, INFO_BEST_START, INFO_ITERATIONS, INFO_EVALUATIONS,
+       INFO_SIZE };
+
+typedef struct {
+    int m, k, n, rows;              /* bones, effectors, angles (3m), residuals (3k) */
+    const int *order, *parent, *effector;
+    const double *rest, *length, *lower, *upper, *targets;
+    double *rest_inverse;           /* m x 12 */
+    double *pivot_frame;            /* m x 12: T_parent rest_T (the joint's frame before its rotation) */
+    double *pose;                   /* m x 12: T_i */
+    double *tips;                   /* rows */
+    long evaluations;
+} Rig;
+
+/* ---- small affine algebra (3x4 row-major) ---- */
+
+static void affine_from_4x4(const double *T, double *A) { memcpy(A, T, 12 * sizeof(double)); }
+
+static void affine_product(const double *A, const double *B, double *C) {
+    /* C = A B with the implied last row 0 0 0 1 */
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 4; j++) {
+            double s = A[4 * i] * B[j] + A[4 * i + 1] * B[4 + j] + A[4 * i + 2] * B[8 + j];
+            if (j == 3) s += A[4 * i + 3];
+            C[4 * i + j] = s;
+        }
+    }
+}
+
+static void rigid_inverse(const double *T, double *inverse) {
+    /* [R t] -> [R^T, -R^T t], as reference.forward_kinematics.rigid_inverse */
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) inverse[4 * i + j] = T[4 * j + i];
+        inverse[4 * i + 3] = -(T[i] * T[3] + T[4 + i] * T[7] + T[8 + i] * T[11]);
+    }
+}
+
+static void euler_xzx(const double *xzx, double *E) {
+    /* R = Rx(t3) Rz(t2) Rx(t1), no translation */
+    double c1 = cos(xzx[0] * DEGREE), s1 = sin(xzx[0] * DEGREE);
+    double c2 = cos(xzx[1] * DEGREE), s2 = sin(xzx[1] * DEGREE);
+    double c3 = cos(xzx[2] * DEGREE), s3 = sin(xzx[2] * DEGREE);
+    /* Rz(t2) Rx(t1) */
+    double a[9] = {c2, -s2 * c1, s2 * s1,
+                   s2, c2 * c1, -c2 * s1,
+                   0, s1, c1};
+    /* Rx(t3) a */
+    double r[9] = {a[0], a[1], a[2],
+                   c3 * a[3] - s3 * a[6], c3 * a[4] - s3 * a[7], c3 * a[5] - s3 * a[8],
+                   s3 * a[3] + c3 * a[6], s3 * a[4] + c3 * a[7], s3 * a[5] + c3 * a[8]};
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) E[4 * i + j] = r[3 * i + j];
+        E[4 * i + 3] = 0.0;
+    }
+}
+
+/* ---- forward kinematics, tips, Jacobian ---- */
+
+static void forward_kinematics(Rig *rig, const double *A) {
+    double E[12], PE[12];
+    for (int o = 0; o < rig->m; o++) {
+        int i = rig->order[o], p = rig->parent[i];
+        double rest[12];
+        affine_from_4x4(rig->rest + 16 * i, rest);
+        double *P = rig->pivot_frame + 12 * i;
+        if (p < 0) memcpy(P, rest, sizeof rest);
+        else affine_product(rig->pose + 12 * p, rest, P);
+        euler_xzx(A + 3 * i, E);
+        affine_product(P, E, PE);
+        affine_product(PE, rig->rest_inverse + 12 * i, rig->pose + 12 * i);
+    }
+    for (int e = 0; e < rig->k; e++) {
+        int b = rig->effector[e];
+        const double *T = rig->pose + 12 * b, *rest = rig->rest + 16 * b;
+        double l = rig->length[b];
+        /* y = rest_T (l, 0, 0, 1); x = T y */
+        double y[3] = {rest[0] * l + rest[3], rest[4] * l + rest[7], rest[8] * l + rest[11]};
+        for (int c = 0; c < 3; c++)
+            rig->tips[3 * e + c] = T[4 * c] * y[0] + T[4 * c + 1] * y[1] + T[4 * c + 2] * y[2] + T[4 * c + 3];
+    }
+    rig->evaluations++;
+}
+
+/* Energy E = ||x(A) - q||^2 and the residual r (rows). */
+static double energy_at(Rig *rig, const double *A, double *r) {
+    forward_kinematics(rig, A);
+    double E = 0.0;
+    for (int i = 0; i < rig->rows; i++) {
+        r[i] = rig->tips[i] - rig->targets[i];
+        E += r[i] * r[i];
+    }
+    return E;
+}
+
+/* J (rows x n, row-major) at the pose of the last forward_kinematics.
+ * Column of angle t_jc of an ancestor j of effector b: DEGREE * (axis x (x_b - o_j)),
+ * o_j the origin of T_parent rest_T_j and the axis that angle's rotation axis in
+ * the world (autograder/jacobians.py derives the same from dR/dt). */
+static void jacobian(Rig *rig, const double *A, double *J) {
+    memset(J, 0, sizeof(double) * rig->rows * rig->n);
+    for (int e = 0; e < rig->k; e++) {
+        const double *x = rig->tips + 3 * e;
+        for (int j = rig->effector[e]; j >= 0; j = rig->parent[j]) {
+            const double *P = rig->pivot_frame + 12 * j;
+            double c2 = cos(A[3 * j + 1] * DEGREE), s2 = sin(A[3 * j + 1] * DEGREE);
+            double c3 = cos(A[3 * j + 2] * DEGREE), s3 = sin(A[3 * j + 2] * DEGREE);
+            /* local axes: t1 about Rx(t3) Rz(t2) e_x, t2 about Rx(t3) e_z, t3 about e_x */
+            double local[3][3] = {{c2, c3 * s2, s3 * s2}, {0.0, -s3, c3}, {1.0, 0.0, 0.0}};
+            double d[3] = {x[0] - P[3], x[1] - P[7], x[2] - P[11]};
+            for (int c = 0; c < 3; c++) {
+                double w[3];
+                for (int i = 0; i < 3; i++)
+                    w[i] = P[4 * i] * local[c][0] + P[4 * i + 1] * local[c][1] + P[4 * i + 2] * local[c][2];
+                double *column = J + 3 * e * rig->n + 3 * j + c;
+                column[0] = DEGREE * (w[1] * d[2] - w[2] * d[1]);
+                column[rig->n] = DEGREE * (w[2] * d[0] - w[0] * d[2]);
+                column[2 * rig->n] = DEGREE * (w[0] * d[1] - w[1] * d[0]);
+            }
+        }
+    }
+}
+
+/* ---- least squares by the SVD ---- */
+
+typedef struct {
+    int capacity_p, capacity_q;
+    double *a, *tau, *v, *w, *y, *sigma;
+} Workspace;
+
+/* Householder QR of a (p x q, column-major, p >= q) in place: R above the
+ * diagonal, the reflectors' vectors below it (implicit leading 1), tau their scales. */
+static void householder_qr(double *a, int p, int q, double *tau) {
+    for (int j = 0; j < q; j++) {
+        double *col = a + (size_t)j * p;
+        double norm = 0.0;
+        for (int i = j; i < p; i++) norm += col[i] * col[i];
+        norm = sqrt(norm);
+        if (norm == 0.0) { tau[j] = 0.0; continue; }
+        double alpha = col[j] > 0 ? -norm : norm;
+        double v0 = col[j] - alpha;
+        /* v = (1, col[j+1..]/v0), tau = -v0 / alpha */
+        for (int i = j + 1; i < p; i++) col[i] /= v0;
+        tau[j] = -v0 / alpha;
+        col[j] = alpha;
+        for (int c = j + 1; c < q; c++) {
+            double *other = a + (size_t)c * p;
+            double s = other[j];
+            for (int i = j + 1; i < p; i++) s += col[i] * other[i];
+            s *= tau[j];
+            other[j] -= s;
+            for (int i = j + 1; i < p; i++) other[i] -= s * col[i];
+        }
+    }
+}
+
+/* x (p) <- Q^T x (transpose = 1) or Q x (transpose = 0) with the reflectors of householder_qr. */
+static void apply_q(const double *a, int p, int q, const double *tau, double *x, int transpose) {
+    for (int t = 0; t < q; t++) {
+        int j = transpose ? t : q - 1 - t;
+        if (tau[j] == 0.0) continue;
+        const double *col = a + (size_t)j * p;
+        double s = x[j];
+        for (int i = j + 1; i < p; i++) s += col[i] * x[i];
+        s *= tau[j];
+        x[j] -= s;
+        for (int i = j + 1; i < p; i++) x[i] -= s * col[i];
+    }
+}
+
+/* One-sided Jacobi on the q x q upper triangle R (read from a, leading dimension p):
+ * W = R V with orthogonal columns; sigma_i = |W_i|, W_i normalised in place (0 if sigma_i = 0). */
+static void jacobi_svd(const double *a, int p, int q, double *w, double *v, double *sigma) {
+    for (int j = 0; j < q; j++)
+        for (int i = 0; i < q; i++) w[j * q + i] = i <= j ? a[(size_t)j * p + i] : 0.0;
+    for (int j = 0; j < q; j++)
+        for (int i = 0; i < q; i++) v[j * q + i] = i == j ? 1.0 : 0.0;
+    double tolerance = DBL_EPSILON * sqrt((double)q);    /* as LAPACK's dgesvj */
+    /* columns below eps |R| are rounding noise: rotating them changes nothing above rounding */
+    double frobenius = 0.0;
+    for (int t = 0; t < q * q; t++) frobenius += w[t] * w[t];
+    double negligible = DBL_EPSILON * DBL_EPSILON * frobenius;
+    for (int sweep = 0; sweep < 60; sweep++) {
+        int rotated = 0;
+        for (int i = 0; i < q - 1; i++) {
+            for (int j = i + 1; j < q; j++) {
+                double *wi = w + i * q, *wj = w + j * q;
+                double alpha = 0.0, beta = 0.0, gamma = 0.0;
+                for (int r = 0; r < q; r++) {
+                    alpha += wi[r] * wi[r];
+                    beta += wj[r] * wj[r];
+                    gamma += wi[r] * wj[r];
+                }
+                if (gamma == 0.0 || fabs(gamma) <= tolerance * sqrt(alpha * beta)) continue;
+                if (alpha <= negligible || beta <= negligible) continue;
+                rotated = 1;
+                double zeta = (beta - alpha) / (2.0 * gamma);
+                double t = (zeta >= 0 ? 1.0 : -1.0) / (fabs(zeta) + sqrt(1.0 + zeta * zeta));
+                double c = 1.0 / sqrt(1.0 + t * t), s = c * t;
+                for (int r = 0; r < q; r++) {
+                    double x = wi[r], y = wj[r];
+                    wi[r] = c * x - s * y;
+                    wj[r] = s * x + c * y;
+                }
+                double *vi = v + i * q, *vj = v + j * q;
+                for (int r = 0; r < q; r++) {
+                    double x = vi[r], y = vj[r];
+                    vi[r] = c * x - s * y;
+                    vj[r] = s * x + c * y;
+                }
+            }
+        }
+        if (!rotated) break;
+    }
+    for (int j = 0; j < q; j++) {
+        double s = 0.0;
+        for (int r = 0; r < q; r++) s += w[j * q + r] * w[j * q + r];
+        sigma[j] = sqrt(s);
+        for (int r = 0; r < q; r++) w[j * q + r] = sigma[j] > 0 ? w[j * q + r] / sigma[j] : 0.0;
+    }
+}
+
+/* dz (nf) minimising ||B dz + r||^2 + damping ||dz||^2, B = the columns `columns` (nf of them)
+ * of J (rows x n, row-major); damping = 0: the least-norm least-squares (Gauss-Newton) step. */
+static void least_squares_step(Workspace *ws, const double *J, int rows, int n, const int *columns,
+                               int nf, const double *r, double damping, double *dz) {
+    if (nf == 0) return;
+    int wide = nf > rows;                   /* factor B^T (nf x rows) when B is wide, else B */
+    int p = wide ? nf : rows, q = wide ? rows : nf;
+    double *a = ws->a;
+    for (int c = 0; c < q; c++)
+        for (int i = 0; i < p; i++)
+            a[(size_t)c * p + i] = wide ? J[c * n + columns[i]] : J[i * n + columns[c]];
+    householder_qr(a, p, q, ws->tau);
+    jacobi_svd(a, p, q, ws->w, ws->v, ws->sigma);
+    /* B = Q W S V^T (not wide) or B^T = Q W S V^T, i.e. B = V S W^T Q^T (wide) */
+    double largest = 0.0;
+    for (int i = 0; i < q; i++) if (ws->sigma[i] > largest) largest = ws->sigma[i];
+    int stacked_rows = damping > 0 ? rows + nf : rows;
+    double rcond = DBL_EPSILON * (stacked_rows > nf ? stacked_rows : nf);
+    double cutoff = damping > 0 ? rcond * sqrt(largest * largest + damping) : rcond * largest;
+    double *y = ws->y;                      /* p */
+    double coefficient[q > 0 ? q : 1];
+    if (wide) {
+        /* dz = -Q W f(S) V^T r */
+        for (int i = 0; i < q; i++) {
+            double s = 0.0;
+            for (int t = 0; t < rows; t++) s += ws->v[i * q + t] * r[t];
+            coefficient[i] = s;
+        }
+    } else {
+        /* dz = -V f(S) W^T Q^T r */
+        for (int t = 0; t < p; t++) y[t] = r[t];
+        apply_q(a, p, q, ws->tau, y, 1);
+        for (int i = 0; i < q; i++) {
+            double s = 0.0;
+            for (int t = 0; t < q; t++) s += ws->w[i * q + t] * y[t];
+            coefficient[i] = s;
+        }
+    }
+    for (int i = 0; i < q; i++) {
+        double s = ws->sigma[i], f;
+        if (damping > 0) f = sqrt(s * s + damping) > cutoff ? s / (s * s + damping) : 0.0;
+        else f = s > cutoff ? 1.0 / s : 0.0;
+        coefficient[i] *= -f;
+    }
+    if (wide) {
+        for (int t = 0; t < p; t++) y[t] = 0.0;
+        for (int i = 0; i < q; i++)
+            for (int t = 0; t < q; t++) y[t] += ws->w[i * q + t] * coefficient[i];
+        apply_q(a, p, q, ws->tau, y, 0);
+        for (int t = 0; t < nf; t++) dz[t] = y[t];
+    } else {
+        for (int t = 0; t < nf; t++) dz[t] = 0.0;
+        for (int i = 0; i < q; i++)
+            for (int t = 0; t < nf; t++) dz[t] += ws->v[i * q + t] * coefficient[i];
+    }
+}
+
+/* ---- the solvers, as in autograder/solvers.py ---- */
+
+static void project(const Rig *rig, const double *z, double *out) {
+    for (int i = 0; i < rig->n; i++) {
+        double x = z[i];
+        if (x < rig->lower[i]) x = rig->lower[i];
+        if (x > rig->upper[i]) x = rig->upper[i];
+        out[i] = x;
+    }
+}
+
+typedef struct {
+    Rig *rig;
+    Workspace ws;
+    double *J, *r, *gradient, *dz, *trial, *trial_r, *fixed, *shifted, *free_dz;
+    int *free, *columns;
+    int max_halvings;
+} Solver;
+
+/* reference.line_search from max_step = 1: sigma, and in trial / *trial_energy the point taken. */
+static double line_search(Solver *s, const double *z, double energy, double *trial_energy) {
+    double sigma = 1.0;
+    int n = s->rig->n;
+    for (int h = 0; h <= s->max_halvings; h++) {
+        for (int i = 0; i < n; i++) s->trial[i] = z[i] + sigma * s->dz[i];
+        project(s->rig, s->trial, s->trial);
+        double e = energy_at(s->rig, s->trial, s->trial_r);
+        if (e < energy) { *trial_energy = e; return sigma; }
+        sigma /= 2;
+    }
+    return 0.0;
+}
+
+static void free_angles(const Rig *rig, const double *z, const double *gradient, int *free) {
+    for (int i = 0; i < rig->n; i++) {
+        int held_low = z[i] <= rig->lower[i] && gradient[i] > 0;
+        int held_high = z[i] >= rig->upper[i] && gradient[i] < 0;
+        free[i] = !(held_low || held_high || rig->lower[i] == rig->upper[i]);
+    }
+}
+
+static double projected_gradient_norm(const Rig *rig, const double *z, const double *gradient) {
+    double largest = 0.0;
+    for (int i = 0; i < rig->n; i++) {
+        double x = z[i] - gradient[i];
+        if (x < rig->lower[i]) x = rig->lower[i];
+        if (x > rig->upper[i]) x = rig->upper[i];
+        double d = fabs(x - z[i]);
+        if (d > largest) largest = d;
+    }
+    return largest;
+}
+
+/* solvers._step: the step over the free angles of (J, r), 0 elsewhere, into s->dz. */
+static void step(Solver *s, const double *r, const int *free, double damping, double *out) {
+    int n = s->rig->n, nf = 0;
+    for (int i = 0; i < n; i++) if (free[i]) s->columns[nf++] = i;
+    least_squares_step(&s->ws, s->J, s->rig->rows, n, s->columns, nf, r, damping, s->free_dz);
+    for (int i = 0; i < n; i++) out[i] = 0.0;
+    for (int t = 0; t < nf; t++) out[s->columns[t]] = s->free_dz[t];
+}
+
+/* solvers.bounded_step into s->dz. */
+static void bounded_step(Solver *s, const double *z, const double *r, double damping) {
+    const Rig *rig = s->rig;
+    int n = rig->n, rows = rig->rows;
+    for (int i = 0; i < n; i++) s->fixed[i] = 0.0;
+    for (;;) {
+        /* r + J fixed */
+        for (int t = 0; t < rows; t++) {
+            double acc = 0.0;
+            for (int i = 0; i < n; i++) acc += s->J[t * n + i] * s->fixed[i];
+            s->shifted[t] = r[t] + acc;
+        }
+        step(s, s->shifted, s->free, damping, s->dz);
+        for (int i = 0; i < n; i++) s->dz[i] += s->fixed[i];
+        int first = -1;
+        double nearest = INFINITY;
+        for (int i = 0; i < n; i++) {
+            double moved = z[i] + s->dz[i];
+            int low = moved < rig->lower[i], high = moved > rig->upper[i];
+            if (!((low || high) && s->free[i])) continue;
+            double limit = low ? rig->lower[i] : rig->upper[i];
+            double reach = (limit - z[i]) / s->dz[i];
+            if (reach < nearest || first < 0) { nearest = reach; first = i; }
+        }
+        if (first < 0) return;
+        double moved = z[first] + s->dz[first];
+        double limit = moved < rig->lower[first] ? rig->lower[first] : rig->upper[first];
+        s->fixed[first] = limit - z[first];
+        s->free[first] = 0;
+    }
+}
+
+typedef struct {
+    double *energies, *seconds, *iterates;
+    int capacity, recorded;
+    struct timespec begin;
+} Record;
+
+static void record(Record *rec, const double *z, int n, double energy, double floor) {
+    if (rec->recorded >= rec->capacity) return;
+    struct timespec now;
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    rec->energies[rec->recorded] = energy < floor ? energy : floor;
+    rec->seconds[rec->recorded] = (double)(now.tv_sec - rec->begin.tv_sec) + 1e-9 * (double)(now.tv_nsec - rec->begin.tv_nsec);
+    if (rec->iterates) memcpy(rec->iterates + (size_t)rec->recorded * n, z, n * sizeof(double));
+    rec->recorded++;
+}
+
+/* One start: solvers.gauss_newton or solvers._levenberg_marquardt_from. z (n) in: the start, out: the end.
+ * Energies are recorded as min(E, floor) (the best of the earlier starts, as levenberg_marquardt does). */
+static double solve_from(Solver *s, int method, int iterations, double tolerance, double converged,
+                         double *z, Record *rec, double floor, long *iterations_done) {
+    Rig *rig = s->rig;
+    int n = rig->n;
+    project(rig, z, z);
+    double energy = energy_at(rig, z, s->r);
+    record(rec, z, n, energy, floor);
+    double damping = -1.0;
+    for (int it = 0; it < iterations; it++) {
+        jacobian(rig, z, s->J);
+        for (int i = 0; i < n; i++) {
+            double acc = 0.0;
+            for (int t = 0; t < rig->rows; t++) acc += s->J[t * n + i] * s->r[t];
+            s->gradient[i] = 2 * acc;
+        }
+        if (energy < converged || projected_gradient_norm(rig, z, s->gradient) < tolerance) break;
+        free_angles(rig, z, s->gradient, s->free);
+        (*iterations_done)++;
+        double trial_energy = energy;
+        if (method == GAUSS_NEWTON) {
+            step(s, s->r, s->free, 0.0, s->dz);
+            double sigma = line_search(s, z, energy, &trial_energy);
+            if (sigma == 0) break;
+        } else {
+            if (damping < 0) {
+                double largest = 0.0;
+                for (int i = 0; i < n; i++) {
+                    double column = 0.0;
+                    for (int t = 0; t < rig->rows; t++) column += s->J[t * n + i] * s->J[t * n + i];
+                    if (column > largest) largest = column;
+                }
+                damping = 1e-3 * (largest > 1e-12 ? largest : 1e-12);
+            }
+            bounded_step(s, z, s->r, damping);
+            double sigma = line_search(s, z, energy, &trial_energy);
+            if (sigma == 1.0) damping /= 3;
+            else if (sigma > 0) damping *= 2;
+            else {
+                damping *= 10;
+                if (damping > 1e16) break;
+            }
+            if (sigma == 0) {
+                record(rec, z, n, energy, floor);      /* z unchanged: project(z + 0 dz) = z */
+                continue;
+            }
+        }
+        memcpy(z, s->trial, n * sizeof(double));
+        memcpy(s->r, s->trial_r, rig->rows * sizeof(double));
+        energy = trial_energy;
+        record(rec, z, n, energy, floor);
+    }
+    return energy;
+}
+
+/* Size of the double workspace ik_solve needs (the caller allocates it). */
+long ik_workspace_doubles(int m, int k) {
+    long n = 3L * m, rows = 3L * k, p = n > rows ? n : rows, q = n < rows ? n : rows;
+    return 36L * m + 4 * rows + rows * n + 7 * n + p * q + 2 * q + 2 * q * q + p + 16;
+}
+
+/* The whole solve. Returns 0, or -1 when the workspace could not be had.
+ *
+ * starts x n start points (the first is z0; each is projected); method GAUSS_NEWTON or
+ * LEVENBERG_MARQUARDT; per start at most `iterations`, stopping at E < converged or a
+ * KKT point (projected gradient norm < tolerance); after a start whose E < enough, no
+ * more starts. z_out: the best end. energies/seconds (capacity): E after each iteration
+ * of every start run, one after another, as the best so far (solvers.levenberg_marquardt);
+ * iterates (capacity x n) the angles there, or NULL. info[INFO_SIZE]: recorded, starts
+ * run, the best start, iterations, FK evaluations. */
+int ik_solve(int m, const int *order, const int *parent, const double *rest, const double *length,
+             const double *lower, const double *upper, int k, const int *effector,
+             const double *targets, int method, int iterations, double tolerance,
+             double converged, double enough, int max_halvings, int starts,
+             const double *start_points, double *z_out, int capacity, double *energies,
+             double *seconds, double *iterates, long *info) {
+    Record rec = {energies, seconds, iterates, capacity, 0, {0, 0}};
+    clock_gettime(CLOCK_MONOTONIC, &rec.begin);
+    int n = 3 * m, rows = 3 * k;
+    int p = n > rows ? n : rows, q = n < rows ? n : rows;
+    double *memory = malloc(sizeof(double) * (size_t)ik_workspace_doubles(m, k));
+    int *integers = malloc(sizeof(int) * (size_t)(2 * n + 1));
+    if (!memory || !integers) { free(memory); free(integers); return -1; }
+    double *cursor = memory;
+#define TAKE(count) (cursor += (count), cursor - (count))
+    Rig rig = {m, k, n, rows, order, parent, effector, rest, length, lower, upper, targets,
+               TAKE(12 * m), TAKE(12 * m), TAKE(12 * m), TAKE(rows), 0};
+    for (int i = 0; i < m; i++) {
+        double r12[12];
+        affine_from_4x4(rest + 16 * i, r12);
+        rigid_inverse(r12, rig.rest_inverse + 12 * i);
+    }
+    Solver s;
+    s.rig = &rig;
+    s.max_halvings = max_halvings;
+    s.J = TAKE(rows * n);
+    s.r = TAKE(rows);
+    s.trial_r = TAKE(rows);
+    s.shifted = TAKE(rows);
+    s.gradient = TAKE(n);
+    s.dz = TAKE(n);
+    s.trial = TAKE(n);
+    s.fixed = TAKE(n);
+    s.free_dz = TAKE(n);
+    double *z = TAKE(n), *best = TAKE(n);
+    s.ws.a = TAKE(p * q);
+    s.ws.tau = TAKE(q);
+    s.ws.w = TAKE(q * q);
+    s.ws.v = TAKE(q * q);
+    s.ws.sigma = TAKE(q);
+    s.ws.y = TAKE(p);
+#undef TAKE
+    s.free = integers;
+    s.columns = integers + n;
+    long iterations_done = 0;
+    double best_energy = INFINITY;
+    int best_start = 0, run = 0;
+    for (; run < starts; run++) {
+        memcpy(z, start_points + (size_t)run * n, n * sizeof(double));
+        double energy = solve_from(&s, method, iterations, tolerance, converged, z, &rec,
+                                   run == 0 ? INFINITY : best_energy, &iterations_done);
+        if (run == 0 || energy < best_energy) {
+            best_energy = energy;
+            best_start = run;
+            memcpy(best, z, n * sizeof(double));
+        }
+        if (best_energy < enough) { run++; break; }
+    }
+    memcpy(z_out, best, n * sizeof(double));
+    info[INFO_RECORDED] = rec.recorded;
+    info[INFO_STARTS_RUN] = run;
+    info[INFO_BEST_START] = best_start;
+    info[INFO_ITERATIONS] = iterations_done;
+    info[INFO_EVALUATIONS] = rig.evaluations;
+    free(memory);
+    free(integers);
+    return 0;
+}

@@ -1,0 +1,112 @@
+"""Build ik_solve.c once with the system C compiler, cache it, load it with ctypes.
+
+``load()`` returns the ``ctypes.CDLL`` of ``ik_solve.c`` beside this file, or
+None when it cannot be had (no compiler, a compile error, a platform without
+shared libraries); ``why_not()`` then says why. Nothing is downloaded.
+
+The shared library is cached under the user's cache folder
+(``$KINLIB_NATIVE_CACHE``, else ``$XDG_CACHE_HOME/kinematics-workbook/native``,
+else ``~/.cache/kinematics-workbook/native``) in a file named by the SHA-256 of
+the source, the flags and the compiler's ``--version``: a changed source or
+compiler gives a new build, the same ones reuse it. The compiler is ``$CC`` or
+``gcc``. A build writes to a temporary file and renames it into place, so two
+processes building at once do not see each other's half-written file.
+
+Flags: ``-O2`` without ``-ffast-math`` and with ``-ffp-contract=off`` (no
+fused multiply-adds): every operation rounds as written, so the results are
+the same run to run and machine to machine with the same compiler.
+``KINLIB_NATIVE=0`` in the environment turns the library off (the Python
+solvers are used instead; tests use it to check that fallback).
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+SOURCE = Path(__file__).with_name("ik_solve.c")
+FLAGS = ("-O2", "-std=c99", "-fPIC", "-shared", "-ffp-contract=off", "-fno-fast-math")
+
+_loaded = {}        # "library": CDLL or None, "why": str
+
+
+def cache_folder() -> Path:
+    """Where built libraries are kept (see the module docstring)."""
+    if os.environ.get("KINLIB_NATIVE_CACHE"):
+        return Path(os.environ["KINLIB_NATIVE_CACHE"])
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return base / "kinematics-workbook" / "native"
+
+
+def compiler() -> str | None:
+    """The C compiler's path ($CC or gcc), None if there is none."""
+    return shutil.which(os.environ.get("CC", "gcc"))
+
+
+def _build(cc: str) -> Path:
+    version = subprocess.run([cc, "--version"], capture_output=True, text=True, check=True).stdout
+    key = hashlib.sha256(SOURCE.read_bytes() + " ".join(FLAGS).encode() + version.encode()).hexdigest()
+    target = cache_folder() / f"ik_solve-{key[:24]}.so"
+    if target.is_file():
+        return target
+    target.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(suffix=".so", dir=target.parent)
+    os.close(handle)
+    try:
+        result = subprocess.run([cc, *FLAGS, "-o", temporary, str(SOURCE), "-lm"],
+                                capture_output=True, text=True)
+        if result.returncode != 0:
+            raise RuntimeError(f"{cc} could not compile {SOURCE.name}:\n{result.stderr.strip()}")
+        os.replace(temporary, target)
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+    return target
+
+
+def _declare(library):
+    int_p, double_p, long_p = (ctypes.POINTER(ctypes.c_int), ctypes.POINTER(ctypes.c_double),
+                               ctypes.POINTER(ctypes.c_long))
+    c_int, c_double = ctypes.c_int, ctypes.c_double
+    library.ik_solve.restype = c_int
+    library.ik_solve.argtypes = [
+        c_int, int_p, int_p, double_p, double_p,          # m, order, parent, rest, length
+        double_p, double_p, c_int, int_p, double_p,       # lower, upper, k, effector, targets
+        c_int, c_int, c_double, c_double, c_double,       # method, iterations, tolerance, converged, enough
+        c_int, c_int, double_p, double_p, c_int,          # max_halvings, starts, start_points, z_out, capacity
+        double_p, double_p, double_p, long_p]             # energies, seconds, iterates, info
+    library.ik_workspace_doubles.restype = ctypes.c_long
+    library.ik_workspace_doubles.argtypes = [c_int, c_int]
+    return library
+
+
+def load():
+    """The loaded library (ctypes.CDLL), or None (``why_not()`` says why); built at most once per process."""
+    if "library" not in _loaded:
+        library, why = None, None
+        if os.environ.get("KINLIB_NATIVE", "1") == "0":
+            why = "turned off by KINLIB_NATIVE=0"
+        elif compiler() is None:
+            why = f"no C compiler ({os.environ.get('CC', 'gcc')}) on PATH"
+        else:
+            try:
+                library = _declare(ctypes.CDLL(str(_build(compiler()))))
+            except (OSError, RuntimeError, subprocess.CalledProcessError) as error:
+                why = str(error)
+        _loaded.update(library=library, why=why)
+    return _loaded["library"]
+
+
+def why_not() -> str | None:
+    """Why ``load()`` gave None (None when it gave the library)."""
+    load()
+    return _loaded["why"]
+
+
+def forget():
+    """Forget the loaded library (the next ``load()`` looks again; for tests)."""
+    _loaded.clear()
