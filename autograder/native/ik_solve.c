@@ -23,7 +23,8 @@
  * rigid 4x4 is 0 0 0 1).
  *
  * The least-squares steps are solved with the singular value decomposition
- * of the free columns of J (Householder QR, then one-sided Jacobi on R),
+ * of the free columns of J (Householder QR with column pivoting, then
+ * one-sided Jacobi on R^T),
  * which gives numpy.linalg.lstsq's answers to rounding: the least-norm
  * Gauss-Newton step with lstsq's cutoff (singular values at or below
  * eps * max(rows, columns) * the largest count as zero), and the damped step
@@ -168,14 +169,34 @@ static void jacobian(Rig *rig, const double *A, double *J) {
 /* ---- least squares by the SVD ---- */
 
 typedef struct {
-    int capacity_p, capacity_q;
-    double *a, *tau, *v, *w, *y, *sigma;
+    double *a, *tau, *norms, *w, *v, *y, *sigma;
+    int *pivot;
 } Workspace;
 
-/* Householder QR of a (p x q, column-major, p >= q) in place: R above the
- * diagonal, the reflectors' vectors below it (implicit leading 1), tau their scales. */
-static void householder_qr(double *a, int p, int q, double *tau) {
+/* Householder QR with column pivoting of a (p x q, column-major, p >= q) in place:
+ * A P = Q R. R above the diagonal, the reflectors' vectors below it (implicit leading 1),
+ * tau their scales, pivot[j] the column of A in column j of A P. Pivoting puts R's rows
+ * in order of decreasing size, which makes the Jacobi sweeps on R^T converge in a few. */
+static void householder_qr(double *a, int p, int q, double *tau, double *norms, int *pivot, int pivoting) {
     for (int j = 0; j < q; j++) {
+        pivot[j] = j;
+        double s = 0.0;
+        for (int i = 0; i < p; i++) s += a[(size_t)j * p + i] * a[(size_t)j * p + i];
+        norms[j] = s;
+    }
+    for (int j = 0; j < q; j++) {
+        int best = j;
+        if (pivoting)
+            for (int c = j + 1; c < q; c++) if (norms[c] > norms[best]) best = c;
+        if (best != j) {
+            for (int i = 0; i < p; i++) {
+                double t = a[(size_t)j * p + i];
+                a[(size_t)j * p + i] = a[(size_t)best * p + i];
+                a[(size_t)best * p + i] = t;
+            }
+            double t = norms[j]; norms[j] = norms[best]; norms[best] = t;
+            int k = pivot[j]; pivot[j] = pivot[best]; pivot[best] = k;
+        }
         double *col = a + (size_t)j * p;
         double norm = 0.0;
         for (int i = j; i < p; i++) norm += col[i] * col[i];
@@ -183,7 +204,7 @@ static void householder_qr(double *a, int p, int q, double *tau) {
         if (norm == 0.0) { tau[j] = 0.0; continue; }
         double alpha = col[j] > 0 ? -norm : norm;
         double v0 = col[j] - alpha;
-        /* v = (1, col[j+1..]/v0), tau = -v0 / alpha */
+        /* v = (1, col[j+1..]/v0), tau = -v0 / alpha (LAPACK's dlarfg) */
         for (int i = j + 1; i < p; i++) col[i] /= v0;
         tau[j] = -v0 / alpha;
         col[j] = alpha;
@@ -194,6 +215,11 @@ static void householder_qr(double *a, int p, int q, double *tau) {
             s *= tau[j];
             other[j] -= s;
             for (int i = j + 1; i < p; i++) other[i] -= s * col[i];
+            if (pivoting) {      /* the norm left below row j (recomputed: downdating loses digits) */
+                double rest = 0.0;
+                for (int i = j + 1; i < p; i++) rest += other[i] * other[i];
+                norms[c] = rest;
+            }
         }
     }
 }
@@ -212,46 +238,50 @@ static void apply_q(const double *a, int p, int q, const double *tau, double *x,
     }
 }
 
-/* One-sided Jacobi on the q x q upper triangle R (read from a, leading dimension p):
- * W = R V with orthogonal columns; sigma_i = |W_i|, W_i normalised in place (0 if sigma_i = 0). */
-static void jacobi_svd(const double *a, int p, int q, double *w, double *v, double *sigma) {
-    for (int j = 0; j < q; j++)
-        for (int i = 0; i < q; i++) w[j * q + i] = i <= j ? a[(size_t)j * p + i] : 0.0;
+/* One-sided Jacobi on M = R^T (R the q x q upper triangle of a, leading dimension p):
+ * M V = W S with W's columns orthonormal (0 where sigma is 0), so R = V S W^T. */
+static void jacobi_svd(const double *a, int p, int q, double *w, double *v, double *sigma, double *norms) {
+    for (int j = 0; j < q; j++)                     /* column j of R^T = row j of R */
+        for (int i = 0; i < q; i++) w[j * q + i] = i >= j ? a[(size_t)i * p + j] : 0.0;
     for (int j = 0; j < q; j++)
         for (int i = 0; i < q; i++) v[j * q + i] = i == j ? 1.0 : 0.0;
     double tolerance = DBL_EPSILON * sqrt((double)q);    /* as LAPACK's dgesvj */
-    /* columns below eps |R| are rounding noise: rotating them changes nothing above rounding */
     double frobenius = 0.0;
     for (int t = 0; t < q * q; t++) frobenius += w[t] * w[t];
+    /* columns below eps |R| are rounding noise: rotating them changes nothing above rounding */
     double negligible = DBL_EPSILON * DBL_EPSILON * frobenius;
     for (int sweep = 0; sweep < 60; sweep++) {
         int rotated = 0;
+        for (int j = 0; j < q; j++) {
+            double s = 0.0;
+            for (int r = 0; r < q; r++) s += w[j * q + r] * w[j * q + r];
+            norms[j] = s;
+        }
         for (int i = 0; i < q - 1; i++) {
             for (int j = i + 1; j < q; j++) {
-                double *wi = w + i * q, *wj = w + j * q;
-                double alpha = 0.0, beta = 0.0, gamma = 0.0;
-                for (int r = 0; r < q; r++) {
-                    alpha += wi[r] * wi[r];
-                    beta += wj[r] * wj[r];
-                    gamma += wi[r] * wj[r];
-                }
-                if (gamma == 0.0 || fabs(gamma) <= tolerance * sqrt(alpha * beta)) continue;
+                double alpha = norms[i], beta = norms[j];
                 if (alpha <= negligible || beta <= negligible) continue;
+                double *wi = w + i * q, *wj = w + j * q;
+                double gamma = 0.0;
+                for (int r = 0; r < q; r++) gamma += wi[r] * wj[r];
+                if (gamma == 0.0 || fabs(gamma) <= tolerance * sqrt(alpha * beta)) continue;
                 rotated = 1;
                 double zeta = (beta - alpha) / (2.0 * gamma);
                 double t = (zeta >= 0 ? 1.0 : -1.0) / (fabs(zeta) + sqrt(1.0 + zeta * zeta));
-                double c = 1.0 / sqrt(1.0 + t * t), s = c * t;
+                double c = 1.0 / sqrt(1.0 + t * t), sn = c * t;
                 for (int r = 0; r < q; r++) {
                     double x = wi[r], y = wj[r];
-                    wi[r] = c * x - s * y;
-                    wj[r] = s * x + c * y;
+                    wi[r] = c * x - sn * y;
+                    wj[r] = sn * x + c * y;
                 }
                 double *vi = v + i * q, *vj = v + j * q;
                 for (int r = 0; r < q; r++) {
                     double x = vi[r], y = vj[r];
-                    vi[r] = c * x - s * y;
-                    vj[r] = s * x + c * y;
+                    vi[r] = c * x - sn * y;
+                    vj[r] = sn * x + c * y;
                 }
+                norms[i] = alpha - t * gamma;        /* the rotated pair's squared norms */
+                norms[j] = beta + t * gamma;
             }
         }
         if (!rotated) break;
@@ -264,60 +294,107 @@ static void jacobi_svd(const double *a, int p, int q, double *w, double *v, doub
     }
 }
 
+/* The damped step without the SVD (Levenberg-Marquardt's usual way, cheaper by a factor ~8):
+ * with A P = Q R as in least_squares_step, the problem reduces to the q x q one
+ *     min ||T w + c||^2 + damping ||w||^2,
+ * T = R, c = (Q^T r)[:q], dz = P w (tall), or T = R^T, c = P^T r, dz = Q (w, 0) (wide),
+ * solved by the QR of [T; sqrt(damping) I] (2q x q) and back substitution. The stacked matrix
+ * has full rank (its singular values are sqrt(s^2 + damping)), so lstsq's cutoff cannot apply
+ * when sqrt(damping) > rcond |R|_F >= rcond * largest: then this is lstsq's answer to rounding.
+ * Returns 0 (nothing done) otherwise, and the SVD handles it. */
+static int damped_by_qr(Workspace *ws, const double *a, int p, int q, int wide, const double *r,
+                        double damping, double *dz) {
+    int nf = wide ? p : q, rows = wide ? q : p;
+    double frobenius = 0.0;
+    for (int j = 0; j < q; j++)
+        for (int i = 0; i <= j; i++) frobenius += a[(size_t)j * p + i] * a[(size_t)j * p + i];
+    double rcond = DBL_EPSILON * (rows + nf);
+    if (!(sqrt(damping) > rcond * sqrt(frobenius))) return 0;
+    int m2 = 2 * q;
+    double *stacked = ws->w;                /* 2q x q, column-major (w and v are contiguous: 2q^2) */
+    double *y = ws->y, c[2 * (q > 0 ? q : 1)], tau[q > 0 ? q : 1];
+    for (int j = 0; j < q; j++) {
+        for (int i = 0; i < q; i++) {
+            double t = wide ? (j <= i ? a[(size_t)i * p + j] : 0.0) : (i <= j ? a[(size_t)j * p + i] : 0.0);
+            stacked[(size_t)j * m2 + i] = t;
+            stacked[(size_t)j * m2 + q + i] = i == j ? sqrt(damping) : 0.0;
+        }
+    }
+    if (wide) {
+        for (int t = 0; t < q; t++) c[t] = r[ws->pivot[t]];
+    } else {
+        for (int t = 0; t < p; t++) y[t] = r[t];
+        apply_q(a, p, q, ws->tau, y, 1);
+        for (int t = 0; t < q; t++) c[t] = y[t];
+    }
+    for (int t = q; t < m2; t++) c[t] = 0.0;
+    householder_qr(stacked, m2, q, tau, ws->sigma, ws->pivot + q, 0);
+    apply_q(stacked, m2, q, tau, c, 1);
+    for (int i = q - 1; i >= 0; i--) {       /* R2 w = -c[:q] */
+        double s = -c[i];
+        for (int j = i + 1; j < q; j++) s -= stacked[(size_t)j * m2 + i] * c[j];
+        c[i] = s / stacked[(size_t)i * m2 + i];
+    }
+    if (wide) {
+        for (int t = 0; t < p; t++) y[t] = t < q ? c[t] : 0.0;
+        apply_q(a, p, q, ws->tau, y, 0);
+        for (int t = 0; t < nf; t++) dz[t] = y[t];
+    } else {
+        for (int t = 0; t < nf; t++) dz[ws->pivot[t]] = c[t];
+    }
+    return 1;
+}
+
 /* dz (nf) minimising ||B dz + r||^2 + damping ||dz||^2, B = the columns `columns` (nf of them)
- * of J (rows x n, row-major); damping = 0: the least-norm least-squares (Gauss-Newton) step. */
+ * of J (rows x n, row-major); damping = 0: the least-norm least-squares (Gauss-Newton) step.
+ *
+ * With A = B (tall) or A = B^T (wide), p x q, p >= q: A P = Q R and R = V S W^T (jacobi_svd),
+ * so A = (Q V) S (P W)^T. Tall: dz = -P W f(S) V^T (Q^T r)[:q].
+ * Wide: B = (P W) S (Q V)^T, so dz = -Q V f(S) W^T P^T r.
+ * f(s) = 1/s for Gauss-Newton (0 at or below lstsq's cutoff), s / (s^2 + damping) damped. */
 static void least_squares_step(Workspace *ws, const double *J, int rows, int n, const int *columns,
                                int nf, const double *r, double damping, double *dz) {
     if (nf == 0) return;
-    int wide = nf > rows;                   /* factor B^T (nf x rows) when B is wide, else B */
+    int wide = nf > rows;
     int p = wide ? nf : rows, q = wide ? rows : nf;
     double *a = ws->a;
     for (int c = 0; c < q; c++)
         for (int i = 0; i < p; i++)
             a[(size_t)c * p + i] = wide ? J[c * n + columns[i]] : J[i * n + columns[c]];
-    householder_qr(a, p, q, ws->tau);
-    jacobi_svd(a, p, q, ws->w, ws->v, ws->sigma);
-    /* B = Q W S V^T (not wide) or B^T = Q W S V^T, i.e. B = V S W^T Q^T (wide) */
+    householder_qr(a, p, q, ws->tau, ws->norms, ws->pivot, 1);
+    double *y = ws->y;                      /* p */
+    if (damping > 0 && damped_by_qr(ws, a, p, q, wide, r, damping, dz)) return;
+    jacobi_svd(a, p, q, ws->w, ws->v, ws->sigma, ws->norms);
     double largest = 0.0;
     for (int i = 0; i < q; i++) if (ws->sigma[i] > largest) largest = ws->sigma[i];
-    int stacked_rows = damping > 0 ? rows + nf : rows;
+    int stacked_rows = damping > 0 ? rows + nf : rows;       /* lstsq's matrix: [B; sqrt(damping) I] */
     double rcond = DBL_EPSILON * (stacked_rows > nf ? stacked_rows : nf);
     double cutoff = damping > 0 ? rcond * sqrt(largest * largest + damping) : rcond * largest;
-    double *y = ws->y;                      /* p */
     double coefficient[q > 0 ? q : 1];
+    const double *left = wide ? ws->w : ws->v;    /* the factor applied to (permuted / rotated) r */
+    const double *right = wide ? ws->v : ws->w;
     if (wide) {
-        /* dz = -Q W f(S) V^T r */
-        for (int i = 0; i < q; i++) {
-            double s = 0.0;
-            for (int t = 0; t < rows; t++) s += ws->v[i * q + t] * r[t];
-            coefficient[i] = s;
-        }
+        for (int t = 0; t < q; t++) y[t] = r[ws->pivot[t]];          /* P^T r */
     } else {
-        /* dz = -V f(S) W^T Q^T r */
         for (int t = 0; t < p; t++) y[t] = r[t];
-        apply_q(a, p, q, ws->tau, y, 1);
-        for (int i = 0; i < q; i++) {
-            double s = 0.0;
-            for (int t = 0; t < q; t++) s += ws->w[i * q + t] * y[t];
-            coefficient[i] = s;
-        }
+        apply_q(a, p, q, ws->tau, y, 1);                             /* Q^T r */
     }
     for (int i = 0; i < q; i++) {
+        double c = 0.0;
+        for (int t = 0; t < q; t++) c += left[i * q + t] * y[t];
         double s = ws->sigma[i], f;
         if (damping > 0) f = sqrt(s * s + damping) > cutoff ? s / (s * s + damping) : 0.0;
         else f = s > cutoff ? 1.0 / s : 0.0;
-        coefficient[i] *= -f;
+        coefficient[i] = -f * c;
     }
+    for (int t = 0; t < p; t++) y[t] = 0.0;
+    for (int i = 0; i < q; i++)
+        for (int t = 0; t < q; t++) y[t] += right[i * q + t] * coefficient[i];
     if (wide) {
-        for (int t = 0; t < p; t++) y[t] = 0.0;
-        for (int i = 0; i < q; i++)
-            for (int t = 0; t < q; t++) y[t] += ws->w[i * q + t] * coefficient[i];
-        apply_q(a, p, q, ws->tau, y, 0);
+        apply_q(a, p, q, ws->tau, y, 0);                             /* Q (V f c) */
         for (int t = 0; t < nf; t++) dz[t] = y[t];
     } else {
-        for (int t = 0; t < nf; t++) dz[t] = 0.0;
-        for (int i = 0; i < q; i++)
-            for (int t = 0; t < nf; t++) dz[t] += ws->v[i * q + t] * coefficient[i];
+        for (int t = 0; t < nf; t++) dz[ws->pivot[t]] = y[t];        /* P (W f c) */
     }
 }
 
@@ -490,7 +567,7 @@ static double solve_from(Solver *s, int method, int iterations, double tolerance
 /* Size of the double workspace ik_solve needs (the caller allocates it). */
 long ik_workspace_doubles(int m, int k) {
     long n = 3L * m, rows = 3L * k, p = n > rows ? n : rows, q = n < rows ? n : rows;
-    return 36L * m + 4 * rows + rows * n + 7 * n + p * q + 2 * q + 2 * q * q + p + 16;
+    return 36L * m + 4 * rows + rows * n + 7 * n + p * q + 3 * q + 2 * q * q + p + 16;
 }
 
 /* The whole solve. Returns 0, or -1 when the workspace could not be had.
@@ -513,7 +590,7 @@ int ik_solve(int m, const int *order, const int *parent, const double *rest, con
     int n = 3 * m, rows = 3 * k;
     int p = n > rows ? n : rows, q = n < rows ? n : rows;
     double *memory = malloc(sizeof(double) * (size_t)ik_workspace_doubles(m, k));
-    int *integers = malloc(sizeof(int) * (size_t)(2 * n + 1));
+    int *integers = malloc(sizeof(int) * (size_t)(2 * n + 2 * q + 1));
     if (!memory || !integers) { free(memory); free(integers); return -1; }
     double *cursor = memory;
 #define TAKE(count) (cursor += (count), cursor - (count))
@@ -542,10 +619,12 @@ int ik_solve(int m, const int *order, const int *parent, const double *rest, con
     s.ws.w = TAKE(q * q);
     s.ws.v = TAKE(q * q);
     s.ws.sigma = TAKE(q);
+    s.ws.norms = TAKE(q);
     s.ws.y = TAKE(p);
 #undef TAKE
     s.free = integers;
     s.columns = integers + n;
+    s.ws.pivot = integers + 2 * n;
     long iterations_done = 0;
     double best_energy = INFINITY;
     int best_start = 0, run = 0;

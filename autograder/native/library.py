@@ -29,7 +29,7 @@ import tempfile
 from pathlib import Path
 
 SOURCE = Path(__file__).with_name("ik_solve.c")
-FLAGS = ("-O2", "-std=c99", "-fPIC", "-shared", "-ffp-contract=off", "-fno-fast-math")
+FLAGS = ("-O3", "-std=c99", "-fPIC", "-shared", "-ffp-contract=off", "-fno-fast-math")
 
 _loaded = {}        # "library": CDLL or None, "why": str
 
