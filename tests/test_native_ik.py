@@ -251,3 +251,31 @@ def test_the_library_is_built_once_and_cached_by_source_and_compiler(compiled_li
                             check=True).stdout
     assert first == second and first.count(".so") == 1       # no temporary files left behind
     assert built.stat().st_mtime_ns == stamp                 # reused, not rebuilt
+
+
+def test_the_stall_rule_gives_up_the_same_starts_compiled_and_in_the_python_fallback(compiled_library):
+    rig = kinlib.bundled_rig("hand")
+    b = rig.ik_constraints
+    compiled, fallback = NativeIK(rig.skeleton, b), NativeIK(rig.skeleton, b)
+    fallback._library = None                      # as without a compiler
+    for seed in (1, 4, 7):
+        targets = reachable(rig.skeleton, b, seed)
+        fast = compiled.solve(targets, iterations=100, **native.MULTI_START)
+        slow = fallback.solve(targets, iterations=100, **native.MULTI_START)
+        assert fast.native and not slow.native
+        assert (fast.starts_run, fast.best_start) == (slow.starts_run, slow.best_start), seed
+        assert fast.energy < 1e-20 and slow.energy < 1e-20, seed
+        assert np.abs(fast.angles - slow.angles).max() <= SAME * max(1.0, np.abs(slow.angles).max()), seed
+
+
+def test_the_multi_start_policy_solves_every_reachable_target_of_the_hand(compiled_library):
+    # the policy the benchmarks measure (bench_peers.py): 100 % there on 100 targets; here 20
+    rig = kinlib.bundled_rig("hand")
+    b = rig.ik_constraints
+    solver = NativeIK(rig.skeleton, b)
+    problem = solvers.IKProblem(rig.skeleton, b, np.zeros(3 * b.size))
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        problem.targets = R.transformed_tips(R.copy_skeleton_at(rig.skeleton, random_pose(rng, rig.skeleton)), b)
+        run = solver.solve(problem.targets, iterations=100, converged=1e-10, enough=1e-10, **native.MULTI_START)
+        assert problem.energy(run.angles) < 1e-10

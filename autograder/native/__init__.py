@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import ctypes
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -52,6 +52,11 @@ from . import library
 
 METHODS = {"GN": 0, "LM": 1}
 NAMES = {"GN": "Gauss-Newton", "LM": "Levenberg-Marquardt"}
+# The multi-start policy the benchmarks chose (tests/benchmarks/bench_peers.py): up to 16
+# starts, a start given up once 3 iterations lowered E by less than 10 % while E >= enough.
+# On 100 reachable targets per bundled rig: 100 % solved, on average 1.03-1.6 starts, and the
+# mean time per solve a third of running every start to its KKT point (measured 16 Dec 2026).
+MULTI_START = {"starts": 16, "stall_window": 3, "stall_ratio": 0.9}
 _INFO = ("recorded", "starts_run", "best_start", "iterations", "evaluations")
 _PREPARED = {}
 _CACHE_SIZE = 32
@@ -77,11 +82,6 @@ class NativeRun(solvers.Run):
     iterations: int = 0
     evaluations: int = 0
     native: bool = True
-    extra: dict = field(default_factory=dict)
-
-
-def _pointer(array, kind):
-    return array.ctypes.data_as(ctypes.POINTER(kind))
 
 
 class NativeIK:
@@ -115,34 +115,28 @@ class NativeIK:
         self.b = np.ascontiguousarray(self.effectors, dtype=np.intc)
         self._library = library.load()
         self._random = {}            # (starts, seed) -> the random starts (the same every time)
+        # buffers the compiled call reads and writes, kept (their addresses are passed as ints:
+        # converting numpy arrays to ctypes pointers on every call cost more than a solve)
+        self._targets, self._angles = np.zeros(3 * self.b.size), np.zeros(3 * m)
+        self._points, self._energies, self._seconds = {}, np.empty(0), np.empty(0)
+        self._info = np.zeros(len(_INFO), dtype=np.int_)
         if self._library is not None:
-            self._fixed_arguments = (
-                ctypes.c_int(m), _pointer(self.order, ctypes.c_int), _pointer(self.parent, ctypes.c_int),
-                _pointer(self.rest, ctypes.c_double), _pointer(self.length, ctypes.c_double),
-                _pointer(self.lower, ctypes.c_double), _pointer(self.upper, ctypes.c_double),
-                ctypes.c_int(self.b.size), _pointer(self.b, ctypes.c_int))
+            self._call = library.IKCall(
+                m=m, order=self.order.ctypes.data, parent=self.parent.ctypes.data, rest=self.rest.ctypes.data,
+                length=self.length.ctypes.data, lower=self.lower.ctypes.data, upper=self.upper.ctypes.data,
+                k=self.b.size, effector=self.b.ctypes.data, targets=self._targets.ctypes.data,
+                max_halvings=MAX_HALVINGS, z_out=self._angles.ctypes.data, info=self._info.ctypes.data)
+            self._call_pointer = ctypes.pointer(self._call)
 
     @property
     def native(self) -> bool:
         """True when solves run compiled (False: the Python fallback)."""
         return self._library is not None
 
-    def start_points(self, z0, starts: int, seed: int) -> np.ndarray:
-        """(starts, 3m): z0 projected, then ``solvers.random_starts``' random points."""
-        if starts < 1:
-            raise ValueError(f"NativeIK: starts must be at least 1, got {starts}")
-        points = np.empty((starts, self.lower.size))
-        points[0] = self.problem.project(z0)
-        if starts > 1:
-            key = (starts, seed)
-            if key not in self._random:
-                self._random[key] = np.array(solvers.random_starts(self.problem, z0, starts, seed)[1:])
-            points[1:] = self._random[key]
-        return points
-
     def solve(self, targets, z0=None, *, method: str = "LM", iterations: int = 100, starts: int = 1,
               seed: int = 0, tolerance: float = 1e-13, converged: float = 1e-30,
-              enough: float = 1e-20, record_iterates: bool = False) -> NativeRun:
+              enough: float = 1e-20, stall_window: int = 0, stall_ratio: float = 0.5,
+              record_iterates: bool = False) -> NativeRun:
         """One IK solve, all iterations and starts in one compiled call.
 
         Parameters
@@ -162,6 +156,11 @@ class NativeIK:
             A start ends when E < converged (the Python solvers: 1e-30).
         enough : float
             No further start once the best E < enough (levenberg_marquardt: 1e-20).
+        stall_window, stall_ratio : int, float
+            Give a start up for the next one (never the last) when E >= enough and
+            E > stall_ratio * (E stall_window iterations before): it is settling on a
+            KKT point with E > 0. 0 (the default): never, as the Python solvers;
+            ``MULTI_START`` holds the values the benchmarks chose.
         record_iterates : bool
             Keep the angles after every iteration (``run.iterates``).
 
@@ -174,45 +173,84 @@ class NativeIK:
         begin = time.perf_counter()
         if method not in METHODS:
             raise ValueError(f"NativeIK.solve: method must be one of {tuple(METHODS)}, got {method!r}")
-        n, rows = self.lower.size, 3 * self.b.size
-        targets = np.ascontiguousarray(targets, dtype=float).reshape(-1)
-        if targets.size != rows or not np.all(np.isfinite(targets)):
-            raise ValueError(f"NativeIK.solve: targets must be {rows} finite numbers (3 per effector),"
-                             f" got {targets.size}{'' if np.all(np.isfinite(targets)) else ' with non-finite ones'}")
-        z0 = np.zeros(n) if z0 is None else np.asarray(z0, dtype=float).reshape(-1)
-        if z0.size != n or not np.all(np.isfinite(z0)):
-            raise ValueError(f"NativeIK.solve: z0 must be {n} finite angles (3 per bone), got {z0.size}")
-        points = self.start_points(z0, starts, seed)
+        if not 0 <= stall_window <= 32:
+            raise ValueError(f"NativeIK.solve: stall_window must be in 0..32, got {stall_window}")
+        if starts < 1:
+            raise ValueError(f"NativeIK.solve: starts must be at least 1, got {starts}")
+        n, rows = self.lower.size, self._targets.size
+        targets = targets if isinstance(targets, np.ndarray) else np.asarray(targets, dtype=float)
+        if targets.size != rows:
+            raise ValueError(f"NativeIK.solve: targets must be {rows} numbers (3 per effector), got "
+                             f"shape {targets.shape}")
+        self._targets[:] = targets.reshape(-1)
+        points, address = self._points_buffer(starts)
+        if z0 is None:
+            points[0] = 0.0
+        else:
+            z0 = z0 if isinstance(z0, np.ndarray) else np.asarray(z0, dtype=float)
+            if z0.size != n:
+                raise ValueError(f"NativeIK.solve: z0 must be {n} angles (3 per bone), got shape {z0.shape}")
+            points[0] = z0.reshape(-1)                  # projected by the solve, as by the solvers
+        if starts > 1:
+            key = (starts, seed)
+            if key not in self._random:
+                self._random[key] = np.array(solvers.random_starts(self.problem, points[0], starts, seed)[1:])
+            points[1:] = self._random[key]
         if self._library is None:
-            return self._python_solve(targets, points, method, iterations, tolerance, enough, begin)
+            if not (np.all(np.isfinite(self._targets)) and np.all(np.isfinite(points[0]))):
+                raise ValueError("NativeIK.solve: targets and z0 must be finite")
+            return self._python_solve(self._targets.copy(), points.copy(), method, iterations, tolerance,
+                                      enough, stall_window, stall_ratio, begin)
         capacity = starts * (iterations + 1)
-        energies, seconds = np.empty(capacity), np.empty(capacity)
+        call = self._call
+        if self._energies.size < capacity:
+            self._energies, self._seconds = np.empty(capacity), np.empty(capacity)
+            call.energies, call.seconds = self._energies.ctypes.data, self._seconds.ctypes.data
         iterates = np.empty((capacity, n)) if record_iterates else None
-        angles, info = np.empty(n), np.zeros(len(_INFO), dtype=np.int_)
-        double = ctypes.c_double
+        call.iterates = None if iterates is None else iterates.ctypes.data
+        call.method, call.iterations, call.starts, call.start_points = METHODS[method], iterations, starts, address
+        call.tolerance, call.converged, call.enough = tolerance, converged, enough
+        call.stall_window, call.stall_ratio, call.capacity = stall_window, stall_ratio, capacity
         offset = time.perf_counter() - begin
-        status = self._library.ik_solve(
-            *self._fixed_arguments, _pointer(targets, double), METHODS[method], iterations,
-            tolerance, converged, enough, MAX_HALVINGS, starts, _pointer(points, double),
-            _pointer(angles, double), capacity, _pointer(energies, double), _pointer(seconds, double),
-            None if iterates is None else _pointer(iterates, double), _pointer(info, ctypes.c_long))
+        status = self._library.ik_solve_call(self._call_pointer)
+        if status == -3:
+            raise ValueError("NativeIK.solve: targets must be finite numbers")
+        if status == -4:
+            raise ValueError("NativeIK.solve: z0 must be finite angles")
         if status != 0:
-            raise MemoryError("NativeIK.solve: ik_solve could not allocate its workspace")
-        counts = dict(zip(_INFO, map(int, info)))
-        recorded = counts.pop("recorded")
-        return NativeRun(f"{NAMES[method]} (compiled)", angles, energies[:recorded].tolist(),
-                         (seconds[:recorded] + offset).tolist(),
-                         iterates=None if iterates is None else iterates[:recorded], **counts)
+            raise MemoryError(f"NativeIK.solve: ik_solve failed (status {status})")
+        recorded, starts_run, best_start, iterations_done, evaluations = self._info.tolist()
+        return NativeRun(f"{NAMES[method]} (compiled)", self._angles.copy(),
+                         self._energies[:recorded].tolist(), (self._seconds[:recorded] + offset).tolist(),
+                         iterates=None if iterates is None else iterates[:recorded], starts_run=starts_run,
+                         best_start=best_start, iterations=iterations_done, evaluations=evaluations)
 
-    def _python_solve(self, targets, points, method, iterations, tolerance, enough, begin):
-        """The fallback without a compiler: the Python solvers, the same multi-start rule."""
-        problem = solvers.IKProblem(self.skeleton, self.effectors, targets)
+    def _points_buffer(self, starts):
+        """(the kept (starts, 3m) buffer of start points, its address)."""
+        if starts not in self._points:
+            points = np.empty((starts, self.lower.size))
+            self._points[starts] = points, points.ctypes.data
+        return self._points[starts]
+
+    def _python_solve(self, targets, points, method, iterations, tolerance, enough, stall_window,
+                      stall_ratio, begin):
+        """The fallback without a compiler: the Python solvers, the same multi-start rule.
+
+        (It stops a start at E < 1e-30 as the Python solvers do, whatever ``converged``.)
+        """
+        problem = _RecordingProblem(self.skeleton, self.effectors, targets)
         best, run_count, iterations_done = None, 0, 0
         for start, z in enumerate(points):
+            problem.iterates = []
             if method == "GN":
                 run = solvers.gauss_newton(problem, iterations, z, tolerance=tolerance)
             else:
                 run = solvers.levenberg_marquardt(problem, iterations, z, tolerance=tolerance)
+            if stall_window and start + 1 < len(points):
+                stalled = _stalled(run.energies, stall_window, stall_ratio, enough)
+                if stalled is not None:
+                    run.energies, run.seconds = run.energies[:stalled + 1], run.seconds[:stalled + 1]
+                    run.angles = problem.iterates[stalled]
             run_count, iterations_done = start + 1, iterations_done + len(run.energies) - 1
             if best is None:
                 best = NativeRun(f"{NAMES[method]} (Python fallback)", run.angles, run.energies,
@@ -227,6 +265,24 @@ class NativeIK:
                 break
         best.starts_run, best.iterations = run_count, iterations_done
         return best
+
+
+class _RecordingProblem(solvers.IKProblem):
+    """IKProblem remembering the angles of each Jacobian (the iterates, for the stall rule)."""
+
+    iterates: list = None
+
+    def jacobian(self, A):
+        self.iterates.append(np.array(A, dtype=float))
+        return super().jacobian(A)
+
+
+def _stalled(energies, window, ratio, enough):
+    """The first iteration k >= window at which ik_solve.c gives a start up, or None."""
+    for k in range(window, len(energies) - 1):
+        if energies[k] >= enough and energies[k] > ratio * energies[k - window]:
+            return k
+    return None
 
 
 def _fingerprint(skeleton, effectors) -> bytes:

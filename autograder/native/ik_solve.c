@@ -508,17 +508,33 @@ static void record(Record *rec, const double *z, int n, double energy, double fl
     rec->recorded++;
 }
 
+/* When to give a start up for the next one (stall_window = 0: never, as the Python solvers):
+ * after an iteration that leaves E >= enough and above stall_ratio times E stall_window
+ * iterations before, i.e. it is settling on a KKT point with E > 0 (a limit-pinned local
+ * minimum: on reachable targets the next start does better there). */
+typedef struct {
+    int window;
+    double ratio, enough;
+} Stall;
+
+#define STALL_WINDOW_MAX 32
+
 /* One start: solvers.gauss_newton or solvers._levenberg_marquardt_from. z (n) in: the start, out: the end.
  * Energies are recorded as min(E, floor) (the best of the earlier starts, as levenberg_marquardt does). */
 static double solve_from(Solver *s, int method, int iterations, double tolerance, double converged,
-                         double *z, Record *rec, double floor, long *iterations_done) {
+                         double *z, Record *rec, double floor, long *iterations_done, Stall stall) {
     Rig *rig = s->rig;
     int n = rig->n;
     project(rig, z, z);
     double energy = energy_at(rig, z, s->r);
     record(rec, z, n, energy, floor);
     double damping = -1.0;
+    double history[STALL_WINDOW_MAX + 1];        /* E of this start, ring buffer by iteration */
+    history[0] = energy;
     for (int it = 0; it < iterations; it++) {
+        if (stall.window > 0 && it >= stall.window && energy >= stall.enough &&
+            energy > stall.ratio * history[(it - stall.window) % (STALL_WINDOW_MAX + 1)])
+            break;
         jacobian(rig, z, s->J);
         for (int i = 0; i < n; i++) {
             double acc = 0.0;
@@ -553,6 +569,7 @@ static double solve_from(Solver *s, int method, int iterations, double tolerance
             }
             if (sigma == 0) {
                 record(rec, z, n, energy, floor);      /* z unchanged: project(z + 0 dz) = z */
+                history[(it + 1) % (STALL_WINDOW_MAX + 1)] = energy;
                 continue;
             }
         }
@@ -560,6 +577,7 @@ static double solve_from(Solver *s, int method, int iterations, double tolerance
         memcpy(s->r, s->trial_r, rig->rows * sizeof(double));
         energy = trial_energy;
         record(rec, z, n, energy, floor);
+        history[(it + 1) % (STALL_WINDOW_MAX + 1)] = energy;
     }
     return energy;
 }
@@ -570,22 +588,28 @@ long ik_workspace_doubles(int m, int k) {
     return 36L * m + 4 * rows + rows * n + 7 * n + p * q + 3 * q + 2 * q * q + p + 16;
 }
 
-/* The whole solve. Returns 0, or -1 when the workspace could not be had.
+/* The whole solve. Returns 0; -1: no memory for the workspace, -2: stall_window out of range,
+ * -3: a target is not finite, -4: a start point is not finite.
  *
  * starts x n start points (the first is z0; each is projected); method GAUSS_NEWTON or
  * LEVENBERG_MARQUARDT; per start at most `iterations`, stopping at E < converged or a
  * KKT point (projected gradient norm < tolerance); after a start whose E < enough, no
- * more starts. z_out: the best end. energies/seconds (capacity): E after each iteration
+ * more starts; a start that stalls above enough (Stall, stall_window in 1..32, 0: off) is
+ * given up for the next. z_out: the best end. energies/seconds (capacity): E after each iteration
  * of every start run, one after another, as the best so far (solvers.levenberg_marquardt);
  * iterates (capacity x n) the angles there, or NULL. info[INFO_SIZE]: recorded, starts
  * run, the best start, iterations, FK evaluations. */
 int ik_solve(int m, const int *order, const int *parent, const double *rest, const double *length,
              const double *lower, const double *upper, int k, const int *effector,
              const double *targets, int method, int iterations, double tolerance,
-             double converged, double enough, int max_halvings, int starts,
+             double converged, double enough, int stall_window, double stall_ratio,
+             int max_halvings, int starts,
              const double *start_points, double *z_out, int capacity, double *energies,
              double *seconds, double *iterates, long *info) {
     Record rec = {energies, seconds, iterates, capacity, 0, {0, 0}};
+    if (stall_window < 0 || stall_window > STALL_WINDOW_MAX) return -2;
+    for (int i = 0; i < 3 * k; i++) if (!isfinite(targets[i])) return -3;
+    for (long i = 0; i < 3L * m * starts; i++) if (!isfinite(start_points[i])) return -4;
     clock_gettime(CLOCK_MONOTONIC, &rec.begin);
     int n = 3 * m, rows = 3 * k;
     int p = n > rows ? n : rows, q = n < rows ? n : rows;
@@ -630,8 +654,10 @@ int ik_solve(int m, const int *order, const int *parent, const double *rest, con
     int best_start = 0, run = 0;
     for (; run < starts; run++) {
         memcpy(z, start_points + (size_t)run * n, n * sizeof(double));
+        /* the last start is never given up */
+        Stall stall = {run + 1 < starts ? stall_window : 0, stall_ratio, enough};
         double energy = solve_from(&s, method, iterations, tolerance, converged, z, &rec,
-                                   run == 0 ? INFINITY : best_energy, &iterations_done);
+                                   run == 0 ? INFINITY : best_energy, &iterations_done, stall);
         if (run == 0 || energy < best_energy) {
             best_energy = energy;
             best_start = run;
@@ -648,4 +674,32 @@ int ik_solve(int m, const int *order, const int *parent, const double *rest, con
     free(memory);
     free(integers);
     return 0;
+}
+
+/* ik_solve's arguments in one struct, so that a caller (ctypes) passes one pointer: converting
+ * two dozen arguments on every call cost more than solving the robot arm. Same meanings. */
+typedef struct {
+    int m;
+    const int *order, *parent;
+    const double *rest, *length, *lower, *upper;
+    int k;
+    const int *effector;
+    const double *targets;
+    int method, iterations;
+    double tolerance, converged, enough;
+    int stall_window;
+    double stall_ratio;
+    int max_halvings, starts;
+    const double *start_points;
+    double *z_out;
+    int capacity;
+    double *energies, *seconds, *iterates;
+    long *info;
+} IKCall;
+
+int ik_solve_call(const IKCall *c) {
+    return ik_solve(c->m, c->order, c->parent, c->rest, c->length, c->lower, c->upper, c->k, c->effector,
+                    c->targets, c->method, c->iterations, c->tolerance, c->converged, c->enough,
+                    c->stall_window, c->stall_ratio, c->max_halvings, c->starts, c->start_points,
+                    c->z_out, c->capacity, c->energies, c->seconds, c->iterates, c->info);
 }

@@ -68,17 +68,30 @@ def _build(cc: str) -> Path:
     return target
 
 
+class IKCall(ctypes.Structure):
+    """ik_solve's arguments as one struct (ik_solve.c's IKCall): one pointer crosses per call."""
+    _fields_ = [(name, kind) for kind, names in (
+        (ctypes.c_int, "m"), (ctypes.c_void_p, "order parent rest length lower upper"), (ctypes.c_int, "k"),
+        (ctypes.c_void_p, "effector targets"), (ctypes.c_int, "method iterations"),
+        (ctypes.c_double, "tolerance converged enough"), (ctypes.c_int, "stall_window"),
+        (ctypes.c_double, "stall_ratio"), (ctypes.c_int, "max_halvings starts"),
+        (ctypes.c_void_p, "start_points z_out"), (ctypes.c_int, "capacity"),
+        (ctypes.c_void_p, "energies seconds iterates info")) for name in names.split()]
+
+
 def _declare(library):
-    int_p, double_p, long_p = (ctypes.POINTER(ctypes.c_int), ctypes.POINTER(ctypes.c_double),
-                               ctypes.POINTER(ctypes.c_long))
-    c_int, c_double = ctypes.c_int, ctypes.c_double
+    """ik_solve's signature (pointers are passed as addresses: numpy's ``array.ctypes.data``)."""
+    pointer, c_int, c_double = ctypes.c_void_p, ctypes.c_int, ctypes.c_double
     library.ik_solve.restype = c_int
     library.ik_solve.argtypes = [
-        c_int, int_p, int_p, double_p, double_p,          # m, order, parent, rest, length
-        double_p, double_p, c_int, int_p, double_p,       # lower, upper, k, effector, targets
+        c_int, pointer, pointer, pointer, pointer,        # m, order, parent, rest, length
+        pointer, pointer, c_int, pointer, pointer,        # lower, upper, k, effector, targets
         c_int, c_int, c_double, c_double, c_double,       # method, iterations, tolerance, converged, enough
-        c_int, c_int, double_p, double_p, c_int,          # max_halvings, starts, start_points, z_out, capacity
-        double_p, double_p, double_p, long_p]             # energies, seconds, iterates, info
+        c_int, c_double,                                  # stall_window, stall_ratio
+        c_int, c_int, pointer, pointer, c_int,            # max_halvings, starts, start_points, z_out, capacity
+        pointer, pointer, pointer, pointer]               # energies, seconds, iterates, info
+    library.ik_solve_call.restype = c_int
+    library.ik_solve_call.argtypes = [ctypes.POINTER(IKCall)]
     library.ik_workspace_doubles.restype = ctypes.c_long
     library.ik_workspace_doubles.argtypes = [c_int, c_int]
     return library
