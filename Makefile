@@ -63,8 +63,14 @@ release: $(STAMP)
 grade: $(STAMP)
 	$(BIN)/python -m autograder grade $(SUBMISSIONS) --out $(or $(OUT),grades) --workers 2
 
-## bench: every benchmark with its target in one run (one table, build/bench/bench.json; ~10 min)
-bench: $(STAMP)
+BENCH_STAMP := $(VENV)/.bench-stamp
+$(BENCH_STAMP): pyproject.toml $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
+	touch $(BENCH_STAMP)
+
+## bench: every benchmark with its target in one run (one table, build/bench/bench.json; ~10 min);
+## installs the bench extra first (Robotics Toolbox, Pinocchio: the peers of bench_peers.py)
+bench: $(BENCH_STAMP)
 	bash .ci/system-packages.sh
 	$(BIN)/python tests/benchmarks/run_all.py
 

@@ -26,3 +26,5 @@ dependencies:
   - pyyaml>=6,<7
   - pip:
       - -e .
+# bench extra (the peers `make bench` compares with; optional, not installed here):
+#   pip install -e '.[bench]'   # roboticstoolbox-python>=1.5,<2, pin>=4.1,<5

@@ -320,15 +320,24 @@ def compare_solvers(rig, targets, iterations: int = 100, z0=None, plot: bool = T
     Returns
     -------
     list of Run: PGD, Gauss-Newton, Levenberg-Marquardt, IPOPT. Also prints
-    a table: final energy, iterations to E < 1e-10 and wall time.
+    a table: final energy, iterations to E < 1e-10 and wall time. Gauss-Newton
+    and Levenberg-Marquardt run compiled (``autograder.native``: the same
+    iterates as ``gauss_newton`` and ``levenberg_marquardt``, without Python
+    in the loop), or these very functions where no C compiler is found.
     """
     effectors = rig.ik_constraints if effectors is None else effectors
     if not np.asarray(effectors).size:
         raise ValueError(f"compare_solvers: rig {rig.name!r} has no IK effectors: pass effectors")
     problem = IKProblem(rig.skeleton, effectors, targets)
     z0 = np.zeros(3 * len(rig.skeleton)) if z0 is None else np.asarray(z0, dtype=float)
-    runs = [gradient_descent(problem, iterations, z0), gauss_newton(problem, iterations, z0),
-            levenberg_marquardt(problem, iterations, z0, starts=starts),
+    # Gauss-Newton and Levenberg-Marquardt in one compiled call each (autograder.native: the
+    # same iterates as gauss_newton and levenberg_marquardt here, tested; these when no compiler)
+    from . import native
+
+    compiled = native.prepared(rig.skeleton, effectors)
+    runs = [gradient_descent(problem, iterations, z0),
+            compiled.solve(problem.targets, z0, method="GN", iterations=iterations),
+            compiled.solve(problem.targets, z0, method="LM", iterations=iterations, starts=starts),
             ipopt(problem, z0, starts=starts)]
     print(f"{'solver':44s} {'energy':>12s} {'iterations to E<1e-10':>22s} {'seconds':>8s}")
     for run in runs:

@@ -45,3 +45,17 @@ def test_environment_is_conda_forge_python_311_and_installs_the_repo_with_pip():
     assert env["channels"] == ["conda-forge"]
     assert "python=3.11" in conda
     assert pip == [{"pip": ["-e ."]}]
+
+
+def test_environment_names_every_other_extra_in_a_comment_with_its_pip_command():
+    # extras beyond runtime and test (bench: the peers of `make bench`) are optional and
+    # pip-only; environment.yml must still say how to get them, with the same ranges
+    extras = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["optional-dependencies"]
+    text = (REPO / "environment.yml").read_text()
+    comments = " ".join(line for line in text.splitlines() if line.lstrip().startswith("#"))
+    for extra, requirements in extras.items():
+        if extra == "test":
+            continue
+        assert f"pip install -e '.[{extra}]'" in comments, extra
+        for requirement in requirements:
+            assert requirement.replace(" ", "") in comments.replace(" ", ""), requirement

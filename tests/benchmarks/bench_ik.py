@@ -10,20 +10,24 @@ build/bench/ik.json. Rows (format in bench_rows.py):
    iterations and wall time until the energy E < 1e-10, or '-' with the
    final E. Targets are the tips of a seeded random pose within the limits
    (so E = 0 is reachable); the effectors are the rig's ik_constraints, or
-   its leaf bones when it has none. PGD, GN and LM run on
+   its leaf bones when it has none. GN and LM "(compiled)" are
+   ``autograder.native``: the whole solve in one compiled call (prepared
+   once per rig, timed on its own row); GN and LM also on the plain
+   ``IKProblem`` for comparison (as many iterations as the compiled solve,
+   whose steps are the same, tested). PGD runs on
    ``autograder.compiled_ik.CompiledIKProblem`` (CasADi-compiled residual
-   and Jacobian; built once per rig, the build timed on its own row); GN
-   and LM also on the plain ``IKProblem`` for comparison (as many
-   iterations as on the compiled problem, whose steps are the same). PGD
-   runs up to 20000 iterations or 5 s. IPOPT's time
-   includes building its symbolic problem, as a user of it pays it;
+   and Jacobian, build timed on its own row), up to 20000 iterations or
+   5 s. IPOPT's time includes building its symbolic problem, as a user of
+   it pays it;
 2. the lamps: the best solver from rest to E < 1e-10 (target <= 5 ms);
 3. the warm-start step on the hand: from the solved pose of the
    workbook's hand-reachable scene, one target moved by 1 cm, five
-   iterations (target <= 2 ms with Levenberg-Marquardt, the solver of the
-   drag-to-IK demo; PGD is quicker per step but hardly lowers E in five).
+   iterations (target <= 0.3 ms CPU with the compiled Levenberg-Marquardt,
+   the solver of the drag-to-IK demo; PGD hardly lowers E in five).
 
-Times are the least of a few repeats (PGD and IPOPT: one run).
+Times are the least of a few repeats (PGD and IPOPT: one run); the warm
+start's are CPU times of this thread (``time.thread_time``: the kernel side,
+without the widgets).
 """
 import argparse
 import os
@@ -39,6 +43,7 @@ REPO = HERE.parents[1]
 sys.path[:0] = [str(HERE), str(REPO)]
 
 import kinlib  # noqa: E402
+from autograder import native  # noqa: E402
 from autograder import reference as R  # noqa: E402
 from autograder.compiled_ik import CompiledIKProblem  # noqa: E402
 from autograder.solvers import (IKProblem, gauss_newton, gradient_descent, ipopt,  # noqa: E402
@@ -52,7 +57,7 @@ COURSE_RIGS = ("robot-arm", "ikea-lamp", "chimpanzee-hand")
 LAMPS = ("desk-lamp", "ikea-lamp")
 SOLVED = 1e-10             # "reached": E below this
 LAMP_TARGET_MS = 5.0
-WARM_START_TARGET_MS = 2.0
+WARM_START_TARGET_MS = 0.3
 WARM_START_ITERATIONS = 5
 DRAG = 0.01                # 1 cm, the rigs being in metres
 DRAG_SOLVER = "LM (compiled)"   # the target's solver: LM follows a drag (PGD hardly moves in 5 steps)
@@ -107,6 +112,9 @@ def solver_rows(label, rig, quick, seed=0):
     start = time.perf_counter()
     compiled = CompiledIKProblem(skeleton, b, targets)
     build = time.perf_counter() - start
+    start = time.perf_counter()
+    one_call = native.NativeIK(skeleton, b)
+    prepare = time.perf_counter() - start
     plain = IKProblem(skeleton, b, targets)
     repeat = 1 if quick else 3
     iterations = 20 if quick else 200
@@ -116,17 +124,20 @@ def solver_rows(label, rig, quick, seed=0):
         return lambda: method(plain, needed.get(solver, iterations), rest)
 
     solves = {
-        "PGD (compiled)": lambda: descend_until_solved(compiled, rest, 100 if quick else 20000,
+        "PGD (CasADi)": lambda: descend_until_solved(compiled, rest, 100 if quick else 20000,
                                                        1 if quick else 5),
-        "GN (compiled)": lambda: gauss_newton(compiled, iterations, rest),
-        "LM (compiled)": lambda: levenberg_marquardt(compiled, iterations, rest),
+        "GN (compiled)": lambda: one_call.solve(targets, rest, method="GN", iterations=iterations),
+        "LM (compiled)": lambda: one_call.solve(targets, rest, method="LM", iterations=iterations),
         "GN (IKProblem)": plain_run("GN", gauss_newton),
         "LM (IKProblem)": plain_run("LM", levenberg_marquardt),
         "IPOPT": lambda: ipopt(plain, rest),
     }
     group = f"IK {label}"
     rows = [row(group, f"{label} ({len(skeleton)} bones, effectors {list(map(int, b))}):"
-                       " CasADi build of the compiled problem", 1e3 * build, "ms")]
+                       " CasADi build of the compiled problem (PGD's)", 1e3 * build, "ms"),
+            row(group, f"{label}: NativeIK prepared (GN and LM compiled; the C library built once"
+                       " before, cached)", 1e3 * prepare, "ms",
+                note="compiled" if one_call.native else f"Python fallback: {native.library.why_not()}")]
     results = {}
     for solver, solve in solves.items():
         run = best_run(solve, 1 if solver.startswith(("PGD", "IPOPT")) else repeat)
@@ -154,31 +165,40 @@ def warm_start_rows(quick):
     rig = kinlib.bundled_rig("hand")
     solved = np.array(scene["optimum_angles"], dtype=float)
     targets = np.array(scene["targets"], dtype=float).reshape(-1, 3)
-    compiled = CompiledIKProblem(rig.skeleton, scene["effectors"], targets)   # built once
+    casadi = CompiledIKProblem(rig.skeleton, scene["effectors"], targets)   # built once
+    solver = native.prepared(rig.skeleton, scene["effectors"])             # prepared once
     rows = []
-    cases = (("LM (compiled)", levenberg_marquardt, True), ("GN (compiled)", gauss_newton, True),
-             ("PGD (compiled)", gradient_descent, True), ("LM (IKProblem)", levenberg_marquardt, False),
-             ("PGD (IKProblem)", gradient_descent, False))
-    for solver, method, fast in cases:
+    cases = (("LM (compiled)", lambda moved: solver.solve(moved, solved, method="LM",
+                                                         iterations=WARM_START_ITERATIONS), True),
+             ("GN (compiled)", lambda moved: solver.solve(moved, solved, method="GN",
+                                                         iterations=WARM_START_ITERATIONS), True),
+             ("LM (CasADi)", lambda moved: levenberg_marquardt(casadi.moved_to(moved), WARM_START_ITERATIONS,
+                                                               solved), True),
+             ("PGD (CasADi)", lambda moved: gradient_descent(casadi.moved_to(moved), WARM_START_ITERATIONS,
+                                                             solved), True),
+             ("LM (IKProblem)", lambda moved: levenberg_marquardt(
+                 IKProblem(rig.skeleton, scene["effectors"], moved), WARM_START_ITERATIONS, solved), False),
+             ("PGD (IKProblem)", lambda moved: gradient_descent(
+                 IKProblem(rig.skeleton, scene["effectors"], moved), WARM_START_ITERATIONS, solved), False))
+    for solver_name, step, fast in cases:
         times, before, after = [], [], []
         for effector in range(len(targets)):            # drag each target in turn, 1 cm along x
             moved = targets.copy()
             moved[effector, 0] += DRAG
-            for _ in range(1 if quick or not fast else 5):
-                start = time.perf_counter()
-                problem = compiled.moved_to(moved) if fast else IKProblem(rig.skeleton,
-                                                                          scene["effectors"], moved)
-                run = method(problem, WARM_START_ITERATIONS, solved)
-                times.append((effector, time.perf_counter() - start))
+            for _ in range(1 if quick or not fast else 20):
+                start = time.thread_time()
+                run = step(moved)
+                times.append((effector, time.thread_time() - start))
             before.append(run.energies[0])
             after.append(run.energy)
         per_target = [min(t for e, t in times if e == effector) for effector in range(len(targets))]
         ms = 1e3 * float(np.median(per_target))
         target = met = None
-        if solver == DRAG_SOLVER:
+        if solver_name == DRAG_SOLVER:
             target, met = f"<= {WARM_START_TARGET_MS:g} ms", ms <= WARM_START_TARGET_MS
-        rows.append(row("IK warm start", f"hand, 1 cm drag, {WARM_START_ITERATIONS} iterations: {solver}",
-                        ms, "ms", target, met, note=f"E {np.median(before):.1e} -> {np.median(after):.1e}",
+        rows.append(row("IK warm start", f"hand, 1 cm drag, {WARM_START_ITERATIONS} iterations: {solver_name}"
+                        " (CPU)", ms, "ms", target, met,
+                        note=f"E {np.median(before):.1e} -> {np.median(after):.1e}",
                         energy_before=float(np.median(before)), energy_after=float(np.median(after))))
     return rows
 

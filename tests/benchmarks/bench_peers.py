@@ -211,7 +211,9 @@ def timed(solve, targets, skeleton, b):
     """(median CPU ms, success fraction, median iterations) of ``solve(target) -> (z, iterations)``.
 
     Only the solve is timed; success (E < 1e-10 by our FK at the angles z) is checked after.
+    One untimed warm-up solve first (first-call costs: caches, our random starts).
     """
+    solve(targets[0])
     cpu, ok, iterations = [], 0, []
     for target in targets:
         start = time.thread_time()
@@ -270,7 +272,7 @@ def rig_rows(name, count):
         if name == "hand" and method == "LM":
             rows[-1].update(target=f"<= {HAND_TARGET_MS:g} ms", met=bool(ms <= HAND_TARGET_MS))
         if method == "LM":
-            rows.append(row(group, "ours LM: success (100 reachable targets, from rest)", 100 * success, "%",
+            rows.append(row(group, f"ours LM: success ({count} reachable targets, from rest)", 100 * success, "%",
                             "= 100 %", success == 1.0))
 
     if rtb is not None:
