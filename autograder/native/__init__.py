@@ -17,7 +17,9 @@ One line for a caller (the lecture page's drag and race)::
     run.angles, run.energy, run.energies, run.seconds     # a solvers.Run
 
 ``solve`` keeps the prepared skeleton (``NativeIK``) per (skeleton, effectors),
-so moving the targets costs nothing more than the solve.
+so moving the targets costs nothing more than the solve. A ``NativeIK`` reuses
+its buffers: one solve at a time on it (widget callbacks run one after
+another in the kernel, which is all the lecture page needs).
 
 Why C and ctypes (and not numba or CasADi's generated code): one small C file
 is generic over every skeleton (the tree comes as arrays), is built once in
