@@ -279,3 +279,19 @@ def test_the_multi_start_policy_solves_every_reachable_target_of_the_hand(compil
         problem.targets = R.transformed_tips(R.copy_skeleton_at(rig.skeleton, random_pose(rng, rig.skeleton)), b)
         run = solver.solve(problem.targets, iterations=100, converged=1e-10, enough=1e-10, **native.MULTI_START)
         assert problem.energy(run.angles) < 1e-10
+
+
+def test_compare_solvers_races_the_compiled_gauss_newton_and_levenberg_marquardt(compiled_library):
+    import matplotlib
+    matplotlib.use("Agg")
+    rig = kinlib.bundled_rig("desk-lamp")
+    b = rig.ik_constraints
+    targets = reachable(rig.skeleton, b, 0)
+    runs = solvers.compare_solvers(rig, targets, iterations=30, plot=False, starts=4)
+    assert [run.solver for run in runs[1:3]] == ["Gauss-Newton (compiled)", "Levenberg-Marquardt (compiled)"]
+    problem = solvers.IKProblem(rig.skeleton, b, targets)
+    z0 = np.zeros(3 * len(rig.skeleton))
+    for run, python in ((runs[1], solvers.gauss_newton(problem, 30, z0)),
+                        (runs[2], solvers.levenberg_marquardt(problem, 30, z0, starts=4))):
+        assert np.abs(run.angles - python.angles).max() <= SAME * max(1.0, np.abs(python.angles).max())
+        assert len(run.energies) == len(run.seconds) == len(python.energies)

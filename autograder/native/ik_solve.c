@@ -22,14 +22,16 @@
  * Transforms are kept as 3x4 row-major affine matrices (the last row of a
  * rigid 4x4 is 0 0 0 1).
  *
- * The least-squares steps are solved with the singular value decomposition
- * of the free columns of J (Householder QR with column pivoting, then
- * one-sided Jacobi on R^T),
- * which gives numpy.linalg.lstsq's answers to rounding: the least-norm
- * Gauss-Newton step with lstsq's cutoff (singular values at or below
- * eps * max(rows, columns) * the largest count as zero), and the damped step
- * min ||J dz + r||^2 + damping ||dz||^2, which lstsq solves on the stacked
- * matrix [J; sqrt(damping) I] whose singular values are sqrt(s^2 + damping).
+ * The least-squares steps give numpy.linalg.lstsq's answers to rounding,
+ * starting from the Householder QR (with column pivoting) of the free
+ * columns of J or of their transpose:
+ * - Gauss-Newton, the least-norm step: the singular value decomposition
+ *   (one-sided Jacobi on R^T) with lstsq's cutoff (singular values at or
+ *   below eps * max(rows, columns) * the largest count as zero);
+ * - Levenberg-Marquardt, min ||J dz + r||^2 + damping ||dz||^2, which lstsq
+ *   solves on the stacked matrix [J; sqrt(damping) I]: the QR of the small
+ *   [R; sqrt(damping) I] (damped_by_qr), the SVD only if the damping is so
+ *   small that lstsq's cutoff could apply.
  *
  * Deterministic: no threads, no randomness (random starts come from the
  * caller), compiled without -ffast-math and with -ffp-contract=off.
