@@ -295,3 +295,19 @@ def test_compare_solvers_races_the_compiled_gauss_newton_and_levenberg_marquardt
                         (runs[2], solvers.levenberg_marquardt(problem, 30, z0, starts=4))):
         assert np.abs(run.angles - python.angles).max() <= SAME * max(1.0, np.abs(python.angles).max())
         assert len(run.energies) == len(run.seconds) == len(python.energies)
+
+
+def test_the_drop_ins_take_an_ik_problem_like_the_python_solvers(compiled_library):
+    scene = next(s for s in kinlib.ik_scenes() if s["name"] == "hand-reachable")
+    rig = kinlib.bundled_rig("hand")
+    moved = np.array(scene["targets"], dtype=float).reshape(-1, 3)
+    moved[2, 0] += 0.01                                      # a 1 cm drag from the solved pose
+    problem = CompiledIKProblem(rig.skeleton, scene["effectors"], moved)
+    shown = np.array(scene["optimum_angles"], dtype=float)
+    for fast, slow in ((native.gauss_newton, solvers.gauss_newton),
+                       (native.levenberg_marquardt, solvers.levenberg_marquardt)):
+        compiled, python = fast(problem, 5, shown), slow(solvers.IKProblem(rig.skeleton, scene["effectors"], moved),
+                                                         5, shown)
+        assert compiled.native and len(compiled.energies) == len(python.energies)
+        assert np.abs(compiled.angles - python.angles).max() <= SAME * max(1.0, np.abs(python.angles).max())
+        assert compiled.energy < compiled.energies[0]

@@ -16,6 +16,12 @@ One line for a caller (the lecture page's drag and race)::
     run = solve(rig.skeleton, effectors, targets, z0, method="LM", iterations=5)
     run.angles, run.energy, run.energies, run.seconds     # a solvers.Run
 
+or, where the code already holds an ``IKProblem``, the drop-ins
+``native.gauss_newton(problem, iterations, z0)`` and
+``native.levenberg_marquardt(problem, iterations, z0, starts=...)`` with the
+signatures of the solvers in ``autograder.solvers`` (ik_tab's SOLVERS can
+take them as they are).
+
 ``solve`` keeps the prepared skeleton (``NativeIK``) per (skeleton, effectors),
 so moving the targets costs nothing more than the solve. A ``NativeIK`` reuses
 its buffers: one solve at a time on it (widget callbacks run one after
@@ -41,6 +47,7 @@ or two more starts when it stops at a limit-pinned KKT point
 from __future__ import annotations
 
 import ctypes
+import struct
 import time
 from dataclasses import dataclass
 
@@ -288,12 +295,13 @@ def _stalled(energies, window, ratio, enough):
 
 
 def _fingerprint(skeleton, effectors) -> bytes:
+    """What a NativeIK depends on: effectors, parents, lengths, rest frames, limits (not the angles)."""
     parts = [np.asarray(effectors, dtype=np.int64).tobytes()]
     for bone in skeleton:
-        parts.append(np.array([bone.parent_index, bone.length], dtype=float).tobytes())
-        parts.append(np.asarray(bone.rest_T, dtype=float).tobytes())
-        parts.append(np.asarray(bone.xzx_min, dtype=float).tobytes())
-        parts.append(np.asarray(bone.xzx_max, dtype=float).tobytes())
+        parts += (struct.pack("<qd", bone.parent_index, bone.length),
+                  np.asarray(bone.rest_T, dtype=float).tobytes(),
+                  np.asarray(bone.xzx_min, dtype=float).tobytes(),
+                  np.asarray(bone.xzx_max, dtype=float).tobytes())
     return b"".join(parts)
 
 
@@ -311,6 +319,29 @@ def solve(skeleton, effectors, targets, z0=None, **options) -> NativeRun:
     """``prepared(skeleton, effectors).solve(targets, z0, **options)``: one IK solve in one line.
 
     See ``NativeIK.solve`` for the options (method "LM" or "GN", iterations,
-    starts, seed, tolerance, converged, enough, record_iterates).
+    starts, seed, tolerance, converged, enough, stall_window, stall_ratio,
+    record_iterates).
     """
     return prepared(skeleton, effectors).solve(targets, z0, **options)
+
+
+def gauss_newton(problem, iterations: int, z0, *, tolerance: float = 1e-13) -> NativeRun:
+    """Drop-in for ``solvers.gauss_newton(problem, iterations, z0)``, compiled.
+
+    ``problem`` is an ``IKProblem`` (or ``CompiledIKProblem``): its skeleton,
+    effectors ``b`` and ``targets`` are used. The same iterates, in one call.
+    """
+    return prepared(problem.skeleton, problem.b).solve(problem.targets, z0, method="GN",
+                                                        iterations=iterations, tolerance=tolerance)
+
+
+def levenberg_marquardt(problem, iterations: int, z0, *, starts: int = 1, seed: int = 0,
+                        tolerance: float = 1e-13) -> NativeRun:
+    """Drop-in for ``solvers.levenberg_marquardt(problem, iterations, z0, starts=, seed=)``, compiled.
+
+    The drag-to-IK step of the lecture page in one line:
+    ``levenberg_marquardt(problem, iterations, angles_shown)``.
+    """
+    return prepared(problem.skeleton, problem.b).solve(problem.targets, z0, method="LM",
+                                                        iterations=iterations, starts=starts, seed=seed,
+                                                        tolerance=tolerance)
