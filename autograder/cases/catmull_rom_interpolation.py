@@ -1,4 +1,33 @@
-"""Cases for catmull_rom_interpolation: interior, at keys, outside, few keys, errors."""
+"""Cases for catmull_rom_interpolation: interior, at keys, outside, few keys, errors.
+
+Each branch of the spec (the docstring of kinlib/assignment/
+catmull_rom_interpolation.py), the wrong branch most likely next to it, and
+the case that tells the two apart. The robot arm's animations loop (first key
+= last key), so the cases that decide between "the first key" and "the last
+key" use UNEVEN: five keys at uneven times from t_0 = -1 (not 0), whose first
+and last values differ in every angle and whose middle keys are not on a line.
+
+| branch | plausible wrong neighbour | separated by |
+|---|---|---|
+| no keys: ValueError | index error, or zeros | no-keys |
+| times not strictly increasing: ValueError | only decreasing times rejected (``< 0``) | times-repeated |
+| | not checked at all | times-not-increasing, times-repeated |
+| one key: its value | the t ≤ t_0 / t ≥ t_last branches indexing a second key | one-key, one-key-before-it |
+| t ≤ t_0 gives p_0 | p_last (first/last swapped), extrapolating the first cubic, wrapping | before-the-first-key-uneven, just-before-the-first-key |
+| t = t_0 exactly | (p_0 either way: ``<`` and ``<=`` agree, the cubic gives p_0 at s = 0) | at-the-first-key |
+| t ≥ t_last gives p_last | **p_0 (issue 18)**, extrapolating the last cubic, wrapping modulo the duration | at-the-last-key-uneven, just-after-the-last-key, long-after-the-last-key |
+| t = t_last exactly | ``t > t_last`` (falls into a segment that does not exist), p_0 | at-the-last-key-uneven, at-the-last-key |
+| segment t_i ≤ t < t_{i+1} | the next or previous segment (searchsorted without -1, ``i ± 1``) | uneven-interior-segment, three-keys-second-segment |
+| s = (t - t_i) / h | s = t / h (assumes t_0 = 0), h not divided | uneven-first-segment (t_0 = -1), three-keys-first-segment |
+| just inside the key range | clamping one step early (``t >= t_{last-1}``) | just-after-the-first-key, just-before-the-last-key |
+| interior tangent (p_{i+1} - p_{i-1}) / (t_{i+1} - t_{i-1}) | uniform-time tangent (p_{i+1} - p_{i-1}) / 2, the mean of the two slopes | uneven-interior-segment, linear-motion-uneven-times |
+| one-sided tangent m_0 | zero end tangent, the central formula reaching for p_{-1} (the last key) | uneven-first-segment, robot-arm-first-segment |
+| one-sided tangent m_last | zero end tangent, reaching for p_{last+1} | uneven-last-segment, robot-arm-last-segment |
+| tangents scaled by h | tangents not scaled by h | two-keys-linear (h = 2), uneven-* |
+| 2 keys: both tangents one-sided (a line) | zero tangents (a smoothstep) | two-keys-linear, two-keys-offset |
+| 3 keys: one interior tangent | end tangents taken as central | three-keys-first-segment, three-keys-second-segment |
+| exactly at an interior key | the previous segment's cubic at s = 1 (the same value) | robot-arm-at-a-key, three-keys-at-the-middle-key |
+"""
 import numpy as np
 
 from autograder import reference as R
@@ -54,10 +83,61 @@ def cases(rng):
         keys = _random_keys(rng, int(rng.integers(4, 8)))
         t = rng.uniform(keys[0][0], keys[-1][0])
         result.append(_case(f"random-keys-{k}", keys, t, "random keys at uneven times", visible=False))
+    result += _uneven_cases()
     result.append(Case(id="catmull_rom_interpolation/no-keys", function="catmull_rom_interpolation",
                        args=([], 0.0), check=raises("ValueError"), note="no keys: ValueError"))
     result.append(Case(id="catmull_rom_interpolation/times-not-increasing",
                        function="catmull_rom_interpolation",
                        args=([(0.0, np.zeros(3)), (2.0, np.ones(3)), (1.0, np.zeros(3))], 0.5),
                        check=raises("ValueError"), note="key times not increasing: ValueError"))
+    result.append(Case(id="catmull_rom_interpolation/times-repeated",
+                       function="catmull_rom_interpolation",
+                       args=([(0.0, np.zeros(3)), (1.0, np.ones(3)), (1.0, np.full(3, 2.0)),
+                              (2.0, np.zeros(3))], 0.5),
+                       check=raises("ValueError"),
+                       note="two keys at the same time (not strictly increasing): ValueError"))
     return result
+
+
+# Five keys at uneven times, t_0 = -1 (not 0); first and last values differ in
+# every angle, and no three consecutive keys lie on a line.
+UNEVEN = [(-1.0, [10.0, -40.0, 25.0]), (0.2, [70.0, 20.0, -35.0]), (0.5, [-15.0, 95.0, 60.0]),
+          (2.0, [40.0, -10.0, 5.0]), (2.7, [-60.0, 30.0, 150.0])]
+THREE = [(0.5, [10.0, -40.0, 25.0]), (1.1, [70.0, 20.0, -35.0]), (3.0, [-15.0, 95.0, 60.0])]
+JUST = 1e-3   # s: "just inside/outside" a key; a slope of ~100°/s moves ~0.1° (tolerance ~1e-7°)
+
+
+def _keys(pairs):
+    return [(float(t), np.array(p, dtype=float)) for t, p in pairs]
+
+
+def _uneven_cases():
+    uneven, three = _keys(UNEVEN), _keys(THREE)
+    t0, t_last = uneven[0][0], uneven[-1][0]
+    return [
+        _case("uneven-first-segment", uneven, -0.4,
+              "first segment, t_0 = -1: one-sided tangent at the first key, central at the second"),
+        _case("uneven-interior-segment", uneven, 1.1,
+              "a middle segment of uneven length: tangents divide by t_{i+1} - t_{i-1}"),
+        _case("uneven-last-segment", uneven, 2.3, "last segment: one-sided tangent at the last key"),
+        _case("at-the-first-key", uneven, t0, "exactly at t_0: the first key's value"),
+        _case("just-after-the-first-key", uneven, t0 + JUST, "just inside the key range, at its start"),
+        _case("just-before-the-first-key", uneven, t0 - JUST,
+              "just before t_0: the first key's value (not extrapolated)"),
+        _case("before-the-first-key-uneven", uneven, t0 - 4.0,
+              "well before t_0: the first key's value, not the last's"),
+        _case("at-the-last-key-uneven", uneven, t_last,
+              "exactly at t_last: the last key's value (first and last differ here)"),
+        _case("just-before-the-last-key", uneven, t_last - JUST, "just inside the key range, at its end"),
+        _case("just-after-the-last-key", uneven, t_last + JUST,
+              "just after t_last: the last key's value (not extrapolated, not wrapped)"),
+        _case("long-after-the-last-key", uneven, t_last + 2.5 * (t_last - t0),
+              "long after t_last: the last key's value (no looping: t % duration is the caller's)"),
+        _case("three-keys-first-segment", three, 0.8, "three keys: first segment"),
+        _case("three-keys-second-segment", three, 2.2, "three keys: second segment"),
+        _case("three-keys-at-the-middle-key", three, 1.1, "three keys: exactly at the middle one"),
+        _case("two-keys-offset", _keys([(0.25, [-30.0, 10.0, 80.0]), (1.75, [45.0, -50.0, 20.0])]), 1.3,
+              "two keys from t = 0.25: a straight line between them"),
+        _case("one-key-before-it", _keys([(1.0, [10.0, -20.0, 30.0])]), -2.0,
+              "one key, t before it: its value"),
+    ]

@@ -1,9 +1,22 @@
-"""Cases for forward_kinematics: chains, trees, shuffled bone order, roots that move."""
+"""Cases for forward_kinematics: chains, trees, shuffled bone order, roots that move.
+
+Branches of the spec (kinlib/assignment/forward_kinematics.py), the wrong
+neighbour most likely next to each, and the case that separates them:
+
+| branch | plausible wrong neighbour | separated by |
+|---|---|---|
+| a root: T = rest_T E rest_T⁻¹ (its own angles apply) | a root's T = identity | single-root-bone-with-angles, robot-arm-keyframe-pose |
+| a child: T[p] @ rest_T E rest_T⁻¹ | local @ T[p] (wrong side), rest_T⁻¹ left out or on the wrong side | hand-random-pose, tentacle-random-pose |
+| a parent listed after its child | one pass in list order (the parent's T not yet known) | hand-random-pose-shuffled, tentacle-listed-tip-first |
+| a chain as long as the skeleton | a depth guard that stops one bone short (``>=`` for ``>``) | tentacle-listed-tip-first, single-root-bone-with-angles |
+| several roots | only bone 0 treated as a root | random-forest-* |
+| all angles zero: identities | (any of the above give identities too) | hand-rest (a sanity check, not a separator) |
+"""
 import numpy as np
 
 import kinlib
 from autograder import reference as R
-from kinlib.random_skeleton import random_skeleton
+from kinlib.random_skeleton import permute_bones, random_skeleton
 
 from .common import (Case, bone_label, bundled, close_to, course, course_rng, keyframe_pose, posed,
                      random_pose, scale_of, shuffled)
@@ -38,8 +51,11 @@ def cases(rng):
     result.append(_case("hand-random-pose-shuffled", shuffled(rng, hand_pose),
                         "the same hand, bones listed in a random order (parents after children)"))
     tentacle = bundled("tentacle")
-    result.append(_case("tentacle-random-pose", posed(tentacle.skeleton, random_pose(rng, tentacle.skeleton)),
-                        "a chain of 24 bones"))
+    tentacle_pose = posed(tentacle.skeleton, random_pose(rng, tentacle.skeleton))
+    result.append(_case("tentacle-random-pose", tentacle_pose, "a chain of 24 bones"))
+    result.append(_case("tentacle-listed-tip-first",
+                        permute_bones(tentacle_pose, np.arange(len(tentacle_pose))[::-1]),
+                        "the same chain listed from its tip to its root: every parent comes later"))
     for name in ("robot-arm", "ikea-lamp"):
         rig = course(name)
         if rig is not None:

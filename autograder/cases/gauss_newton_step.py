@@ -6,6 +6,18 @@ matrices are built with known singular values (0.2 to 3, condition ≤ 15), and
 exact zero columns for rank deficiency, so every sound method agrees to
 ~1e-13 · scale; the tolerance 1e-8 · scale is far above that and far below
 any wrong step.
+
+Branches of the spec (kinlib/assignment/gauss_newton_step.py), the wrong
+neighbour most likely next to each, and the case that separates them:
+
+| branch | plausible wrong neighbour | separated by |
+|---|---|---|
+| square, invertible J: -J⁻¹ r | +J⁻¹ r (sign), -J⁻ᵀ r | square, lamp |
+| tall J: least squares | solve() on a non-square J, (JJᵀ)⁻¹ | tall |
+| wide J: least norm | normal equations (singular), any other solution | wide |
+| rank deficient: least norm | a regularised or arbitrary solution | zero-columns, tall-rank-deficient |
+| r of the wrong length: ValueError | numpy's own error, or broadcasting | r-wrong-length |
+| J not 2-D: ValueError | numpy's LinAlgError (not naming J) | J-not-2d |
 """
 import numpy as np
 
@@ -61,4 +73,7 @@ def cases(rng):
         Case(id="gauss_newton_step/r-wrong-length", function="gauss_newton_step",
              args=(np.eye(3), np.zeros(4)), check=raises("ValueError"),
              note="r with 4 entries for a J with 3 rows raises ValueError"),
+        Case(id="gauss_newton_step/J-not-2d", function="gauss_newton_step",
+             args=(np.ones(3), np.ones(3)), check=raises("ValueError"), visible=False,
+             note="a 1-D J raises ValueError (numpy's own LinAlgError does not name J)"),
     ]

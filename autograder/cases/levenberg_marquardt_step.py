@@ -6,6 +6,18 @@ normal equations solved directly (np.linalg.solve) agree with the reference's
 stacked least squares to ~1e-12 · scale: both pass within 1e-8 · scale.
 Forgetting the transpose, damping λ·diag(JᵀJ) (Marquardt's scaling, not what
 is asked) or a sign error fail by O(1).
+
+Branches of the spec (kinlib/assignment/levenberg_marquardt_step.py), the
+wrong neighbour most likely next to each, and the case that separates them:
+
+| branch | plausible wrong neighbour | separated by |
+|---|---|---|
+| (JᵀJ + λI) dz = -Jᵀr | λ² or √λ for λ, +Jᵀr, J Jᵀ | tall-small-damping, wide, large-damping |
+| λI, not λ·diag(JᵀJ) | Marquardt's scaling | uneven-columns |
+| wide or rank-deficient J | (λ > 0 makes it solvable either way) | wide, zero-columns |
+| damping not > 0: ValueError | ``>= 0`` accepted | zero-damping |
+| damping not finite: ValueError | only the sign checked | infinite-damping |
+| r of the wrong length, J not 2-D: ValueError | numpy's own errors | r-wrong-length, J-not-2d |
 """
 import numpy as np
 
@@ -48,4 +60,10 @@ def cases(rng):
         Case(id="levenberg_marquardt_step/r-wrong-length", function="levenberg_marquardt_step",
              args=(np.eye(3), np.zeros(2), 1.0), check=raises("ValueError"), visible=False,
              note="r with 2 entries for a J with 3 rows raises ValueError"),
+        Case(id="levenberg_marquardt_step/infinite-damping", function="levenberg_marquardt_step",
+             args=(np.eye(3), np.ones(3), np.inf), check=raises("ValueError"), visible=False,
+             note="damping = inf (not finite) raises ValueError"),
+        Case(id="levenberg_marquardt_step/J-not-2d", function="levenberg_marquardt_step",
+             args=(np.ones(3), np.ones(3), 1.0), check=raises("ValueError"), visible=False,
+             note="a 1-D J raises ValueError"),
     ]

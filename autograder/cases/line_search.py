@@ -75,6 +75,8 @@ def cases(rng):
               10000, "the limits stop the step: f is unchanged, which is not lower"),
         _case("small-max-step", Quadratic(a), free, np.zeros(3), a, 0.75,
               "max_step = 0.75 already lowers f"),
+        _case("starts-away-from-zero", Quadratic(a), free, a + [0.3, -0.2, 0.1], [-0.3, 0.2, -0.1],
+              10000, "z ≠ 0: the step is taken from z (σ = 10000/2^13 lands beyond the minimum, lower still)"),
     ]
     for name, rig in (("lamp", lamp), ("hand", hand)):
         b = rig.ik_constraints

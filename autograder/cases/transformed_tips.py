@@ -1,4 +1,16 @@
-"""Cases for transformed_tips: which bones, in which order, stacked how."""
+"""Cases for transformed_tips: which bones, in which order, stacked how.
+
+Branches of the spec (kinlib/assignment/transformed_tips.py), the wrong
+neighbour most likely next to each, and the case that separates them:
+
+| branch | plausible wrong neighbour | separated by |
+|---|---|---|
+| tip = T[b] rest_T [ℓ, 0, 0, 1] | the tail (no ℓ), the canonical frame (no rest_T), ℓ along world x | hand-pose-all-bones, lamp-head |
+| stacked [x0 y0 z0 x1 ...] | a (k, 3) array, or x's first then y's | hand-rest-fingertips (k = 5), hand-pose-all-bones |
+| the bones of b, in b's order, repeats kept | sorted or unique bones, the first k bones | repeated-and-unordered |
+| zero-length bones | (their tip is their head; nothing special) | random-forest-* |
+| b empty: shape (0,) | np.concatenate of nothing raises | no-bones |
+"""
 import numpy as np
 
 from autograder import reference as R
@@ -28,6 +40,7 @@ def cases(rng):
         _case("hand-pose-all-bones", hand_pose, np.arange(len(hand_pose)), "every bone's tip"),
         _case("lamp-head", lamp_pose, lamp.ik_constraints, "one effector"),
         _case("repeated-and-unordered", hand_pose, [7, 3, 7, 0], "bones out of order, one twice"),
+        _case("no-bones", hand_pose, np.zeros(0, dtype=int), "an empty b: an empty vector (3·0 entries)"),
     ]
     rig = course("ikea-lamp")
     if rig is not None:
