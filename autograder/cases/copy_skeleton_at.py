@@ -1,4 +1,18 @@
-"""Cases for copy_skeleton_at: the angles land in the right bones; nothing is shared."""
+"""Cases for copy_skeleton_at: the angles land in the right bones; nothing is shared.
+
+Branches of the spec (kinlib/assignment/copy_skeleton_at.py), the wrong neighbour most
+likely next to each, and the case that separates them:
+
+| branch | plausible wrong neighbour | separated by |
+|---|---|---|
+| bone i gets A[3i:3i+3] | A[i:i+3], off by one bone | lamp (angles 0, 1, 2, ... in order) |
+| other fields equal to the input's | fields dropped or reset (limits, weight_index) | lamp, hand-random (field by field) |
+| skeleton unchanged | xzx set on the input's bones | lamp, hand-random, random-forest |
+| no array shared with the skeleton | a shallow copy (rest_T shared) | lamp, hand-random, random-forest |
+| no array shared with A | xzx a view of A | lamp, hand-random, random-forest |
+| angles outside the limits copied as they are | clamped to the limits | random-forest |
+| A without 3m entries: ValueError | no check (a short A silently truncated) | wrong-length |
+"""
 import numpy as np
 
 import kinlib

@@ -1,5 +1,18 @@
 """Cases for end_effectors_objective_and_gradient: f, grad_f and proj_z at several points.
 
+Branches of the spec (kinlib/assignment/end_effectors_objective_and_gradient.py),
+the wrong neighbour most likely next to each, and the case that separates them:
+
+| branch | plausible wrong neighbour | separated by |
+|---|---|---|
+| f = Σ_j ‖x_j(A) − q_j‖² | the norm, not squared; a mean | every case (f at each point) |
+| x(A): the skeleton posed at A | the bones' own xzx (A ignored) | every case (three different A) |
+| grad_f = 2 Jᵀ (x − q) | without the 2; Jᵀ x | every case (grad_f at each point) |
+| several effectors stacked | the first effector only | hand-five-fingertips, random-forest |
+| proj_z clamps to [xzx_min, xzx_max] | the identity | the third point of every case (±400°, far outside) |
+| proj_z returns a new array | clamps A in place | every case (A is checked after each call) |
+| the skeleton is not changed | f or grad_f posing the skeleton in place | every case |
+
 The function returns three callables; the child evaluates them at the
 case's points and the grader compares with the reference's.
 """

@@ -1,4 +1,17 @@
-"""Cases for euler_angles_to_transform: single axes, orders, signs, large angles."""
+"""Cases for euler_angles_to_transform: single axes, orders, signs, large angles.
+
+Branches of the spec (kinlib/assignment/euler_angles_to_transform.py), the wrong neighbour most
+likely next to each, and the case that separates them:
+
+| branch | plausible wrong neighbour | separated by |
+|---|---|---|
+| R = Rx(θ3) Rz(θ2) Rx(θ1) | the order reversed, Rx(θ1) Rz(θ2) Rx(θ3) | order-matters, bend-then-twist |
+| bend about z | bend about y | bend-only |
+| right-handed rotations | left-handed (sin with the other sign) | twist-only, second-twist-only, bend-only |
+| degrees | radians | twist-only (and every case with an angle ≠ 0) |
+| a 4x4 with [0 0 0 1] below | a 3x3 rotation | zero (the shape) |
+| angles of any size | (a correct cos/sin is periodic; a lookup or clamp is not) | negative-and-large, more-than-a-turn |
+"""
 import numpy as np
 
 from autograder import reference as R

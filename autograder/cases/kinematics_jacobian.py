@@ -1,4 +1,17 @@
-"""Cases for kinematics_jacobian: trees, chains, shuffled order, several effectors."""
+"""Cases for kinematics_jacobian: trees, chains, shuffled order, several effectors.
+
+Branches of the spec (kinlib/assignment/kinematics_jacobian.py), the wrong neighbour most
+likely next to each, and the case that separates them:
+
+| branch | plausible wrong neighbour | separated by |
+|---|---|---|
+| forward differences, h = 1e-7 degrees | per radian (57× too big), central difference divided by h | every case |
+| each column perturbs one angle | the perturbation not reset between columns | every case |
+| the skeleton left unchanged | perturbing the bones in place | every case |
+| (3k, 3m): rows are tips, columns angles | transposed | every case (k < m) |
+| the joint limits ignored | perturbed angles clamped to the limits | lamp-rest (7 of its angles sit at a limit) |
+| bones in any order, several effectors | columns in topological order, one effector | hand-fingertips-pose, random-forest |
+"""
 import numpy as np
 
 from autograder import reference as R

@@ -1,4 +1,18 @@
-"""Cases for linear_blend_skinning: weight columns, unweighted bones, unnormalised weights."""
+"""Cases for linear_blend_skinning: weight columns, unweighted bones, unnormalised weights.
+
+Branches of the spec (kinlib/assignment/linear_blend_skinning.py), the wrong
+neighbour most likely next to each, and the case that separates them:
+
+| branch | plausible wrong neighbour | separated by |
+|---|---|---|
+| U[i] = Σ_j W[i, weight_index_j] (T[j] [V[i], 1])[:3] | T transposed, the translation left out | *-random-pose |
+| column weight_index_j, not j | W[:, j] (the bone's own index) | shuffled-weight-columns, course-ikea-lamp-random-pose |
+| weight_index -1: the bone takes no part | -1 read as the last column | shuffled-weight-columns |
+| their T is not read (may be NaN) | 0 · T summed anyway (0 · NaN = NaN) | unweighted-bones-are-not-read |
+| column 0 is a column like the others | ``weight_index > 0`` (column 0 skipped) | all-weight-on-column-0, *-random-pose |
+| weights as given | rows renormalised to sum 1 | weights-used-as-given |
+| bones sharing a column both contribute | one bone per column (looping over W's columns) | two-bones-share-a-column |
+"""
 import numpy as np
 
 from autograder import reference as R
@@ -55,6 +69,12 @@ def cases(rng):
                             "transforms of bones with weight_index -1 are NaN and must not be used"))
     result.append(_case("weights-used-as-given", V, skeleton, T, 0.5 * W,
                         "rows sum to 0.5: no renormalisation"))
+    sharing = [bone.copy() for bone in skeleton]
+    first, second = [i for i, b in enumerate(sharing) if b.weight_index >= 0][:2]
+    sharing[second].weight_index = sharing[first].weight_index
+    result.append(_case("two-bones-share-a-column", V, sharing, T, W,
+                        f"bones {first} and {second} both use weight column "
+                        f"{sharing[first].weight_index}: both contribute"))
     one_hot = np.zeros_like(W)
     one_hot[:, 0] = 1.0
     result.append(_case("all-weight-on-column-0", V, skeleton, T, one_hot,

@@ -1,4 +1,18 @@
-"""Cases for projected_gradient_descent: the path the spec fixes, and its promises."""
+"""Cases for projected_gradient_descent: the path the spec fixes, and its promises.
+
+Branches of the spec (kinlib/assignment/projected_gradient_descent.py), the wrong neighbour most
+likely next to each, and the case that separates them:
+
+| branch | plausible wrong neighbour | separated by |
+|---|---|---|
+| max_iters iterations | one fewer or one more | lamp-one-iteration, lamp-five-iterations |
+| max_iters = 0: z itself, as a new array | the input array returned | zero-iterations |
+| dz = −grad_f(z) | +grad_f (ascent) | quadratic-with-limits, lamp-* |
+| σ = line_search(f, proj_z, z, dz, 10000) | a fixed step, max_step 1 | quadratic-with-limits, lamp-* |
+| z = proj_z(z + σ dz) | no projection | quadratic-with-limits, lamp-unreachable |
+| z left unchanged, a new array returned | z updated in place | every case |
+| stop when dz is all zero or σ = 0 | (going on changes nothing: see the equivalent mutants in tests/test_grading_cases_catch_mutants.py) | already-at-the-minimum, lamp-unreachable |
+"""
 import numpy as np
 
 from autograder import reference as R
