@@ -54,7 +54,7 @@ if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
 import kinlib  # noqa: E402
-from kinlib.random_skeleton import random_pose, random_skeleton  # noqa: E402
+from kinlib.random_skeleton import permute_bones, random_pose, random_skeleton  # noqa: E402
 from autograder import reference as R  # noqa: E402
 
 
@@ -301,10 +301,16 @@ def battery_forward_kinematics(scale):
         rest[:3, 3] = [1, 2, 3]
         return fn([kinlib.Bone(-1, 0, rest, 2.0, [0, 90, 0])])
 
+    def chain_tip_first(fn):
+        skeleton, *_ = rig("tentacle")
+        skeleton = R.copy_skeleton_at(skeleton, random_pose(np.random.default_rng(3), skeleton))
+        return {"T": fn(permute_bones(skeleton, np.arange(len(skeleton))[::-1]))}
+
     cases = {}
     for seed in range(6 * scale):
         m = 1 + seed % 10
         cases[f"random_skeleton(seed={seed}, m={m}, shuffled), random pose"] = random_case(seed, m)
+    cases["rig tentacle (a chain of all its bones) listed tip first"] = chain_tip_first
     cases["random_skeleton(seed=100, m=9, root_probability=0.5), random pose"] = random_case(
         100, 9, root_probability=0.5)
     cases["random_skeleton(seed=101, m=7), rest pose"] = random_case(101, 7, zero=True)
