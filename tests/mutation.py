@@ -225,7 +225,7 @@ def _call_changes(node):
     short = name.rsplit(".", 1)[-1]
     if isinstance(node.func, ast.Attribute) and node.func.attr == "copy" and not node.args:
         yield "drop-copy", (), copy.deepcopy(node.func.value)
-    if name in ("np.array", "numpy.array") and not isinstance(
+    if name in ("np.array", "numpy.array") and node.args and not isinstance(
             node.args[0], (ast.List, ast.ListComp, ast.Tuple)):   # a literal is a new array anyway
         changed = copy.deepcopy(node)
         changed.func.attr = "asarray"
@@ -290,9 +290,10 @@ def _own_returns(function, function_path):
     yield from visit(function, function_path)
 
 
-def _at_path(root, root_path, path):
+def _at_path(root, path):
+    """The node at ``path`` below ``root``."""
     node = root
-    for field, k in path[len(root_path):]:
+    for field, k in path:
         node = getattr(node, field) if k is None else getattr(node, field)[k]
     return node
 
@@ -352,7 +353,7 @@ def mutants(function: str) -> list[Mutant]:
         if any(where[:len(f)] == f for f in frozen):
             continue
         for operator, below, replacement in _changes(node):
-            target = _at_path(node, (), below) if below else node
+            target = _at_path(node, below) if below else node
             candidates.append((getattr(node, "lineno", 0), operator, where + below, target, replacement))
     for where, node, replacement in _return_swaps(tree):
         if not any(where[:len(f)] == f for f in frozen):
@@ -410,6 +411,13 @@ def graded_score(mutant: Mutant) -> float:
     return nbgrader_tests.score_of(graded_results(mutant))
 
 
+def is_listed(mutant: Mutant, equivalent: dict) -> bool:
+    """Whether ``equivalent`` ({function: {key or site: reason}}) names the mutant:
+    by its key, or by the first line of the statement it changes (a group)."""
+    listed = equivalent.get(mutant.function, {})
+    return mutant.key in listed or mutant.site in listed
+
+
 def _raising(problem):
     def function(*args):
         raise problem
@@ -429,7 +437,7 @@ def main(argv=None) -> int:
         survivors = [m for m in generated if graded_score(m) >= points_of(name)]
         caught = len(generated) - len(survivors)
         total, caught_total = total + len(generated), caught_total + caught
-        equivalent = [m for m in survivors if m.key in EQUIVALENT.get(name, {})]
+        equivalent = [m for m in survivors if is_listed(m, EQUIVALENT)]
         print(f"{name:38s} caught {caught:3d} / {len(generated):3d}"
               f"  equivalent {len(equivalent):2d}  not caught {len(survivors) - len(equivalent):2d}")
         for m in survivors:

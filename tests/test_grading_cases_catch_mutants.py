@@ -78,21 +78,21 @@ EQUIVALENT = {
 }
 
 
-def _is_equivalent(mutant) -> bool:
-    listed = EQUIVALENT.get(mutant.function, {})
-    return mutant.key in listed or mutant.site in listed
-
-
 @pytest.mark.parametrize("function", FUNCTIONS)
 def test_every_generated_mutant_of_the_reference_loses_points_on_its_function(function):
     generated = mutation.mutants(function)
     assert len(generated) >= 10, f"only {len(generated)} mutants of {function}: the generator broke"
     full_marks = [m for m in generated if mutation.graded_score(m) >= points_of(function)]
-    not_caught = [str(m) for m in full_marks if not _is_equivalent(m)]
+    not_caught = [str(m) for m in full_marks if not mutation.is_listed(m, EQUIVALENT)]
     assert not_caught == [], f"{len(not_caught)} of {len(generated)} mutants keep full marks"
     stale = [entry for entry in EQUIVALENT.get(function, {})
              if not any(entry in (m.key, m.site) for m in full_marks)]
     assert stale == [], f"EQUIVALENT entries that match no mutant keeping full marks: {stale}"
+
+
+def test_every_mutation_operator_applies_somewhere_in_the_reference():
+    used = {m.operator for name in FUNCTIONS for m in mutation.mutants(name)}
+    assert used == set(mutation.OPERATORS)
 
 
 def test_equivalent_entries_name_functions_and_give_reasons():
