@@ -12,7 +12,7 @@ and last values differ in every angle and whose middle keys are not on a line.
 | no keys: ValueError | index error, or zeros | no-keys |
 | times not strictly increasing: ValueError | only decreasing times rejected (``< 0``) | times-repeated |
 | | not checked at all | times-not-increasing, times-repeated |
-| one key: its value | the t ≤ t_0 / t ≥ t_last branches indexing a second key | one-key, one-key-before-it |
+| one key: its value | code that needs a second key (IndexError, a tangent of 0/0) | one-key, one-key-before-it |
 | t ≤ t_0 gives p_0 | p_last (first/last swapped), extrapolating the first cubic, wrapping | before-the-first-key-uneven, just-before-the-first-key |
 | t = t_0 exactly | (p_0 either way: ``<`` and ``<=`` agree, the cubic gives p_0 at s = 0) | at-the-first-key |
 | t ≥ t_last gives p_last | **p_0 (issue 18)**, extrapolating the last cubic, wrapping modulo the duration | at-the-last-key-uneven, just-after-the-last-key, long-after-the-last-key |
