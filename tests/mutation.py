@@ -43,7 +43,7 @@ OPERATORS = {
     "comparison": "< and <=, > and >= swapped, or the comparison turned round; == and != swapped",
     "constant": "a number one more or one less",
     "index": "an index one more or one less (values[i] -> values[i + 1])",
-    "arithmetic": "+ and -, * and / swapped",
+    "arithmetic": "+ and -, * and / swapped; a - b -> b - a",
     "drop-operand": "one side of +, -, * or / left out (a term, a factor, a divisor dropped)",
     "matmul-swap": "A @ B -> B @ A",
     "drop-transpose": "X.T -> X",
@@ -53,6 +53,7 @@ OPERATORS = {
     "drop-copy": "x.copy() -> x, np.array(x) -> np.asarray(x) (x not a literal)",
     "drop-clamp": "np.clip(x, lo, hi) -> x or one-sided; min/max(a, b) -> a or b, or min and max swapped",
     "any-all": "np.any and np.all swapped",
+    "drop-call": "np.radians(x), np.sqrt(x) -> x; np.cos and np.sin swapped",
     "range": "range(n) -> range(n + 1) or range(n - 1)",
     "keyword": "side='right' and side='left' swapped",
     "return-swap": "a branch returns what another return statement of the function returns",
@@ -64,6 +65,8 @@ _FLIPPED = {ast.Lt: (ast.LtE, ast.GtE), ast.LtE: (ast.Lt, ast.Gt), ast.Gt: (ast.
             ast.Is: (ast.IsNot,), ast.IsNot: (ast.Is,), ast.In: (ast.NotIn,), ast.NotIn: (ast.In,)}
 _ARITHMETIC = {ast.Add: ast.Sub, ast.Sub: ast.Add, ast.Mult: ast.Div, ast.Div: ast.Mult}
 _KEYWORD_VALUES = {"side": {"right": "left", "left": "right"}}
+_UNARY = ("np.radians", "np.deg2rad", "np.sqrt", "np.abs")
+_SWAPPED_CALLS = {"np.cos": "np.sin", "np.sin": "np.cos"}
 _CLAMPS = {"min": "max", "max": "min", "minimum": "maximum", "maximum": "minimum"}
 
 
@@ -195,6 +198,8 @@ def _changes(node):
                 yield "drop-operand", (), copy.deepcopy(node.right)
             elif isinstance(node.op, ast.Sub):
                 yield "drop-operand", (), ast.UnaryOp(op=ast.USub(), operand=copy.deepcopy(node.right))
+                yield "arithmetic", (), ast.BinOp(left=copy.deepcopy(node.right), op=ast.Sub(),
+                                                  right=copy.deepcopy(node.left))
         elif isinstance(node.op, ast.MatMult):
             yield "matmul-swap", (), ast.BinOp(left=copy.deepcopy(node.right), op=ast.MatMult(),
                                                right=copy.deepcopy(node.left))
@@ -247,6 +252,12 @@ def _call_changes(node):
         else:
             changed.func.attr = _CLAMPS[short]
         yield "drop-clamp", (), changed
+    if name in _UNARY and len(node.args) == 1:
+        yield "drop-call", (), copy.deepcopy(node.args[0])
+    if name in _SWAPPED_CALLS:
+        changed = copy.deepcopy(node)
+        changed.func.attr = _SWAPPED_CALLS[name].split(".")[1]
+        yield "drop-call", (), changed
     if name in ("np.any", "np.all"):
         changed = copy.deepcopy(node)
         changed.func.attr = "all" if short == "any" else "any"

@@ -56,6 +56,10 @@ EQUIVALENT = {
             "proj_z never write to the bones",
         "np.asarray(xb0, dtype=float).reshape(-1).copy() -> np.asarray(xb0, dtype=float).reshape(-1)":
             "as the skeleton's copy: only the caller editing xb0 afterwards could tell",
+        "transformed_tips(copy_skeleton_at(skeleton, A), b) - xb0 -> "
+        "xb0 - transformed_tips(copy_skeleton_at(skeleton, A), b)":
+            "f is the squared length of the residual, and ‖-r‖² = ‖r‖² exactly (negation "
+            "is exact in floating point); grad_f has its own residual",
         "if xb0.size != 3 * b.size:":
             "the check only rejects invalid input (xb0 not 3 entries per effector); the "
             "spec has no Raises for it",
