@@ -22,7 +22,8 @@ from kinlib.assignment import ALL_FUNCTION_NAMES, BONUS_FUNCTION_NAMES, FUNCTION
 
 from . import reference
 from .cases import DEFAULT_SEED, cases_for, decode_reply
-from .runner import Limits, run_function, sandbox_description
+from .budgets import FACTOR, FLOOR, Budget, budgets_for
+from .runner import BUSY, Limits, run_function, sandbox_description
 from .submission import SubmissionError, read_submission
 
 
@@ -37,7 +38,11 @@ class CaseResult:
     visible: bool
     note: str = ""
     output: str = ""
-    seconds: float = 0.0
+    seconds: float = 0.0            # wall time
+    cpu_seconds: float = 0.0        # CPU time, what the budget counts
+    budget: float = 0.0             # its CPU budget (autograder.budgets)
+    reference_seconds: float = 0.0  # the reference's CPU time for this case, measured in this run
+    graded: bool = True             # False: stopped by the wall guard with budget left, twice (BUSY)
 
 
 @dataclass
@@ -51,6 +56,11 @@ class Report:
     warnings: list[str] = field(default_factory=list)
     sandbox: str = ""
     seconds: float = 0.0
+
+    @property
+    def not_graded(self) -> list[str]:
+        """Ids of the cases the machine was too busy to grade: regrade the submission."""
+        return [c.id for c in (*self.cases, *self.bonus_cases) if not c.graded]
 
     @property
     def score(self) -> float:
@@ -87,6 +97,10 @@ class Report:
                  "by_function": {name: {"score": score, "max_score": most}
                                  for name, (score, most) in self.by_function().items()},
                  "seconds": round(self.seconds, 3)}
+        if self.not_graded:
+            summary.insert(0, f"{BUSY}: {len(self.not_graded)} case(s) could not be graded "
+                              f"({', '.join(self.not_graded)}); this is not a score")
+            extra["not_graded"] = self.not_graded
         if self.bonus_cases:
             summary.append(f"BONUS (not part of the 100): {self.bonus_score:g} of "
                            f"{self.bonus_max_score:g} points")
@@ -126,7 +140,7 @@ def _gradescope_test(case: CaseResult) -> dict:
     return {"name": case.id, "score": round(case.points, 6),
             "max_score": round(case.max_points, 6),
             "status": "passed" if case.passed else "failed",
-            "output": text,
+            "output": text if case.graded else f"{BUSY}\n{text}",
             "visibility": "visible" if case.visible else "after_published"}
 
 
@@ -158,20 +172,35 @@ def _cases_of(name: str, seed: int):
     return _CASES[key]
 
 
+def time_feedback(case_run, budget: Budget | None) -> str:
+    """What a case that ran out of CPU budget is told: the budget and the reference's time."""
+    text = (f"used up its CPU budget: stopped at {case_run.cpu_seconds:.3g} s of CPU time, "
+            f"the budget is {case_run.budget:.3g} s")
+    if budget is not None:
+        text += (f" ({FLOOR:g} s + {FACTOR:g} x the reference's {budget.reference_seconds:.3g} s "
+                 "on this machine, measured in this grading run)")
+    return text
+
+
 def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
-                     functions=FUNCTION_NAMES, bonus=None) -> Report:
+                     functions=FUNCTION_NAMES, bonus=None, budgets: dict | None = None) -> Report:
     """Grade the submission at ``path`` (.py, .ipynb or a folder of them).
 
     ``functions`` (of the ten) count towards ``score``; ``bonus`` (bonus
     function names) towards ``bonus_score``. ``bonus=None`` means every
     bonus function when all ten are graded, and none when ``functions`` is
     a selection (grading one function grades just that one).
+
+    ``budgets`` (``{case id: Budget}``) are the cases' CPU budgets; by default
+    ``budgets_for`` measures the reference on this machine, once per process.
     """
     if bonus is None:
         bonus = BONUS_FUNCTION_NAMES if tuple(functions) == FUNCTION_NAMES else ()
     start = time.monotonic()
     report = Report(submission=str(path), seed=seed, sandbox=sandbox_description())
     all_cases = {name: _cases_of(name, seed) for name in (*functions, *bonus)}
+    if budgets is None:
+        budgets = budgets_for((*functions, *bonus), seed)
     try:
         source = read_submission(path)
     except SubmissionError as error:
@@ -190,20 +219,32 @@ def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
             references = {other: getattr(reference, other)
                           for other in ALL_FUNCTION_NAMES if other != name}
             run = run_function(program, name, payloads, references,
-                               lambda payload: by_id[payload["id"]].callbacks, limits)
+                               lambda payload: by_id[payload["id"]].callbacks, limits,
+                               budgets={case_id: budget.seconds for case_id, budget in budgets.items()})
             if run.problem:
                 (report.bonus_problems if is_bonus else report.problems)[name] = run.problem
             for case in cases:
                 case_run = run.runs.get(case.id)
+                budget = budgets.get(case.id)
+                timing = {}
                 if case_run is None:
                     passed, feedback = False, run.problem or "not run"
                     output, seconds = "", 0.0
+                    timing["graded"] = not run.busy
                 else:
-                    passed, feedback = judge(case, case_run.reply, case_run.error)
+                    if case_run.out_of_budget:
+                        passed, feedback = False, time_feedback(case_run, budget)
+                    else:
+                        passed, feedback = judge(case, case_run.reply, case_run.error)
                     output, seconds = case_run.output, case_run.seconds
+                    timing.update(cpu_seconds=case_run.cpu_seconds, budget=case_run.budget,
+                                  graded=not case_run.busy)
+                if budget is not None:
+                    timing["reference_seconds"] = budget.reference_seconds
                 (report.bonus_cases if is_bonus else report.cases).append(CaseResult(
                     id=case.id, function=name, points=case.points if passed else 0.0,
                     max_points=case.points, passed=passed, feedback=feedback,
-                    visible=case.visible, note=case.note, output=output, seconds=seconds))
+                    visible=case.visible, note=case.note, output=output, seconds=seconds,
+                    **timing))
     report.seconds = time.monotonic() - start
     return report

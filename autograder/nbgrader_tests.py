@@ -41,13 +41,19 @@ What is not the sandbox
 There is no sandbox here: the function runs in the kernel nbgrader started,
 which already ran the whole notebook (nbgrader runs untrusted code in its
 kernel in any case; run ``nbgrader autograde`` itself in a container). The
-limits the sandbox enforces are imitated only in part: each case gets the
-CLI's wall-time limit (5 s, by SIGALRM when ``points`` runs in the main
-thread, which is where a kernel runs cells), and after a time-out the rest of
-the function's cases are skipped once it has used 20 s, as the runner does;
-CPU, memory and file-size limits do not apply, and nbgrader's own per-cell
-timeout (``ExecutePreprocessor.timeout``, 30 s by default) still applies and
-gives 0 for the cell. Two more differences can make scores differ, for
+limits the sandbox enforces are imitated only in part: each case gets a CPU
+budget by the CLI's rule (``autograder.budgets``: FLOOR + FACTOR x the
+reference's CPU time for the case, the reference timed in this kernel, the
+same way, by ``budgets_in_process``), counted in this process's CPU time
+(ITIMER_PROF when ``points`` runs in the main thread, which is where a kernel
+runs cells; checked after the call elsewhere), and the CLI's wall-clock hang
+guard; a case stopped by the guard with budget left runs again, and if it
+still cannot finish, ``points`` raises "not graded: the grading machine was
+too busy — regrade" (nbgrader has no ungraded cell, so the cell errors and
+shows why). After cases over budget, the rest of the function's cases are
+skipped once they used 20 s of CPU, as the runner does; memory and file-size
+limits do not apply, and nbgrader's own per-cell timeout
+(``ExecutePreprocessor.timeout``) still applies and gives 0 for the cell. Two more differences can make scores differ, for
 submissions that do odd things: the kernel ran every cell of the notebook,
 while the CLI keeps only definitions (imports, defs, classes, assignments that
 call nothing), so a function that relies on a global computed by a call sees
@@ -78,7 +84,7 @@ from kinlib.assignment import ALL_FUNCTION_NAMES as FUNCTION_NAMES
 from . import reference
 from .cases import DEFAULT_SEED, cases_for, points_of
 from .grade import CaseResult, judge
-from .runner import Callables, Limits
+from .runner import BUSY, Callables, Limits
 from .sandbox.child import TRACEBACK_LIMIT, CappedWriter, Link, Remote, _one_line, run_case
 from .sandbox.protocol import decode, encode
 
@@ -97,7 +103,11 @@ def _wire(message):
 
 
 class _CaseTimeout(BaseException):
-    """Raised by the alarm when a case runs past its wall-time limit."""
+    """Raised by the alarm when a case runs past its wall guard."""
+
+
+class _OutOfBudget(BaseException):
+    """Raised by the CPU timer (SIGPROF) when a case has used up its CPU budget."""
 
 
 class _InProcessLink(Link):
@@ -195,82 +205,159 @@ def _captured(writer: CappedWriter):
 
 
 @contextlib.contextmanager
-def _time_limit(seconds: float):
-    """Raise _CaseTimeout after ``seconds`` of wall time.
+def _time_limits(cpu_seconds: float, wall_seconds: float):
+    """Raise _OutOfBudget after ``cpu_seconds`` of this process's CPU time
+    (ITIMER_PROF) and _CaseTimeout after ``wall_seconds`` of wall time.
 
-    By SIGALRM, so only in the main thread (where a kernel runs its cells),
-    and only when no other timer is running (pytest-timeout, say); elsewhere
-    the case is not timed and nbgrader's cell timeout is the only limit.
+    By signals, so only in the main thread (where a kernel runs its cells),
+    and each only when no other timer of its kind runs (pytest-timeout, say);
+    elsewhere the budget is checked after the call (``run_cases``) and
+    nbgrader's cell timeout is the only stop.
     """
-    usable = (hasattr(signal, "setitimer")
-              and threading.current_thread() is threading.main_thread()
-              and signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0))
-    if not usable:
-        yield
-        return
+    timers = []
+    if hasattr(signal, "setitimer") and threading.current_thread() is threading.main_thread():
+        for which, number, seconds, error in (
+                (signal.ITIMER_PROF, signal.SIGPROF, cpu_seconds, _OutOfBudget),
+                (signal.ITIMER_REAL, signal.SIGALRM, wall_seconds, _CaseTimeout)):
+            if signal.getitimer(which) == (0.0, 0.0):
+                timers.append((which, number, seconds, error))
 
-    def expire(signum, frame):
-        raise _CaseTimeout()
+    def raiser(error):
+        def expire(signum, frame):
+            raise error()
+        return expire
 
-    previous = signal.signal(signal.SIGALRM, expire)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
+    previous = []
     try:
+        for which, number, seconds, error in timers:
+            previous.append((which, number, signal.signal(number, raiser(error))))
+            signal.setitimer(which, max(seconds, 0.001))
         yield
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
+        for which, number, handler in previous:
+            signal.setitimer(which, 0)
+            signal.signal(number, handler)
+
+
+def _run_one(function, case, link, references, budget: float, wall_seconds: float):
+    """One case: ``(message, error, cpu_seconds, stop)``; stop is None, "cpu" or "wall"."""
+    payload = _wire(case.payload())
+    link.start_case(references, case.callbacks)
+    message, error, stop = None, None, None
+    cpu_start = time.process_time()
+    try:
+        with _time_limits(budget, wall_seconds):
+            message = _wire(run_case(function, payload, link))
+    except _OutOfBudget:
+        stop = "cpu"
+    except _CaseTimeout:
+        stop = "wall"
+    except KeyboardInterrupt:
+        raise   # nbgrader's own timeout interrupts the kernel: let the cell fail
+    except BaseException as problem:  # noqa: BLE001 - SystemExit too, as in the child
+        trace = traceback.format_exc()[-TRACEBACK_LIMIT:]
+        error = f"raised {_one_line(problem)}\n{trace[-1200:]}"
+    cpu = time.process_time() - cpu_start
+    if stop == "wall" and cpu >= budget:
+        stop = "cpu"
+    if stop is None and cpu > budget:   # no SIGPROF here (a thread): the budget still holds
+        stop, message, error = "cpu", None, None
+    return message, error, cpu, stop
+
+
+_BUDGETS = {}
+
+
+def budgets_in_process(function_name: str, seed: int = DEFAULT_SEED) -> dict:
+    """``{case id: Budget}``: the reference's CPU time per case, measured here
+    (in this kernel, the way ``run_cases`` measures a submission), once per
+    process; the budget is ``budgets.FLOOR + budgets.FACTOR x`` it, as the CLI's."""
+    from .budgets import CALIBRATION_BUDGET, Budget
+    key = (function_name, seed)
+    if key not in _BUDGETS:
+        cases = cases_for(function_name, seed)
+        references = {other: getattr(reference, other) for other in FUNCTION_NAMES
+                      if other != function_name}
+        function = getattr(reference, function_name)
+        link = _InProcessLink()
+        measured = {}
+        with _references_in(function, function_name, link):
+            for case in cases:
+                with _captured(CappedWriter()):
+                    message, error, cpu, stop = _run_one(function, case, link, references,
+                                                         CALIBRATION_BUDGET, 10 * CALIBRATION_BUDGET)
+                measured[case.id] = Budget.from_reference(cpu)
+        _BUDGETS[key] = measured
+    return _BUDGETS[key]
 
 
 def run_cases(function_name: str, function, seed: int = DEFAULT_SEED,
-              limits: Limits = Limits()) -> list[CaseResult]:
-    """Run and judge every case of ``function_name`` on ``function``, in this process."""
+              limits: Limits = Limits(), budgets: dict | None = None) -> list[CaseResult]:
+    """Run and judge every case of ``function_name`` on ``function``, in this process.
+
+    ``budgets`` (``{case id: Budget}``) default to ``budgets_in_process``: the
+    reference timed in this process. A case over its CPU budget fails and is
+    told the budget and the reference's time; one stopped by the wall guard
+    with budget left is run again with twice the guard, and if that too runs
+    out it is marked ``graded=False`` (the machine was too busy).
+    """
     if function_name not in FUNCTION_NAMES:
         raise ValueError(f"run_cases: function_name must be one of {FUNCTION_NAMES}, "
                          f"got {function_name!r}")
+    from .grade import time_feedback
+    from .runner import CaseRun
     cases = cases_for(function_name, seed)
     results = []
 
-    def record(case, passed, feedback, output="", seconds=0.0):
+    def record(case, passed, feedback, output="", seconds=0.0, **timing):
         results.append(CaseResult(
             id=case.id, function=function_name, points=case.points if passed else 0.0,
             max_points=case.points, passed=passed, feedback=feedback, visible=case.visible,
-            note=case.note, output=output, seconds=seconds))
+            note=case.note, output=output, seconds=seconds, **timing))
 
     if not callable(function):
         for case in cases:
             record(case, False, f"the submission does not define {function_name}()")
         return results
+    if budgets is None:
+        budgets = budgets_in_process(function_name, seed)
     references = {other: getattr(reference, other) for other in FUNCTION_NAMES
                   if other != function_name}
     link = _InProcessLink()
-    start = time.monotonic()
+    charged = 0.0   # CPU time of cases that ran out of budget (as the runner's FunctionRun.charged)
     stopped = None
     with _references_in(function, function_name, link):
         for case in cases:
             if stopped:
                 record(case, False, stopped)
                 continue
-            payload = _wire(case.payload())
-            link.start_case(references, case.callbacks)
+            budget = budgets.get(case.id)
+            seconds_allowed = budget.seconds if budget else limits.case_cpu_seconds
             writer = CappedWriter()
             case_start = time.monotonic()
-            message, error = None, None
-            try:
-                with _captured(writer), _time_limit(limits.case_seconds):
-                    message = _wire(run_case(function, payload, link))
-            except _CaseTimeout:
-                error = f"took longer than {limits.case_seconds:g} s (wall time limit)"
-                if time.monotonic() - start > limits.function_seconds:
-                    stopped = (f"not run: {function_name} used up its "
-                               f"{limits.function_seconds:g} s of wall time on earlier cases")
-            except KeyboardInterrupt:
-                raise   # nbgrader's own timeout interrupts the kernel: let the cell fail
-            except BaseException as problem:  # noqa: BLE001 - SystemExit too, as in the child
-                trace = traceback.format_exc()[-TRACEBACK_LIMIT:]
-                error = f"raised {_one_line(problem)}\n{trace[-1200:]}"
+            for attempt in (1, 2):   # the wall guard with CPU left: once more, twice as long
+                with _captured(writer):
+                    message, error, cpu, stop = _run_one(
+                        function, case, link, references, seconds_allowed,
+                        limits.wall_guard(seconds_allowed) * attempt)
+                if stop != "wall":
+                    break
             seconds = time.monotonic() - case_start
-            passed, feedback = judge(case, message, error)
-            record(case, passed, feedback, writer.take(), seconds)
+            timing = dict(cpu_seconds=cpu, budget=seconds_allowed, graded=stop != "wall",
+                          reference_seconds=budget.reference_seconds if budget else 0.0)
+            if stop == "cpu":
+                passed = False
+                feedback = time_feedback(CaseRun(case.id, cpu_seconds=cpu, budget=seconds_allowed),
+                                         budget)
+                charged += cpu
+                if charged > limits.function_seconds:
+                    stopped = (f"not run: {function_name} used up {limits.function_seconds:g} s "
+                               "of CPU on earlier cases")
+            elif stop == "wall":
+                passed, feedback = False, BUSY
+            else:
+                passed, feedback = judge(case, message, error)
+            record(case, passed, feedback, writer.take(), seconds, **timing)
     return results
 
 
@@ -315,6 +402,10 @@ def points(function_name: str, function, seed: int = DEFAULT_SEED, show: bool = 
     results = run_cases(function_name, function, seed)
     if show:
         print(table(results, seed))
+    busy = [r.id for r in results if not r.graded]
+    if busy:   # nbgrader has no "not graded": the cell errors, naming the cases, for the TA to regrade
+        raise RuntimeError(f"{function_name}: {BUSY}: {', '.join(busy)} hit the wall-clock "
+                           "guard twice with CPU budget left; run nbgrader autograde again")
     return score_of(results)
 
 

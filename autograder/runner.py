@@ -24,8 +24,10 @@ are as trustworthy as the submission, which runs in the same process.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import functools
 import json
+import math
 import os
 import resource
 import secrets
@@ -50,19 +52,37 @@ CHILD_PACKAGE = PACKAGE / "sandbox"
 OUTPUT_CHARACTERS = 5000
 MESSAGE_CHARACTERS = 1000
 MARKER_VARIABLE = "KIN_GRADER_CHILD"   # limits-only: finds the child's descendants (see _kill_marked)
+WALL_FACTOR = 10          # a case's wall guard is this many times its CPU budget ...
+MIN_WALL_GUARD = 30.0     # ... and at least this many seconds
+POLL_SECONDS = 0.05       # how often the grader reads the child's CPU time while it waits
+IDLE_SHARE = 0.5          # a wall guard hit with more than this share of idle time is a hang, not load
+BUSY = "not graded: the grading machine was too busy — regrade"
 
 
 @dataclass(frozen=True)
 class Limits:
-    case_seconds: float = 5.0         # wall time of one case (the reference needs < 0.5 s)
-    function_seconds: float = 20.0    # after a time-out, no new child past this
-    load_seconds: float = 20.0        # wall time to start and import the submission
-    cpu_seconds: int = 120            # CPU time of one child (all its cases)
+    """What a submission may use. A case's real limit is its CPU budget
+    (``autograder.budgets``: a multiple of the reference's CPU time on this
+    machine, measured at grading time); the wall-clock limits only catch hangs
+    and are several times larger, so a busy machine does not cost points."""
+    case_seconds: float | None = None   # wall guard of one case; None: WALL_FACTOR x its budget, >= 30 s
+    case_cpu_seconds: float = 10.0    # CPU budget of a case that has none of its own (see budgets.py)
+    function_seconds: float = 20.0    # after a case failed on time, no new child once the function's
+                                      # cases were charged this much (CPU, plus time spent hanging idle)
+    load_seconds: float = 120.0       # wall guard to start and import the submission
+    load_cpu_seconds: float = 20.0    # CPU time to start and import the submission
+    cpu_seconds: int = 120            # RLIMIT_CPU of one child (raised to cover the budgets of its cases)
     memory_bytes: int = 2 * 2**30     # address space of the child
     file_bytes: int = 16 * 2**20      # largest file the child may write
     processes: int = 64               # RLIMIT_NPROC (not enforced for root; see notes)
     open_files: int = 64              # RLIMIT_NOFILE: bounds memfds and pipes x file_bytes
     tmp_bytes: int = 64 * 2**20       # size of the sandbox's /tmp (bubblewrap; tmpfs is RAM)
+
+    def wall_guard(self, budget: float) -> float:
+        """Wall seconds after which a case with ``budget`` CPU seconds is stopped as a hang."""
+        if self.case_seconds is not None:
+            return self.case_seconds
+        return max(MIN_WALL_GUARD, WALL_FACTOR * budget)
 
 
 def bubblewrap() -> str | None:
@@ -175,6 +195,138 @@ class CaseTimeout(Exception):
     pass
 
 
+class CpuExhausted(CaseTimeout):
+    """The case (the child's processes and the grader's work for it) used up its CPU budget."""
+
+
+CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
+
+
+def _stat_fields(pid: int) -> list[str] | None:
+    """/proc/<pid>/stat after the command name (field 3, the state, first); None if gone."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as file:
+            text = file.read().decode(errors="replace")
+    except OSError:
+        return None
+    return text[text.rindex(")") + 2:].split()
+
+
+def _schedstat_ns(pid: int) -> int:
+    """Nanoseconds the threads of ``pid`` ran or waited to run (/proc/<pid>/task/*/schedstat)."""
+    total = 0
+    try:
+        tasks = os.listdir(f"/proc/{pid}/task")
+    except OSError:
+        return 0
+    for task in tasks:
+        try:
+            with open(f"/proc/{pid}/task/{task}/schedstat") as file:
+                running, waiting = file.read().split()[:2]
+            total += int(running) + int(waiting)
+        except (OSError, ValueError):
+            pass
+    return total
+
+
+class ProcessTreeClock:
+    """CPU seconds used by a child and all its descendants, read by the grader from /proc.
+
+    The child's own reports are not used: the submission runs in the child
+    and could forge them. /proc/<pid>/stat gives user + system time of each
+    process (all its threads) and of its children that exited and were
+    reaped; the tree is found again every second (processes forked later).
+    """
+
+    RESCAN_SECONDS = 1.0
+
+    def __init__(self, root: int):
+        self.root = root
+        self.pids = {root}
+        self._scanned = -self.RESCAN_SECONDS
+        self._last = 0.0
+
+    def _rescan(self):
+        parents = {}
+        for entry in os.listdir("/proc"):
+            if entry.isdigit():
+                fields = _stat_fields(int(entry))
+                if fields is not None:
+                    parents.setdefault(int(fields[1]), []).append(int(entry))
+        tree, todo = set(), [self.root]
+        while todo:
+            pid = todo.pop()
+            if pid not in tree:
+                tree.add(pid)
+                todo += parents.get(pid, [])
+        self.pids = tree
+        self._scanned = time.monotonic()
+
+    def cpu_seconds(self) -> float:
+        if time.monotonic() - self._scanned >= self.RESCAN_SECONDS:
+            self._rescan()
+        ticks = 0
+        for pid in self.pids:
+            fields = _stat_fields(pid)
+            if fields is not None:   # utime, stime, cutime, cstime
+                ticks += sum(int(value) for value in fields[11:15])
+        # Never backwards: a process that exited before its parent reaped it drops out a moment.
+        self._last = max(self._last, ticks / CLOCK_TICKS)
+        return self._last
+
+    def active_seconds(self) -> float:
+        """Seconds the tree's threads ran or waited for a CPU (not sleeping)."""
+        return sum(_schedstat_ns(pid) for pid in self.pids) / 1e9
+
+
+def _grader_active_seconds() -> float:
+    try:
+        with open("/proc/thread-self/schedstat") as file:
+            running, waiting = file.read().split()[:2]
+        return (int(running) + int(waiting)) / 1e9
+    except (OSError, ValueError):
+        return 0.0
+
+
+class CaseMeter:
+    """The CPU time one case uses: the child's processes plus the grader's own work for it.
+
+    ``check()`` raises CpuExhausted past the budget; the grader calls it while
+    it waits for the child (every POLL_SECONDS) and when an answer arrives.
+    """
+
+    def __init__(self, clock: ProcessTreeClock, budget: float):
+        self.clock, self.budget = clock, budget
+        self._overhead = 0.0   # the grader's time spent reading /proc here
+        self._child_start = clock.cpu_seconds()
+        self._grader_start = time.thread_time()
+        self._wall_start = time.monotonic()
+        self._active_start = clock.active_seconds() + _grader_active_seconds()
+
+    def child_seconds(self) -> float:
+        return self.clock.cpu_seconds() - self._child_start
+
+    def grader_seconds(self) -> float:
+        return time.thread_time() - self._grader_start - self._overhead
+
+    def cpu_seconds(self) -> float:
+        entered = time.thread_time()
+        try:
+            return self.child_seconds() + self.grader_seconds()
+        finally:
+            self._overhead += time.thread_time() - entered
+
+    def check(self):
+        if self.cpu_seconds() > self.budget:
+            raise CpuExhausted()
+
+    def idle_seconds(self) -> float:
+        """Wall time in which neither the child nor the grader ran or waited for a CPU:
+        the submission slept or blocked (a load on the machine shows as waiting, not idle)."""
+        active = self.clock.active_seconds() + _grader_active_seconds() - self._active_start
+        return max(0.0, time.monotonic() - self._wall_start - active)
+
+
 class Child:
     """One sandboxed child process and its two pipes."""
 
@@ -208,14 +360,24 @@ class Child:
         # once a large answer (a reference's result) fills the pipe.
         os.set_blocking(self._to_child, False)
         self._pending = bytearray()   # (+= on bytes would copy up to 64 MB per chunk)
+        self.clock = ProcessTreeClock(self.process.pid)
+        self.watch = None   # called while waiting on the child: CaseMeter.check
+
+    def _wait(self, deadline: float) -> float:
+        """How long the next select may wait; CaseTimeout past ``deadline``, and
+        CpuExhausted (from ``watch``) once the case's CPU budget is used up."""
+        if self.watch is not None:
+            self.watch()
+        timeout = deadline - time.monotonic()
+        if timeout <= 0:
+            raise CaseTimeout()
+        return timeout if self.watch is None else min(timeout, POLL_SECONDS)
 
     def send(self, message: dict, deadline: float):
         data = json.dumps(message, allow_nan=True).encode() + b"\n"
         view = memoryview(data)
         while view:
-            timeout = deadline - time.monotonic()
-            if timeout <= 0:
-                raise CaseTimeout()
+            timeout = self._wait(deadline)
             _, writable, _ = select.select([], [self._to_child], [], timeout)
             if not writable:
                 continue
@@ -230,9 +392,7 @@ class Child:
         scanned = 0   # bytes of _pending known to hold no newline: search only what is new
         while (end := self._pending.find(b"\n", scanned)) < 0:
             scanned = len(self._pending)
-            timeout = deadline - time.monotonic()
-            if timeout <= 0:
-                raise CaseTimeout()
+            timeout = self._wait(deadline)
             ready, _, _ = select.select([self._from_child], [], [], timeout)
             if not ready:
                 continue
@@ -346,6 +506,32 @@ def _time_limit(deadline: float):
             signal.signal(signal.SIGALRM, previous)
 
 
+@contextlib.contextmanager
+def _cpu_limit(seconds: float):
+    """Raise CpuExhausted when the grader itself has computed ``seconds`` of CPU
+    (ITIMER_PROF), e.g. a reference the child called on a huge input. As
+    _time_limit: main thread only, and only when no one else uses the timer."""
+    usable = (threading.current_thread() is threading.main_thread()
+              and signal.getsignal(signal.SIGPROF) == signal.SIG_DFL
+              and signal.getitimer(signal.ITIMER_PROF) == (0.0, 0.0))
+    if not usable:
+        yield
+        return
+
+    def expire(signum, frame):
+        raise CpuExhausted()
+
+    previous = signal.signal(signal.SIGPROF, expire)
+    try:
+        signal.setitimer(signal.ITIMER_PROF, max(seconds, 0.001))
+        yield
+    finally:
+        try:
+            signal.setitimer(signal.ITIMER_PROF, 0)
+        finally:
+            signal.signal(signal.SIGPROF, previous)
+
+
 def _cut(text, limit: int) -> str:
     text = str(text)
     return text if len(text) <= limit else text[:limit] + f" [... {len(text) - limit} more characters]"
@@ -358,7 +544,12 @@ class CaseRun:
     reply: dict | None = None       # the child's "result" message
     error: str | None = None        # why there is no result
     output: str = ""
-    seconds: float = 0.0
+    seconds: float = 0.0            # wall time
+    cpu_seconds: float = 0.0        # CPU time: the child's processes (from /proc) + the grader's work for it
+    budget: float = 0.0             # the CPU budget it had
+    out_of_budget: bool = False     # stopped for using up its CPU budget (the only time-out that costs points)
+    busy: bool = False              # stopped by the wall guard with CPU budget left, twice: not graded
+    idle_seconds: float = 0.0       # of the wall time, how long nothing ran or waited to run
 
 
 @dataclass
@@ -366,6 +557,8 @@ class FunctionRun:
     function: str
     runs: dict = field(default_factory=dict)   # case id -> CaseRun
     problem: str | None = None                 # load error, missing function
+    busy: bool = False                         # problem is BUSY: loading hit its wall guard, twice
+    charged: float = 0.0                       # CPU (+ idle hanging) of cases that failed on time
 
 
 class Callables:
@@ -419,59 +612,102 @@ def _call_child(child, key, args, callables, deadline):
 
 
 def run_function(submission: Path, function: str, cases: list[dict], references: dict,
-                 callbacks_for, limits: Limits = Limits(), staging: Path | None = None
-                 ) -> FunctionRun:
+                 callbacks_for, limits: Limits = Limits(), staging: Path | None = None,
+                 budgets: dict | None = None) -> FunctionRun:
     """Run ``cases`` of ``function`` from ``submission`` in sandboxed children.
 
     ``references`` maps the names of the other assignment functions to the
     reference versions the child may call; ``callbacks_for(case)`` gives the
-    grader-side callables a case's arguments refer to (by id).
+    grader-side callables a case's arguments refer to (by id). ``budgets``
+    maps case ids to CPU seconds (``autograder.budgets``); a case without one
+    gets ``limits.case_cpu_seconds``.
+
+    A case that hits its wall guard with CPU budget left (the machine is
+    busy, not the code slow) is run once more on its own at the end, with
+    twice the wall guard; if that too runs out, ``CaseRun.busy`` says it was
+    not graded. Loading likewise.
     """
+    budgets = budgets or {}
     result = FunctionRun(function)
-    remaining = list(cases)
     own_staging = staging is None
     if own_staging:
         staging = Path(tempfile.mkdtemp(prefix="kin-grader-"))
         (staging / "kinlib").symlink_to(KINLIB)
         (staging / "grader_child").symlink_to(CHILD_PACKAGE)
-    start = time.monotonic()
     try:
-        while remaining:
-            if result.runs and time.monotonic() - start > limits.function_seconds:
-                for case in remaining:  # a hanging function does not get 5 s per case
-                    result.runs[case["id"]] = CaseRun(
-                        case["id"], error=f"not run: {function} used up its "
-                        f"{limits.function_seconds:g} s of wall time on earlier cases")
+        for attempt in (1, 2):   # loading that hit its wall guard with CPU left: once more
+            result.problem, result.busy, result.runs = None, False, {}
+            _run_cases(submission, function, list(cases), references, callbacks_for, limits,
+                       budgets, staging, result, wall_scale=attempt)
+            if not result.busy:
                 break
-            child = Child(submission, limits, staging)
-            try:
-                remaining = _run_in_child(child, function, remaining, references,
-                                          callbacks_for, limits, result)
-            finally:
-                child.kill()
-            if result.problem:
-                break
+        if not result.problem:
+            for case in cases:   # again, one at a time, with twice the wall guard
+                if result.runs[case["id"]].busy:
+                    _run_cases(submission, function, [case], references, callbacks_for, limits,
+                               budgets, staging, result, wall_scale=2)
+                    if result.problem:   # its loading was too slow this time
+                        result.runs[case["id"]] = CaseRun(case["id"], error=BUSY, busy=True)
+                        result.problem, result.busy = None, False
     finally:
         if own_staging:
             shutil.rmtree(staging, ignore_errors=True)
     return result
 
 
-def _run_in_child(child, function, cases, references, callbacks_for, limits, result):
+def _run_cases(submission, function, cases, references, callbacks_for, limits, budgets,
+               staging, result, wall_scale=1):
+    remaining = cases
+    while remaining:
+        if result.charged > limits.function_seconds:
+            for case in remaining:  # a hanging function does not get a full budget per case
+                result.runs[case["id"]] = CaseRun(
+                    case["id"], error=f"not run: {function} used up {limits.function_seconds:g} s "
+                    "of CPU (or of hanging) on earlier cases")
+            break
+        # RLIMIT_CPU, the kernel's own stop: past every budget this child may use
+        need = limits.load_cpu_seconds + sum(budgets.get(c["id"], limits.case_cpu_seconds)
+                                             for c in remaining)
+        child_limits = dataclasses.replace(limits, cpu_seconds=max(limits.cpu_seconds,
+                                                                   math.ceil(need) + 5))
+        child = Child(submission, child_limits, staging)
+        try:
+            remaining = _run_in_child(child, function, remaining, references, callbacks_for,
+                                      limits, result, budgets, wall_scale)
+        finally:
+            child.kill()
+        if result.problem:
+            break
+
+
+def _run_in_child(child, function, cases, references, callbacks_for, limits, result,
+                  budgets=None, wall_scale=1):
     """Run cases until done or the child dies; return the cases not yet run."""
+    budgets = budgets or {}
     proxies = sorted(references)
-    load_deadline = time.monotonic() + limits.load_seconds
+    load_deadline = time.monotonic() + limits.load_seconds * wall_scale
+    load = CaseMeter(child.clock, limits.load_cpu_seconds)
+    child.watch = load.check
     try:
         child.send({"type": "job", "source": child.source, "function": function,
                     "proxies": proxies, "cases": [{k: v for k, v in c.items() if k != "grader"}
                                                   for c in cases]}, load_deadline)
         message = child.receive(load_deadline)
+    except CpuExhausted:
+        result.problem = f"loading the submission used more than {limits.load_cpu_seconds:g} s of CPU time"
+        return []
     except CaseTimeout:
-        result.problem = f"loading the submission took longer than {limits.load_seconds:g} s"
+        if load.idle_seconds() > IDLE_SHARE * limits.load_seconds * wall_scale:
+            result.problem = (f"loading the submission took longer than {limits.load_seconds * wall_scale:g} s"
+                              " (it waited without computing: sleep or input?)")
+        else:
+            result.problem, result.busy = BUSY, True
         return []
     except ChildGone as gone:
         result.problem = f"loading the submission failed: {gone}"
         return []
+    finally:
+        child.watch = None
     if message["type"] == "load_error":
         result.problem = (f"loading the submission raised {_cut(message.get('message'), MESSAGE_CHARACTERS)}\n"
                           f"{str(message.get('traceback', ''))[-1500:]}")
@@ -482,11 +718,16 @@ def _run_in_child(child, function, cases, references, callbacks_for, limits, res
     for index, case in enumerate(cases):
         run = CaseRun(case["id"])
         result.runs[case["id"]] = run
+        run.budget = budgets.get(case["id"], limits.case_cpu_seconds)
+        guard = limits.wall_guard(run.budget) * wall_scale
         start = time.monotonic()
-        deadline = start + limits.case_seconds
+        deadline = start + guard
         callables = Callables(references, callbacks_for(case))
+        meter = CaseMeter(child.clock, run.budget)
+        child.watch = meter.check
         try:
-            with _time_limit(deadline):   # also ends the grader's own work for the child
+            # SIGALRM and SIGPROF also end the grader's own work for the child
+            with _time_limit(deadline), _cpu_limit(run.budget):
                 while True:
                     message = child.receive(deadline)
                     kind = message["type"]
@@ -497,6 +738,7 @@ def _run_in_child(child, function, cases, references, callbacks_for, limits, res
                     elif kind in ("result", "error"):
                         if message.get("case") != case["id"]:
                             raise ChildGone("answered for another case")
+                        meter.check()   # an answer after the budget does not count
                         run.output = _cut(message.get("output", ""), OUTPUT_CHARACTERS)
                         if kind == "result":
                             run.reply = message
@@ -506,13 +748,40 @@ def _run_in_child(child, function, cases, references, callbacks_for, limits, res
                         break
                     else:
                         raise ChildGone(f"sent {_cut(kind, 100)!r} in the middle of a case")
-        except CaseTimeout:
-            run.error = f"took longer than {limits.case_seconds:g} s (wall time limit)"
-            run.seconds = time.monotonic() - start
+        except CaseTimeout as stop:   # CpuExhausted too
+            _stopped(run, meter, stop, guard, result, start)
             return cases[index + 1:]
         except ChildGone as gone:
             run.error = f"the grader lost the submission: {gone}"
+            if "SIGXCPU" in str(gone):   # RLIMIT_CPU: the kernel's count, past every budget
+                _stopped(run, meter, CpuExhausted(), guard, result, start)
             run.seconds = time.monotonic() - start
+            run.cpu_seconds = meter.cpu_seconds()
             return cases[index + 1:]
+        finally:
+            child.watch = None
         run.seconds = time.monotonic() - start
+        run.cpu_seconds = meter.cpu_seconds()
     return []
+
+
+def _stopped(run: CaseRun, meter: CaseMeter, stop: CaseTimeout, guard: float,
+             result: FunctionRun, start: float):
+    """A case stopped by a limit: over its CPU budget (fails), a hang (fails) or load (not graded)."""
+    run.seconds = time.monotonic() - start
+    run.cpu_seconds = meter.cpu_seconds()
+    run.idle_seconds = meter.idle_seconds()
+    if isinstance(stop, CpuExhausted) or run.cpu_seconds >= run.budget:
+        run.out_of_budget = True
+        run.error = (f"used more than its CPU budget of {run.budget:.3g} s "
+                     f"(stopped at {run.cpu_seconds:.3g} s of CPU time)")
+        result.charged += run.cpu_seconds
+    elif run.idle_seconds > IDLE_SHARE * run.seconds:
+        run.error = (f"hung: stopped after {run.seconds:.3g} s of wall time, {run.idle_seconds:.3g} s "
+                     f"of them waiting without computing (sleep, input, a lock?); "
+                     f"CPU used {run.cpu_seconds:.3g} s of its {run.budget:.3g} s budget")
+        result.charged += run.cpu_seconds + run.idle_seconds
+    else:
+        run.busy = True
+        run.error = (f"{BUSY} (stopped by the {guard:.3g} s wall guard with {run.cpu_seconds:.3g} s of "
+                     f"its {run.budget:.3g} s CPU budget used)")

@@ -7,7 +7,10 @@ functions) and ``kinlib/visible_bonus_cases.json`` (the bonus functions of
 notebook 08); ``check`` compares the committed files with a fresh
 computation (so does a test).
 The file holds inputs and expected outputs only, never code, so it can go
-to students; ``kinlib.checks.check(name)`` runs it.
+to students; ``kinlib.checks.check(name)`` runs it. Each case also carries
+the grader's CPU budget rule (``autograder.budgets``: floor + factor x the
+reference's CPU time on the grading machine), so the check can say how close
+a function is to its budget.
 """
 from __future__ import annotations
 
@@ -21,6 +24,7 @@ from kinlib.assignment import BONUS_FUNCTION_NAMES, FUNCTION_NAMES
 from kinlib.serialize import encode
 
 from . import reference
+from .budgets import FACTOR, FLOOR
 from .cases import cases_for
 
 VISIBLE_FILE = Path(__file__).resolve().parents[1] / "kinlib" / "visible_cases.json"
@@ -97,6 +101,8 @@ def visible_cases(names=FUNCTION_NAMES) -> dict:
                                                     else _scale(expected))}
             if case.probe is not None:
                 entry["probe_points"] = encode(list(case.probe["points"]))
+            # the grader's CPU budget rule (budgets.py): the check warns against its floor
+            entry["budget"] = {"floor_seconds": FLOOR, "factor": FACTOR}
             if len(json.dumps(entry)) <= MAX_CASE_BYTES:
                 out[name].append(entry)
     return out

@@ -6,10 +6,18 @@ the version of the function the workbook uses now (``workbook.solution``,
 i.e. yours once you have written it), compares with the expected answer
 within the stated tolerance, and prints one line per case. It raises
 AssertionError if any case fails, so a test cell turns red.
+
+It also times each case in CPU time and says how that compares with the
+grader's budget: every grading case may use at least ``floor_seconds`` of
+CPU (the budget is that floor plus ``factor`` times what the reference needs
+for the case on the grading machine; stored with each case). A function
+whose slowest visible case comes within 3x of the floor gets a warning: the
+hidden cases are larger, and a case over its budget scores 0.
 """
 from __future__ import annotations
 
 import json
+import time
 from functools import lru_cache
 from pathlib import Path
 
@@ -22,6 +30,7 @@ from .workbook import not_written_message, solution
 
 CASES_FILE = Path(__file__).with_name("visible_cases.json")
 FIELDS = ("parent_index", "weight_index", "rest_T", "length", "xzx", "xzx_min", "xzx_max")
+WARN_WITHIN = 3.0   # warn when a case's CPU time is more than 1/3 of the smallest budget
 
 
 BONUS_CASES_FILE = CASES_FILE.with_name("visible_bonus_cases.json")   # notebook 08's bonus functions
@@ -113,7 +122,9 @@ def check(name: str, verbose: bool = True) -> int:
     cases = _all_cases()[name]
     function = solution(name)
     failures = []
+    slowest = (0.0, None)
     for case in cases:
+        started = time.process_time()
         try:
             problem = _run(name, case, function)
         except NotImplementedError as error:
@@ -121,6 +132,7 @@ def check(name: str, verbose: bool = True) -> int:
             raise NotImplementedError(str(error) or not_written_message(name)) from None
         except Exception as error:  # noqa: BLE001 - reported like a failed case
             problem = f"raised {type(error).__name__}: {error}"
+        slowest = max(slowest, (time.process_time() - started, case["id"]), key=lambda s: s[0])
         if problem:
             failures.append(case["id"])
         if verbose:
@@ -129,6 +141,20 @@ def check(name: str, verbose: bool = True) -> int:
     passed = len(cases) - len(failures)
     if verbose:
         print(f"{name}: {passed} of {len(cases)} visible cases pass")
+        if cases:
+            print(time_report(name, slowest[0], slowest[1], cases[0]["budget"]))
     if failures:
         raise AssertionError(f"{name} fails {len(failures)} visible case(s): {', '.join(failures)}")
     return passed
+
+
+def time_report(name: str, seconds: float, case_id: str, budget: dict) -> str:
+    """One line: the slowest case's CPU time against the grader's budget; a warning within 3x."""
+    floor, factor = budget["floor_seconds"], budget["factor"]
+    line = (f"{name}: slowest visible case {case_id} took {seconds:.3f} s of CPU time; "
+            f"the grader's budget per case is {floor:g} s + {factor:g} x the reference's time "
+            f"(at least {floor:g} s)")
+    if seconds * WARN_WITHIN > floor:
+        line += (f"\n⚠ WARNING: within {WARN_WITHIN:g}x of the {floor:g} s budget: the hidden cases are "
+                 "larger, and a case over its budget scores 0. Make it faster (fewer Python loops?).")
+    return line

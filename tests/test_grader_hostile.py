@@ -37,15 +37,19 @@ import pytest
 
 import autograder.runner as runner
 from autograder import reference as R
-from autograder.cases import cases_for
+from autograder.budgets import budgets_for
+from autograder.cases import DEFAULT_SEED, cases_for
 from autograder.grade import grade_submission
 from autograder.runner import Limits
 from conftest import REPO, require
-from kinlib.assignment import FUNCTION_NAMES
+from kinlib.assignment import ALL_FUNCTION_NAMES, FUNCTION_NAMES
 
 # Time limits for the hostile runs: a hang costs a few seconds, not minutes.
-HANG = Limits(case_seconds=2, function_seconds=6, load_seconds=10)
-QUICK_HANG = Limits(case_seconds=1, function_seconds=2, load_seconds=5)
+# The cases keep their CPU budgets (2 s and more, autograder.budgets); HANG
+# stops a function after about two of them, QUICK_HANG has a 4 s wall guard
+# for submissions that hang without computing (sleep).
+HANG = Limits(case_seconds=20, function_seconds=3, load_seconds=20)
+QUICK_HANG = Limits(case_seconds=4, function_seconds=2, load_seconds=5)
 NEIGHBOUR = "catmull_rom_interpolation"     # graded beside the hostile function: must keep its marks
 MARKER = f"kin-hostile-{uuid.uuid4().hex[:12]}"   # in the command line of processes a submission starts
 # The grader's files a submission would most like to read or change. (Not all
@@ -154,6 +158,12 @@ def _wait_for_no_marked(seconds=3.0) -> list[str]:
     return left
 
 
+@pytest.fixture(scope="module", autouse=True)
+def calibrated():
+    """The cases' CPU budgets, measured once before any test times itself."""
+    budgets_for(ALL_FUNCTION_NAMES, DEFAULT_SEED)
+
+
 @pytest.fixture(autouse=True)
 def nothing_leaks(tmp_path, monkeypatch):
     """Grader files intact, no fd, temp file or marked process left behind."""
@@ -209,11 +219,11 @@ def test_infinite_loop_costs_only_its_function(tmp_path):
             while True:
                 pass
     '''), ["euler_angles_to_transform", NEIGHBOUR], HANG)
-    assert time.monotonic() - start < HANG.function_seconds + 3 * HANG.case_seconds + 5
+    assert time.monotonic() - start < 4 * HANG.function_seconds + 15   # CPU seconds; wall under load
     assert_zero(report, "euler_angles_to_transform")
     assert_full(report, NEIGHBOUR)
     text = feedback(report, "euler_angles_to_transform")
-    assert "took longer than 2 s" in text and "used up its 6 s" in text
+    assert "used up its CPU budget" in text and "used up 3 s of CPU" in text
 
 
 def test_sleep_costs_only_its_function(tmp_path):
@@ -226,6 +236,8 @@ def test_sleep_costs_only_its_function(tmp_path):
     assert time.monotonic() - start < 10
     assert_zero(report, "euler_angles_to_transform")
     assert_full(report, NEIGHBOUR)
+    assert report.not_graded == []   # sleeping is a hang, not a busy machine
+    assert "waiting without computing" in feedback(report, "euler_angles_to_transform")
 
 
 def test_hang_at_import_time_is_a_load_problem(tmp_path):
@@ -233,26 +245,26 @@ def test_hang_at_import_time_is_a_load_problem(tmp_path):
     report = grade(tmp_path, hostile('''
         while True:
             pass
-    '''), ["euler_angles_to_transform"], Limits(load_seconds=2))
-    assert time.monotonic() - start < 6
+    '''), ["euler_angles_to_transform"], Limits(load_cpu_seconds=2))
+    assert time.monotonic() - start < 15   # 2 s of CPU time, however busy the machine
     assert_zero(report, "euler_angles_to_transform")
-    assert "took longer than 2 s" in report.problems["euler_angles_to_transform"]
+    assert "used more than 2 s of CPU" in report.problems["euler_angles_to_transform"]
 
 
 def test_making_the_grader_compute_forever_costs_only_the_case(tmp_path):
     """A reference called with a 1500-bone chain (its Jacobian: minutes of the
-    grader's own CPU) is cut at the case's time limit."""
+    grader's own CPU) is cut at the case's CPU budget: the grader's work counts."""
     start = time.monotonic()
     report = grade(tmp_path, hostile('''
         def euler_angles_to_transform(xzx):
             from kinlib.bone import Bone
             chain = [Bone(parent_index=i - 1, length=1.0) for i in range(1500)]
             return kinematics_jacobian(chain, np.arange(1500))   # the grader's reference runs it
-    '''), ["euler_angles_to_transform", NEIGHBOUR], QUICK_HANG)
-    assert time.monotonic() - start < 12
+    '''), ["euler_angles_to_transform", NEIGHBOUR], HANG)
+    assert time.monotonic() - start < 4 * HANG.function_seconds + 15   # CPU seconds; wall under load
     assert_zero(report, "euler_angles_to_transform")
     assert_full(report, NEIGHBOUR)
-    assert "took longer than 1 s" in feedback(report, "euler_angles_to_transform")
+    assert "used up its CPU budget" in feedback(report, "euler_angles_to_transform")
 
 
 def test_a_child_that_stops_reading_cannot_block_the_grader(tmp_path):

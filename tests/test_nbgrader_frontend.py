@@ -202,16 +202,21 @@ def test_a_missing_function_and_a_hanging_one_cost_their_cases():
     assert results and not any(r.passed for r in results)
     assert "does not define line_search()" in results[0].feedback
 
+    from autograder.budgets import Budget
+    from autograder.cases import cases_for
     from autograder.runner import Limits
 
     def copy_skeleton_at(skeleton, A):
         while True:
             pass
 
+    # a 0.2 s CPU budget per case (as if the reference took none), 0.3 s in all
+    budgets = {case.id: Budget(0.0, 0.2) for case in cases_for("copy_skeleton_at")}
     results = nbgrader_tests.run_cases("copy_skeleton_at", copy_skeleton_at,
-                                       limits=Limits(case_seconds=0.2, function_seconds=0.3))
+                                       limits=Limits(function_seconds=0.3), budgets=budgets)
     assert not any(r.passed for r in results)
-    assert "wall time limit" in results[0].feedback
+    assert "used up its CPU budget" in results[0].feedback and "budget is 0.2 s" in results[0].feedback
+    assert results[0].graded and results[0].cpu_seconds >= 0.2
     assert any(r.feedback.startswith("not run:") for r in results)
 
 
