@@ -8,10 +8,16 @@ process tree, an empty environment, and none of the reference, golden
 files, other submissions or grader state in view. Elsewhere it runs with the
 resource limits alone, and ``sandbox_description()`` says so.
 
-Limits, in every mode: CPU seconds, address space, size of files written,
-open files, wall time per case and for loading; printed output is cut to a
-few KB per case. A case that hangs or crashes the child costs that case; the child is
-started again for the cases after it.
+Limits, in every mode: a CPU budget per case (``autograder.budgets``; the
+child's processes as /proc shows them to the grader, plus the grader's own
+work for the case; RLIMIT_CPU behind it), address space, size of files
+written, open files; printed output is cut to a few KB per case. The wall
+clock is only a hang guard (``Limits.wall_guard``): a case it stops with CPU
+budget left failed only if it sat idle (sleep, input); otherwise the machine
+was busy, and the case runs again, and is marked ``busy`` (not graded, never
+a zero) if it still cannot finish. A case that runs out of budget, hangs or
+crashes the child costs that case; the child is started again for the cases
+after it.
 
 Nothing the child sends is trusted (tests/test_grader_hostile.py): a
 message may be forged, huge, nested a million deep, or never finished; the

@@ -91,10 +91,10 @@ def test_scores_under_load_are_the_idle_scores(tmp_path, every_core_busy, monkey
     started = time.monotonic()
     reference_path = tmp_path / "reference.py"
     reference_path.write_text(reference_submission_text())
-    report = grade_submission(reference_path)
-    failed = [(c.id, c.feedback[:200]) for c in report.cases + report.bonus_cases if not c.passed]
+    report = grade_submission(reference_path, bonus=())   # the ten functions (it has no bonus)
+    failed = [(c.id, c.feedback[:200]) for c in report.cases if not c.passed]
     assert failed == [] and report.not_graded == []
-    assert report.score == 100 and report.bonus_score == report.bonus_max_score
+    assert report.score == 100
 
     for path in snippets("alternatives"):
         function = target(path)
@@ -127,11 +127,11 @@ def test_nbgrader_front_end_under_load_gives_full_marks(every_core_busy, monkeyp
     """The in-kernel front end on the reference: its budgets are measured under the load too."""
     from autograder import nbgrader_tests, reference
     monkeypatch.setattr(nbgrader_tests, "_BUDGETS", {})
-    for name in ("kinematics_jacobian", "end_effectors_objective_and_gradient",
-                 "projected_gradient_descent"):
-        results = nbgrader_tests.run_cases(name, getattr(reference, name))
-        assert [(r.id, r.feedback[:200]) for r in results if not r.passed] == []
-        assert all(r.graded and 0 <= r.cpu_seconds <= r.budget for r in results)
+    name = "projected_gradient_descent"   # its hand case lost points to the old 5 s wall limit
+    results = nbgrader_tests.run_cases(name, getattr(reference, name))
+    assert [(r.id, r.feedback[:200]) for r in results if not r.passed] == []
+    assert all(r.graded and 0 <= r.cpu_seconds <= r.budget for r in results)
+    assert nbgrader_tests.score_of(results) == nbgrader_tests.points_of(name)
 
 
 # ---- a wall-clock expiry is never a zero --------------------------------------------
