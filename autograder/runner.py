@@ -642,16 +642,16 @@ def run_function(submission: Path, function: str, cases: list[dict], references:
         (staging / "grader_child").symlink_to(CHILD_PACKAGE)
     try:
         for attempt in (1, 2):   # loading that hit its wall guard with CPU left: once more
-            result.problem, result.busy, result.runs = None, False, {}
+            result.problem, result.busy, result.runs, result.charged = None, False, {}, 0.0
             _run_cases(submission, function, list(cases), references, callbacks_for, limits,
                        budgets, staging, result, wall_scale=attempt)
             if not result.busy:
                 break
         if not result.problem:
             for case in cases:   # again, one at a time, with twice the wall guard
-                if result.runs[case["id"]].busy:
+                if result.runs.get(case["id"], CaseRun(case["id"])).busy:
                     _run_cases(submission, function, [case], references, callbacks_for, limits,
-                               budgets, staging, result, wall_scale=2)
+                               budgets, staging, result, wall_scale=2, rerun=True)
                     if result.problem:   # its loading was too slow this time
                         result.runs[case["id"]] = CaseRun(case["id"], error=BUSY, busy=True)
                         result.problem, result.busy = None, False
@@ -662,10 +662,10 @@ def run_function(submission: Path, function: str, cases: list[dict], references:
 
 
 def _run_cases(submission, function, cases, references, callbacks_for, limits, budgets,
-               staging, result, wall_scale=1):
+               staging, result, wall_scale=1, rerun=False):
     remaining = cases
     while remaining:
-        if result.charged > limits.function_seconds:
+        if result.charged > limits.function_seconds and not rerun:   # a re-run is owed
             for case in remaining:  # a hanging function does not get a full budget per case
                 result.runs[case["id"]] = CaseRun(
                     case["id"], error=f"not run: {function} used up {limits.function_seconds:g} s "

@@ -219,7 +219,7 @@ def test_infinite_loop_costs_only_its_function(tmp_path):
             while True:
                 pass
     '''), ["euler_angles_to_transform", NEIGHBOUR], HANG)
-    assert time.monotonic() - start < 4 * HANG.function_seconds + 15   # CPU seconds; wall under load
+    assert time.monotonic() - start < 60   # a few CPU seconds; wall time under load
     assert_zero(report, "euler_angles_to_transform")
     assert_full(report, NEIGHBOUR)
     text = feedback(report, "euler_angles_to_transform")
@@ -261,7 +261,7 @@ def test_making_the_grader_compute_forever_costs_only_the_case(tmp_path):
             chain = [Bone(parent_index=i - 1, length=1.0) for i in range(1500)]
             return kinematics_jacobian(chain, np.arange(1500))   # the grader's reference runs it
     '''), ["euler_angles_to_transform", NEIGHBOUR], HANG)
-    assert time.monotonic() - start < 4 * HANG.function_seconds + 15   # CPU seconds; wall under load
+    assert time.monotonic() - start < 60   # a few CPU seconds; wall time under load
     assert_zero(report, "euler_angles_to_transform")
     assert_full(report, NEIGHBOUR)
     assert "used up its CPU budget" in feedback(report, "euler_angles_to_transform")

@@ -50,3 +50,28 @@ def test_visible_checks_catch_common_bugs(mutant, capsys):
     with pytest.raises(AssertionError, match=target):
         checks.check(target)
     assert "✗" in capsys.readouterr().out
+
+
+def test_check_reports_cpu_time_against_the_grader_budget(capsys):
+    from autograder.budgets import FACTOR, FLOOR
+    workbook.use(reference)
+    checks.check("projected_gradient_descent")
+    out = capsys.readouterr().out
+    assert f"budget per case is {FLOOR:g} s + {FACTOR:g} x the reference's time" in out
+    assert "WARNING" not in out
+
+
+def test_check_warns_a_function_within_3x_of_the_budget(capsys):
+    import time
+    from autograder.budgets import FLOOR
+
+    def projected_gradient_descent(f, grad_f, proj_z, max_iters, z):
+        started = time.process_time()
+        while time.process_time() - started < FLOOR / checks.WARN_WITHIN * 1.2:   # CPU work
+            pass
+        return reference.projected_gradient_descent(f, grad_f, proj_z, max_iters, z)
+
+    workbook.use(reference)
+    workbook.use({"projected_gradient_descent": projected_gradient_descent})
+    checks.check("projected_gradient_descent")   # still passes: a warning, not a failure
+    assert f"WARNING: within 3x of the {FLOOR:g} s budget" in capsys.readouterr().out

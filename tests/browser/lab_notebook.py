@@ -14,8 +14,8 @@ import uuid
 
 from .kernel_probe import KERNEL_PROBE
 
-OPEN_TIMEOUT_MS = 120_000
-RUN_TIMEOUT_MS = 300_000
+OPEN_TIMEOUT_MS = 300_000   # hang guards (a wait ends when its state holds), long enough at load 15
+RUN_TIMEOUT_MS = 600_000
 
 # The notebook panel showing ``path`` (JupyterLab's main area).
 _PANEL_JS = """
@@ -140,7 +140,7 @@ class LabNotebook:
         out = self.execute(KERNEL_PROBE + f"\n_kin_probe({index!r})\n")
         return json.loads(out.strip().splitlines()[-1])
 
-    def wait_kernel_quiet(self, seconds=1.0, timeout_ms=60_000):
+    def wait_kernel_quiet(self, seconds=1.0, timeout_ms=180_000):
         """Wait until the kernel has been idle for ``seconds`` (no request, comm
         message included, handled in that time): widget events have settled."""
         self.page.evaluate(_WATCH_BUSY_JS, self.path)

@@ -24,7 +24,8 @@ from conftest import REPO
 
 from .kernel_probe import KERNEL_PROBE
 from .lab_notebook import LabNotebook
-from .picture_waits import MIN_CHANGED_PIXELS, MIN_RIG_PIXELS, PICTURE_TIMEOUT, wait_for_picture
+from .picture_waits import (MIN_CHANGED_PIXELS, MIN_RIG_PIXELS, PICTURE_TIMEOUT, wait_for_picture,
+                            wait_until)
 from .pixels import changed, covered_near, not_background
 
 NOTEBOOKS = sorted((REPO / "notebooks" / "source").glob("*.ipynb"))
@@ -138,18 +139,22 @@ def choose_enabled_slider(lab, output):
     if all shown are disabled (a fixed root), the next bones in the bone list."""
     bone_list = output.locator("select")
     bones = bone_list.first.locator("option").count() if bone_list.count() else 1
+    sliders = output.locator(".kin-pose-slider")
+
+    def shown():   # the pose sliders on the page now, once there are some
+        return [sliders.nth(i) for i in range(sliders.count()) if sliders.nth(i).is_visible()]
+
     for bone in range(bones):
         if bone > 0:
+            old = [slider.element_handle() for slider in shown()]
             bone_list.first.select_option(index=bone)
             lab.execute("pass")            # the kernel has swapped the sliders shown
-        deadline = time.monotonic() + 1.5      # the page shows the kernel's new sliders by then
-        while True:
-            sliders = output.locator(".kin-pose-slider")
-            enabled = [i for i in range(sliders.count()) if sliders.nth(i).is_visible()
-                       and not sliders.nth(i).locator(".noUi-target[disabled]").count()]
-            if enabled or time.monotonic() > deadline:
-                break
-            time.sleep(0.2)
+            # ... and the page has dropped the old ones (ipywidgets removes a child's view)
+            wait_until(lambda: not any(h.evaluate("e => e.isConnected") for h in old),
+                       f"the page still shows the sliders of bone {bone - 1} after bone {bone} was chosen")
+        wait_until(shown, f"no pose sliders shown for bone {bone}")
+        enabled = [i for i in range(sliders.count()) if sliders.nth(i).is_visible()
+                   and not sliders.nth(i).locator(".noUi-target[disabled]").count()]
         if enabled:
             return sliders.nth(1 if 1 in enabled else enabled[0])
     pytest.fail("every pose slider of every bone is disabled")
@@ -168,7 +173,7 @@ def test_play_animates_the_picture(opened, screenshot):
         try:
             later = wait_for_picture(canvas, lambda im: changed(first, im) >= MIN_CHANGED_PIXELS,
                                      f"view {view['index']}: Play did not change the picture")
-            time.sleep(0.5)          # half a second of animation later: still moving
+            # ... and again from that frame: still moving
             third = wait_for_picture(canvas, lambda im: changed(later, im) >= MIN_CHANGED_PIXELS,
                                      f"view {view['index']}: the animation stopped after one frame")
             screenshot(canvas, f"view{view['index']}-playing")
