@@ -140,7 +140,7 @@ def _gradescope_test(case: CaseResult) -> dict:
     return {"name": case.id, "score": round(case.points, 6),
             "max_score": round(case.max_points, 6),
             "status": "passed" if case.passed else "failed",
-            "output": text if case.graded else f"{BUSY}\n{text}",
+            "output": text,
             "visibility": "visible" if case.visible else "after_published"}
 
 
@@ -234,6 +234,8 @@ def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
                 else:
                     if case_run.out_of_budget:
                         passed, feedback = False, time_feedback(case_run, budget)
+                    elif case_run.busy:
+                        passed, feedback = False, case_run.error
                     else:
                         passed, feedback = judge(case, case_run.reply, case_run.error)
                     output, seconds = case_run.output, case_run.seconds
