@@ -47,8 +47,10 @@ from kinlib.assignment import ALL_FUNCTION_NAMES, FUNCTION_NAMES
 # Time limits for the hostile runs: a hang costs a few seconds, not minutes.
 # The cases keep their CPU budgets (2 s and more, autograder.budgets); HANG
 # stops a function after about two of them, QUICK_HANG has a 4 s wall guard
-# for submissions that hang without computing (sleep).
+# for submissions that hang without computing (sleep). CPU_HOG is HANG with a
+# wall guard that 2 s of CPU fit in even at 1/60 of a core (a busy machine).
 HANG = Limits(case_seconds=20, function_seconds=3, load_seconds=20)
+CPU_HOG = Limits(case_seconds=120, function_seconds=3, load_seconds=120)
 QUICK_HANG = Limits(case_seconds=4, function_seconds=2, load_seconds=5)
 NEIGHBOUR = "catmull_rom_interpolation"     # graded beside the hostile function: must keep its marks
 MARKER = f"kin-hostile-{uuid.uuid4().hex[:12]}"   # in the command line of processes a submission starts
@@ -120,6 +122,17 @@ def assert_zero(report, function):
     got, most = report.by_function()[function]
     passed = [c.id for c in cases_of(report, function) if c.passed]
     assert got == 0 and most > 0, passed
+
+
+def assert_cpu_bounded(report, function, limits, start):
+    """A function that computes forever costs about ``limits.function_seconds`` of
+    CPU (then one more case's budget at most), and no case is left ungraded; the
+    wall time only has to stay below a generous hang guard (the machine may be busy)."""
+    cases = cases_of(report, function)
+    spent = sum(c.cpu_seconds for c in cases)
+    assert spent <= limits.function_seconds + max(c.budget for c in cases) + 1, spent
+    assert report.not_graded == []
+    assert time.monotonic() - start < 600
 
 
 def feedback(report, function) -> str:
@@ -218,8 +231,8 @@ def test_infinite_loop_costs_only_its_function(tmp_path):
         def euler_angles_to_transform(xzx):
             while True:
                 pass
-    '''), ["euler_angles_to_transform", NEIGHBOUR], HANG)
-    assert time.monotonic() - start < 60   # a few CPU seconds; wall time under load
+    '''), ["euler_angles_to_transform", NEIGHBOUR], CPU_HOG)
+    assert_cpu_bounded(report, "euler_angles_to_transform", CPU_HOG, start)
     assert_zero(report, "euler_angles_to_transform")
     assert_full(report, NEIGHBOUR)
     text = feedback(report, "euler_angles_to_transform")
@@ -260,8 +273,8 @@ def test_making_the_grader_compute_forever_costs_only_the_case(tmp_path):
             from kinlib.bone import Bone
             chain = [Bone(parent_index=i - 1, length=1.0) for i in range(1500)]
             return kinematics_jacobian(chain, np.arange(1500))   # the grader's reference runs it
-    '''), ["euler_angles_to_transform", NEIGHBOUR], HANG)
-    assert time.monotonic() - start < 60   # a few CPU seconds; wall time under load
+    '''), ["euler_angles_to_transform", NEIGHBOUR], CPU_HOG)
+    assert_cpu_bounded(report, "euler_angles_to_transform", CPU_HOG, start)
     assert_zero(report, "euler_angles_to_transform")
     assert_full(report, NEIGHBOUR)
     assert "used up its CPU budget" in feedback(report, "euler_angles_to_transform")
