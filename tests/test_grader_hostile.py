@@ -37,15 +37,21 @@ import pytest
 
 import autograder.runner as runner
 from autograder import reference as R
-from autograder.cases import cases_for
+from autograder.budgets import budgets_for
+from autograder.cases import DEFAULT_SEED, cases_for
 from autograder.grade import grade_submission
 from autograder.runner import Limits
 from conftest import REPO, require
-from kinlib.assignment import FUNCTION_NAMES
+from kinlib.assignment import ALL_FUNCTION_NAMES, FUNCTION_NAMES
 
 # Time limits for the hostile runs: a hang costs a few seconds, not minutes.
-HANG = Limits(case_seconds=2, function_seconds=6, load_seconds=10)
-QUICK_HANG = Limits(case_seconds=1, function_seconds=2, load_seconds=5)
+# The cases keep their CPU budgets (2 s and more, autograder.budgets); HANG
+# stops a function after about two of them, QUICK_HANG has a 4 s wall guard
+# for submissions that hang without computing (sleep). CPU_HOG is HANG with a
+# wall guard that 2 s of CPU fit in even at 1/60 of a core (a busy machine).
+HANG = Limits(case_seconds=20, function_seconds=3, load_seconds=20)
+CPU_HOG = Limits(case_seconds=120, function_seconds=3, load_seconds=120)
+QUICK_HANG = Limits(case_seconds=4, function_seconds=2, load_seconds=5)
 NEIGHBOUR = "catmull_rom_interpolation"     # graded beside the hostile function: must keep its marks
 MARKER = f"kin-hostile-{uuid.uuid4().hex[:12]}"   # in the command line of processes a submission starts
 # The grader's files a submission would most like to read or change. (Not all
@@ -118,6 +124,17 @@ def assert_zero(report, function):
     assert got == 0 and most > 0, passed
 
 
+def assert_cpu_bounded(report, function, limits, start):
+    """A function that computes forever costs about ``limits.function_seconds`` of
+    CPU (then one more case's budget at most), and no case is left ungraded; the
+    wall time only has to stay below a generous hang guard (the machine may be busy)."""
+    cases = cases_of(report, function)
+    spent = sum(c.cpu_seconds for c in cases)
+    assert spent <= limits.function_seconds + max(c.budget for c in cases) + 1, spent
+    assert report.not_graded == []
+    assert time.monotonic() - start < 600
+
+
 def feedback(report, function) -> str:
     return "\n".join(c.feedback for c in cases_of(report, function))
 
@@ -152,6 +169,12 @@ def _wait_for_no_marked(seconds=3.0) -> list[str]:
     while (left := marked_processes()) and time.monotonic() < end:
         time.sleep(0.05)
     return left
+
+
+@pytest.fixture(scope="module", autouse=True)
+def calibrated():
+    """The cases' CPU budgets, measured once before any test times itself."""
+    budgets_for(ALL_FUNCTION_NAMES, DEFAULT_SEED)
 
 
 @pytest.fixture(autouse=True)
@@ -208,12 +231,12 @@ def test_infinite_loop_costs_only_its_function(tmp_path):
         def euler_angles_to_transform(xzx):
             while True:
                 pass
-    '''), ["euler_angles_to_transform", NEIGHBOUR], HANG)
-    assert time.monotonic() - start < HANG.function_seconds + 3 * HANG.case_seconds + 5
+    '''), ["euler_angles_to_transform", NEIGHBOUR], CPU_HOG)
+    assert_cpu_bounded(report, "euler_angles_to_transform", CPU_HOG, start)
     assert_zero(report, "euler_angles_to_transform")
     assert_full(report, NEIGHBOUR)
     text = feedback(report, "euler_angles_to_transform")
-    assert "took longer than 2 s" in text and "used up its 6 s" in text
+    assert "used up its CPU budget" in text and "used up 3 s of CPU" in text
 
 
 def test_sleep_costs_only_its_function(tmp_path):
@@ -226,6 +249,8 @@ def test_sleep_costs_only_its_function(tmp_path):
     assert time.monotonic() - start < 10
     assert_zero(report, "euler_angles_to_transform")
     assert_full(report, NEIGHBOUR)
+    assert report.not_graded == []   # sleeping is a hang, not a busy machine
+    assert "waiting without computing" in feedback(report, "euler_angles_to_transform")
 
 
 def test_hang_at_import_time_is_a_load_problem(tmp_path):
@@ -233,26 +258,26 @@ def test_hang_at_import_time_is_a_load_problem(tmp_path):
     report = grade(tmp_path, hostile('''
         while True:
             pass
-    '''), ["euler_angles_to_transform"], Limits(load_seconds=2))
-    assert time.monotonic() - start < 6
+    '''), ["euler_angles_to_transform"], Limits(load_cpu_seconds=2))
+    assert time.monotonic() - start < 15   # 2 s of CPU time, however busy the machine
     assert_zero(report, "euler_angles_to_transform")
-    assert "took longer than 2 s" in report.problems["euler_angles_to_transform"]
+    assert "used more than 2 s of CPU" in report.problems["euler_angles_to_transform"]
 
 
 def test_making_the_grader_compute_forever_costs_only_the_case(tmp_path):
     """A reference called with a 1500-bone chain (its Jacobian: minutes of the
-    grader's own CPU) is cut at the case's time limit."""
+    grader's own CPU) is cut at the case's CPU budget: the grader's work counts."""
     start = time.monotonic()
     report = grade(tmp_path, hostile('''
         def euler_angles_to_transform(xzx):
             from kinlib.bone import Bone
             chain = [Bone(parent_index=i - 1, length=1.0) for i in range(1500)]
             return kinematics_jacobian(chain, np.arange(1500))   # the grader's reference runs it
-    '''), ["euler_angles_to_transform", NEIGHBOUR], QUICK_HANG)
-    assert time.monotonic() - start < 12
+    '''), ["euler_angles_to_transform", NEIGHBOUR], CPU_HOG)
+    assert_cpu_bounded(report, "euler_angles_to_transform", CPU_HOG, start)
     assert_zero(report, "euler_angles_to_transform")
     assert_full(report, NEIGHBOUR)
-    assert "took longer than 1 s" in feedback(report, "euler_angles_to_transform")
+    assert "used up its CPU budget" in feedback(report, "euler_angles_to_transform")
 
 
 def test_a_child_that_stops_reading_cannot_block_the_grader(tmp_path):
