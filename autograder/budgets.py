@@ -51,7 +51,7 @@ class Budget:
 
 def reference_program() -> str:
     """The reference of every assignment function (bonus too) as one .py submission."""
-    from .nbgrader_tests import solution_source
+    from .workbook_cells import solution_source
     return "\n\n".join(solution_source(name) for name in ALL_FUNCTION_NAMES)
 
 
@@ -85,12 +85,15 @@ def calibrate(functions, seed: int, limits=None) -> dict[str, Budget]:
     from .grade import _cases_of, judge
     from . import reference
     from .runner import Limits, run_function
+    from .submission import read_submission
 
     limits = limits or Limits()
     measured = {}
     with tempfile.TemporaryDirectory(prefix="kin-calibrate-") as folder:
-        program = Path(folder) / "reference.py"
-        program.write_text(reference_program(), encoding="utf-8")
+        source = Path(folder) / "reference.py"
+        source.write_text(reference_program(), encoding="utf-8")
+        program = Path(folder) / "reference.json"   # the statements, as grade_submission hands them over
+        program.write_text(read_submission(source).to_json(), encoding="utf-8")
         for name in functions:
             cases = _cases_of(name, seed)
             by_id = {case.id: case for case in cases}

@@ -141,12 +141,12 @@ def test_cli_refuses_a_missing_submission(tmp_path):
     assert "nothing.py" in result.stderr
 
 
-def test_answer_cells_are_kept_whole_other_cells_only_definitions(tmp_path):
+def test_answer_cells_keep_their_assignments_other_cells_only_definitions_and_constants(tmp_path):
     text = reference_submission_text()
     answer = nbformat.v4.new_code_cell(text.replace("import numpy as np\n", "import numpy as np\nIDENTITY = np.eye(4)\n", 1).replace(
         "    T = np.eye(4)\n    T[:3, :3]", "    T = IDENTITY.copy()\n    T[:3, :3]"))
     answer.metadata["nbgrader"] = {"solution": True, "grade": False, "grade_id": "answer"}
-    demo = nbformat.v4.new_code_cell("SCALE = np.ones(3)\nprint('a demo cell that must not run')")
+    demo = nbformat.v4.new_code_cell("SCALE = rig.V.max()\nprint('a demo cell that must not run')")
     path = tmp_path / "with-constant.ipynb"
     nbformat.write(_notebook([answer, demo]), path)
     from autograder.submission import read_submission
