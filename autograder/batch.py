@@ -1,8 +1,9 @@
 """What a batch of submissions needs besides grading: names, a lock, safe writes.
 
-* ``output_names`` — one folder name per submission under ``--out``: taken
-  from the submission's path relative to the batch's common folder (so
-  ``a/dup.py`` and ``b/dup.py`` become ``a-dup`` and ``b-dup``), made of
+* ``output_names`` — one folder name per submission under ``--out``: the
+  shortest tail of its path relative to the batch's common folder that is
+  its own (``alice.ipynb`` is ``alice``; ``a/dup.py`` and ``b/dup.py`` become
+  ``a-dup`` and ``b-dup``), made of
   letters, digits, ``_`` and ``-`` only (never ``..``, never a path), and
   made unique in a way that does not depend on the order given (``-2``,
   ``-3`` … in the order of the submissions' full paths).
@@ -42,20 +43,31 @@ def _safe(text: str) -> str:
 def output_names(paths: list[Path], by_student: bool = False) -> list[str]:
     """A unique, safe folder name for each submission (see the module's docstring).
 
-    With ``by_student`` each path is one student's folder (or file) and its
-    own name is the name (``submitted/alice`` -> ``alice``).
+    The name is the shortest tail of the submission's path (relative to the
+    batch's common folder, without ``.py``/``.ipynb``) that no other
+    submission shares: ``alice.ipynb`` -> ``alice``, ``a/dup.py`` and
+    ``b/dup.py`` -> ``a-dup`` and ``b-dup``. With ``by_student`` each path is
+    one student's folder (or file) and its own name is the name.
     """
     root = _common_folder(paths)
-    wanted = []
+    parts = []
     for path in paths:
         resolved = path.resolve()
-        if by_student:
-            relative = resolved.name
-        else:
-            relative = str(resolved.relative_to(root)) if resolved != root else resolved.name
-        if resolved.is_file() and resolved.suffix in (".py", ".ipynb"):
-            relative = relative[:-len(resolved.suffix)]
-        wanted.append(_safe(relative.replace(os.sep, "-")))
+        relative = resolved.relative_to(root).parts if resolved != root else (resolved.name,)
+        relative = relative[-1:] if by_student or not relative else relative
+        last = relative[-1]
+        if resolved.suffix in (".py", ".ipynb") and not resolved.is_dir():
+            last = last[:-len(resolved.suffix)]
+        parts.append([*relative[:-1], last])
+    depth = [1] * len(paths)
+    while True:   # lengthen the tails that clash, while they can grow
+        tails = ["-".join(p[-d:]) for p, d in zip(parts, depth)]
+        grow = [k for k, tail in enumerate(tails) if tails.count(tail) > 1 and depth[k] < len(parts[k])]
+        if not grow:
+            break
+        for k in grow:
+            depth[k] += 1
+    wanted = [_safe(tail) for tail in tails]
     names = [""] * len(paths)
     taken = set()
     for index in sorted(range(len(paths)), key=lambda k: (wanted[k], str(paths[k].resolve()))):

@@ -3,13 +3,17 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import json
+import os
 import sys
+import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from kinlib.assignment import FUNCTION_NAMES
 
+from .batch import BatchLock, die_with_parent, grader_version, output_names, write_atomically
 from .cases import BONUS_POINTS, DEFAULT_SEED, POINTS, all_cases, bonus_cases
 
 DESCRIPTION = """\
@@ -30,41 +34,61 @@ CPU budget left is run again; a submission that still could not be graded
 gets no score: DIR/<name>/not-graded.json says which cases, its grades.csv
 row says "not graded", and DIR/regrade.txt lists it for --regrade.
 
-Writes DIR/<name>/results.json (Gradescope's format) for each submission and
-DIR/grades.csv for the batch, and prints a table. Exits 0 whenever every
-submission was graded, whatever the scores; 3 when some were not (the
-machine was too busy: regrade them with --regrade DIR/regrade.txt, which
-updates their rows in DIR/grades.csv); 2 for bad arguments.
+Each submission's folder DIR/<name>/ is named after its path relative to
+the batch's common folder (letters, digits, _ and -; -2, -3 ... where two
+would clash); with --by-student DIR each child of DIR is one submission
+named by it. Each submission's results.json (Gradescope's format) is written
+as soon as it is graded, and DIR/grades.csv (one row per folder in DIR, with
+the source path) after each one, atomically: a killed run keeps what it
+graded and --resume goes on from there; grading some submissions again
+updates their rows and keeps the others. One grader at a time per DIR.
+Whatever goes wrong with one submission stays in its results.json.
+
+Exits 0 whenever every submission was graded, whatever the scores; 3 when
+some were not (the machine was too busy: regrade them with --regrade
+DIR/regrade.txt); 4 when the grader itself failed on some (score 0, the error
+in their results.json); 2 for bad arguments or a DIR another grader holds.
 """
 
 NOT_GRADED = 3   # exit status: some submissions could not be graded (the machine was too busy)
-
-
-def _names(paths: list[Path]) -> list[str]:
-    names, seen = [], {}
-    for path in paths:
-        name = path.stem if path.is_file() else path.name
-        seen[name] = seen.get(name, 0) + 1
-        names.append(name if seen[name] == 1 else f"{name}-{seen[name]}")
-    return names
+FAILED = 4       # exit status: the grader itself failed on some submissions (see their results.json)
+RESULTS, NOT_GRADED_FILE = "results.json", "not-graded.json"
 
 
 def _grade_one(path: str, seed: int, budgets: dict | None = None) -> dict:
-    from .grade import grade_submission
-    return grade_submission(path, seed=seed, budgets=budgets).gradescope()
+    """results.json of one submission; whatever goes wrong stays in it (score 0, why)."""
+    try:
+        from .grade import grade_submission
+        return grade_submission(path, seed=seed, budgets=budgets).gradescope()
+    except Exception as error:  # noqa: BLE001 - one submission must not end the batch
+        return {"score": 0.0, "max_score": float(sum(POINTS.values())), "tests": [],
+                "visibility": "visible",
+                "output": f"the grader failed on this submission ({type(error).__name__}: "
+                          f"{str(error)[:500]}); tell the course staff",
+                "extra_data": {"by_function": {n: {"score": 0.0, "max_score": float(POINTS[n])}
+                                               for n in FUNCTION_NAMES},
+                               "grader_failed": f"{type(error).__name__}: {str(error)[:500]}"}}
 
 
 def _not_graded(results: dict) -> list[str]:
     return results["extra_data"].get("not_graded", [])
 
 
-def _progress(done: int, total: int, name: str):
+def _progress(done: int, total: int, name: str, started: float):
     width = 30
     filled = width * done // total
-    sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} {name[:40]:40s}")
+    elapsed = time.monotonic() - started
+    left = elapsed / done * (total - done) if done else 0.0
+    sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} "
+                     f"{_clock(elapsed)} elapsed, {_clock(left)} left  {name[:30]:30s}")
     if done == total:
         sys.stderr.write("\n")
     sys.stderr.flush()
+
+
+def _clock(seconds: float) -> str:
+    minutes, seconds = divmod(int(round(seconds)), 60)
+    return f"{minutes // 60}:{minutes % 60:02d}:{seconds:02d}" if minutes >= 60 else f"{minutes}:{seconds:02d}"
 
 
 def _table(rows: list[tuple[str, dict]]) -> str:
@@ -97,97 +121,174 @@ def _regrade_list(path: Path) -> list[tuple[str, Path]]:
     return pairs
 
 
-def grade(args) -> int:
+def _students(folder: Path) -> list[Path]:
+    """One submission per child of ``folder`` (nbgrader's ``submitted/<student>/`` too)."""
+    return sorted(p for p in folder.iterdir() if not p.name.startswith(".")
+                  and (p.is_dir() or p.suffix in (".py", ".ipynb")))
+
+
+def _batch(args) -> tuple[list[str], list[Path]]:
+    """The names and paths to grade; raises ValueError for bad arguments."""
     paths = [Path(p) for p in args.submissions]
-    names = _names(paths)
+    names = output_names(paths) if paths else []
+    if args.by_student:
+        folder = Path(args.by_student)
+        if not folder.is_dir():
+            raise ValueError(f"--by-student: {folder} is not a folder")
+        students = _students(folder)
+        paths += students
+        names += output_names(students, by_student=True)
     if args.regrade:
         try:
             regrade = _regrade_list(Path(args.regrade))
-        except (OSError, ValueError) as error:
-            print(f"error: --regrade: {error}", file=sys.stderr)
-            return 2
+        except OSError as error:
+            raise ValueError(f"--regrade: {error}") from None
         names += [name for name, _ in regrade]
         paths += [path for _, path in regrade]
     if not paths:
-        print("error: no submissions (give SUBMISSION paths or --regrade FILE)", file=sys.stderr)
-        return 2
+        raise ValueError("no submissions (give SUBMISSION paths, --by-student DIR or --regrade FILE)")
     missing = [str(p) for p in paths if not p.exists()]
     if missing:
-        print(f"error: no such submission: {', '.join(missing)}", file=sys.stderr)
+        raise ValueError(f"no such submission: {', '.join(missing)}")
+    if len(set(names)) != len(names):
+        raise ValueError("two submissions would share a name: " + ", ".join(
+            sorted({n for n in names if names.count(n) > 1})))
+    return names, paths
+
+
+def _stamp(results: dict, name: str, path: Path, seed: int) -> dict:
+    """What --resume compares: the grader's version, the seed and the source."""
+    results["extra_data"].update(name=name, source=str(path.resolve()), seed=seed,
+                                 grader_version=grader_version())
+    return results
+
+
+def _already_graded(folder: Path, path: Path, seed: int) -> dict | None:
+    try:
+        results = json.loads((folder / RESULTS).read_text())
+        extra = results["extra_data"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    same = (extra.get("source") == str(path.resolve()) and extra.get("seed") == seed
+            and extra.get("grader_version") == grader_version() and not extra.get("grader_failed"))
+    return results if same else None
+
+
+def _save(out: Path, name: str, results: dict):
+    """The submission's results, written atomically (the other file of the pair removed)."""
+    graded = not _not_graded(results)
+    folder = out / name
+    write_atomically(folder / (RESULTS if graded else NOT_GRADED_FILE), json.dumps(results, indent=1) + "\n")
+    (folder / (NOT_GRADED_FILE if graded else RESULTS)).unlink(missing_ok=True)
+
+
+def grade(args) -> int:
+    try:
+        names, paths = _batch(args)
+    except ValueError as error:
+        print(f"error: {error}", file=sys.stderr)
         return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    try:
+        with BatchLock(out):
+            return _grade_batch(args, out, names, paths)
+    except BlockingIOError:
+        print(f"error: another grader is writing to {out}; wait for it, or use another --out",
+              file=sys.stderr)
+        return 2
+
+
+def _grade_batch(args, out: Path, names: list[str], paths: list[Path]) -> int:
+    results, todo = {}, []
+    for name, path in zip(names, paths):
+        kept = _already_graded(out / name, path, args.seed) if args.resume else None
+        if kept is not None:
+            results[name] = kept
+        else:
+            todo.append((name, path))
+    if args.resume and not args.quiet:
+        print(f"--resume: {len(results)} already graded, {len(todo)} to grade", file=sys.stderr)
     from .budgets import CalibrationError, budgets_for
     from kinlib.assignment import ALL_FUNCTION_NAMES
-    try:   # measured once, here, and shared by the workers
-        budgets = budgets_for(ALL_FUNCTION_NAMES, args.seed)
-    except CalibrationError as error:
-        print(f"error: not graded, the CPU budgets could not be measured: {error}", file=sys.stderr)
-        return NOT_GRADED
-    results = {}
-    if args.workers > 1 and len(paths) > 1:
-        with ProcessPoolExecutor(max_workers=args.workers) as pool:
-            futures = {pool.submit(_grade_one, str(p), args.seed, budgets): n
-                       for p, n in zip(paths, names)}
+    budgets = None
+    if todo:
+        try:   # measured once, here, and shared by the workers
+            budgets = budgets_for(ALL_FUNCTION_NAMES, args.seed)
+        except CalibrationError as error:
+            print(f"error: not graded, the CPU budgets could not be measured: {error}", file=sys.stderr)
+            return NOT_GRADED
+    started = time.monotonic()
+
+    def finished(done: int, name: str, path: Path, result: dict):
+        results[name] = _stamp(result, name, path, args.seed)
+        _save(out, name, results[name])
+        _write_csv(out)   # after every submission: a killed run keeps what it graded
+        if not args.quiet:
+            _progress(done, len(todo), name, started)
+
+    if args.workers > 1 and len(todo) > 1:
+        with ProcessPoolExecutor(max_workers=args.workers, initializer=die_with_parent,
+                                 initargs=(os.getpid(),)) as pool:
+            futures = {pool.submit(_grade_one, str(p), args.seed, budgets): (n, p) for n, p in todo}
             for done, future in enumerate(as_completed(futures), 1):
-                results[futures[future]] = future.result()
-                if not args.quiet:
-                    _progress(done, len(paths), futures[future])
+                finished(done, *futures[future], future.result())
     else:
-        for done, (path, name) in enumerate(zip(paths, names), 1):
-            results[name] = _grade_one(str(path), args.seed, budgets)
-            if not args.quiet:
-                _progress(done, len(paths), name)
-    for path, name in zip(paths, names):   # after the batch, one at a time: the machine is quieter
+        for done, (name, path) in enumerate(todo, 1):
+            finished(done, name, path, _grade_one(str(path), args.seed, budgets))
+    for name, path in todo:   # after the batch, one at a time: the machine is quieter
         if _not_graded(results[name]):
-            results[name] = _grade_one(str(path), args.seed, budgets)
-    not_graded = [(name, path) for path, name in zip(paths, names) if _not_graded(results[name])]
-    for name in names:
-        folder = out / name
-        folder.mkdir(parents=True, exist_ok=True)
-        graded = not _not_graded(results[name])
-        (folder / ("results.json" if graded else "not-graded.json")).write_text(
-            json.dumps(results[name], indent=1) + "\n")
-        (folder / ("not-graded.json" if graded else "results.json")).unlink(missing_ok=True)
-    _write_csv(out / "grades.csv", names, results, keep_others=bool(args.regrade))
+            results[name] = _stamp(_grade_one(str(path), args.seed, budgets), name, path, args.seed)
+            _save(out, name, results[name])
+    _write_csv(out)
+    not_graded = [(name, path) for name, path in zip(names, paths) if _not_graded(results[name])]
+    failed = [name for name in names if results[name]["extra_data"].get("grader_failed")]
     regrade_file = out / "regrade.txt"
     if not_graded:
-        regrade_file.write_text("".join(f"{name}\t{path.resolve()}\n" for name, path in not_graded))
+        write_atomically(regrade_file, "".join(f"{name}\t{path.resolve()}\n" for name, path in not_graded))
     else:
         regrade_file.unlink(missing_ok=True)
     if not args.quiet:
         print(_table([(name, results[name]) for name in names]))
         print(f"wrote {out / 'grades.csv'} and {len(names) - len(not_graded)} results.json")
+    if failed:
+        print(f"{len(failed)} submission(s) the grader FAILED on (score 0, see their results.json): "
+              f"{', '.join(failed)}", file=sys.stderr)
     if not_graded:
         print(f"{len(not_graded)} submission(s) NOT GRADED (the grading machine was too busy — "
               f"regrade): {', '.join(name for name, _ in not_graded)}\n"
               f"  python -m autograder grade --regrade {regrade_file} --out {out}", file=sys.stderr)
-        return NOT_GRADED
-    return 0
+    return FAILED if failed else NOT_GRADED if not_graded else 0
 
 
-def _write_csv(path: Path, names, results, keep_others: bool):
-    """grades.csv: one row per submission; with ``keep_others`` the rows already
-    there for other submissions stay (a regrade updates its own rows)."""
-    header = ["submission", "score", "max_score", *FUNCTION_NAMES, "bonus"]
-    rows = {}
-    if keep_others and path.is_file():
-        with open(path, newline="") as file:
-            for row in csv.reader(file):
-                if row and row != header:
-                    rows[row[0]] = row
-    for name in names:
-        r = results[name]
-        if _not_graded(r):
-            rows[name] = [name, "not graded", r["max_score"], *([""] * len(FUNCTION_NAMES)), ""]
-        else:
-            rows[name] = [name, r["score"], r["max_score"],
-                          *(r["extra_data"]["by_function"][n]["score"] for n in FUNCTION_NAMES),
-                          _bonus(r)]
-    with open(path, "w", newline="") as file:
-        writer = csv.writer(file)
-        writer.writerow(header)
-        writer.writerows(rows.values())
+CSV_HEADER = ["submission", "source", "score", "max_score", *FUNCTION_NAMES, "bonus"]
+
+
+def _write_csv(out: Path):
+    """grades.csv: one row per submission folder in ``out`` (this run's and earlier
+    runs' alike, so a regrade or --resume of some submissions keeps the others), in
+    name order, written atomically."""
+    rows = []
+    for folder in sorted(p for p in out.iterdir() if p.is_dir() and not p.name.startswith(".")):
+        for file_name in (RESULTS, NOT_GRADED_FILE):
+            try:
+                r = json.loads((folder / file_name).read_text())
+                extra = r["extra_data"]
+            except (OSError, ValueError, KeyError, TypeError):
+                continue
+            source = extra.get("source", "")
+            if file_name == NOT_GRADED_FILE:
+                rows.append([folder.name, source, "not graded", r["max_score"],
+                             *([""] * len(FUNCTION_NAMES)), ""])
+            else:
+                rows.append([folder.name, source, r["score"], r["max_score"],
+                             *(extra["by_function"][n]["score"] for n in FUNCTION_NAMES), _bonus(r)])
+            break
+    text = io.StringIO()
+    writer = csv.writer(text)
+    writer.writerow(CSV_HEADER)
+    writer.writerows(rows)
+    write_atomically(out / "grades.csv", text.getvalue())
 
 
 def list_cases(args) -> int:
@@ -214,6 +315,12 @@ def main(argv=None) -> int:
     grade_parser.add_argument("--regrade", metavar="FILE",
                               help="also grade the submissions listed in FILE (DIR/regrade.txt of a "
                                    "run that could not grade them), keeping their names")
+    grade_parser.add_argument("--by-student", metavar="DIR",
+                              help="one submission per child of DIR, named by it (nbgrader's "
+                                   "submitted/ folder: DIR/<student>/<assignment>/...)")
+    grade_parser.add_argument("--resume", action="store_true",
+                              help="skip submissions DIR already holds results of, graded by this "
+                                   "grader version with this seed (a killed run goes on)")
     grade_parser.add_argument("--out", required=True, metavar="DIR",
                               help="folder for <name>/results.json and grades.csv")
     grade_parser.add_argument("--workers", type=int, default=1, metavar="N",

@@ -53,3 +53,112 @@ def test_an_atomic_write_leaves_the_old_file_or_the_new_one(tmp_path):
     assert path.read_text() == "old\n" and [p.name for p in tmp_path.iterdir()] == ["grades.csv"]
     write_atomically(path, "new\n")
     assert path.read_text() == "new\n"
+
+
+# ---- the CLI on a batch -------------------------------------------------------------
+
+ONE_FUNCTION = ("import numpy as np\n\ndef euler_angles_to_transform(xzx):\n"
+                "    raise ValueError('wrong on purpose')\n")
+
+
+def _cli(*args, **popen):
+    return subprocess.Popen([sys.executable, "-m", "autograder", "grade", *map(str, args)], cwd=REPO,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **popen)
+
+
+def _rows(out: Path) -> dict:
+    import csv
+    with open(out / "grades.csv", newline="") as file:
+        return {row["submission"]: row for row in csv.DictReader(file)}
+
+
+def test_hostile_names_and_unreadable_notebooks_each_get_their_own_results(tmp_path):
+    subs = tmp_path / "subs"
+    for folder in ("a", "b"):
+        (subs / folder).mkdir(parents=True)
+        (subs / folder / "dup.py").write_text(ONE_FUNCTION)
+    (subs / "dup-2.py").write_text("")
+    (subs / "...py").write_text(ONE_FUNCTION)
+    (subs / "grades.csv.py").write_text(ONE_FUNCTION)
+    (subs / "nested.ipynb").write_text("[" * 100_000)
+    (subs / "cells.ipynb").write_text(json.dumps({"cells": 5}))
+    (subs / "minus.ipynb").write_text(json.dumps({"cells": [{"cell_type": "code", "metadata": {},
+                                                             "source": "-" * 200_000}]}))
+    out = tmp_path / "out"
+    paths = sorted(p for p in subs.rglob("*") if p.is_file())
+    done = _cli(*paths, "--out", out, "--workers", "2", "--quiet")
+    stdout, stderr = done.communicate(timeout=1800)
+    assert done.returncode == 0, stderr
+    rows = _rows(out)
+    assert sorted(rows) == ["a-dup", "b-dup", "cells", "dup-2", "grades_csv", "minus", "nested", "submission"]
+    assert {name: row["source"] for name, row in rows.items()} == {
+        name: str(path.resolve()) for name, path in zip(
+            ["submission", "a-dup", "b-dup", "cells", "dup-2", "grades_csv", "minus", "nested"], paths)}
+    assert all(float(row["score"]) == 0 for row in rows.values())
+    assert sorted(p.name for p in out.iterdir()) == sorted([*rows, ".lock", "grades.csv"])
+    assert not (tmp_path / "results.json").exists()
+    said = json.loads((out / "nested" / "results.json").read_text())["output"]
+    assert "nested.ipynb: not a readable notebook" in said
+
+
+def test_a_killed_batch_resumes_and_grades_each_submission_exactly_once(tmp_path):
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    for k in range(5):
+        (subs / f"student{k}.py").write_text(ONE_FUNCTION)
+    out = tmp_path / "out"
+    first = _cli(*sorted(subs.iterdir()), "--out", out, "--workers", "2", "--quiet", start_new_session=True)
+    try:
+        deadline = time.monotonic() + 1500   # a hang guard only: we wait for a state
+        while len(list(out.glob("*/results.json"))) < 2:
+            assert first.poll() is None, first.communicate()
+            assert time.monotonic() < deadline
+            time.sleep(0.2)
+    finally:
+        os.kill(first.pid, signal.SIGKILL)   # the grader only: its workers must follow it
+        first.wait()
+    graded_before = {p.parent.name: p.stat().st_mtime_ns for p in out.glob("*/results.json")}
+    assert 2 <= len(graded_before) < 5
+    deadline = time.monotonic() + 60
+    while _processes_in_group(first.pid):   # the workers die with the grader (PR_SET_PDEATHSIG)
+        assert time.monotonic() < deadline, _processes_in_group(first.pid)
+        time.sleep(0.2)
+    again = _cli(*sorted(subs.iterdir()), "--out", out, "--workers", "2", "--resume")
+    stdout, stderr = again.communicate(timeout=1800)
+    assert again.returncode == 0, stderr
+    assert f"--resume: {len(graded_before)} already graded, {5 - len(graded_before)} to grade" in stderr
+    assert {p.parent.name: p.stat().st_mtime_ns for p in out.glob("*/results.json")
+            if p.parent.name in graded_before} == graded_before
+    assert sorted(_rows(out)) == [f"student{k}" for k in range(5)]
+
+
+def _processes_in_group(group: int) -> list[int]:
+    found = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[2]) == group and fields[0] != "Z":
+                found.append(int(entry))
+    return found
+
+
+def test_grading_one_student_again_keeps_the_others_rows_and_a_second_grader_is_refused(tmp_path):
+    submitted = tmp_path / "submitted"
+    for student in ("alice", "bob"):
+        (submitted / student / "workbook").mkdir(parents=True)
+        write_reference_submission(submitted / student / "workbook" / "answers.py")
+    out = tmp_path / "out"
+    done = _cli("--by-student", submitted, "--out", out, "--quiet")
+    assert done.wait(timeout=1800) == 0, done.communicate()
+    assert {name: float(row["score"]) for name, row in _rows(out).items()} == {"alice": 100, "bob": 100}
+    (submitted / "bob" / "workbook" / "answers.py").write_text(ONE_FUNCTION)
+    with BatchLock(out):   # another grader on the same folder is refused, nothing written
+        refused = _cli(submitted / "bob", "--out", out, "--quiet")
+        _, stderr = refused.communicate(timeout=600)
+        assert refused.returncode == 2 and "another grader" in stderr
+    again = _cli(submitted / "bob", "--out", out, "--quiet")
+    assert again.wait(timeout=1800) == 0, again.communicate()
+    assert {name: float(row["score"]) for name, row in _rows(out).items()} == {"alice": 100, "bob": 0}
