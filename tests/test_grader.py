@@ -27,9 +27,14 @@ def test_points_add_up_to_100_and_every_function_has_cases():
     cases = all_cases()
     assert sum(POINTS.values()) == 100
     for function, function_cases in cases.items():
-        assert len(function_cases) >= 4, function
+        assert len(function_cases) >= 3, function
         assert abs(sum(c.points for c in function_cases) - POINTS[function]) < 1e-9
         assert len({c.id for c in function_cases}) == len(function_cases)
+
+
+def test_with_the_course_rigs_every_function_has_at_least_four_cases(course_data):
+    for function, function_cases in all_cases().items():
+        assert len(function_cases) >= 4, function
 
 
 def test_correct_submission_scores_100(correct_report):
