@@ -11,15 +11,20 @@
    student's own README, pyproject.toml, environment.yml and Makefile
    (``autograder/release_files/``). ``autograder`` is never copied.
 3. ``find_solutions`` scans every file of the bundle for lines of the
-   reference solutions and for nbgrader's solution and hidden-test markers;
-   the build fails if it finds any.
+   reference solutions and for nbgrader's solution and hidden-test markers,
+   and ``find_answers_by_behaviour`` calls every public function of the
+   bundle's ``kinlib`` on the students' visible cases: one that passes all
+   of an assignment function's cases is an answer handed out, whatever its
+   name or spelling. The build fails if either finds anything.
 """
 from __future__ import annotations
 
 import argparse
 import ast
 import json
+import os
 import shutil
+import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -94,6 +99,54 @@ def find_solutions(folder: Path) -> list[str]:
     return found
 
 
+BEHAVIOUR_SCAN = r"""
+import importlib, inspect, json, pkgutil, sys, tempfile, os
+import kinlib
+from kinlib import checks
+os.chdir(tempfile.mkdtemp())   # whatever a helper writes lands here
+cases, found = checks._all_cases(), []
+for info in pkgutil.walk_packages(kinlib.__path__, "kinlib."):
+    if info.name.startswith("kinlib.assignment"):
+        continue
+    try:
+        module = importlib.import_module(info.name)
+    except Exception:
+        continue
+    for attribute, value in sorted(vars(module).items()):
+        if attribute.startswith("_") or not inspect.isfunction(value) \
+                or value.__module__ != info.name:
+            continue
+        try:
+            parameters = list(inspect.signature(value).parameters.values())
+        except (TypeError, ValueError):
+            continue
+        positional = [q for q in parameters if q.kind in (q.POSITIONAL_ONLY, q.POSITIONAL_OR_KEYWORD)]
+        required = [q for q in positional if q.default is q.empty]
+        for name, name_cases in cases.items():
+            if not all(len(required) <= len(c["args"]) <= len(positional) for c in name_cases):
+                continue
+            try:
+                passed = all(checks._run(name, case, value) is None for case in name_cases)
+            except BaseException:
+                passed = False
+            if passed:
+                found.append(f"{info.name}.{attribute} passes every visible case of {name}")
+print(json.dumps(found))
+"""
+
+
+def find_answers_by_behaviour(bundle: Path) -> list[str]:
+    """Public functions of the bundle's kinlib that pass all visible cases of an
+    assignment function (run with the bundle's kinlib, in a child process)."""
+    env = {**os.environ, "PYTHONPATH": str(Path(bundle)), "MPLBACKEND": "Agg"}
+    env.pop("KINLIB_ANSWERS", None)
+    done = subprocess.run([sys.executable, "-c", BEHAVIOUR_SCAN], capture_output=True, text=True,
+                          env=env, cwd=Path(bundle), timeout=900)
+    if done.returncode != 0:
+        raise RuntimeError(f"the behaviour scan of {bundle} failed:\n{done.stderr[-3000:]}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
 def build_release(out: Path) -> Path:
     """Write the student bundle to ``out`` (replacing it); returns ``out``."""
     out = Path(out)
@@ -115,7 +168,7 @@ def build_release(out: Path) -> Path:
     shutil.copytree(REPO / "data", out / "data", ignore=IGNORED)
     for name in ("README.md", "pyproject.toml", "environment.yml", "Makefile"):
         shutil.copy(STUDENT_FILES / name, out / name)
-    problems = find_solutions(out)
+    problems = find_solutions(out) + find_answers_by_behaviour(out)
     if problems:
         raise RuntimeError("the release contains solution material:\n" + "\n".join(problems))
     return out

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from .views.colours import weight_colours
-from .views.posing import check_array, pose_skeleton, tips_from_transforms
+from .views.posing import check_array, set_angles, tips_from_transforms
 from .workbook import try_call
 
 BONE_COLOUR = "#1f3b73"
@@ -118,7 +118,8 @@ def pose_frame(rig, A, skinning=None):
     and tips (m, 3) are where each bone starts and ends in the pose ``A``.
     Raises RuntimeError with the views' message if a student function fails.
     """
-    posed = pose_skeleton(rig.skeleton, A)
+    posed = [bone.copy() for bone in rig.skeleton]
+    set_angles(posed, A)
     m = len(posed)
     T, error = try_call("forward_kinematics", posed)
     if error is None:

@@ -158,3 +158,22 @@ def test_the_set_up_cell_runs_where_only_the_release_is_installed(bundle):
                           env={**os.environ, "PYTHONPATH": str(bundle)})
     assert done.returncode == 0, done.stderr[-2000:]
     assert "numpy" in done.stdout and str(bundle / "kinlib") in done.stdout
+
+
+def test_the_behaviour_scan_finds_an_answer_whatever_its_name(bundle, tmp_path):
+    from autograder.release import find_answers_by_behaviour
+    assert find_answers_by_behaviour(bundle) == []
+    copy = shutil.copytree(bundle, tmp_path / "copy", ignore=shutil.ignore_patterns("data", "notebooks"))
+    shutil.copytree(bundle / "data", copy / "data")
+    (copy / "kinlib" / "handy.py").write_text(   # copy_skeleton_at, under another name
+        "def pose_bones(bones, angles):\n"
+        "    import numpy as np\n"
+        "    angles = np.asarray(angles, dtype=float).reshape(-1)\n"
+        "    if angles.size != 3 * len(bones):\n"
+        "        raise ValueError('3 angles per bone')\n"
+        "    posed = [bone.copy() for bone in bones]\n"
+        "    for i, bone in enumerate(posed):\n"
+        "        bone.xzx = angles[3 * i:3 * i + 3].copy()\n"
+        "    return posed\n")
+    assert find_answers_by_behaviour(copy) == [
+        "kinlib.handy.pose_bones passes every visible case of copy_skeleton_at"]

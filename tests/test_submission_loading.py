@@ -143,3 +143,14 @@ def test_a_single_unreadable_file_or_an_empty_folder_is_a_submission_error(tmp_p
     (tmp_path / "empty").mkdir()
     with pytest.raises(SubmissionError, match="no .py or .ipynb"):
         read_submission(tmp_path / "empty")
+
+
+def test_an_answer_that_only_re_exports_a_kinlib_helper_is_refused(tmp_path):
+    path = tmp_path / "reexport.py"
+    path.write_text("from kinlib.views.posing import tips_from_transforms as transformed_tips\n"
+                    "from kinlib.assignment import forward_kinematics\n")
+    report = grade_submission(path, functions=["transformed_tips", "forward_kinematics"])
+    assert report.score == 0
+    assert "is kinlib's own kinlib.views.posing.tips_from_transforms, not an answer" in \
+        report.problems["transformed_tips"]
+    assert "kinlib.assignment" in report.problems["forward_kinematics"]

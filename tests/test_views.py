@@ -16,7 +16,7 @@ import kinlib.workbook as workbook
 from autograder import reference
 from conftest import REPO
 from kinlib.views import (IKTargets, KeyframePlayer, PoseSliders, RigView, animation_demo,
-                          linear_interpolation, pose_skeleton, rig_demo, slider_range)
+                          linear_interpolation, rig_demo, set_angles, slider_range)
 from kinlib.views.geometry import from_three_matrix
 from kinlib.views.posing import rigid_skinning, strongest_bone
 
@@ -264,15 +264,17 @@ def test_moving_a_slider_calls_on_change_with_angles_inside_the_limits(rigs):
     assert len(calls) == 5 and np.array_equal(calls[-1], np.zeros(60))
 
 
-def test_pose_skeleton_copies_like_copy_skeleton_at(rigs):
+def test_set_angles_poses_in_place_so_it_is_no_answer_to_copy_skeleton_at(rigs):
     rig = rigs["tentacle"]
     A = random_pose(rig)
-    posed = pose_skeleton(rig.skeleton, A)
-    assert posed == reference.copy_skeleton_at(rig.skeleton, A)
-    assert not any(np.shares_memory(p.xzx, b.xzx) or np.shares_memory(p.rest_T, b.rest_T)
-                   for p, b in zip(posed, rig.skeleton))
+    bones = [bone.copy() for bone in rig.skeleton]
+    assert set_angles(bones, A) is None   # re-exported as copy_skeleton_at it returns nothing
+    assert bones == reference.copy_skeleton_at(rig.skeleton, A)
+    assert not any(np.shares_memory(bone.xzx, A) for bone in bones)
+    before = [bone.xzx.copy() for bone in bones]
     with pytest.raises(ValueError):
-        pose_skeleton(rig.skeleton, A[:-1])
+        set_angles(bones, A[:-1])
+    assert all(np.array_equal(bone.xzx, old) for bone, old in zip(bones, before))
 
 
 def test_slider_ranges():
@@ -457,7 +459,7 @@ def test_rig_demo_switches_between_the_students_lbs_and_kinlibs_dqs():
     from autograder import reference
     from kinlib.dual_quaternion_skinning import dual_quaternion_skinning
     from kinlib.views import rig_demo
-    from kinlib.views.posing import pose_skeleton
+    from kinlib.views.posing import set_angles
 
     workbook.use(reference)
     try:
@@ -467,7 +469,8 @@ def test_rig_demo_switches_between_the_students_lbs_and_kinlibs_dqs():
         lbs = np.array(demo.view.mesh.geometry.attributes["position"].array, dtype=float)
         demo.skinning.value = "dqs"
         dqs = np.array(demo.view.mesh.geometry.attributes["position"].array, dtype=float)
-        posed = pose_skeleton(rig.skeleton, demo.sliders.angles)
+        posed = [bone.copy() for bone in rig.skeleton]
+        set_angles(posed, demo.sliders.angles)
         expected = dual_quaternion_skinning(rig.V, posed, reference.forward_kinematics(posed), rig.W)
         assert np.allclose(dqs, expected, atol=1e-5)          # float32 in the buffer
         assert np.abs(dqs - lbs).max() > 1e-4                 # the two skinnings differ

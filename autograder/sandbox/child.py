@@ -217,6 +217,13 @@ def main(read_fd: int, write_fd: int):
         else:
             channel.send({"type": "missing", "output": writer.take()})
         return
+    origin = str(getattr(function, "__module__", "") or "")
+    if origin == "kinlib" or origin.startswith("kinlib."):   # a re-export is not an answer
+        channel.send({"type": "load_error", "where": "the submission",
+                      "message": f"{job['function']} is kinlib's own "
+                                 f"{origin}.{getattr(function, '__name__', '?')}, not an answer",
+                      "traceback": "", "output": writer.take()})
+        return
     install_proxies(namespace, link, job["proxies"])
     channel.send({"type": "loaded", "output": writer.take(),
                   "failures": [{k: f[k] for k in ("where", "line", "message")} for f in failures]})

@@ -31,9 +31,9 @@ from .ik_targets import IKTargets
 from .keyframe_editor import KeyframeEditor
 from .keyframe_player import KeyframePlayer, linear_interpolation
 from .pose_sliders import PoseSliders, slider_range
-from .posing import pose_skeleton
+from .posing import set_angles
 from .rig_view import RigView
 
 __all__ = ["RigView", "PoseSliders", "KeyframePlayer", "IKTargets", "rig_demo", "euler_demo", "ik_demo",
            "KeyframeEditor", "animation_demo", "linear_interpolation", "palette", "weight_colours",
-           "pose_skeleton", "slider_range"]
+           "set_angles", "slider_range"]

@@ -1,9 +1,11 @@
 """Small kinlib-side helpers the views use so they need no student function
 except the one they are showing.
 
-None of these is an assignment function: posing a skeleton here is plain
-copying (``Bone.copy`` and setting ``xzx``), and the rigid fallback for
-skinning only moves each vertex with one bone.
+None of these is an assignment function, nor does any do one's job:
+``set_angles`` poses bones *in place* (the views pose copies they keep for
+themselves; ``copy_skeleton_at`` must return new bones and leave its input
+alone), and the rigid fallback for skinning only moves each vertex with one
+bone.
 """
 from __future__ import annotations
 
@@ -15,25 +17,23 @@ def stacked_angles(skeleton) -> np.ndarray:
     return np.concatenate([bone.xzx for bone in skeleton]) if skeleton else np.zeros(0)
 
 
-def pose_skeleton(skeleton, A):
-    """Copies of the bones with bone ``i`` at ``A[3i:3i+3]`` (degrees).
+def set_angles(bones, A) -> None:
+    """Give bone ``i`` of ``bones`` the angles ``A[3i:3i+3]`` (degrees), in place.
 
-    The same job as the assignment's ``copy_skeleton_at``, done here so a
-    view can pose a rig before that function is written.
+    The bones given are changed (and nothing is returned): a view poses the
+    copies of a rig's bones it keeps for itself, so it can pose a rig before
+    the assignment's ``copy_skeleton_at`` is written.
 
     Raises
     ------
     ValueError
-        If ``A`` does not have ``3m`` entries.
+        If ``A`` does not have ``3m`` entries (and then no bone is changed).
     """
     A = np.asarray(A, dtype=float).reshape(-1)
-    if A.size != 3 * len(skeleton):
-        raise ValueError(f"expected 3 angles per bone = {3 * len(skeleton)} angles, "
-                         f"got {A.size}")
-    posed = [bone.copy() for bone in skeleton]
-    for i, bone in enumerate(posed):
+    if A.size != 3 * len(bones):
+        raise ValueError(f"expected 3 angles per bone = {3 * len(bones)} angles, got {A.size}")
+    for i, bone in enumerate(bones):
         bone.xzx = A[3 * i:3 * i + 3].copy()
-    return posed
 
 
 def tips_from_transforms(skeleton, T, bones) -> np.ndarray:

@@ -13,8 +13,9 @@ function not written/fails  what the view shows instead
 ``transformed_tips``        the effectors computed from ``T`` directly
 ==========================  =============================================
 
-Posing the skeleton at ``A`` is plain copying here (``posing.pose_skeleton``),
-so it needs no student function: forward kinematics is the one being shown.
+Posing the skeleton at ``A`` sets the angles of the view's own copy of the
+bones (``posing.set_angles``), so it needs no student function: forward
+kinematics is the one being shown.
 
 Displaying: a RigView shows itself in a notebook (``view`` as the last line
 of a cell, or ``display(view)``); ``view.widget`` is the ipywidgets VBox
@@ -34,7 +35,7 @@ from ..dual_quaternion_skinning import dual_quaternion_skinning
 from .colours import bone_colour, weight_colours
 from .geometry import (PYRAMID_WIDTH, bounding_sphere, look_at_quaternion, pyramid,
                        three_matrix, vertex_normals, viewing_direction)
-from .posing import check_array, pose_skeleton, rigid_skinning, strongest_bone, tips_from_transforms
+from .posing import check_array, rigid_skinning, set_angles, strongest_bone, tips_from_transforms
 
 FIELD_OF_VIEW = 40.0                # degrees, vertical
 FRAMING = 1.25                      # margin round the rig's bounding sphere in the picture
@@ -103,6 +104,7 @@ class RigView(MessageLabel):
         self.skinning = skinning
         self.rig = rig
         skeleton = rig.skeleton
+        self._posed = [bone.copy() for bone in skeleton]   # the bones this view poses (set_angles)
         self._m = len(skeleton)
         self._effector_bones = np.asarray(rig.ik_constraints, dtype=int).reshape(-1)
         self._k = len(self._effector_bones)
@@ -229,7 +231,8 @@ class RigView(MessageLabel):
         fails is named in ``message`` and the view shows what it can.
         """
         try:
-            posed = pose_skeleton(self.rig.skeleton, A)
+            set_angles(self._posed, A)
+            posed = self._posed
         except ValueError as error:
             self._draw(np.tile(np.eye(4), (self._m, 1, 1)), self._V, self._rest_tips)
             self.message = f"show_pose: {error} — showing the rest pose"

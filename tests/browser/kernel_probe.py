@@ -89,14 +89,15 @@ def _kin_reachable(index, degrees):
     """Print JSON: where effector 0 of IK view ``index`` would be (rig coordinates
     and pixels) with every angle turned by ``degrees`` from the current pose
     within its limits: a point the solver can reach."""
-    from kinlib.views.posing import pose_skeleton, tips_from_transforms
+    from kinlib.views.posing import set_angles, tips_from_transforms
     from kinlib.workbook import solution
     view, demo = _kin_views()[index]
     skeleton = view.rig.skeleton
     low = _kin_np.concatenate([bone.xzx_min for bone in skeleton])
     high = _kin_np.concatenate([bone.xzx_max for bone in skeleton])
     angles = _kin_np.clip(_kin_np.asarray(demo.angles, dtype=float) + degrees, low, high)
-    posed = pose_skeleton(skeleton, angles)
+    posed = [bone.copy() for bone in skeleton]
+    set_angles(posed, angles)
     tip = tips_from_transforms(skeleton, solution("forward_kinematics")(posed),
                                [view.rig.ik_constraints[0]])
     print(_kin_json.dumps({"point": tip[0].tolist(), "px": _kin_screen(view, tip)[0].tolist()}))
