@@ -91,7 +91,10 @@ class Report:
         of 100); the bonus in ``extra_data["bonus"]`` and the summary output, so
         Gradescope's total stays the 100-point score."""
         tests = [_gradescope_test(case) for case in self.cases]
-        summary = [f"seed {self.seed}; {self.sandbox}"] + self.warnings + [
+        width = max(len(name) for name in FUNCTION_NAMES)
+        summary = [f"{self.score:g} of {self.max_score:g} points"] + [
+            f"  {name:{width}s} {score:g} / {most:g}" for name, (score, most) in self.by_function().items()
+        ] + [f"seed {self.seed}; {self.sandbox}"] + self.warnings + [
             f"{name}: {why}" for name, why in self.problems.items()]
         extra = {"seed": self.seed,
                  "by_function": {name: {"score": score, "max_score": most}

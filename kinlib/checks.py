@@ -65,7 +65,7 @@ def _compare_array(expected, got, tolerance, what="the result"):
         return f"{what} contains NaN or infinity"
     error = np.abs(got - expected)
     if error.size and error.max() > tolerance:
-        index = np.unravel_index(np.argmax(error), error.shape)
+        index = tuple(int(k) for k in np.unravel_index(np.argmax(error), error.shape))
         return (f"{what}{list(index) if index else ''}: expected {expected[index]:.10g}, "
                 f"got {got[index]:.10g} (tolerance {tolerance:.2g})")
     return None

@@ -172,3 +172,11 @@ def test_cases_are_the_same_with_or_without_the_course_rigs(monkeypatch):
         if function not in ("line_search", "projected_gradient_descent"):  # callables repr by address
             assert repr([c.args for c in kept]) == repr([c.args for c in without[function]])
         assert not any(c.visible for c in cases if "course-" in c.id)
+
+
+def test_results_output_opens_with_the_score_and_one_line_per_function(correct_report):
+    lines = correct_report.gradescope()["output"].splitlines()
+    assert lines[0] == "100 of 100 points"
+    assert [line.split()[0] for line in lines[1:11]] == list(POINTS)
+    assert all(line.split()[1:] == [f"{p:g}", "/", f"{p:g}"] for line, p in zip(lines[1:11], POINTS.values()))
+    assert "BONUS (not part of the 100): not attempted" in lines   # the reference .py has no bonus
