@@ -39,11 +39,22 @@ def reference_py() -> str:
 @pytest.fixture(scope="module")
 def zip_path(tmp_path_factory):
     out = tmp_path_factory.mktemp("gradescope-build")
-    done = subprocess.run([sys.executable, "-m", "autograder.gradescope.build", "--out", str(out)],
+    done = subprocess.run([sys.executable, "-m", "autograder.gradescope.build", "--out", str(out),
+                           "--without-course-data"], cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "autograder.zip" in done.stdout and "course rigs: not bundled" in done.stdout
+    return out / "autograder.zip"
+
+
+def test_by_default_the_zip_grades_the_cases_the_cli_grades_here(tmp_path):
+    from autograder.cases import common
+    done = subprocess.run([sys.executable, "-m", "autograder.gradescope.build", "--out", str(tmp_path)],
                           cwd=REPO, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
-    assert "autograder.zip" in done.stdout
-    return out / "autograder.zip"
+    with zipfile.ZipFile(tmp_path / "autograder.zip") as archive:
+        bundled = sorted(Path(n).name for n in archive.namelist() if n.startswith("course-data/"))
+    expected = sorted(p.name for p in common.COURSE_DATA.iterdir()) if common.COURSE_DATA.is_dir() else []
+    assert bundled == expected
 
 
 def test_zip_holds_the_scripts_and_the_source_only(zip_path):

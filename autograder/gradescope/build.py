@@ -9,11 +9,15 @@ The zip is reproducible: entries sorted by name, every timestamp
 1980-01-01 00:00, fixed permissions (755 for the two scripts, 644 for the
 rest), fixed compression; the same tree gives the same bytes.
 
-``--course-data DIR`` also bundles the course's rigs as ``course-data/``
-(``run_autograder`` then points the grader at them, so Gradescope grades the
-course-rig cases as the TA's CLI does where ../shared is present). Off by
-default: the course's data must not be handed out, and an autograder zip is
-uploaded to a third party; bundle them only where the course allows it.
+One rule keeps Gradescope's grades equal to the TA's CLI: **the zip grades
+the cases the CLI on this machine grades.** Where the CLI finds the course's
+rigs (``$KINLIB_COURSE_DATA`` or ``../shared/course-data``), they are bundled
+as ``course-data/`` (``run_autograder`` points the grader at them); where it
+does not, they are not. ``--course-data DIR`` names another folder;
+``--without-course-data`` leaves them out even where the CLI has them — then
+grade locally with ``KINLIB_COURSE_DATA=none`` to get the same cases. The zip
+goes to a third party: bundle the course's rigs only where the course allows
+it (the build says which it did).
 """
 from __future__ import annotations
 
@@ -81,15 +85,25 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m autograder.gradescope.build",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", required=True, metavar="DIR", help="folder for autograder.zip")
-    parser.add_argument("--course-data", metavar="DIR", type=Path, default=None,
-                        help="also bundle the course rigs in DIR as course-data/ (see above)")
+    which = parser.add_mutually_exclusive_group()
+    which.add_argument("--course-data", metavar="DIR", type=Path, default=None,
+                       help="bundle the course rigs in DIR as course-data/ (default: the folder the "
+                            "CLI uses, when there is one)")
+    which.add_argument("--without-course-data", action="store_true",
+                       help="leave the course rigs out (grade locally with KINLIB_COURSE_DATA=none "
+                            "to compare)")
     args = parser.parse_args(argv)
     if args.course_data is not None and not args.course_data.is_dir():
         parser.error(f"--course-data: no such folder {args.course_data}")
-    target = build(args.out, course_data=args.course_data)
+    course_data = args.course_data
+    if course_data is None and not args.without_course_data:
+        from autograder.cases import common
+        course_data = common.COURSE_DATA if common.COURSE_DATA.is_dir() else None
+    target = build(args.out, course_data=course_data)
     with zipfile.ZipFile(target) as archive:
         count = len(archive.infolist())
-    print(f"wrote {target} ({count} files, {target.stat().st_size / 1e6:.1f} MB)")
+    print(f"wrote {target} ({count} files, {target.stat().st_size / 1e6:.1f} MB); course rigs: "
+          + (f"bundled from {course_data}" if course_data else "not bundled (nor graded)"))
     return 0
 
 
