@@ -13,6 +13,7 @@ from pathlib import Path
 
 from kinlib.assignment import FUNCTION_NAMES
 
+from . import summary
 from .batch import BatchLock, die_with_parent, grader_version, output_names, write_atomically
 from .cases import BONUS_POINTS, DEFAULT_SEED, POINTS, all_cases, bonus_cases
 
@@ -329,6 +330,10 @@ def main(argv=None) -> int:
                               help=f"seed of the randomized cases (default {DEFAULT_SEED})")
     grade_parser.add_argument("--quiet", action="store_true", help="no progress bar or table")
     grade_parser.set_defaults(run=grade)
+    summary_parser = commands.add_parser("summary", help="a class at a glance: means, most failed "
+                                         "cases, a histogram (OUT/summary.png), OUT/lms.csv")
+    summary_parser.add_argument("out", metavar="OUT", help="the --out folder of a grading run")
+    summary_parser.set_defaults(run=lambda args: summary.main([args.out]))
     cases_parser = commands.add_parser("cases", help="list the cases and their points")
     cases_parser.add_argument("--seed", type=int, default=DEFAULT_SEED)
     cases_parser.set_defaults(run=list_cases)

@@ -162,3 +162,14 @@ def test_grading_one_student_again_keeps_the_others_rows_and_a_second_grader_is_
     again = _cli(submitted / "bob", "--out", out, "--quiet")
     assert again.wait(timeout=1800) == 0, again.communicate()
     assert {name: float(row["score"]) for name, row in _rows(out).items()} == {"alice": 100, "bob": 0}
+
+    # ... and the class at a glance
+    summary = subprocess.run([sys.executable, "-m", "autograder", "summary", str(out)], cwd=REPO,
+                             capture_output=True, text=True, timeout=300)
+    assert summary.returncode == 0, summary.stderr
+    assert summary.stdout.startswith("2 graded, 0 not graded")
+    assert "euler_angles_to_transform                4.00    8  1 of 2" in summary.stdout
+    assert "euler_angles_to_transform/" in summary.stdout.split("failed most often:")[1]
+    assert (out / "summary.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (out / "lms.csv").read_text().splitlines() == ["student,score,max_score", "alice,100.0,100.0",
+                                                          "bob,0.0,100.0"]
