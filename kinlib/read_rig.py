@@ -26,10 +26,16 @@ from .bone import Bone
 from .dmat import read_dmat
 from .mesh_io import read_mesh
 from .rig import Rig
-from .rig_error import RigError
+from .rig_error import RigError, file_label, read_regular_file
 from .validate_skeleton import FILE_FIELD_NAMES, validate_skeleton
 
 WEIGHT_MODES = ("required", "optional", "compute")
+# Largest rig .json read_rig reads (the course's are < 20 KB; a 10,000-bone
+# chain is 1.5 MB).
+MAX_RIG_FILE_BYTES = 64 * 2**20
+# JSON integers longer than this are read as ±inf (so a field that must be
+# finite says so, naming itself); Python refuses int() of > 4300 digits.
+MAX_INTEGER_DIGITS = 400
 
 
 def read_rig(path, weights: str = "required") -> Rig:
@@ -58,19 +64,14 @@ def read_rig(path, weights: str = "required") -> Rig:
     if weights not in WEIGHT_MODES:
         raise ValueError(f"read_rig: weights must be one of {WEIGHT_MODES}, got {weights!r}")
     path = Path(path)
-    name = path.name
+    name = file_label(path)
+    data = read_regular_file(path, MAX_RIG_FILE_BYTES, "rig file")
     try:
-        text = path.read_text(encoding="utf-8-sig")  # -sig: accept a leading BOM
-    except OSError as error:
-        raise RigError(f"{name}: cannot read rig file: {error.strerror}") from None
+        text = data.decode("utf-8-sig")  # -sig: accept a leading BOM
     except UnicodeDecodeError:  # e.g. the .ply was passed instead of the .json
         raise RigError(f"{name}: not a JSON text file (is it the mesh or the "
                        "weights instead of the rig's .json?)") from None
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise RigError(f"{name}: invalid JSON at line {error.lineno} column "
-                       f"{error.colno}: {error.msg}") from None
+    doc = _parse_json(text, name)
     if not isinstance(doc, dict):
         raise RigError(f"{name}: expected a JSON object at the top level")
 
@@ -84,21 +85,31 @@ def read_rig(path, weights: str = "required") -> Rig:
     W = None
     if "weights" in doc:
         weights_file = path.parent / _file_entry(doc["weights"], f"{name}: weights")
-        where = f"{name}: weights.file: {weights_file.name}"
-        if weights_file.is_file():
+        where = f"{name}: weights.file: {file_label(weights_file)}"
+        try:
             W = _read_part(read_dmat, weights_file, f"{name}: weights.file")
+        except RigError as error:
+            if not error.missing:   # a directory, a FIFO, /dev/zero: an error in every mode
+                raise
+            if weights == "required":
+                raise RigError(f"{where} not found at {weights_file} (read_rig(..., "
+                               "weights='optional') loads the rig without weights, "
+                               "weights='compute' computes them)") from None
+        if W is not None:
             if W.shape[0] != len(V):
                 raise RigError(f"{where}: has {W.shape[0]} rows but "
-                               f"{mesh_file.name} has {len(V)} vertices")
+                               f"{file_label(mesh_file)} has {len(V)} vertices")
             if not np.all(np.isfinite(W)):
                 raise RigError(f"{where}: contains NaN or infinity")
-        elif weights == "required":
-            raise RigError(f"{name}: weights.file: {weights_file.name} not found "
-                           f"at {weights_file} (read_rig(..., weights='optional') "
-                           "loads the rig without weights, weights='compute' computes them)")
+            if np.any(W < 0):
+                row, column = np.argwhere(W < 0)[0]
+                raise RigError(f"{where}: weights must be >= 0, got W[{row}, {column}] "
+                               f"= {W[row, column]:g} (linear blend skinning would "
+                               "pull the vertex away from the bone)")
 
     validate_skeleton(skeleton, None if W is None else W.shape[1],
-                      where=f"{name}: bones", field_names=FILE_FIELD_NAMES)
+                      where=f"{name}: bones", field_names=FILE_FIELD_NAMES,
+                      angles_within_limits=True)
     if W is None and weights == "compute":
         from .automatic_weights import automatic_weights
         W = automatic_weights(V, F, skeleton)
@@ -134,13 +145,47 @@ def read_rig(path, weights: str = "required") -> Rig:
 
 # ---- small checked readers; each names the field it reads -------------------
 
+def _parse_json(text: str, name: str):
+    """The JSON document in ``text``; RigError for bad JSON, duplicate keys,
+    nesting too deep for Python's parser (its recursion limit)."""
+    def pairs(items):
+        keys = set()
+        for key, _ in items:
+            if key in keys:
+                raise RigError(f"{name}: duplicate key {_describe(key)} in one JSON object "
+                               "(JSON readers differ in which one they keep)")
+            keys.add(key)
+        return dict(items)
+
+    def integer(literal):
+        return int(literal) if len(literal) <= MAX_INTEGER_DIGITS else float(literal)
+
+    try:
+        return json.loads(text, object_pairs_hook=pairs, parse_int=integer)
+    except json.JSONDecodeError as error:
+        raise RigError(f"{name}: invalid JSON at line {error.lineno} column "
+                       f"{error.colno}: {error.msg}") from None
+    except RecursionError:
+        raise RigError(f"{name}: JSON nested too deep (lists or objects inside "
+                       "each other about a thousand levels deep or more)") from None
+
+
+def _describe(value, limit: int = 60) -> str:
+    """A short text for a JSON value in a message: containers by their type and
+    size (json.dumps of a value nested 900 deep can hit the recursion limit)."""
+    if isinstance(value, (list, dict)):
+        return f"a {'list' if isinstance(value, list) else 'JSON object'} of {len(value)} items"
+    text = json.dumps(value)
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
 def _read_part(reader, file, where):
     """``reader(file)``, with ``where`` (e.g. ``"lamp.json: model.file"``)
     put in front of the message of any RigError."""
     try:
         return reader(file)
     except RigError as error:
-        raise RigError(f"{where}: {error}") from None
+        raise RigError(f"{where}: {error}", missing=error.missing) from None
 
 
 def _key(obj, key, where):
@@ -160,13 +205,13 @@ def _list(value, where):
 def _file_entry(value, where):
     file = _key(value, "file", where)
     if not isinstance(file, str) or not file:
-        raise RigError(f"{where}.file: expected a file name, got {file!r}")
+        raise RigError(f"{where}.file: expected a file name, got {_describe(file)}")
     return file
 
 
 def _number(value, where, finite=True):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise RigError(f"{where}: expected a number, got {json.dumps(value)}")
+        raise RigError(f"{where}: expected a number, got {_describe(value)}")
     try:
         number = float(value)  # JSON integers have no size limit
     except OverflowError:

@@ -15,7 +15,8 @@ FILE_FIELD_NAMES = {"parent_index": "parent_id", "weight_index": "weight_id"}
 
 
 def validate_skeleton(skeleton: Skeleton, weight_columns: int | None = None, *,
-                      where: str = "skeleton", field_names: dict | None = None):
+                      where: str = "skeleton", field_names: dict | None = None,
+                      angles_within_limits: bool = False):
     """Check a skeleton; raise RigError naming the first bad bone and field.
 
     Parameters
@@ -28,13 +29,19 @@ def validate_skeleton(skeleton: Skeleton, weight_columns: int | None = None, *,
         Prefix of error messages, e.g. ``"lamp.json: bones"``.
     field_names : dict, optional
         Spelling of fields in messages (``FILE_FIELD_NAMES`` for rig files).
+    angles_within_limits : bool
+        Also require ``xzx_min <= xzx <= xzx_max`` (a rig file's rest pose;
+        a pose being edited may be outside until it is projected).
 
     Checks: at least one bone and one root; parents in range and acyclic;
     indices are integers and arrays have the shapes of Bone; ``rest_T``
     finite and rigid (orthonormal rotation with det +1, last row ``0 0 0 1``,
     within ``RIGID_TOLERANCE``); ``length`` finite and ``>= 0``; angles
-    ``xzx`` finite, limits not NaN, ``xzx_min <= xzx_max``; weight indices
-    in range.
+    ``xzx`` finite, limits not NaN, ``xzx_min <= xzx_max``, ``xzx_min``
+    never ``+inf`` and ``xzx_max`` never ``-inf`` (``-inf``/``+inf`` means no
+    limit; an infinite bound on the wrong side makes IK's angles infinite);
+    weight indices in range and no column used by two bones (linear blend
+    skinning would count it twice). Time and memory O(m).
     """
     names = field_names or {}
 
@@ -44,6 +51,7 @@ def validate_skeleton(skeleton: Skeleton, weight_columns: int | None = None, *,
     if len(skeleton) == 0:
         raise RigError(f"{where}: the skeleton has no bones")
     m = len(skeleton)
+    weight_owner = {}   # weight index -> the bone that has it
     for i, bone in enumerate(skeleton):
         # Bone() converts its fields, but they may have been reassigned since.
         if not isinstance(bone, Bone):
@@ -83,20 +91,39 @@ def validate_skeleton(skeleton: Skeleton, weight_columns: int | None = None, *,
                 fail(i, attr, f"contains NaN: {limit.tolist()}")
         if np.any(low > high):
             fail(i, "xzx_min", f"{low.tolist()} exceeds xzx_max {high.tolist()}")
+        if np.any(low == np.inf):
+            fail(i, "xzx_min", f"a lower limit cannot be +infinity: {low.tolist()}")
+        if np.any(high == -np.inf):
+            fail(i, "xzx_max", f"an upper limit cannot be -infinity: {high.tolist()}")
+        if angles_within_limits and np.any((xzx < low) | (xzx > high)):
+            fail(i, "xzx", f"{xzx.tolist()} is outside the limits "
+                 f"xzx_min {low.tolist()} .. xzx_max {high.tolist()}")
         if bone.weight_index < -1 or (weight_columns is not None
                                       and bone.weight_index >= weight_columns):
             limit = "" if weight_columns is None else f" (W has {weight_columns} columns)"
             fail(i, "weight_index", f"{bone.weight_index} is not -1 or a "
                  f"column of W{limit}")
+        if bone.weight_index != -1:
+            if bone.weight_index in weight_owner:
+                fail(i, "weight_index", f"column {bone.weight_index} of W is already "
+                     f"bone {weight_owner[bone.weight_index]}'s")
+            weight_owner[bone.weight_index] = i
     if all(bone.parent_index != -1 for bone in skeleton):
         raise RigError(f"{where}: no root: no bone has "
                        f"{names.get('parent_index', 'parent_index')} -1")
-    for i in range(m):  # follow the parents up: a root within m steps, or a cycle
-        j = i
-        for _ in range(m):
-            if j == -1:
-                break
+    # Follow the parents up from each bone until a root or a bone known to
+    # reach one (so each bone is walked once: O(m)); meeting a bone of the
+    # same walk again is a cycle.
+    reaches_root = [False] * m
+    walk_of = [-1] * m
+    for i in range(m):
+        path, j = [], i
+        while j != -1 and not reaches_root[j]:
+            if walk_of[j] == i:
+                fail(i, "parent_index", f"bone {i} is on a cycle of parents (or below "
+                     "one) and reaches no root")
+            walk_of[j] = i
+            path.append(j)
             j = skeleton[j].parent_index
-        if j != -1:
-            fail(i, "parent_index", f"bone {i} is on a cycle of parents (or below "
-                 "one) and reaches no root")
+        for k in path:
+            reaches_root[k] = True

@@ -182,7 +182,7 @@ def test_bad_mesh_is_a_rig_error_naming_the_file(tmp_path, name, content, fragme
 
 
 def test_missing_mesh_is_a_rig_error(tmp_path):
-    with pytest.raises(RigError, match=r"^gone\.ply: mesh file not found"):
+    with pytest.raises(RigError, match=r"^gone\.ply: cannot read mesh file: not found"):
         read_mesh(tmp_path / "gone.ply")
 
 

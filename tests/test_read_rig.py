@@ -415,7 +415,7 @@ BAD_RIGS = [
      "weights.file: tiny.dmat: header: expected a line 'cols rows'"),
     # the mesh
     ("mesh-missing", replace_file("tiny.ply", None),
-     "model.file: tiny.ply: mesh file not found"),
+     "model.file: tiny.ply: cannot read mesh file: not found"),
     ("mesh-unknown-format", put("model.file", "tiny.xyz"),
      "model.file: tiny.xyz: unknown mesh format '.xyz'"),
     ("mesh-quads", replace_file("tiny.ply", lambda path: path.write_text(QUAD_PLY)),
