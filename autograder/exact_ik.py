@@ -16,7 +16,7 @@ import numpy as np
 
 from kinlib import topological_order
 
-from .solvers import IKProblem, random_starts
+from .solvers import IKProblem, checked_targets, random_starts
 
 NO_LIMIT = 1e9   # |limits| beyond this are treated as no limit
 # IPOPT's box for an angle without limits. Rotations repeat every 360°, so a
@@ -83,8 +83,9 @@ def solve_exact_ik(skeleton, b, targets, z0=None, starts: int = 1, seed: int = 0
     with the same ``starts`` and ``seed`` begins from the same points.
     """
     begin = time.perf_counter()
+    targets = checked_targets(targets, b, "solve_exact_ik: targets")
     A, x = symbolic_tips(skeleton, b)
-    residual = x - ca.DM(np.asarray(targets, dtype=float).reshape(-1))
+    residual = x - ca.DM(targets)
     energy = ca.dot(residual, residual)
     solver = ca.nlpsol("ik", "ipopt", {"x": A, "f": energy},
                        {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes",

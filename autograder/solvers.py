@@ -40,6 +40,44 @@ from . import reference as R
 from .jacobians import analytic_jacobian
 
 
+# Largest |target coordinate| accepted: squared distances of ones near 1e160
+# overflow to inf (E = inf, NaN steps); every rig is metres, not 1e100.
+MAX_TARGET = 1e100
+
+
+def checked_targets(targets, b, where: str = "targets") -> np.ndarray:
+    """``targets`` as a (3k,) float array for the k effector bones ``b``.
+
+    Parameters
+    ----------
+    targets : (k, 3) or (3k,) array_like of float
+    b : (k,) array_like of int
+    where : str
+        The argument's name in messages, e.g. ``"solve_exact_ik: targets"``.
+
+    Raises
+    ------
+    ValueError
+        Naming ``where``: not numbers, not 3 per effector, NaN, infinite or
+        beyond ``MAX_TARGET`` (LAPACK would fail on NaN with noise on stderr,
+        and the energy of huge targets is inf).
+    """
+    try:
+        q = np.asarray(targets, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{where}: expected numbers, got {type(targets).__name__}") from None
+    k = np.size(b)
+    if q.size != 3 * k or q.shape not in ((3 * k,), (k, 3)):
+        raise ValueError(f"{where}: expected shape ({k}, 3) or ({3 * k},) for {k} "
+                         f"effector(s), got {q.shape}")
+    if not np.all(np.isfinite(q)):
+        raise ValueError(f"{where}: contains NaN or infinity: {q.reshape(-1)[:6].tolist()}")
+    if q.size and np.max(np.abs(q)) > MAX_TARGET:
+        raise ValueError(f"{where}: coordinates beyond ±{MAX_TARGET:g}: "
+                         f"{q.reshape(-1)[:6].tolist()}")
+    return q.reshape(-1)
+
+
 @dataclass
 class IKProblem:
     skeleton: list
@@ -48,7 +86,7 @@ class IKProblem:
 
     def __post_init__(self):
         self.b = np.asarray(self.b, dtype=int).reshape(-1)
-        self.targets = np.asarray(self.targets, dtype=float).reshape(-1)
+        self.targets = checked_targets(self.targets, self.b, f"{type(self).__name__}: targets")
         self.lower = np.concatenate([bone.xzx_min for bone in self.skeleton])
         self.upper = np.concatenate([bone.xzx_max for bone in self.skeleton])
 
