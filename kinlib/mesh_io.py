@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import io
+import os
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +32,8 @@ def read_mesh(path):
     ``kinlib.rig_error.open_regular_file``). meshio is given the open file,
     not the path: on a path it prints and calls ``sys.exit(1)`` when it
     cannot read the file; any error it raises becomes a RigError naming the mesh.
+    The file is wrapped so that meshio cannot loop for ever at its end
+    (``_StopsAtTheEnd``).
     """
     import meshio
 
@@ -40,10 +43,10 @@ def read_mesh(path):
     with open_regular_file(path, MAX_MESH_BYTES, "mesh file") as file:
         try:
             if file_format == "ply":
-                mesh = meshio.read(file, file_format=file_format)
+                mesh = meshio.read(_StopsAtTheEnd(file), file_format=file_format)
             else:   # meshio reads OBJ and OFF from text files
                 with io.TextIOWrapper(file, encoding="utf-8") as text:
-                    mesh = meshio.read(text, file_format=file_format)
+                    mesh = meshio.read(_StopsAtTheEnd(text), file_format=file_format)
         except (Exception, SystemExit) as error:  # meshio raises many kinds of errors
             message = str(error) or type(error).__name__
             raise RigError(f"{name}: cannot read as {file_format}: {_cut(message)}") from None
@@ -67,6 +70,51 @@ def read_mesh(path):
         raise RigError(f"{name}: faces[{bad[0]}]: vertex index out of range "
                        f"0..{len(V) - 1}: {F[bad[0]].tolist()}")
     return V, F
+
+
+class _StopsAtTheEnd:
+    """A file for meshio that raises EOFError instead of reading on and on past its end.
+
+    meshio's PLY header loop calls ``readline`` until it sees a line that
+    is not empty, so a header cut short loops for ever at the end of the
+    file, and its ASCII face loop reads as many lines as the header says
+    (10**12 of them, say) whatever the file holds. A reader that is done
+    asks at the end once or twice; past ``END_READS`` asks this raises.
+    ``read(n)`` reads at most what is left (a header's vertex count must not
+    make it allocate GBs first). All else is the wrapped file's.
+    """
+    END_READS = 3
+
+    def __init__(self, file):
+        self._file = file
+        self._end_reads = 0
+
+    def readline(self, *args):
+        line = self._file.readline(*args)
+        if not line:
+            self._end_reads += 1
+            if self._end_reads > self.END_READS:
+                raise EOFError("the file ends before its header or its data does")
+        return line
+
+    def read(self, size=-1):
+        if size is not None and size > 0 and isinstance(self._file, io.BufferedIOBase):
+            # read(n) allocates n bytes before it reads
+            left = os.fstat(self._file.fileno()).st_size - self._file.tell()
+            size = min(size, max(left, 0) + 1)
+        return self._file.read(size)
+
+    def __iter__(self):
+        return self
+
+    def __next__(self):
+        line = self.readline()
+        if not line:
+            raise StopIteration
+        return line
+
+    def __getattr__(self, name):
+        return getattr(self._file, name)
 
 
 def _cut(text: str, limit: int = 300) -> str:

@@ -78,7 +78,7 @@ def open_regular_file(path, max_bytes: int, what: str = "file"):
             raise RigError(f"{label}: cannot read {what}: not found at {path}",
                            missing=True) from None
         raise RigError(f"{label}: cannot read {what}: {error.strerror}") from None
-    with os.fdopen(fd, "rb") as file:
+    try:   # checked before os.fdopen, which refuses a directory with an OSError of its own
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):
             raise RigError(f"{label}: {what} is {_kind(info.st_mode)}, not a regular file")
@@ -86,6 +86,11 @@ def open_regular_file(path, max_bytes: int, what: str = "file"):
             raise RigError(f"{label}: {what} has {info.st_size} bytes, more than the "
                            f"{max_bytes} a rig reader accepts")
         os.set_blocking(fd, True)
+        file = os.fdopen(fd, "rb")
+    except BaseException:
+        os.close(fd)
+        raise
+    with file:
         yield file
 
 

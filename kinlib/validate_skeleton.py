@@ -76,8 +76,9 @@ def validate_skeleton(skeleton: Skeleton, weight_columns: int | None = None, *,
         if np.max(np.abs(T[3] - [0, 0, 0, 1])) > RIGID_TOLERANCE:
             fail(i, "rest_T", f"last row must be 0 0 0 1, got {T[3].tolist()}")
         R = T[:3, :3]
-        error = np.max(np.abs(R.T @ R - np.eye(3)))
-        if error > RIGID_TOLERANCE:
+        with np.errstate(over="ignore", invalid="ignore"):   # finite but huge: inf, refused below
+            error = np.max(np.abs(R.T @ R - np.eye(3)))
+        if not error <= RIGID_TOLERANCE:   # (not >: NaN from inf - inf must fail too)
             fail(i, "rest_T", f"rotation part is not orthonormal "
                  f"(max |RᵀR - I| = {error:.3g} > {RIGID_TOLERANCE:g})")
         if np.linalg.det(R) < 0:

@@ -33,7 +33,8 @@ def write_rig(path, rig: Rig, mesh_format: str = "ply", binary: bool = True):
     """
     path = Path(path)
     validate_skeleton(rig.skeleton, None if rig.W is None else rig.W.shape[1],
-                      where=f"{path.name}: bones", field_names=FILE_FIELD_NAMES)
+                      where=f"{path.name}: bones", field_names=FILE_FIELD_NAMES,
+                      angles_within_limits=True)   # as read_rig checks them
     if rig.W is not None and len(rig.W) != len(rig.V):
         raise RigError(f"{path.name}: weights: W has {len(rig.W)} rows but V "
                        f"has {len(rig.V)} vertices")
