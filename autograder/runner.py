@@ -27,11 +27,13 @@ import contextlib
 import functools
 import json
 import os
+import platform
 import resource
 import secrets
 import select
 import shutil
 import signal
+import struct
 import subprocess
 import sys
 import tempfile
@@ -40,6 +42,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .sandbox.confine import confine
 from .sandbox.protocol import MAX_MESSAGE_BYTES, decode, encode
 
 PACKAGE = Path(__file__).resolve().parent
@@ -60,7 +63,7 @@ class Limits:
     cpu_seconds: int = 120            # CPU time of one child (all its cases)
     memory_bytes: int = 2 * 2**30     # address space of the child
     file_bytes: int = 16 * 2**20      # largest file the child may write
-    processes: int = 64               # RLIMIT_NPROC (not enforced for root; see notes)
+    processes: int = 64               # RLIMIT_NPROC of the child's own uid (see sandbox_uid)
     open_files: int = 64              # RLIMIT_NOFILE: bounds memfds and pipes x file_bytes
     tmp_bytes: int = 64 * 2**20       # size of the sandbox's /tmp (bubblewrap; tmpfs is RAM)
 
@@ -86,6 +89,172 @@ def bwrap_sizes_tmpfs(path: str) -> bool:
     return probe.returncode == 0
 
 
+@functools.lru_cache(maxsize=None)
+def _bwrap_accepts(path: str, *options: str) -> bool:
+    """Does this bwrap run ``true`` with ``options`` (e.g. --disable-userns, bubblewrap >= 0.8)?"""
+    probe = subprocess.run([path, "--ro-bind", "/", "/", *options, "true"],
+                           capture_output=True, timeout=20)
+    return probe.returncode == 0
+
+
+# ---- defence in depth: a uid of its own and a seccomp filter ---------------------------
+#
+# The child never runs as root: when the grader is root, each child gets a
+# uid of its own, SANDBOX_UID_BASE + a number unique among the live
+# children, with no passwd entry, no groups and no files. So it cannot write
+# anything only root may write (/proc/sys, the grader's files), cannot signal
+# the grader or another child, and RLIMIT_NPROC, which Linux does not enforce
+# for root, bounds its processes and threads (a fork bomb): that is the pids
+# limit. (cgroups are not used: they are seldom delegated to a grader; with
+# RLIMIT_NPROC counted per uid, a uid per child is the same bound.)
+# When the grader is not root, the child keeps the grader's uid (and
+# RLIMIT_NPROC counts all of that user's processes).
+SANDBOX_UID_BASE = 2**30
+
+# Syscall numbers of the seccomp filter, per architecture, with the audit value
+# the kernel puts in seccomp_data.arch (AUDIT_ARCH_X86_64 = EM_X86_64 (62) |
+# 64-bit | little-endian; AUDIT_ARCH_AARCH64 = EM_AARCH64 (183) | the same).
+# Numbers from the kernel's asm/unistd_64.h (x86_64) and asm-generic/unistd.h
+# (aarch64). On any other architecture there is no filter, and
+# sandbox_description() says so.
+_DENIED = ("ptrace", "process_vm_readv", "process_vm_writev", "kcmp", "pidfd_getfd",
+           "pidfd_open", "pidfd_send_signal", "unshare", "setns", "mount", "umount2",
+           "pivot_root", "chroot", "open_tree", "move_mount", "fsopen", "fsconfig", "fsmount",
+           "fspick", "mount_setattr", "open_by_handle_at", "name_to_handle_at", "bpf",
+           "perf_event_open", "userfaultfd", "keyctl", "add_key", "request_key",
+           "io_uring_setup", "io_uring_enter", "io_uring_register", "kexec_load",
+           "kexec_file_load", "init_module", "finit_module", "delete_module", "swapon",
+           "swapoff", "reboot", "acct", "quotactl", "lookup_dcookie", "fanotify_init",
+           "iopl", "ioperm")
+_SIGNALS = ("kill", "tkill", "tgkill", "rt_sigqueueinfo", "rt_tgsigqueueinfo")
+SECCOMP_ARCHES = {
+    "x86_64": (0xC000003E, dict(
+        ptrace=101, process_vm_readv=310, process_vm_writev=311, kcmp=312, pidfd_getfd=438,
+        pidfd_open=434, pidfd_send_signal=424, unshare=272, setns=308, mount=165, umount2=166,
+        pivot_root=155, chroot=161, open_tree=428, move_mount=429, fsopen=430, fsconfig=431,
+        fsmount=432, fspick=433, mount_setattr=442, open_by_handle_at=304,
+        name_to_handle_at=303, bpf=321, perf_event_open=298, userfaultfd=323, keyctl=250,
+        add_key=248, request_key=249, io_uring_setup=425, io_uring_enter=426,
+        io_uring_register=427, kexec_load=246, kexec_file_load=320, init_module=175,
+        finit_module=313, delete_module=176, swapon=167, swapoff=168, reboot=169, acct=163,
+        quotactl=179, lookup_dcookie=212, fanotify_init=300, iopl=172, ioperm=173,
+        clone=56, clone3=435, kill=62, tkill=200, tgkill=234, rt_sigqueueinfo=129,
+        rt_tgsigqueueinfo=297)),
+    "aarch64": (0xC00000B7, dict(
+        ptrace=117, process_vm_readv=270, process_vm_writev=271, kcmp=272, pidfd_getfd=438,
+        pidfd_open=434, pidfd_send_signal=424, unshare=97, setns=268, mount=40, umount2=39,
+        pivot_root=41, chroot=51, open_tree=428, move_mount=429, fsopen=430, fsconfig=431,
+        fsmount=432, fspick=433, mount_setattr=442, open_by_handle_at=265,
+        name_to_handle_at=264, bpf=280, perf_event_open=241, userfaultfd=282, keyctl=219,
+        add_key=217, request_key=218, io_uring_setup=425, io_uring_enter=426,
+        io_uring_register=427, kexec_load=104, kexec_file_load=294, init_module=105,
+        finit_module=273, delete_module=106, swapon=224, swapoff=225, reboot=142, acct=89,
+        quotactl=60, lookup_dcookie=18, fanotify_init=262,   # no iopl/ioperm on arm64
+        clone=220, clone3=435, kill=129, tkill=130, tgkill=131, rt_sigqueueinfo=138,
+        rt_tgsigqueueinfo=240)),
+}
+# clone() flags that make namespaces (CLONE_NEWNS, NEWCGROUP, NEWUTS, NEWIPC,
+# NEWUSER, NEWPID, NEWNET); clone's first argument is the flags on both arches.
+_CLONE_NAMESPACES = 0x7E020000
+_X32_SYSCALL_BIT = 0x40000000
+
+
+def seccomp_filter(protected_pids=(), machine: str | None = None) -> bytes | None:
+    """The seccomp filter of the grading child, as a classic-BPF program.
+
+    It fails with EPERM: the syscalls of ``_DENIED`` (namespaces, mounts,
+    ptrace and reading other processes' memory, bpf, keyrings, io_uring
+    (its requests pass no filter), modules, ...); clone() with a namespace
+    flag; kill and the other signal senders aimed at ``protected_pids``
+    (their first argument, as a 32-bit pid: give the grader's pid, -pgid
+    and -1). clone3 fails with ENOSYS, so that the C library falls back to
+    clone (whose flags the filter can see; clone3's are behind a pointer).
+    Any other architecture than the one the filter is for (a 32-bit or x32
+    syscall) kills the process.
+
+    Returns None for an architecture without syscall numbers here
+    (``machine`` defaults to this one's).
+    """
+    known = SECCOMP_ARCHES.get(machine or platform.machine())
+    if known is None:
+        return None
+    audit_arch, number = known
+    LD, JEQ, JGE, JSET, RET = 0x20, 0x15, 0x35, 0x45, 0x06   # BPF_LD|W|ABS, BPF_JMP|..|K, BPF_RET|K
+    NR, ARCH, ARG0 = 0, 4, 16          # offsets in struct seccomp_data (arg 0: its low 32 bits)
+    KILL, ALLOW = 0x80000000, 0x7FFF0000
+    EPERM, ENOSYS = 0x00050000 | 1, 0x00050000 | 38   # SECCOMP_RET_ERRNO | errno
+    code = [(LD, 0, 0, ARCH), (JEQ, 1, 0, audit_arch), (RET, 0, 0, KILL), (LD, 0, 0, NR)]
+    if audit_arch == SECCOMP_ARCHES["x86_64"][0]:
+        code += [(JGE, 0, 1, _X32_SYSCALL_BIT), (RET, 0, 0, EPERM)]
+    for name in _DENIED:
+        if name in number:
+            code += [(JEQ, 0, 1, number[name]), (RET, 0, 0, EPERM)]
+    code += [(JEQ, 0, 1, number["clone3"]), (RET, 0, 0, ENOSYS)]
+    code += [(JEQ, 0, 4, number["clone"]), (LD, 0, 0, ARG0),
+             (JSET, 0, 1, _CLONE_NAMESPACES), (RET, 0, 0, EPERM), (LD, 0, 0, NR)]
+    targets = sorted({pid & 0xFFFFFFFF for pid in protected_pids})
+    if targets:
+        for name in _SIGNALS:
+            code += [(JEQ, 0, 2 + 2 * len(targets), number[name]), (LD, 0, 0, ARG0)]
+            for target in targets:
+                code += [(JEQ, 0, 1, target), (RET, 0, 0, EPERM)]
+            code += [(LD, 0, 0, NR)]
+    code += [(RET, 0, 0, ALLOW)]
+    return b"".join(struct.pack("=HBBI", *instruction) for instruction in code)
+
+
+def grader_pids() -> list[int]:
+    """The kill() targets that would reach the grader: its pid, its process group, everyone."""
+    return [os.getpid(), -os.getpgrp(), -1]
+
+
+@functools.lru_cache(maxsize=None)
+def seccomp_works() -> bool:
+    """Does this kernel load the filter (seccomp may be off in a container)?"""
+    program = seccomp_filter()
+    if program is None:
+        return False
+    probe = subprocess.run([sys.executable, "-s", "-c",
+                            "import sys; sys.path.insert(0, sys.argv[1]); "
+                            "from confine import confine; confine(-1, -1, bytes.fromhex(sys.argv[2])); "
+                            "import os; os.unshare(0) if hasattr(os, 'unshare') else None",
+                            str(CHILD_PACKAGE), program.hex()],
+                           capture_output=True, timeout=20)
+    return probe.returncode == 0
+
+
+def sandbox_uid() -> int | None:
+    """The base of the children's uids when the grader is root, else None (see SANDBOX_UID_BASE).
+
+    Limits-only mode needs the Python installation, numpy and kinlib
+    readable by other users on the host (bubblewrap binds them, so there
+    it does not): a Python under /root (pyenv's default) is not, and then
+    the child stays root there (the seccomp filter still keeps it from
+    signalling the grader), and sandbox_description() says so.
+    """
+    if os.geteuid() != 0:
+        return None
+    if sandbox_mode() == "limits-only" and not _usable_by_others():
+        return None
+    return SANDBOX_UID_BASE
+
+
+@functools.lru_cache(maxsize=None)
+def _usable_by_others() -> bool:
+    """Can a uid with no groups run this Python with numpy, kinlib and the child package?"""
+    import numpy
+
+    needed = [Path(sys.executable), Path(os.__file__), Path(numpy.__file__),
+              KINLIB / "__init__.py", CHILD_PACKAGE / "child.py"]
+    for path in needed:
+        path = path.resolve()
+        if not path.stat().st_mode & 0o004:
+            return False
+        if any(not folder.stat().st_mode & 0o001 for folder in path.parents):
+            return False
+    return True
+
+
 _BWRAP = "unknown"
 
 
@@ -98,12 +267,52 @@ def sandbox_mode() -> str:
 
 
 def sandbox_description() -> str:
+    """What confines a submission here, in one sentence for the grade report."""
+    uid = sandbox_uid()
+    if seccomp_works():
+        seccomp = ("a seccomp filter (no new namespaces, mounts, ptrace, bpf, keyrings, "
+                   "io_uring or kernel modules)")
+    else:
+        seccomp = (f"no seccomp filter ({'this kernel refused it' if platform.machine() in SECCOMP_ARCHES else 'unknown architecture ' + platform.machine()})")
     if sandbox_mode() == "bubblewrap":
+        who = ("as a uid of their own, not root" if uid is not None else
+               "as this user" + (" in a user namespace that cannot make more"
+                                 if _bwrap_accepts(_BWRAP, "--unshare-user", "--disable-userns")
+                                 else ""))
         return ("submissions run in bubblewrap: no network, read-only system, "
-                "no view of the reference or other files, plus resource limits")
-    return ("bubblewrap not available: submissions run with resource limits only "
-            "(they could read and write files this user can, and signal its processes; "
-            "install bubblewrap)")
+                f"no view of the reference or other files, {who}, {seccomp}, "
+                "plus resource limits")
+    if uid is None and os.geteuid() == 0:
+        return ("bubblewrap not available: submissions run with resource limits only, as root "
+                "(this Python is not readable by other users, so they cannot run as a uid of "
+                f"their own) with {seccomp}: they could read and write any file and use the "
+                "network; " + ("the filter keeps signals from the grader" if seccomp_works()
+                               else "they could signal the grader") + " (install bubblewrap)")
+    if uid is not None:
+        return ("bubblewrap not available: submissions run with resource limits only, as a "
+                f"uid of their own (not root; as root where the grader's temporary folder "
+                f"is closed to other users) with {seccomp}: they cannot write the grader's "
+                "files or signal it, but could read any file every user may read and use "
+                "the network (install bubblewrap)")
+    return ("bubblewrap not available: submissions run with resource limits only, as this "
+            f"user with {seccomp}: they could read and write files this user can and signal "
+            "this user's other processes (" + ("the filter keeps signals from the grader "
+                                               "itself" if seccomp_works() else
+                                               "the grader included") +
+            "), and use the network (install bubblewrap)")
+
+
+def _open_to_sandbox_uid(staging: Path, submission: Path) -> bool:
+    """Limits-only mode as root: let the child's uid reach the staging folder
+    and the submission, the grader's own temporary copies: they get search
+    (o+x, not listing) and read (o+r). True if the child can then reach them,
+    i.e. every folder above them lets other users through too (a pytest
+    tmp_path does not: then the child stays root)."""
+    for path in (staging, submission.parent, submission):
+        mode = path.stat().st_mode
+        os.chmod(path, mode | (0o001 if path.is_dir() else 0o004))
+    return all(folder.stat().st_mode & 0o001
+               for path in (staging.resolve(), submission.resolve()) for folder in path.parents)
 
 
 def _child_environment(python_path: str) -> dict:
@@ -133,28 +342,85 @@ def _bwrap_command(submission: Path, fds, limits: Limits) -> list[str]:
     def size(limit):   # for the next --tmpfs
         return ["--size", str(limit)] if bwrap_sizes_tmpfs(_BWRAP) else []
 
-    command = [_BWRAP, "--unshare-all", "--die-with-parent", "--clearenv", "--cap-drop", "ALL",
+    # The child's own uid (see SANDBOX_UID_BASE): bwrap itself stays root to
+    # set up the mounts; grader_child.confine, first in the sandbox, switches
+    # to the uid (for that alone it keeps CAP_SETUID and CAP_SETGID, which go
+    # with the switch) and loads the seccomp filter before it execs the child.
+    # The uid is random: the child's pid is not known yet, and bubblewrap's
+    # pid namespace hides it. Without root, bwrap makes a user namespace; with
+    # --disable-userns the child cannot make another one.
+    # As root, no user namespace (--unshare-all would make one mapping uid 0
+    # to the host's 0, where the switch is impossible): the other namespaces
+    # one by one, and new ones are the seccomp filter's to refuse.
+    uid, caps, unshare = sandbox_uid(), [], ["--unshare-all"]
+    if uid is not None:
+        uid += secrets.randbelow(2**29)
+        caps = ["--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID"]
+        unshare = ["--unshare-ipc", "--unshare-pid", "--unshare-net", "--unshare-uts",
+                   "--unshare-cgroup-try"]
+    else:
+        uid = -1
+        if _bwrap_accepts(_BWRAP, "--unshare-user", "--disable-userns"):
+            unshare += ["--unshare-user", "--disable-userns"]
+    program = seccomp_filter() if seccomp_works() else None   # no pid to protect: own pid namespace
+    # The child's uid owns no folder: /tmp and /dev/shm must be open to all (sticky).
+    perms = (["--perms", "1777"] if _bwrap_accepts(_BWRAP, "--perms", "1777", "--tmpfs", "/tmp")
+             else [])
+
+    command = [_BWRAP, *unshare, "--die-with-parent", "--clearenv",
+               "--cap-drop", "ALL", *caps,
                "--ro-bind", "/usr", "/usr", "--proc", "/proc", "--remount-ro", "/proc",
-               "--dev", "/dev", *size(2**20), "--tmpfs", "/dev/shm", "--remount-ro", "/dev",
-               *size(limits.tmp_bytes), "--tmpfs", "/tmp", "--chdir", "/tmp"]
+               "--dev", "/dev", *perms, *size(2**20), "--tmpfs", "/dev/shm", "--remount-ro", "/dev",
+               *perms, *size(limits.tmp_bytes), "--tmpfs", "/tmp", "--chdir", "/tmp"]
     for name in ("lib", "lib64", "bin", "sbin"):
         top = Path("/") / name
         if top.is_symlink():
             command += ["--symlink", os.readlink(top), str(top)]
         elif top.is_dir():
             command += ["--ro-bind", str(top), str(top)]
-    for prefix in sorted({sys.base_prefix, sys.prefix}):
-        command += ["--ro-bind", prefix, prefix]
-    command += ["--ro-bind", str(KINLIB), "/sandbox/lib/kinlib",
-                "--ro-bind", str(CHILD_PACKAGE), "/sandbox/lib/grader_child",
-                "--ro-bind", str(submission), "/sandbox/submission.py"]
+    binds = [(prefix, prefix) for prefix in sorted({sys.base_prefix, sys.prefix})]
+    binds += [(str(KINLIB), "/sandbox/lib/kinlib"), (str(CHILD_PACKAGE), "/sandbox/lib/grader_child"),
+              (str(submission), "/sandbox/submission.py")]
+    if perms:   # bwrap makes missing mount points mode 0700: closed to the child's uid
+        for folder in _mount_point_folders([target for _, target in binds]):
+            command += ["--perms", "0755", "--dir", folder]
+    for source, target in binds:
+        command += ["--ro-bind", source, target]
     for key, value in _child_environment("/sandbox/lib").items():
         command += ["--setenv", key, value]
     command += ["--remount-ro", "/"]   # last: the binds above need their mount points made first
-    return command + [sys.executable, "-s", "-m", "grader_child.child", *map(str, fds)]
+    confined = [sys.executable, "-s", "-m", "grader_child.confine", str(uid), str(uid),
+                program.hex() if program else "-", "--"]
+    return command + confined + [sys.executable, "-s", "-m", "grader_child.child", *map(str, fds)]
 
 
-def _set_limits(limits: Limits):
+def _mount_point_folders(targets) -> list[str]:
+    """The folders bwrap would make for bind ``targets`` (e.g. /root and /root/.pyenv
+    for /root/.pyenv/versions/3.11): ancestors not in /usr and not themselves bound."""
+    folders = []
+    for target in targets:
+        for folder in reversed(Path(target).parents):
+            if str(folder) == "/" or str(folder) in folders or folder.parts[1] in ("usr", "tmp", "dev", "proc"):
+                continue
+            if any(folder == Path(t) or Path(t) in folder.parents for t in targets):
+                continue
+            folders.append(str(folder))
+    return folders
+
+
+def _set_limits(limits: Limits, own_uid: bool = True):
+    """The function run in the child between fork and exec: its own session
+    (no signal to the grader's process group reaches it, nor does it share
+    one), the resource limits, and in limits-only mode the confinement that
+    bubblewrap's grader_child.confine does otherwise: a uid of its own when
+    the grader is root (SANDBOX_UID_BASE + the child's pid: unique among live
+    children; ``own_uid`` False: it cannot reach its files as another user)
+    and the seccomp filter, here also keeping kill() and the other signal
+    senders from the grader's pid, its process group and -1."""
+    confined = sandbox_mode() == "limits-only"
+    base = sandbox_uid() if own_uid else None
+    program = seccomp_filter(grader_pids()) if confined and seccomp_works() else None
+
     def apply():
         os.setsid()
         for kind, value in ((resource.RLIMIT_CPU, limits.cpu_seconds),
@@ -164,6 +430,9 @@ def _set_limits(limits: Limits):
                             (resource.RLIMIT_NOFILE, limits.open_files),
                             (resource.RLIMIT_CORE, 0)):
             resource.setrlimit(kind, (value, value))
+        if confined:
+            uid = -1 if base is None else base + os.getpid()
+            confine(uid, uid, program or b"")
     return apply
 
 
@@ -183,6 +452,7 @@ class Child:
         self._from_child, from_child_w = os.pipe()
         fds = (to_child_r, from_child_w)
         self._marker = None
+        own_uid = True
         if sandbox_mode() == "bubblewrap":
             command = _bwrap_command(submission, fds, limits)
             # bwrap itself gets a clean environment too: its process is pid 1 in
@@ -193,6 +463,7 @@ class Child:
         else:
             command = [sys.executable, "-s", "-m", "grader_child.child", *map(str, fds)]
             env, source = _child_environment(str(staging)), str(submission)
+            own_uid = sandbox_uid() is not None and _open_to_sandbox_uid(staging, submission)
             self._marker = secrets.token_hex(8)
             env[MARKER_VARIABLE] = self._marker
         self.source = source
@@ -200,7 +471,7 @@ class Child:
         self.process = subprocess.Popen(
             command, env=env, pass_fds=fds, stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL, stderr=self._stderr, cwd=tempfile.gettempdir(),
-            preexec_fn=_set_limits(limits), close_fds=True)
+            preexec_fn=_set_limits(limits, own_uid), close_fds=True)
         os.close(to_child_r)
         os.close(from_child_w)
         # Non-blocking, so that send() can give up at a deadline: a child that
