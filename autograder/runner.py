@@ -272,13 +272,17 @@ def sandbox_description() -> str:
     if seccomp_works():
         seccomp = ("a seccomp filter (no new namespaces, mounts, ptrace, bpf, keyrings, "
                    "io_uring or kernel modules)")
+    elif platform.machine() in SECCOMP_ARCHES:
+        seccomp = "no seccomp filter (this kernel refused it)"
     else:
-        seccomp = (f"no seccomp filter ({'this kernel refused it' if platform.machine() in SECCOMP_ARCHES else 'unknown architecture ' + platform.machine()})")
+        seccomp = f"no seccomp filter (unknown architecture {platform.machine()})"
     if sandbox_mode() == "bubblewrap":
-        who = ("as a uid of their own, not root" if uid is not None else
-               "as this user" + (" in a user namespace that cannot make more"
-                                 if _bwrap_accepts(_BWRAP, "--unshare-user", "--disable-userns")
-                                 else ""))
+        if uid is not None and _bwrap_accepts(_BWRAP, "--perms", "1777", "--tmpfs", "/tmp"):
+            who = "as a uid of their own (not root) with a process limit"
+        elif _bwrap_accepts(_BWRAP, "--unshare-user", "--disable-userns"):
+            who = "as this user in a user namespace that cannot make more"
+        else:
+            who = "as this user" + (" (root: bubblewrap is older than 0.5)" if uid is not None else "")
         return ("submissions run in bubblewrap: no network, read-only system, "
                 f"no view of the reference or other files, {who}, {seccomp}, "
                 "plus resource limits")
@@ -331,7 +335,8 @@ def _bwrap_command(submission: Path, fds, limits: Limits) -> list[str]:
     # every capability in its namespaces, and with CAP_SYS_ADMIN the child can
     # remount the read-only binds writable (mount(MS_REMOUNT | MS_BIND)) and
     # write the grader's own files (autograder/sandbox, kinlib) on the host.
-    # --remount-ro /proc: the child is still uid 0 of the host, and the kernel
+    # --remount-ro /proc: the child may be uid 0 of the host (a grader run as
+    # root with a bwrap older than 0.5, see below), and the kernel
     # lets uid 0 write /proc/sys by file mode alone, capabilities or not
     # (kernel.core_pattern = "|program" runs a program as root on the host);
     # bwrap covers /proc/sys only if access(W_OK) on the folder succeeds, and
@@ -352,7 +357,11 @@ def _bwrap_command(submission: Path, fds, limits: Limits) -> list[str]:
     # As root, no user namespace (--unshare-all would make one mapping uid 0
     # to the host's 0, where the switch is impossible): the other namespaces
     # one by one, and new ones are the seccomp filter's to refuse.
-    uid, caps, unshare = sandbox_uid(), [], ["--unshare-all"]
+    # The child's uid owns no folder: /tmp and /dev/shm must be open to all
+    # (sticky), and so must the mount points bwrap makes (bubblewrap >= 0.5).
+    perms = (["--perms", "1777"] if _bwrap_accepts(_BWRAP, "--perms", "1777", "--tmpfs", "/tmp")
+             else [])
+    uid, caps, unshare = sandbox_uid() if perms else None, [], ["--unshare-all"]
     if uid is not None:
         uid += secrets.randbelow(2**29)
         caps = ["--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID"]
@@ -363,9 +372,6 @@ def _bwrap_command(submission: Path, fds, limits: Limits) -> list[str]:
         if _bwrap_accepts(_BWRAP, "--unshare-user", "--disable-userns"):
             unshare += ["--unshare-user", "--disable-userns"]
     program = seccomp_filter() if seccomp_works() else None   # no pid to protect: own pid namespace
-    # The child's uid owns no folder: /tmp and /dev/shm must be open to all (sticky).
-    perms = (["--perms", "1777"] if _bwrap_accepts(_BWRAP, "--perms", "1777", "--tmpfs", "/tmp")
-             else [])
 
     command = [_BWRAP, *unshare, "--die-with-parent", "--clearenv",
                "--cap-drop", "ALL", *caps,
@@ -378,14 +384,16 @@ def _bwrap_command(submission: Path, fds, limits: Limits) -> list[str]:
             command += ["--symlink", os.readlink(top), str(top)]
         elif top.is_dir():
             command += ["--ro-bind", str(top), str(top)]
-    binds = [(prefix, prefix) for prefix in sorted({sys.base_prefix, sys.prefix})]
-    binds += [(str(KINLIB), "/sandbox/lib/kinlib"), (str(CHILD_PACKAGE), "/sandbox/lib/grader_child"),
-              (str(submission), "/sandbox/submission.py")]
+    first_bind = len(command)
+    for prefix in sorted({sys.base_prefix, sys.prefix}):
+        command += ["--ro-bind", prefix, prefix]
+    command += ["--ro-bind", str(KINLIB), "/sandbox/lib/kinlib",
+                "--ro-bind", str(CHILD_PACKAGE), "/sandbox/lib/grader_child",
+                "--ro-bind", str(submission), "/sandbox/submission.py"]
     if perms:   # bwrap makes missing mount points mode 0700: closed to the child's uid
-        for folder in _mount_point_folders([target for _, target in binds]):
-            command += ["--perms", "0755", "--dir", folder]
-    for source, target in binds:
-        command += ["--ro-bind", source, target]
+        targets = [command[i + 2] for i in range(first_bind, len(command)) if command[i] == "--ro-bind"]
+        command[first_bind:first_bind] = [option for folder in _mount_point_folders(targets)
+                                          for option in ("--perms", "0755", "--dir", folder)]
     for key, value in _child_environment("/sandbox/lib").items():
         command += ["--setenv", key, value]
     command += ["--remount-ro", "/"]   # last: the binds above need their mount points made first
