@@ -390,12 +390,13 @@ def _bwrap_command(submission: Path, fds, limits: Limits) -> list[str]:
     command += ["--ro-bind", str(KINLIB), "/sandbox/lib/kinlib",
                 "--ro-bind", str(CHILD_PACKAGE), "/sandbox/lib/grader_child",
                 "--ro-bind", str(submission), "/sandbox/submission.py"]
-    if perms:   # bwrap makes missing mount points mode 0700: closed to the child's uid
-        targets = [command[i + 2] for i in range(first_bind, len(command)) if command[i] == "--ro-bind"]
-        command[first_bind:first_bind] = [option for folder in _mount_point_folders(targets)
-                                          for option in ("--perms", "0755", "--dir", folder)]
     for key, value in _child_environment("/sandbox/lib").items():
         command += ["--setenv", key, value]
+    if perms:   # bwrap makes missing mount points mode 0700: closed to the child's uid
+        targets = [command[i + 2] for i in range(first_bind, len(command) - 2)
+                   if command[i] == "--ro-bind"]
+        command[first_bind:first_bind] = [option for folder in _mount_point_folders(targets)
+                                          for option in ("--perms", "0755", "--dir", folder)]
     command += ["--remount-ro", "/"]   # last: the binds above need their mount points made first
     confined = [sys.executable, "-s", "-m", "grader_child.confine", str(uid), str(uid),
                 program.hex() if program else "-", "--"]
