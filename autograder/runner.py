@@ -204,8 +204,24 @@ def seccomp_filter(protected_pids=(), machine: str | None = None) -> bytes | Non
 
 
 def grader_pids() -> list[int]:
-    """The kill() targets that would reach the grader: its pid, its process group, everyone."""
-    return [os.getpid(), -os.getpgrp(), -1]
+    """The kill() targets that would reach the grader: its pid and its
+    parents' (a batch's pool worker and the CLI above it), their process
+    groups, and -1 (everyone)."""
+    pids, pid = [], os.getpid()
+    while pid > 0 and len(pids) < 16:
+        pids.append(pid)
+        try:
+            with open(f"/proc/{pid}/stat", "rb") as file:   # "pid (comm) state ppid ..."
+                pid = int(file.read().rsplit(b")", 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
+            break
+    groups = set()
+    for pid in pids:
+        try:
+            groups.add(os.getpgid(pid))
+        except OSError:
+            pass
+    return pids + [-group for group in sorted(groups) if group > 0] + [-1]
 
 
 @functools.lru_cache(maxsize=None)
@@ -289,9 +305,10 @@ def sandbox_description() -> str:
     if uid is None and os.geteuid() == 0:
         return ("bubblewrap not available: submissions run with resource limits only, as root "
                 "(this Python is not readable by other users, so they cannot run as a uid of "
-                f"their own) with {seccomp}: they could read and write any file and use the "
-                "network; " + ("the filter keeps signals from the grader" if seccomp_works()
-                               else "they could signal the grader") + " (install bubblewrap)")
+                f"their own) with {seccomp}: they could read and write any file, signal "
+                "other processes and use the network; " +
+                ("the filter keeps signals from the grader and its parents" if seccomp_works()
+                 else "they could signal the grader") + " (install bubblewrap)")
     if uid is not None:
         return ("bubblewrap not available: submissions run with resource limits only, as a "
                 f"uid of their own (not root; as root where the grader's temporary folder "
