@@ -117,8 +117,9 @@ def euler_angles_to_transform(xzx):
 
 
 def test_a_fork_bomb_stops_at_the_process_limit_inside_bubblewrap(tmp_path, bubblewrap):
-    # RLIMIT_NPROC holds only for a uid that is not root: the child's own (as
-    # root) or the grader's (not root, where the count includes its own processes).
+    # RLIMIT_NPROC holds only for a uid that is not root: here the child's own.
+    # (A grader that is not root shares its count with the child: not tested.)
+    require(os.geteuid() == 0, "the child has a uid of its own only when the grader is root")
     limits = runner.Limits(case_seconds=5, function_seconds=10, processes=40)
     report = grade(tmp_path, hostile(FORK_BOMB, MOST=400), ["euler_angles_to_transform", NEIGHBOUR],
                    limits)
