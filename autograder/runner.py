@@ -8,14 +8,6 @@ process tree, an empty environment, and none of the reference, golden
 files, other submissions or grader state in view. Elsewhere it runs with the
 resource limits alone, and ``sandbox_description()`` says so.
 
-Defence in depth, in every mode where it can apply (sandbox_description()
-says which did): when the grader is root, the child is not (a uid of its
-own, so RLIMIT_NPROC bounds its processes; in limits-only mode only where
-other users can read the Python installation), and a seccomp filter
-(``seccomp_filter``, x86_64 and aarch64) refuses new namespaces, mounts,
-ptrace, bpf, keyrings, io_uring and modules, and, without bubblewrap,
-signals to the grader.
-
 Limits, in every mode: CPU seconds, address space, size of files written,
 open files, wall time per case and for loading; printed output is cut to a
 few KB per case. A case that hangs or crashes the child costs that case; the child is
@@ -28,6 +20,14 @@ The grader's waits, writes and its own work for a case all end at the
 case's deadline, and the texts it keeps from the child are cut to size.
 The child's self-reports (its inputs changed, its result shares memory)
 are as trustworthy as the submission, which runs in the same process.
+
+Defence in depth, in every mode where it can apply (sandbox_description()
+says which did): when the grader is root, the child is not (a uid of its
+own, so RLIMIT_NPROC bounds its processes; in limits-only mode only where
+other users can read the Python installation), and a seccomp filter
+(``seccomp_filter``, x86_64 and aarch64) refuses new namespaces, mounts,
+ptrace, bpf, keyrings, io_uring and modules, and, without bubblewrap,
+signals to the grader.
 """
 from __future__ import annotations
 
