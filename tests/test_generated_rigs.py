@@ -107,9 +107,22 @@ def test_committed_rig_files_equal_what_the_generator_writes(tmp_path):
                          cwd=REPO, capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     assert sorted(path.name for path in tmp_path.iterdir()) == RIG_FILES
-    different = [name for name in RIG_FILES
-                 if (tmp_path / name).read_bytes() != (DATA / name).read_bytes()]
+    different = [name for name in RIG_FILES if not _same_file(tmp_path / name, DATA / name)]
     assert different == [], "run `make data` (python -m data.generate_rigs) and commit"
+
+
+# The weights are sums of floating-point terms whose last bit depends on the
+# machine's BLAS and libm (measured: 2.2e-16 between two machines); the
+# skeletons and meshes are written exactly.
+WEIGHTS_LAST_BITS = 1e-14
+
+
+def _same_file(fresh: Path, committed: Path) -> bool:
+    if fresh.suffix != ".dmat":
+        return fresh.read_bytes() == committed.read_bytes()
+    from kinlib.dmat import read_dmat
+    new, old = read_dmat(fresh), read_dmat(committed)
+    return new.shape == old.shape and float(np.max(np.abs(new - old), initial=0.0)) <= WEIGHTS_LAST_BITS
 
 
 # data/ also holds files other commands compute from the rigs.

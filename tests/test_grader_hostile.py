@@ -256,8 +256,10 @@ def test_sleep_costs_only_its_function(tmp_path):
 def test_hang_at_import_time_is_a_load_problem(tmp_path):
     start = time.monotonic()
     report = grade(tmp_path, hostile('''
-        while True:
-            pass
+        def forever():
+            while True:
+                pass
+        TABLE = forever()   # an assignment: kept, and it never ends
     '''), ["euler_angles_to_transform"], Limits(load_cpu_seconds=2))
     assert time.monotonic() - start < 15   # 2 s of CPU time, however busy the machine
     assert_zero(report, "euler_angles_to_transform")
@@ -503,11 +505,21 @@ EXITS = {  # (a real-time signal has no name in signal.Signals)
 }
 
 
+RAISING = ("sys.exit(3)", "raise SystemExit", "raise KeyboardInterrupt")
+
+
 @pytest.mark.parametrize("how", EXITS)
-def test_exit_at_import_time_is_a_load_problem(tmp_path, how):
+def test_exit_at_import_time_costs_only_what_its_statement_defines(tmp_path, how):
+    """Statements load one by one: an exception raised by one (SystemExit and
+    KeyboardInterrupt too) is its own; a process that dies while loading is a
+    load problem."""
     report = grade(tmp_path, hostile("if True:\n    " + EXITS[how]), ["euler_angles_to_transform"])
-    assert_zero(report, "euler_angles_to_transform")
-    assert "loading the submission" in report.problems["euler_angles_to_transform"]
+    if how in RAISING:
+        assert_full(report, "euler_angles_to_transform")
+        assert any(w.startswith("ignored while loading: hostile.py, line") for w in report.warnings)
+    else:
+        assert_zero(report, "euler_angles_to_transform")
+        assert "loading the submission" in report.problems["euler_angles_to_transform"]
 
 
 @pytest.mark.parametrize("how", EXITS)
