@@ -109,8 +109,13 @@ def first_difference(expected, got, tolerance, label) -> str:
             f"(|difference| {error[index]:.3g} > tolerance {tolerance:.3g})")
 
 
-def close_to(expected, tolerance, label=None, what="the result"):
-    """A check: the return value equals ``expected`` within ``tolerance`` (absolute)."""
+def close_to(expected, tolerance, label=None, what="the result", mistakes=None):
+    """A check: the return value equals ``expected`` within ``tolerance`` (absolute).
+
+    ``mistakes(case)``, if given, lists ``(description, what that mistake
+    returns)`` (autograder/cases/mistakes.py): a wrong answer equal to one of
+    them is told which mistake it looks like.
+    """
     expected = np.asarray(expected, dtype=float)
 
     def check(reply: Reply, case: Case):
@@ -120,11 +125,27 @@ def close_to(expected, tolerance, label=None, what="the result"):
         if got is None:
             return False, problem
         if np.max(np.abs(expected - got), initial=0.0) > tolerance:
-            return False, first_difference(expected, got, tolerance, label)
+            return False, first_difference(expected, got, tolerance, label) + _looks_like(
+                got, tolerance, mistakes, case)
         if reply.inputs_changed:
             return False, "the values are right, but the function changed its arguments"
         return True, f"matches the reference within {tolerance:.3g}"
     return check
+
+
+def _looks_like(got, tolerance, mistakes, case) -> str:
+    """'\nThis matches a known mistake: ...' when ``got`` equals one, else ''."""
+    if mistakes is None:
+        return ""
+    try:
+        known = mistakes(case)
+    except Exception:  # noqa: BLE001 - a hint must never cost the grading
+        return ""
+    for description, wrong in known:
+        wrong = np.asarray(wrong, dtype=float)
+        if wrong.shape == got.shape and np.max(np.abs(wrong - got), initial=0.0) <= tolerance:
+            return f"\nThis matches a known mistake: {description}."
+    return ""
 
 
 def raises(exception_name: str):

@@ -17,6 +17,7 @@ import numpy as np
 from autograder import reference as R
 
 from .common import Case, close_to
+from .mistakes import euler_angles_to_transform_mistakes
 
 POINTS = 8
 # Entries are cosines and sines (size <= 1): rounding of an alternative but
@@ -47,6 +48,7 @@ def cases(rng):
         xzx = np.asarray(xzx, dtype=float)
         result.append(Case(
             id=f"euler_angles_to_transform/{name}", function="euler_angles_to_transform",
-            args=(xzx,), check=close_to(R.euler_angles_to_transform(xzx), TOLERANCE, label),
+            args=(xzx,), check=close_to(R.euler_angles_to_transform(xzx), TOLERANCE, label,
+                           mistakes=euler_angles_to_transform_mistakes),
             visible=not name.startswith("random"), note=f"xzx = {np.round(xzx, 6).tolist()} degrees"))
     return result

@@ -20,6 +20,7 @@ from kinlib.random_skeleton import permute_bones, random_skeleton
 
 from .common import (Case, bone_label, bundled, close_to, course, course_rng, keyframe_pose, posed,
                      random_pose, scale_of, shuffled)
+from .mistakes import forward_kinematics_mistakes
 
 POINTS = 12
 # T holds rotations (entries <= 1) and translations up to the rig's size s:
@@ -33,7 +34,8 @@ def _case(name, skeleton, note, visible=True):
     expected = R.forward_kinematics(skeleton)
     return Case(id=f"forward_kinematics/{name}", function="forward_kinematics",
                 args=(skeleton,), note=note, visible=visible,
-                check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected[:, :3, 3]), bone_label))
+                check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected[:, :3, 3]), bone_label,
+                               mistakes=forward_kinematics_mistakes))
 
 
 def cases(rng):

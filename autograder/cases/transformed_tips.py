@@ -17,6 +17,7 @@ from autograder import reference as R
 from kinlib.random_skeleton import random_skeleton
 
 from .common import Case, bundled, close_to, course, course_rng, posed, random_pose, scale_of, tip_label
+from .mistakes import transformed_tips_mistakes
 
 POINTS = 8
 RELATIVE_TOLERANCE = 1e-9   # as forward_kinematics: positions of size s to 1e-9 s
@@ -27,7 +28,8 @@ def _case(name, skeleton, b, note, visible=True):
     expected = R.transformed_tips(skeleton, b)
     return Case(id=f"transformed_tips/{name}", function="transformed_tips", args=(skeleton, b),
                 note=note, visible=visible,
-                check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), tip_label(b)))
+                check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), tip_label(b),
+                               mistakes=transformed_tips_mistakes))
 
 
 def cases(rng):
