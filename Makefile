@@ -59,6 +59,11 @@ visible: $(STAMP)
 release: $(STAMP)
 	$(BIN)/python -m autograder.release --out build/release
 
+## course: an nbgrader course folder for the workbook, e.g. make course DIR=~/course
+.PHONY: course
+course: $(STAMP)
+	$(BIN)/python -m autograder course init $(or $(DIR),course)
+
 ## grade: grade submissions, e.g. make grade SUBMISSIONS="subs/*.ipynb" OUT=grades
 grade: $(STAMP)
 	$(BIN)/python -m autograder grade $(SUBMISSIONS) --out $(or $(OUT),grades) --workers 2

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from kinlib.assignment import FUNCTION_NAMES
 
-from . import summary
+from . import course, summary
 from .batch import BatchLock, die_with_parent, grader_version, output_names, write_atomically
 from .cases import BONUS_POINTS, DEFAULT_SEED, POINTS, all_cases, bonus_cases
 
@@ -334,6 +334,10 @@ def main(argv=None) -> int:
                                          "cases, a histogram (OUT/summary.png), OUT/lms.csv")
     summary_parser.add_argument("out", metavar="OUT", help="the --out folder of a grading run")
     summary_parser.set_defaults(run=lambda args: summary.main([args.out]))
+    course_parser = commands.add_parser("course", add_help=False,
+                                        help="course init DIR: an nbgrader course for the workbook")
+    course_parser.add_argument("rest", nargs=argparse.REMAINDER)
+    course_parser.set_defaults(run=lambda args: course.main(args.rest))
     cases_parser = commands.add_parser("cases", help="list the cases and their points")
     cases_parser.add_argument("--seed", type=int, default=DEFAULT_SEED)
     cases_parser.set_defaults(run=list_cases)

@@ -32,7 +32,8 @@ import pytest
 
 import student_robot
 from autograder.cases import POINTS
-from autograder.nbgrader_course import course_environment, run_nbgrader, write_course_config
+from autograder.course import init_course
+from autograder.nbgrader_course import course_environment, run_nbgrader
 from autograder.release import ASSIGNMENT, build_release
 from conftest import REPO, require
 
@@ -135,10 +136,8 @@ def _nbgrader(students, root: Path) -> dict:
     """``{student: {function: score}}`` from a real nbgrader course."""
     from nbgrader.api import Gradebook
 
-    write_course_config(root, COURSE, timeout=600)
+    init_course(root, COURSE)   # what `make course` makes
     env = course_environment(root)
-    shutil.copytree(REPO / "notebooks" / "source", root / "source" / ASSIGNMENT)
-    run_nbgrader(["generate_assignment", ASSIGNMENT], root, env)
     run_nbgrader(["release_assignment", ASSIGNMENT, "--force"], root, env)
     for student, bundle in students.items():
         run_nbgrader(["db", "student", "add", student], root, env)
