@@ -77,7 +77,7 @@ import traceback
 import kinlib.assignment as _stubs
 # the ten and the two bonus functions (notebook 08, whose test cells are worth
 # the bonus points: nbgrader grades it as its own notebook)
-from kinlib.assignment import ALL_FUNCTION_NAMES as FUNCTION_NAMES
+from kinlib.assignment import ALL_FUNCTION_NAMES
 
 from . import reference
 from .cases import DEFAULT_SEED, cases_for
@@ -169,7 +169,7 @@ def _references_in(function, name: str, link: _InProcessLink):
         namespace = None
     saved_namespace, saved_stubs = {}, {}
     try:
-        for other in FUNCTION_NAMES:
+        for other in ALL_FUNCTION_NAMES:
             if other == name:
                 continue
             proxy = Remote(link, f"reference:{other}")
@@ -272,7 +272,7 @@ def budgets_in_process(function_name: str, seed: int = DEFAULT_SEED) -> dict:
     key = (function_name, seed)
     if key not in _BUDGETS:
         cases = cases_for(function_name, seed)
-        references = {other: getattr(reference, other) for other in FUNCTION_NAMES
+        references = {other: getattr(reference, other) for other in ALL_FUNCTION_NAMES
                       if other != function_name}
         function = getattr(reference, function_name)
         link = _InProcessLink()
@@ -297,8 +297,8 @@ def run_cases(function_name: str, function, seed: int = DEFAULT_SEED,
     with budget left is run again with twice the guard, and if that too runs
     out it is marked ``graded=False`` (the machine was too busy).
     """
-    if function_name not in FUNCTION_NAMES:
-        raise ValueError(f"run_cases: function_name must be one of {FUNCTION_NAMES}, "
+    if function_name not in ALL_FUNCTION_NAMES:
+        raise ValueError(f"run_cases: function_name must be one of {ALL_FUNCTION_NAMES}, "
                          f"got {function_name!r}")
     from .grade import time_feedback
     from .runner import CaseRun
@@ -317,7 +317,7 @@ def run_cases(function_name: str, function, seed: int = DEFAULT_SEED,
         return results
     if budgets is None:
         budgets = budgets_in_process(function_name, seed)
-    references = {other: getattr(reference, other) for other in FUNCTION_NAMES
+    references = {other: getattr(reference, other) for other in ALL_FUNCTION_NAMES
                   if other != function_name}
     link = _InProcessLink()
     charged = 0.0   # CPU time of cases that ran out of budget (as the runner's FunctionRun.charged)

@@ -27,7 +27,7 @@ import textwrap
 from pathlib import Path
 
 from . import assignment
-from .assignment import ALL_FUNCTION_NAMES as FUNCTION_NAMES   # the ten and the two bonus ones
+from .assignment import ALL_FUNCTION_NAMES   # the ten and the two bonus ones
 
 _solutions: dict = {}
 
@@ -46,9 +46,9 @@ def student(function):
     constants, so it works again when ``load_answers`` brings it back.
     """
     name = function.__name__
-    if name not in FUNCTION_NAMES:
+    if name not in ALL_FUNCTION_NAMES:
         raise ValueError(f"@student: {name!r} is not one of the assignment functions "
-                         f"({', '.join(FUNCTION_NAMES)})")
+                         f"({', '.join(ALL_FUNCTION_NAMES)})")
     _solutions[name] = function
     try:
         source = _source_with_helpers(function)
@@ -85,7 +85,7 @@ def _source_with_helpers(function) -> str:
     while pending:
         current = pending.pop()
         for used in sorted(_names_used(current.__code__)):
-            if used in seen or used in FUNCTION_NAMES or used not in current.__globals__:
+            if used in seen or used in ALL_FUNCTION_NAMES or used not in current.__globals__:
                 continue
             seen.add(used)
             value = current.__globals__[used]
@@ -111,7 +111,7 @@ def use(functions):
 
     ``functions`` is a module or a dict; every assignment name it has is used.
     """
-    for name in FUNCTION_NAMES:
+    for name in ALL_FUNCTION_NAMES:
         value = functions.get(name) if isinstance(functions, dict) else getattr(functions, name, None)
         if callable(value):
             _solutions[name] = value
@@ -128,8 +128,8 @@ def forget(name: str | None = None):
 def solution(name: str):
     """The function that runs for ``name``: the student's (or the plugged-in
     reference), else the stub that says which notebook implements it."""
-    if name not in FUNCTION_NAMES:
-        raise ValueError(f"solution: {name!r} is not one of {', '.join(FUNCTION_NAMES)}")
+    if name not in ALL_FUNCTION_NAMES:
+        raise ValueError(f"solution: {name!r} is not one of {', '.join(ALL_FUNCTION_NAMES)}")
     return _solutions.get(name) or getattr(assignment, name)
 
 
@@ -153,13 +153,13 @@ def load_answers(namespace: dict | None = None, folder=None) -> list[str]:
     """
     folder = Path(folder) if folder is not None else answers_folder()
     loaded = []
-    for name in FUNCTION_NAMES:
+    for name in ALL_FUNCTION_NAMES:
         path = folder / f"{name}.py"
         if not path.is_file() or name in _solutions:
             continue
         module = {"__name__": f"answers.{name}"}
         exec(_PREAMBLE, module)
-        for other in FUNCTION_NAMES:
+        for other in ALL_FUNCTION_NAMES:
             if other != name:
                 module[other] = _late(other)
         try:
@@ -169,7 +169,7 @@ def load_answers(namespace: dict | None = None, folder=None) -> list[str]:
         except Exception as error:  # noqa: BLE001 - tell the student, keep going
             print(f"could not load your {name} from {path}: {type(error).__name__}: {error}")
     if namespace is not None:
-        namespace.update({name: _solutions[name] for name in FUNCTION_NAMES if name in _solutions})
+        namespace.update({name: _solutions[name] for name in ALL_FUNCTION_NAMES if name in _solutions})
     return loaded
 
 
