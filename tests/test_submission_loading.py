@@ -153,4 +153,5 @@ def test_an_answer_that_only_re_exports_a_kinlib_helper_is_refused(tmp_path):
     assert report.score == 0
     assert "is kinlib's own kinlib.views.posing.tips_from_transforms, not an answer" in \
         report.problems["transformed_tips"]
-    assert "kinlib.assignment" in report.problems["forward_kinematics"]
+    assert "forward_kinematics" not in report.problems   # the stub runs, and says where to write it
+    assert all("NotImplementedError" in c.feedback for c in report.cases if c.function == "forward_kinematics")

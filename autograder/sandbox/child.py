@@ -218,7 +218,8 @@ def main(read_fd: int, write_fd: int):
             channel.send({"type": "missing", "output": writer.take()})
         return
     origin = str(getattr(function, "__module__", "") or "")
-    if origin == "kinlib" or origin.startswith("kinlib."):   # a re-export is not an answer
+    if (origin == "kinlib" or origin.startswith("kinlib.")) \
+            and not origin.startswith("kinlib.assignment"):   # a re-export is not an answer (a stub says where to write one)
         channel.send({"type": "load_error", "where": "the submission",
                       "message": f"{job['function']} is kinlib's own "
                                  f"{origin}.{getattr(function, '__name__', '?')}, not an answer",
