@@ -55,12 +55,12 @@ def test_app_offers_and_builds_every_course_rig(course_data):
 def test_lbs_dqs_switch_only_where_the_rig_has_weights(no_course_data):
     app = lecture_app(no_course_data)
     app.rig_select.value = "tentacle"
-    assert app.pose.skinning in app.pose.children
+    assert app.pose.skinning in app.pose.controls.children
     rig = kinlib.bundled_rig("robot-arm")
     rig.W = None
     from autograder.lecture.lecture_app import _pose_tab
     unweighted = _pose_tab(rig)
-    assert unweighted.skinning not in unweighted.children
+    assert unweighted.skinning not in unweighted.controls.children
 
 
 def test_choosing_a_rig_rebuilds_the_tabs_and_closes_the_old_ones(no_course_data):
@@ -88,14 +88,16 @@ def test_a_picker_drag_moves_the_effector_towards_the_target(no_course_data):
     app = lecture_app(no_course_data)
     app.rig_select.value = "hand"
     ik = app.ik
-    ik.targets.drag_button.value = True
+    press_on_target(ik.targets, 0)
     assert not ik.view.orbit.enabled                   # the mouse drags the target, not the camera
+    assert ik.targets.plane.visible
     target = ik.targets.targets
     target[0] = reachable_targets(ik.view.rig)[0]      # somewhere the first finger can reach
     start_gap = np.linalg.norm(ik.view.effectors[0] - target[0])
     energy_before = float(np.sum((ik.view.effectors - target) ** 2))
     ik.targets.picker.point = tuple(target[0] - ik.view.centre)   # the Picker reports world points
     assert np.allclose(ik.targets.targets, target)
+    assert ik.settle(60)
     energy_after = float(np.sum((ik.view.effectors - target) ** 2))
     assert energy_after < energy_before
     gap = np.linalg.norm(ik.view.effectors - target, axis=1).max()
@@ -103,11 +105,134 @@ def test_a_picker_drag_moves_the_effector_towards_the_target(no_course_data):
     assert ik.status.value.startswith(f"distance {gap:.5f}")
 
 
+def press_on_target(targets, j):
+    """What the browser sends when the mouse is pressed on target j: the press Picker's hit."""
+    picker = targets.press_picker
+    with picker.hold_trait_notifications():
+        picker.object = targets.handles[j]
+        picker.point = tuple(targets.targets[j] - targets.view.centre + 1e-4)
+
+
+def release(targets, world_point):
+    picker = targets.release_picker
+    with picker.hold_trait_notifications():
+        picker.object = targets.plane
+        picker.point = tuple(world_point)
+
+
+def test_pressing_on_a_target_drags_it_and_releasing_ends_the_drag(no_course_data):
+    from autograder.lecture import ik_tab
+    rig = kinlib.bundled_rig("desk-lamp")
+    tab = ik_tab(rig, background=False)
+    targets = tab.targets
+    assert targets.drag_button not in targets.widget.children[0].children   # no toggle
+    targets.picker.point = (0.1, 0.2, 0.3)            # a mouse move without a press: nothing
+    assert np.allclose(targets.targets, tab.view.effectors)
+    press_on_target(targets, 0)
+    assert targets.dragging and not tab.view.orbit.enabled
+    goal = reachable_targets(rig)[0]
+    before = np.linalg.norm(tab.view.effectors[0] - goal)
+    targets.picker.point = tuple(goal - tab.view.centre + 0.001)
+    release(targets, goal - tab.view.centre)
+    assert not targets.dragging and tab.view.orbit.enabled and not targets.plane.visible
+    assert np.allclose(targets.targets[0], goal)      # the release point is the last target
+    assert np.linalg.norm(tab.view.effectors[0] - goal) < 0.5 * before
+    targets.picker.point = (0.0, 0.5, 0.0)            # moves after the release: nothing
+    assert np.allclose(targets.targets[0], goal)
+    handle = targets.handles[0].position
+    assert np.allclose(handle, goal)                  # the handle followed the target
+
+
+def test_only_the_newest_target_is_solved_while_the_solver_is_busy():
+    from autograder.lecture.latest_only import LatestOnly
+    import threading
+    gate, seen = threading.Event(), []
+
+    def work(value):
+        gate.wait(30)
+        seen.append(value)
+
+    worker = LatestOnly(work)
+    for value in range(5):
+        worker.submit(value)
+    gate.set()
+    assert worker.wait(30)
+    assert seen[-1] == 4 and len(seen) <= 2            # 0 (already running) and/or 4, none between
+
+
+def test_a_rig_without_ik_constraints_gets_its_leaf_bones_as_effectors(course_data):
+    from autograder.lecture import ik_tab
+    rig = kinlib.read_rig(course_data / "robot-arm.json")
+    assert np.asarray(rig.ik_constraints).size == 0
+    tab = ik_tab(rig, background=False)
+    kids = kinlib.children(rig.skeleton)
+    assert list(tab.rig.ik_constraints) == [i for i in range(len(rig.skeleton)) if not kids[i]]
+    assert "no IK effectors" in tab.note.value and np.asarray(rig.ik_constraints).size == 0
+
+
+def test_course_rigs_open_on_a_movable_bone_with_names_and_weights(course_data, monkeypatch, tmp_path):
+    monkeypatch.setenv("KINLIB_CACHE", str(tmp_path / "cache"))
+    app = lecture_app(course_data)
+    hand = next(entry for entry in app.entries if entry.key == "course/chimpanzee-hand")
+    assert hand.rig.W is not None and "weights computed" in hand.label
+    assert list((tmp_path / "cache").glob("weights-chimpanzee-hand-*.npy"))
+    again = lecture_app(course_data)                  # read back from the cache: the same weights
+    assert np.array_equal(next(e for e in again.entries if e.key == hand.key).rig.W, hand.rig.W)
+    for entry in app.entries:
+        app.rig_select.value = entry.key
+        selector = app.pose.sliders.bone_selector
+        bone = selector.value
+        assert not all(s.disabled for s in app.pose.sliders.sliders[3 * bone:3 * bone + 3]), entry.key
+    app.rig_select.value = "hand"
+    labels = [label for label, _ in app.pose.sliders.bone_selector.options]
+    assert labels[:3] == ["wrist", "thumb 1", "thumb 2"] and "index 3, effector" in labels
+    app.rig_select.value = "course/ikea-lamp"
+    assert [label for label, _ in app.pose.sliders.bone_selector.options][0] == "bone 0 (root)"
+
+
+def test_the_tentacle_twist_preset_pinches_lbs_but_not_dqs(no_course_data):
+    app = lecture_app(no_course_data)
+    app.rig_select.value = "tentacle"
+    pose = app.pose
+    pose.preset.apply()
+    bone = 11
+    assert pose.sliders.angles[3 * bone] == 160.0
+    lbs = np.array(pose.view.mesh.geometry.attributes["position"].array)
+    pose.skinning.value = "dqs"
+    dqs = np.array(pose.view.mesh.geometry.attributes["position"].array)
+
+    from kinlib.views.posing import pose_skeleton
+    T = reference.forward_kinematics(pose_skeleton(pose.view.rig.skeleton, pose.sliders.angles))
+    joint = T[bone] @ pose.view.rig.skeleton[bone].rest_T        # the twisted joint's frame
+
+    def radius(U):                  # mean distance from the bone's axis, across the joint
+        relative = U - joint[:3, 3]
+        along = relative @ joint[:3, 0]
+        near = np.abs(along) < 0.004
+        return np.linalg.norm(relative[near] - np.outer(along[near], joint[:3, 0]), axis=1).mean()
+    rest = radius(pose.view.rig.V)
+    assert radius(lbs) < 0.3 * rest                  # the candy wrapper
+    assert abs(radius(dqs) - rest) < 1e-6 * rest     # dual quaternions keep the tube round
+
+
+def test_race_honours_the_iteration_slider_and_says_out_of_reach(no_course_data):
+    app = lecture_app(no_course_data)
+    app.rig_select.value = "hand"
+    far = app.ik.targets.targets + 10 * app.ik.view.scale     # far beyond the fingers
+    app.ik.targets.set_targets(far)
+    app.race.iterations.value = 40
+    runs = app.race.race()
+    for run in runs[:3]:
+        assert len(run.energies) - 1 <= 40, (run.solver, len(run.energies))
+    assert "out of reach: best E = " in app.race.table.value
+    assert app.race.plot.value.startswith("<svg")
+
+
 def test_a_drag_move_gives_the_pose_of_the_plain_reference_solver(no_course_data):
     from autograder.lecture import ik_tab
     from autograder.solvers import IKProblem, levenberg_marquardt
     rig = kinlib.bundled_rig("hand")
-    tab = ik_tab(rig)
+    tab = ik_tab(rig, background=False)
     start = tab.angles.copy()
     target = reachable_targets(rig, seed=3)
     tab.targets.set_targets(target)
@@ -129,7 +254,7 @@ def test_race_gives_four_runs_and_ipopt_is_the_lowest(no_course_data):
     ipopt = runs[-1].energy
     assert all(ipopt <= run.energy + 1e-9 for run in runs[:3]), [run.energy for run in runs]
     assert app.race.result.layout.display is None
-    assert app.race.table.value.count("<tr>") == 5 and app.race.plot.value[:4] == b"\x89PNG"
+    assert app.race.table.value.count("<tr>") == 5 and app.race.plot.value.startswith("<svg")
     assert "move them in the IK tab" not in app.race.table.value
 
 

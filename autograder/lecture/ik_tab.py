@@ -1,38 +1,48 @@
-"""ik_tab: drag IK targets; every move runs a few warm-started solver iterations.
+"""ik_tab: press on an IK target and drag it; the pose follows, solved in the background.
 
-The view and the targets are kinlib's (``RigView``, ``IKTargets``: sliders,
-and "drag" = a Picker on mouse moves over an invisible plane through the
-chosen target that faces the camera, orbit controls off while dragging).
-This tab adds the solver: on every move, ``iterations`` iterations of
+The view and the targets are kinlib's (``RigView``, ``IKTargets`` with
+``press_to_drag``: pressing the mouse on a blue target drags it over a plane
+through it that faces the camera; pressing anywhere else turns the camera).
+This tab adds the solver: for the newest target, ``iterations`` iterations of
 Levenberg-Marquardt (default), Gauss-Newton or projected gradient descent
 from ``autograder.solvers``, starting from the pose shown (warm start), and
 a status line with the distance still to go.
 
+Only the newest target is solved and drawn (``latest_only.LatestOnly``): the
+mouse sends targets faster than a big rig can be solved and redrawn, and
+solving each of them would leave the view seconds behind the mouse.
+
 The solvers run on ``autograder.compiled_ik.CompiledIKProblem``: the
 IKProblem with its residual and Jacobian compiled by CasADi once per rig
-(same values to rounding), which roughly halves the cost of a move.
+(same values to rounding). ``solve_move`` is the one call of a solver here,
+so another solver can be put in at one place.
 
-Why Levenberg-Marquardt by default: three of its iterations per move follow
-the mouse on the hand at well over 20 updates per second (see
-tests/benchmarks/bench_lecture.py), and, unlike projected gradient descent,
-they close most of the gap within those three.
+A rig that names no IK effectors (``rig.ik_constraints`` empty, as the
+course's robot arm) gets its leaf bones' tips as effectors here, and the tab
+says so (``effectors_for``).
 """
 from __future__ import annotations
 
+import copy
+import threading
 import time
 
 import ipywidgets as widgets
 import numpy as np
 
+from kinlib.bone import children
 from kinlib.views import IKTargets, RigView
 
 from ..compiled_ik import CompiledIKProblem
 from ..solvers import IKProblem, gauss_newton, gradient_descent, levenberg_marquardt
+from .latest_only import LatestOnly
+from .style import beside
 
 SOLVERS = {"Levenberg-Marquardt": levenberg_marquardt, "Gauss-Newton": gauss_newton,
            "projected gradient descent": gradient_descent}
 DEFAULT_SOLVER = "Levenberg-Marquardt"
 DEFAULT_ITERATIONS = 3
+HINT = "press on a blue target and drag it; press anywhere else to turn the camera"
 
 
 def status_text(distance: float, energy: float, solver: str, iterations: int, ms: float) -> str:
@@ -41,64 +51,110 @@ def status_text(distance: float, energy: float, solver: str, iterations: int, ms
             f" · {solver}, {iterations} iteration{'s' * (iterations != 1)} in {ms:.0f} ms")
 
 
+def effectors_for(rig):
+    """The rig to drag (its ``ik_constraints`` the effectors) and a note for the page.
+
+    A rig with effectors is returned as it is (note ''). One without gets a
+    shallow copy whose effectors are its leaf bones (bones without children),
+    with a note saying so.
+    """
+    if np.asarray(rig.ik_constraints).size:
+        return rig, ""
+    kids = children(rig.skeleton)
+    leaves = [i for i in range(len(rig.skeleton)) if not kids[i]]
+    with_effectors = copy.copy(rig)
+    with_effectors.ik_constraints = np.asarray(leaves, dtype=np.int64)
+    return with_effectors, (f"This rig names no IK effectors (its file has no ik_constraints), so "
+                            f"the tip of every last bone of a chain is one here: bone"
+                            f"{'s' * (len(leaves) != 1)} {', '.join(map(str, leaves))}.")
+
+
+def solve_move(problem, solver: str, iterations: int, angles):
+    """One drag update: ``iterations`` of ``SOLVERS[solver]`` on ``problem`` from ``angles``.
+
+    Returns a ``solvers.Run`` (``.angles``, ``.energy``). The one place the
+    drag calls a solver.
+    """
+    return SOLVERS[solver](problem, iterations, angles)
+
+
 def ik_tab(rig, *, solver: str = DEFAULT_SOLVER, iterations: int = DEFAULT_ITERATIONS,
-           **view_options):
-    """A RigView with draggable IK targets, solved on every move.
+           background: bool = True, **view_options):
+    """A RigView with IK targets to press on and drag, the pose solved for the newest one.
 
     Parameters
     ----------
     rig : kinlib.Rig
-        Its ``ik_constraints`` are the effectors (none: the tab says so).
+        Its ``ik_constraints`` are the effectors (none: its leaf bones, see
+        ``effectors_for``).
     solver : str
-        A key of ``SOLVERS``: the solver run on every move (changeable in the tab).
+        A key of ``SOLVERS``: the solver run for each target (changeable in the tab).
     iterations : int
-        Iterations per move (changeable in the tab).
+        Iterations per target (changeable in the tab).
+    background : bool, default True
+        Solve in a worker thread, newest target only (see the module
+        docstring); False solves every move before returning (tests).
     **view_options
         Passed to ``RigView``.
 
     Returns
     -------
-    ipywidgets.VBox
-        With ``.view`` (RigView), ``.targets`` (IKTargets), ``.solver``
-        (Dropdown), ``.iterations`` (IntSlider), ``.status`` (HTML) and
-        ``.angles`` (the (3m,) pose shown, degrees; updated on every move).
-        The pose starts at rest (all angles 0, clamped to the limits) and the
-        targets at its effectors.
+    ipywidgets.HBox
+        The view beside its controls (``style.beside``). With ``.view``
+        (RigView), ``.targets`` (IKTargets), ``.solver``
+        (Dropdown), ``.iterations`` (IntSlider), ``.status`` (HTML),
+        ``.note`` (HTML: effectors chosen for the rig, or ''), ``.rig`` (the rig
+        with its effectors), ``.angles`` (the (3m,) pose shown, degrees) and
+        ``.settle(timeout=None)`` (wait until the newest target is solved and
+        drawn). The pose starts at rest (all angles 0, clamped to the limits)
+        and the targets at its effectors.
     """
     if solver not in SOLVERS:
         raise ValueError(f"ik_tab: solver must be one of {tuple(SOLVERS)}, got {solver!r}")
+    rig, note_text = effectors_for(rig)
     view = RigView(rig, **view_options)
     view.widget.add_class("kin-view")
     m, effectors = len(rig.skeleton), np.asarray(rig.ik_constraints, dtype=int).reshape(-1)
     rest = IKProblem(rig.skeleton, effectors, np.zeros(3 * len(effectors))).project(np.zeros(3 * m))
     solver_menu = widgets.Dropdown(options=list(SOLVERS), value=solver, description="solver",
-                                   layout=widgets.Layout(width="24em"))
+                                   style={"description_width": "5em"},
+                                   layout=widgets.Layout(width="100%"))
     steps = widgets.IntSlider(value=iterations, min=1, max=50, description="iterations",
-                              tooltip="solver iterations per move of a target")
+                              style={"description_width": "5em"},
+                              tooltip="solver iterations for each new target",
+                              layout=widgets.Layout(width="100%"))
     status = widgets.HTML()
     status.add_class("kin-ik-status")
+    note = widgets.HTML(note_text)
+    drawing = threading.Lock()        # one solve-and-draw at a time (worker or slider)
 
     def solve(targets):
-        # The same problem as solvers.IKProblem (equal to rounding), its residual and
-        # Jacobian compiled by CasADi once per rig: about twice as many moves per second.
-        problem = CompiledIKProblem(rig.skeleton, effectors, targets)
-        start = time.perf_counter()
-        run = SOLVERS[solver_menu.value](problem, steps.value, tab.angles)
-        ms = 1e3 * (time.perf_counter() - start)
-        tab.angles = run.angles
-        view.show_pose(run.angles)
-        gap = np.linalg.norm(view.effectors - np.asarray(targets).reshape(-1, 3), axis=1)
-        status.value = status_text(float(gap.max(initial=0.0)), run.energy, solver_menu.value,
-                                   steps.value, ms)
+        with drawing:
+            problem = CompiledIKProblem(rig.skeleton, effectors, targets)
+            start = time.perf_counter()
+            run = solve_move(problem, solver_menu.value, steps.value, tab.angles)
+            ms = 1e3 * (time.perf_counter() - start)
+            tab.angles = run.angles
+            view.show_pose(run.angles)
+            gap = np.linalg.norm(view.effectors - np.asarray(targets).reshape(-1, 3), axis=1)
+            status.value = status_text(float(gap.max(initial=0.0)), run.energy, solver_menu.value,
+                                       steps.value, ms)
 
+    def failed(text):
+        status.value = f"<pre>the solver failed:\n{text}</pre>"
+
+    worker = LatestOnly(solve, on_error=failed)
     view.show_pose(rest)
-    targets = IKTargets(rig, view, on_move=solve)
-    if len(effectors):
-        status.value = status_text(0.0, 0.0, solver_menu.value, steps.value, 0.0) + \
-            " — switch on “drag” and move the mouse over the picture, or use the sliders"
-    solving = [status, widgets.HBox([solver_menu, steps])] if len(effectors) else []
-    tab = widgets.VBox([view.widget, *solving, targets.widget])
+    targets = IKTargets(rig, view, on_move=worker.submit if background else solve,
+                        press_to_drag=True)
+    status.value = "distance 0.00000 · " + HINT
+    tab = beside(view.widget, [note, status, solver_menu, steps, targets.widget])
     tab.view, tab.targets, tab.solver, tab.iterations, tab.status = (view, targets, solver_menu,
                                                                     steps, status)
-    tab.angles = rest
+    tab.note, tab.rig, tab.angles = note, rig, rest
+
+    def settle(timeout=None):
+        return worker.wait(timeout)
+
+    tab.settle = settle
     return tab

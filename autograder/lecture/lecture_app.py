@@ -7,15 +7,21 @@ import ipywidgets as widgets
 import numpy as np
 
 import autograder.reference
+import kinlib
 from kinlib.views import animation_demo, rig_demo
 from kinlib.workbook import use
 
+from .bone_names import bone_names
 from .ik_tab import ik_tab
 from .race_tab import race_tab
 from .rig_menu import rig_menu
+from .style import VIEW_SIZE, beside, style_widget
 
 TAB_TITLES = ("Pose", "Keyframes", "IK", "Race")
 FIRST_RIG = "hand"      # shown first: a tree, weights, keyframes and five effectors
+TWIST_PRESET = {"rig": "tentacle", "bone": 11, "twist": 160.0}
+"""The tentacle's candy-wrapper preset: one joint twisted far beyond its 30° limit,
+where linear blend skinning pinches the tube and dual quaternions keep it round."""
 
 
 def _close(widget):
@@ -27,19 +33,80 @@ def _close(widget):
     widget.close()
 
 
-def _pose_tab(rig):
-    tab = rig_demo(rig)
+def _view_options():
+    width, height = VIEW_SIZE
+    return {"width": width, "height": height, "projector": True}
+
+
+def first_movable_bone(rig) -> int:
+    """The first bone with an angle that may change (xzx_min < xzx_max), else 0."""
+    for i, bone in enumerate(rig.skeleton):
+        if np.any(np.asarray(bone.xzx_min) < np.asarray(bone.xzx_max)):
+            return i
+    return 0
+
+
+def _name_bones(selector, rig, bundled):
+    labels = bone_names(rig, bundled)
+    selector.options = [(label, i) for i, label in enumerate(labels)]
+
+
+def _pose_tab(rig, bundled=False):
+    tab = rig_demo(rig, **_view_options())
     tab.view.widget.add_class("kin-view")
     for slider in tab.sliders.sliders:
         slider.add_class("kin-pose-slider")
-    return tab
+        slider.layout.width = "100%"
+    selector = tab.sliders.bone_selector
+    _name_bones(selector, rig, bundled)
+    selector.layout.width = "100%"
+    selector.value = first_movable_bone(rig)
+    controls = [tab.sliders.widget] + ([tab.skinning] if rig.W is not None else [])
+    if not any(not slider.disabled for slider in tab.sliders.sliders):
+        controls.insert(0, widgets.HTML("Every joint of this rig is fixed (its limits allow no "
+                                        "angle but one): nothing to pose."))
+    tab.preset = None
+    if bundled and rig.name == TWIST_PRESET["rig"]:
+        tab.preset = _twist_preset(tab, rig)
+        controls.append(tab.preset)
+    row = beside(tab.view.widget, controls)
+    row.view, row.sliders, row.skinning, row.preset = tab.view, tab.sliders, tab.skinning, tab.preset
+    return row
+
+
+def _twist_preset(tab, rig):
+    """A button posing the tentacle with one joint twisted far (its limit widened for it)."""
+    bone, twist = TWIST_PRESET["bone"], TWIST_PRESET["twist"]
+    button = widgets.Button(description=f"candy wrapper: twist {twist:g}°", icon="refresh",
+                            tooltip="twist one joint far beyond its limit; switch LBS / DQS")
+    button.add_class("kin-twist-preset")
+    text = widgets.HTML(f"Twists {bone_names(rig, True)[bone]} by {twist:g}° (its joint limit of "
+                        f"±{rig.skeleton[bone].xzx_max[0]:g}° widened for the demo). Linear blend "
+                        "skinning pinches the tube at that joint (the “candy wrapper”); "
+                        "dual quaternion skinning keeps it round.")
+    sliders = tab.sliders
+
+    def twist_it(_button=None):
+        slider = sliders.sliders[3 * bone]
+        slider.min, slider.max = -180.0, 180.0
+        sliders.bone_selector.value = bone
+        slider.value = twist
+
+    button.on_click(twist_it)
+    box = widgets.VBox([button, text])
+    box.button, box.apply = button, twist_it
+    return box
 
 
 def _keyframes_tab(rig):
-    tab = animation_demo(rig)
+    tab = animation_demo(rig, **_view_options())
     tab.view.widget.add_class("kin-view")
     tab.player.play.add_class("kin-play")
-    return tab
+    row = beside(tab.view.widget, [tab.player.widget] if rig.fk_anim and any(rig.fk_anim) else [
+        widgets.HTML("This rig's file has no keyframes (fk_animation): it stays in its rest "
+                     "pose here. Pose it by hand in the Pose tab."), tab.player.widget])
+    row.view, row.player = tab.view, tab.player
+    return row
 
 
 def lecture_app(course_data=None):
@@ -58,11 +125,12 @@ def lecture_app(course_data=None):
     Returns
     -------
     ipywidgets.VBox
-        The page. From code: ``.rig_select`` (Dropdown; setting its value
-        rebuilds the tabs), ``.tabs`` (Tab), ``.entries`` (list of
-        ``RigEntry``), ``.message`` (HTML: notes, unreadable rigs), and the
-        current rig's ``.pose``, ``.keyframes``, ``.ik``, ``.race`` tabs
-        (None while an unreadable rig is chosen).
+        The page (class ``kin-app``; see ``style``). From code: ``.rig_select``
+        (Dropdown; setting its value rebuilds the tabs), ``.tabs`` (Tab),
+        ``.entries`` (list of ``RigEntry``), ``.message`` (HTML: notes,
+        unreadable rigs), ``.show_controls``, ``.grid``, ``.axes`` (toggles
+        of the header), and the current rig's ``.pose``, ``.keyframes``,
+        ``.ik``, ``.race`` tabs (None while an unreadable rig is chosen).
 
     Raises
     ------
@@ -74,15 +142,26 @@ def lecture_app(course_data=None):
     by_key = {entry.key: entry for entry in entries}
     select = widgets.Dropdown(options=[(entry.label, entry.key) for entry in entries],
                               value=FIRST_RIG if FIRST_RIG in by_key else entries[0].key,
-                              description="rig",
-                              layout=widgets.Layout(width="28em"))
+                              description="rig", style={"description_width": "2.5em"},
+                              layout=widgets.Layout(width="22em"))
     select.add_class("kin-rig-select")
+    show_controls = widgets.ToggleButton(value=True, description="controls", icon="sliders",
+                                         tooltip="show or hide the controls beside the pictures")
+    show_controls.add_class("kin-show-controls")
+    grid = widgets.Checkbox(value=False, description="floor grid", indent=False,
+                            layout=widgets.Layout(width="8em"))
+    axes = widgets.Checkbox(value=False, description="axes", indent=False,
+                            layout=widgets.Layout(width="5em"))
     message = widgets.HTML()
     message.add_class("kin-message")
     tabs = widgets.Tab()
     tabs.add_class("kin-tabs")
-    app = widgets.VBox([select, message, tabs])
+    header = widgets.HBox([select, show_controls, grid, axes],
+                          layout=widgets.Layout(align_items="center", flex_flow="row wrap"))
+    app = widgets.VBox([style_widget(), header, message, tabs])
+    app.add_class("kin-app")
     app.rig_select, app.tabs, app.entries, app.message = select, tabs, entries, message
+    app.show_controls, app.grid, app.axes = show_controls, grid, axes
     unreadable = [entry for entry in entries if entry.error]
 
     def notes(extra=""):
@@ -90,6 +169,16 @@ def lecture_app(course_data=None):
         lines += [f"{entry.path.name}: unreadable — {entry.error}" for entry in unreadable]
         lines += [extra] if extra else []
         return "<br>".join(html.escape(line) for line in lines)
+
+    def views():
+        return [tab.view for tab in (app.pose, app.keyframes, app.ik) if tab is not None]
+
+    def helpers(_change=None):
+        for view in views():
+            view.grid.visible, view.axes.visible = grid.value, axes.value
+
+    def controls_shown(change):
+        (app.remove_class if change["new"] else app.add_class)("kin-hide-controls")
 
     def build(key):
         old = tuple(tabs.children)
@@ -100,19 +189,26 @@ def lecture_app(course_data=None):
             tabs.layout.display = "none"            # no empty frame under the message
             message.value = notes(f"{entry.label}: choose another rig")
         else:
-            rig = entry.rig
-            ik = ik_tab(rig)
-            app.pose, app.keyframes, app.ik = _pose_tab(rig), _keyframes_tab(rig), ik
-            app.race = race_tab(rig, lambda: ik.targets.targets)   # the IK tab's targets, then
+            rig, bundled = entry.rig, entry.key in kinlib.BUNDLED_RIGS
+            ik = ik_tab(rig, **_view_options())
+            ik.targets.effector_selector.options = [
+                (label, j) for j, label in enumerate(
+                    bone_names(ik.rig, bundled)[b] for b in np.asarray(ik.rig.ik_constraints))]
+            app.pose, app.keyframes, app.ik = _pose_tab(rig, bundled), _keyframes_tab(rig), ik
+            app.race = race_tab(ik.rig, lambda: ik.targets.targets)   # the IK tab's targets, then
             selected = tabs.selected_index
             tabs.children = (app.pose, app.keyframes, app.ik, app.race)
             tabs.layout.display = None
             tabs.titles = TAB_TITLES
             tabs.selected_index = selected if selected is not None else 0
             message.value = notes()
+            helpers()
         for tab in old:
             _close(tab)
 
     select.observe(lambda change: build(change["new"]), names="value")
+    show_controls.observe(controls_shown, names="value")
+    grid.observe(helpers, names="value")
+    axes.observe(helpers, names="value")
     build(select.value)
     return app

@@ -8,15 +8,60 @@
 """
 from __future__ import annotations
 
+import hashlib
 import os
 from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 import kinlib
 
 REPO = Path(__file__).resolve().parents[2]
 DEFAULT_COURSE_DATA = REPO.parent / "shared" / "course-data"
 ENVIRONMENT_VARIABLE = "KINLIB_COURSE_DATA"
+CACHE_VARIABLE = "KINLIB_CACHE"
+
+
+def cache_folder() -> Path:
+    """Where computed weights are kept: ``$KINLIB_CACHE``, else ``$XDG_CACHE_HOME/kinlib``,
+    else ``~/.cache/kinlib``."""
+    named = os.environ.get(CACHE_VARIABLE)
+    if named:
+        return Path(named).expanduser()
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "kinlib"
+
+
+def read_with_weights(path: Path):
+    """``read_rig(path)``; a rig whose file gives no weights gets computed ones
+    (``weights="compute"``), kept in ``cache_folder()`` under a hash of the rig
+    file and its mesh, so the next page load reads them back at once.
+
+    Returns (rig, computed: bool).
+    """
+    rig = kinlib.read_rig(path, weights="optional")
+    if rig.W is not None:
+        return rig, False
+    digest = hashlib.sha256(path.read_bytes())
+    for other in sorted(path.parent.glob(path.stem + ".*")):
+        if other != path and other.suffix.lower() in (".ply", ".obj", ".off", ".stl"):
+            digest.update(other.read_bytes())
+    cached = cache_folder() / f"weights-{path.stem}-{digest.hexdigest()[:16]}.npy"
+    try:
+        W = np.load(cached)
+        if W.shape[0] == len(rig.V):
+            rig.W = W
+            return rig, True
+    except (OSError, ValueError):
+        pass
+    rig = kinlib.read_rig(path, weights="compute")
+    try:
+        cached.parent.mkdir(parents=True, exist_ok=True)
+        np.save(cached, rig.W)
+    except OSError:                 # a read-only home: compute again next time
+        pass
+    return rig, True
 
 
 @dataclass
@@ -84,8 +129,8 @@ def rig_menu(course_data=None) -> tuple[list[RigEntry], str]:
     (entries, note)
         ``entries``: list of RigEntry, bundled first, course rigs by file name.
         A course rig that cannot be read is listed with ``error`` set (its
-        label says "unreadable"). Course rigs without a weights file are read
-        without weights (``read_rig(..., weights="optional")``). ``note``: ''
+        label says "unreadable"). Course rigs without a weights file get
+        computed weights (``read_with_weights``: cached). ``note``: ''
         or a sentence for the page (no folder, no rigs in it, ...).
 
     Raises
@@ -104,12 +149,12 @@ def rig_menu(course_data=None) -> tuple[list[RigEntry], str]:
     for path in paths:
         key = f"course/{path.stem}"
         try:
-            rig = kinlib.read_rig(path, weights="optional")
+            rig, computed = read_with_weights(path)
         except Exception as error:     # a lecturer's folder may hold anything: list it, go on
             reason = str(error) if isinstance(error, ValueError) else f"{type(error).__name__}: {error}"
             entries.append(RigEntry(key=key, label=f"{path.stem} (course) — unreadable",
                                     error=reason, path=path))
             continue
-        extra = ", no weights" if rig.W is None else ""
+        extra = ", weights computed" if computed else ""
         entries.append(RigEntry(key=key, label=f"{path.stem} (course{extra})", rig=rig, path=path))
     return entries, note

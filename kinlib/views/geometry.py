@@ -38,6 +38,27 @@ def pyramid(length: float, half_width: float) -> tuple[np.ndarray, np.ndarray]:
     return positions.reshape(-1, 3).astype(np.float32), normals.reshape(-1, 3).astype(np.float32)
 
 
+def link_matrix(start, end) -> np.ndarray:
+    """The (4, 4) matrix that takes the unit cylinder along y (from y = -1/2
+    to 1/2, three.js's CylinderGeometry) to the segment from ``start`` to ``end``.
+
+    Its y column is ``end - start`` (the cylinder's length), its x and z columns
+    unit vectors perpendicular to it (the radius kept); the translation is the
+    segment's midpoint. A zero-length segment gives a zero y column.
+    """
+    start, end = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
+    axis = end - start
+    length = np.linalg.norm(axis)
+    direction = axis / length if length > 0 else np.array([0.0, 1.0, 0.0])
+    helper = np.array([1.0, 0.0, 0.0]) if abs(direction[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
+    x = np.cross(direction, helper)
+    x /= np.linalg.norm(x)
+    z = np.cross(x, direction)
+    M = np.eye(4)
+    M[:3, 0], M[:3, 1], M[:3, 2], M[:3, 3] = x, axis, z, (start + end) / 2
+    return M
+
+
 def vertex_normals(U: np.ndarray, F: np.ndarray) -> np.ndarray:
     """Unit vertex normals of a triangle mesh (area-weighted face normals).
 

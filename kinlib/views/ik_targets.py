@@ -9,6 +9,13 @@ pythreejs's Picker reports mouse events but not whether a button is held,
 hence the "drag" toggle; while it is on, the camera's orbit controls are
 switched off so the mouse only moves the target.
 
+``press_to_drag=True`` (the lecture page) drops the toggle: pressing the
+mouse on a target (an invisible, slightly larger sphere round it, picked on
+"mousedown") starts dragging it, releasing ("mouseup" on the plane) ends it,
+and a press anywhere else orbits the camera as usual. three.js's orbit
+controls see the press too, so the camera may turn a little before the
+kernel switches them off.
+
 Every move calls ``on_move(targets)``; solving the IK is the caller's job
 (the notebooks use the student's ``projected_gradient_descent``).
 """
@@ -37,6 +44,9 @@ class IKTargets(QuietChanges):
         the first targets.
     on_move : callable, ``on_move(targets)``, optional
         Called with the (k, 3) targets after every move.
+    press_to_drag : bool, default False
+        Drag a target by pressing the mouse on it (no "drag" toggle shown);
+        see the module docstring.
 
     Attributes
     ----------
@@ -55,12 +65,20 @@ class IKTargets(QuietChanges):
     picker : pythreejs.Picker
         Reports the mouse's point on ``plane``, in world coordinates
         (``view.to_rig`` converts).
+    handles, press_picker, release_picker : list of pythreejs.Mesh, pythreejs.Picker
+        With ``press_to_drag``: the invisible spheres round the targets, and
+        the Pickers of "mousedown" on them and "mouseup" on the plane (else
+        [] and None).
+    dragging : bool
+        With ``press_to_drag``: a target is being dragged now.
     """
 
-    def __init__(self, rig, view, on_move=None):
+    def __init__(self, rig, view, on_move=None, press_to_drag=False):
         self.rig = rig
         self.view = view
         self.on_move = on_move
+        self.press_to_drag = bool(press_to_drag)
+        self.dragging = False
         self._quiet = False
         self._bones = np.asarray(rig.ik_constraints, dtype=int).reshape(-1)
         k = len(self._bones)
@@ -103,13 +121,31 @@ class IKTargets(QuietChanges):
         self.picker = three.Picker(controlling=self.plane, event="mousemove")
         self.picker.observe(self._picked, names="point")
         view.camera.observe(self._camera_moved, names="quaternion")
+        self.handles, self.press_picker, self.release_picker = [], None, None
+        if k and self.press_to_drag:
+            size = 1.4 * view.target_dots[0].geometry.radius
+            self.handles = [three.Mesh(three.SphereBufferGeometry(radius=size, widthSegments=12,
+                                                                  heightSegments=8),
+                                       three.MeshBasicMaterial(transparent=True, opacity=0.0,
+                                                               depthWrite=False),
+                                       position=tuple(float(c) for c in point))
+                            for point in self._targets]
+            self._handle_group = three.Group(children=self.handles)
+            self.press_picker = three.Picker(controlling=self._handle_group, event="mousedown")
+            self.press_picker.observe(self._pressed, names=["point", "object"])
+            self.release_picker = three.Picker(controlling=self.plane, event="mouseup")
+            self.release_picker.observe(self._released, names="point")
         if k:
             view.add_object(self.plane)
             view.add_control(self.picker)
+            if self.press_to_drag:
+                view.add_object(self._handle_group)
+                view.add_control(self.press_picker)
+                view.add_control(self.release_picker)
             view.set_targets(self._targets)
-            controls = [widgets.HBox([self.effector_selector, self.drag_button,
-                                      self.reset_button]),
-                        widgets.VBox(self._boxes[:1])]
+            buttons = [self.effector_selector, self.reset_button] if self.press_to_drag else \
+                [self.effector_selector, self.drag_button, self.reset_button]
+            controls = [widgets.HBox(buttons), widgets.VBox(self._boxes[:1])]
         else:
             controls = [widgets.HTML("this rig has no IK effectors (rig.ik_constraints is empty)")]
         self._slider_box = controls[-1]
@@ -133,8 +169,41 @@ class IKTargets(QuietChanges):
         self._place_plane()
 
     def _camera_moved(self, change):
-        if self.drag_button.value:
+        if self.drag_button.value or self.dragging:
             self._place_plane()
+
+    # "No hit" leaves a Picker at (0, 0, 0); after a press the kernel puts the
+    # release picker somewhere no mouse can reach, so that the next release
+    # always changes its point (an unchanged trait sends nothing).
+    _UNREACHABLE = (1e30, 1e30, 1e30)
+
+    def _pressed(self, change):
+        picked = self.press_picker.object
+        if picked is None or picked not in self.handles:
+            if self.dragging:          # the release was missed (outside the picture): end now
+                self._end_drag()
+            return
+        with self.release_picker.hold_trait_notifications():
+            self.release_picker.point = self._UNREACHABLE
+        self.effector_selector.value = self.handles.index(picked)
+        self.dragging = True
+        self._place_plane()
+        self.plane.visible = True
+        self.view.orbit.enabled = False        # the mouse drags the target, not the camera
+
+    def _released(self, change):
+        if not self.dragging or tuple(change["new"]) == self._UNREACHABLE:
+            return
+        if self.release_picker.object is self.plane:       # the release point is the last move
+            self.set_targets(self._with_chosen_at(self.view.to_rig(change["new"])))
+        self._end_drag()
+
+    def _end_drag(self):
+        self.dragging = False
+        self.plane.visible = False
+        self.view.orbit.enabled = True
+        with self.press_picker.hold_trait_notifications():     # so that the next press is news
+            self.press_picker.point, self.press_picker.object = (0.0, 0.0, 0.0), None
 
     def _place_plane(self):
         """Put the plane through the chosen target, facing the camera."""
@@ -145,7 +214,7 @@ class IKTargets(QuietChanges):
         self.plane.quaternion = tuple(self.view.camera.quaternion)  # plane's normal is its z
 
     def _picked(self, change):
-        if not self.drag_button.value or len(self._bones) == 0:
+        if not (self.drag_button.value or self.dragging) or len(self._bones) == 0:
             return
         point = tuple(change["new"])
         if self.picker.object is None and point == (0.0, 0.0, 0.0):
@@ -159,8 +228,13 @@ class IKTargets(QuietChanges):
 
     def _moved(self):
         self.view.set_targets(self._targets)
+        self._move_handles()
         if self.on_move is not None:
             self.on_move(self.targets)
+
+    def _move_handles(self):
+        for handle, point in zip(self.handles, self._targets):
+            handle.position = tuple(float(c) for c in point)
 
     # --- for the caller -----------------------------------------------------------
 
@@ -178,6 +252,7 @@ class IKTargets(QuietChanges):
                 for slider, value in zip(row, point):
                     slider.value = float(np.clip(value, slider.min, slider.max))
         self.view.set_targets(self._targets)
+        self._move_handles()
         if notify and self.on_move is not None:
             self.on_move(self.targets)
 

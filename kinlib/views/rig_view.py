@@ -32,15 +32,23 @@ from ..plot_skeleton import rest_tails_and_tips
 from ..workbook import try_call
 from ..dual_quaternion_skinning import dual_quaternion_skinning
 from .colours import bone_colour, weight_colours
-from .geometry import (PYRAMID_WIDTH, bounding_sphere, look_at_quaternion, pyramid,
+from .geometry import (PYRAMID_WIDTH, bounding_sphere, link_matrix, look_at_quaternion, pyramid,
                        three_matrix, vertex_normals, viewing_direction)
 from .posing import check_array, pose_skeleton, rigid_skinning, strongest_bone, tips_from_transforms
 
 FIELD_OF_VIEW = 40.0                # degrees, vertical
 FRAMING = 1.25                      # margin round the rig's bounding sphere in the picture
-EFFECTOR_COLOUR = "#d62728"         # red dots: where the effectors are
-TARGET_COLOUR = "#2ca02c"           # green dots: where IK should bring them
+# A pair colour-blind viewers tell apart (Okabe and Ito's orange and blue),
+# the target also larger than its effector (drawn behind it: a blue ring round
+# an orange dot while they coincide).
+EFFECTOR_COLOUR = "#e69f00"         # orange dots: where the effectors are
+TARGET_COLOUR = "#0072b2"           # blue dots: where IK should bring them
 BACKGROUND = "#f6f6f6"
+PROJECTOR = {"effector": 0.040, "target": 0.060, "link": 0.006, "mesh_opacity": 0.45,
+             "skin_lighten": 0.55, "bone_darken": 0.65}
+"""``projector=True``: marker radii and link tube radius (fractions of the
+rig's radius), skin opacity, how far the skin's colours are blended towards
+white and the bones' darkened, so that bones stand out from the skin."""
 
 
 SKINNING = ("lbs", "dqs")   # linear blend (the student's) or dual quaternion (kinlib's)
@@ -63,6 +71,12 @@ class RigView(MessageLabel):
         Size of the picture in pixels.
     mesh_opacity : float, default 0.6
         Below 1 the bones show through the skin.
+    projector : bool, default False
+        For a lecture room (``autograder.lecture``): larger effector and
+        target markers, a thick tube from each effector to its target
+        (``target_links``), a paler skin and darker bones that stand out from
+        it, and a floor grid and axes (``grid``, ``axes``: hidden until their
+        ``visible`` is set).
     skinning : {"lbs", "dqs"}, default "lbs"
         How the skin follows the bones: the student's ``linear_blend_skinning``,
         or kinlib's dual-quaternion skinning for comparison. The attribute
@@ -90,17 +104,27 @@ class RigView(MessageLabel):
         One per entry of ``rig.ik_constraints``.
     target_lines : pythreejs.LineSegments or None
         Thin lines from each effector to its target.
+    target_links : list of pythreejs.Mesh
+        With ``projector=True``: one tube per effector, effector to target
+        (WebGL draws lines one pixel wide, whatever their width); else [].
+    grid, axes : pythreejs.GridHelper, pythreejs.AxesHelper or None
+        With ``projector=True``: a floor grid under the rig's rest pose and
+        the rig's axes at its origin (x red, y green, z blue), both hidden
+        at first; else None.
     scale : float
         Radius of the rig's bounding sphere (sizes of dots etc. follow it).
     """
 
     def __init__(self, rig, *, show_mesh=True, colour="weights", width=640, height=480,
-                 mesh_opacity=0.6, skinning="lbs"):
+                 mesh_opacity=None, skinning="lbs", projector=False):
         if colour not in ("weights", "plain"):
             raise ValueError(f"RigView: colour must be 'weights' or 'plain', got {colour!r}")
         if skinning not in SKINNING:
             raise ValueError(f"RigView: skinning must be one of {SKINNING}, got {skinning!r}")
         self.skinning = skinning
+        self.projector = bool(projector)
+        if mesh_opacity is None:
+            mesh_opacity = PROJECTOR["mesh_opacity"] if projector else 0.6
         self.rig = rig
         skeleton = rig.skeleton
         self._m = len(skeleton)
@@ -121,10 +145,21 @@ class RigView(MessageLabel):
         self.mesh = self._make_mesh(colour, mesh_opacity) if show_mesh and len(self._F) else None
         self._vertex_bone = strongest_bone(skeleton, rig.W)
         self.bone_meshes = [self._make_bone(bone) for bone in skeleton]
-        self.effector_dots = [self._make_dot(EFFECTOR_COLOUR, 0.028) for _ in range(self._k)]
-        self.target_dots = [self._make_dot(TARGET_COLOUR, 0.024, visible=False)
+        effector_size, target_size = ((PROJECTOR["effector"], PROJECTOR["target"]) if projector
+                                      else (0.028, 0.036))
+        self.effector_dots = [self._make_dot(EFFECTOR_COLOUR, effector_size, order=3)
+                              for _ in range(self._k)]
+        self.target_dots = [self._make_dot(TARGET_COLOUR, target_size, visible=False)
                             for _ in range(self._k)]
         self.target_lines = self._make_lines() if self._k else None
+        self.target_links = [self._make_link() for _ in range(self._k)] if projector else []
+        self.grid = self.axes = None
+        if projector:
+            floor = float(np.min(everything[:, 1]))
+            self.grid = three.GridHelper(size=4 * radius, divisions=20, colorCenterLine="#888888",
+                                         colorGrid="#c8c8c8", position=(0.0, floor, 0.0),
+                                         visible=False)
+            self.axes = three.AxesHelper(size=0.5 * radius, visible=False)
 
         # Everything of the rig goes into one group, shifted so that the rig's
         # centre is the world's origin: three.js's orbit controls start by
@@ -132,6 +167,7 @@ class RigView(MessageLabel):
         objects = ([self.mesh] if self.mesh is not None else []) + self.bone_meshes
         objects += self.effector_dots + self.target_dots
         objects += [self.target_lines] if self.target_lines is not None else []
+        objects += self.target_links + ([self.grid, self.axes] if projector else [])
         self.centre = centre
         self.rig_group = three.Group(children=objects, position=tuple(-centre))
         self.camera = self._make_camera(radius, width / height, everything)
@@ -160,13 +196,20 @@ class RigView(MessageLabel):
         geometry = three.BufferGeometry(attributes={
             "position": self._position,
             "normal": self._normal,
-            "color": three.BufferAttribute(weight_colours(W, len(self._V)), normalized=False),
+            "color": three.BufferAttribute(self._skin_colours(W), normalized=False),
             "index": three.BufferAttribute(self._F.astype(np.uint32).reshape(-1), normalized=False),
         })
         material = three.MeshLambertMaterial(vertexColors="VertexColors", side="DoubleSide",
                                              transparent=opacity < 1, opacity=opacity,
                                              depthWrite=opacity >= 1)
         return three.Mesh(geometry, material)
+
+    def _skin_colours(self, W):
+        colours = weight_colours(W, len(self._V))
+        if self.projector:      # paler, so the darker bones stand out (and 20 blends stay clean)
+            lighten = PROJECTOR["skin_lighten"]
+            colours = ((1 - lighten) * colours + lighten).astype(np.float32)
+        return colours
 
     def _make_bone(self, bone):
         # A zero-length bone still gets a small pyramid, so it can be seen.
@@ -175,16 +218,30 @@ class RigView(MessageLabel):
         geometry = three.BufferGeometry(attributes={
             "position": three.BufferAttribute(positions, normalized=False),
             "normal": three.BufferAttribute(normals, normalized=False)})
-        material = three.MeshLambertMaterial(color=bone_colour(bone, self._columns))
+        colour = bone_colour(bone, self._columns)
+        if self.projector:
+            darken = PROJECTOR["bone_darken"]
+            colour = "#" + "".join(f"{int(int(colour[i:i + 2], 16) * darken):02x}" for i in (1, 3, 5))
+        material = three.MeshLambertMaterial(color=colour)
         return three.Mesh(geometry, material, matrixAutoUpdate=False,
                           matrix=three_matrix(bone.rest_T))
 
-    def _make_dot(self, colour, size, visible=True):
-        geometry = three.SphereBufferGeometry(radius=size * self.scale, widthSegments=12,
-                                              heightSegments=8)
-        # Markers are drawn over everything (no depth test), so the skin never hides them.
+    def _make_dot(self, colour, size, visible=True, order=2):
+        geometry = three.SphereBufferGeometry(radius=size * self.scale, widthSegments=16,
+                                              heightSegments=12)
+        # Markers are drawn over everything (no depth test), so the skin never hides them;
+        # effectors (order 3) over targets (order 2).
         material = three.MeshLambertMaterial(color=colour, depthTest=False)
-        return three.Mesh(geometry, material, visible=visible, renderOrder=2)
+        return three.Mesh(geometry, material, visible=visible, renderOrder=order)
+
+    def _make_link(self):
+        # A unit cylinder along y (-1/2 to 1/2); _update_lines puts it on the
+        # effector-to-target segment with geometry.link_matrix.
+        radius = PROJECTOR["link"] * self.scale
+        geometry = three.CylinderBufferGeometry(radiusTop=radius, radiusBottom=radius,
+                                                height=1.0, radialSegments=8)
+        material = three.MeshBasicMaterial(color="#333333", depthTest=False)
+        return three.Mesh(geometry, material, matrixAutoUpdate=False, visible=False, renderOrder=1)
 
     def _make_lines(self):
         self._line_position = three.BufferAttribute(np.zeros((2 * self._k, 3), np.float32),
@@ -321,11 +378,16 @@ class RigView(MessageLabel):
             return
         if self._targets is None:
             self.target_lines.visible = False
+            for link in self.target_links:
+                link.visible = False
             return
         ends = np.empty((2 * self._k, 3), dtype=np.float32)
         ends[0::2], ends[1::2] = self._effectors, self._targets    # effector -> target
         self._line_position.array = ends
         self.target_lines.visible = True
+        for link, start, end in zip(self.target_links, self._effectors, self._targets):
+            link.matrix = three_matrix(link_matrix(start, end))
+            link.visible = bool(np.linalg.norm(end - start) > 1e-9)
 
     # --- what is shown ----------------------------------------------------------
 

@@ -19,8 +19,12 @@ Measured twice:
 * in this process, where ipywidgets has no comm to send on: the Python
   side alone, for profiling.
 
-Run: ``python tests/benchmarks/bench_lecture.py`` (about 15 s); ``make bench``
-imports ``measure()``.
+The lecture page as a whole (race time per rig, page ready and
+slider-to-canvas latency in Voila + Chromium) is measured by
+bench_lecture_page.py, whose rows ``measure()`` adds.
+
+Run: ``python tests/benchmarks/bench_lecture.py`` (about 2 minutes with the
+browser rows); ``make bench`` imports ``measure()``.
 """
 from __future__ import annotations
 
@@ -51,7 +55,10 @@ DRAG = textwrap.dedent("""
         '''Move the mouse round a circle through target 0, facing the camera;
         seconds per move and the (largest) effector-to-target distance after each.'''
         targets = tab.targets
-        targets.drag_button.value = True
+        picker = targets.press_picker                         # the mouse pressed on target 0
+        with picker.hold_trait_notifications():
+            picker.object = targets.handles[0]
+            picker.point = tuple(targets.targets[0] - tab.view.centre + 1e-4)
         camera = np.asarray(tab.view.camera.quaternion, dtype=float)   # x, y, z, w
         x, y, z, w = camera
         rotation = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
@@ -65,6 +72,7 @@ DRAG = textwrap.dedent("""
             point = start + radius * ((np.cos(angle) - 1) * right + np.sin(angle) * up)
             begin = time.perf_counter()
             targets.picker.point = tuple(float(c) for c in point)   # what the browser sends
+            tab.settle()                     # solved and drawn (in the tab's worker thread)
             seconds.append(time.perf_counter() - begin)
             gap = np.linalg.norm(tab.view.effectors - targets.targets, axis=1).max()
             distances.append(float(gap))
@@ -150,11 +158,13 @@ def measure(quick: bool = False) -> list[dict]:
 
     ``quick`` measures 10 moves instead of 50 and only in this process.
     """
+    import bench_lecture_page
+
     moves = 10 if quick else MOVES
     rows = _rows("in-process", in_this_process(moves))
     if not quick:
         rows = _rows("in a kernel", in_a_kernel(moves)) + rows
-    return rows
+    return rows + bench_lecture_page.measure(quick)
 
 
 if __name__ == "__main__":

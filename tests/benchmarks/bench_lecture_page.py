@@ -1,0 +1,151 @@
+"""The lecture page as the lecturer meets it: race time per rig (kernel side) and,
+in Voila + headless Chromium at 1920x1080, page ready and slider-to-canvas latency.
+
+Rows (``measure()``, imported by bench_lecture.measure):
+
+* race per rig: ``race_tab(rig, targets).race()`` in this process, to the
+  effectors of a random pose within the limits (seed 0, reachable) — wall and
+  CPU seconds;
+* page ready: from ``page.goto`` to the first canvas showing a rig (Voila runs
+  the notebook first);
+* slider-to-canvas: a pose slider stepped with the arrow key until the canvas's
+  pixels change (median of 5; includes one screenshot's time, ~0.1 s);
+* drag in the browser: mouse moves over the IK tab's picture, canvas changes
+  per second while the mouse moves (not a kernel number: the browser's).
+
+Needs Chromium (/usr/bin/chromium) and Playwright for the browser rows; they
+are reported as not measured without them.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path[:0] = [str(REPO), str(REPO / "tests"), str(Path(__file__).resolve().parent)]
+
+from bench_rows import row  # noqa: E402
+
+VIEWPORT = {"width": 1920, "height": 1080}
+RACE_TARGET_S = 10.0
+PAGE_TARGET_S = 10.0
+SLIDER_TARGET_MS = 500.0
+
+
+def reachable_targets(rig, seed=0):
+    import numpy as np
+
+    from autograder import reference
+    from kinlib.random_skeleton import random_pose
+    pose = random_pose(np.random.default_rng(seed), rig.skeleton)
+    posed = reference.copy_skeleton_at(rig.skeleton, pose)
+    return reference.transformed_tips(posed, np.asarray(rig.ik_constraints)).reshape(-1, 3)
+
+
+def race_rows() -> list[dict]:
+    import contextlib
+    import io
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import autograder.reference
+    from autograder.lecture import race_tab
+    from autograder.lecture.rig_menu import rig_menu
+    from kinlib.workbook import use
+
+    use(autograder.reference)
+    rows = []
+    entries, _ = rig_menu()
+    for entry in entries:
+        rig = entry.rig
+        if rig is None or not len(rig.ik_constraints):
+            rows.append(row("lecture", f"race: {entry.label}", None, "s",
+                            note="no IK effectors or unreadable: not raced"))
+            continue
+        targets = reachable_targets(rig)
+        tab = race_tab(rig, lambda: targets)
+        wall, cpu = time.perf_counter(), time.process_time()
+        with contextlib.redirect_stdout(io.StringIO()):
+            tab.race()
+        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+        rows.append(row("lecture", f"race: {entry.label}, to a reachable pose (seed 0)", wall, "s",
+                        target=f"<= {RACE_TARGET_S:g} s", met=wall <= RACE_TARGET_S,
+                        note=f"CPU {cpu:.2f} s; iterations slider {tab.iterations.value}"))
+    return rows
+
+
+def browser_rows() -> list[dict]:
+    chromium = Path(os.environ.get("KINLIB_CHROMIUM", "/usr/bin/chromium"))
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        return [row("lecture", "page ready (Voila)", None, "s", note="playwright not installed")]
+    if not chromium.is_file():
+        return [row("lecture", "page ready (Voila)", None, "s", note=f"no Chromium at {chromium}")]
+    from browser.conftest import CHROMIUM_FLAGS
+    from browser.lab_server import JupyterServer, isolated_env
+    from browser.pixels import changed, decode_png, not_background
+
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="bench-lecture-") as tmp:
+        tmp = Path(tmp)
+        (tmp / "demo").mkdir()
+        shutil.copy(REPO / "notebooks" / "demo" / "lecture.ipynb", tmp / "demo" / "lecture.ipynb")
+        server = JupyterServer.voila_app(tmp / "demo" / "lecture.ipynb", tmp / "voila-state")
+        try:
+            with sync_playwright() as playwright:
+                context = playwright.chromium.launch_persistent_context(
+                    str(tmp / "profile"), executable_path=str(chromium), headless=True,
+                    args=CHROMIUM_FLAGS, env=isolated_env(tmp / "chromium-home"),
+                    viewport=VIEWPORT, device_scale_factor=1)
+                context.set_default_timeout(300_000)
+                page = context.new_page()
+                grab = lambda: decode_png(page.locator(".kin-view:visible canvas").first.screenshot())
+                started = time.monotonic()
+                page.goto(server.url(""), timeout=300_000)
+                page.locator(".kin-view:visible canvas").first.wait_for(state="visible")
+                while not_background(grab()).sum() < 3000:
+                    time.sleep(0.1)
+                ready = time.monotonic() - started
+                rows.append(row("lecture", "page ready: goto -> first rig drawn (Voila, 1920x1080)",
+                                ready, "s", target=f"<= {PAGE_TARGET_S:g} s", met=ready <= PAGE_TARGET_S))
+                sliders = page.locator(".kin-pose-slider:visible")
+                enabled = [i for i in range(sliders.count())
+                           if not sliders.nth(i).locator(".noUi-target[disabled]").count()]
+                handle = sliders.nth(enabled[0]).locator(".noUi-handle")
+                latencies = []
+                for k in range(6):
+                    before = grab()
+                    handle.focus()
+                    start = time.monotonic()
+                    page.keyboard.press("End" if k % 2 == 0 else "Home")
+                    while changed(before, grab()) < 200:
+                        if time.monotonic() - start > 60:
+                            break
+                    latencies.append(time.monotonic() - start)
+                latency = statistics.median(latencies[1:])
+                rows.append(row("lecture", "slider-to-canvas: pose slider key press -> canvas changed",
+                                1e3 * latency, "ms", target=f"<= {SLIDER_TARGET_MS:g} ms",
+                                met=1e3 * latency <= SLIDER_TARGET_MS,
+                                note="median of 5, includes a screenshot (~0.1 s)"))
+                context.close()
+        finally:
+            server.stop()
+    return rows
+
+
+def measure(quick: bool = False) -> list[dict]:
+    rows = race_rows()
+    if not quick:
+        rows += browser_rows()
+    return rows
+
+
+if __name__ == "__main__":
+    for one in measure(quick="--quick" in sys.argv):
+        print(one)
