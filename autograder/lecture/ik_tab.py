@@ -10,7 +10,12 @@ a status line with the distance still to go.
 
 Only the newest target is solved and drawn (``latest_only.LatestOnly``): the
 mouse sends targets faster than a big rig can be solved and redrawn, and
-solving each of them would leave the view seconds behind the mouse.
+solving each of them would leave the view seconds behind the mouse. The
+browser is the slower side (each redraw sends the whole skin, and software
+WebGL on a busy machine takes a tenth of a second for a frame), so the worker
+also redraws at most every ``DRAW_INTERVAL_S``; and when no newer target is
+waiting it goes on iterating towards the one it has (for up to
+``FOLLOW_UP_S``), so the pose catches up as soon as the mouse stops.
 
 The solvers run on ``autograder.compiled_ik.CompiledIKProblem``: the
 IKProblem with its residual and Jacobian compiled by CasADi once per rig
@@ -42,6 +47,8 @@ SOLVERS = {"Levenberg-Marquardt": levenberg_marquardt, "Gauss-Newton": gauss_new
            "projected gradient descent": gradient_descent}
 DEFAULT_SOLVER = "Levenberg-Marquardt"
 DEFAULT_ITERATIONS = 3
+DRAW_INTERVAL_S = 0.15
+FOLLOW_UP_S = 0.15
 HINT = "press on a blue target and drag it; press anywhere else to turn the camera"
 
 
@@ -127,18 +134,31 @@ def ik_tab(rig, *, solver: str = DEFAULT_SOLVER, iterations: int = DEFAULT_ITERA
     status.add_class("kin-ik-status")
     note = widgets.HTML(note_text)
     drawing = threading.Lock()        # one solve-and-draw at a time (worker or slider)
+    last_draw = [0.0]
 
     def solve(targets):
         with drawing:
             problem = CompiledIKProblem(rig.skeleton, effectors, targets)
             start = time.perf_counter()
             run = solve_move(problem, solver_menu.value, steps.value, tab.angles)
+            rounds = 1
+            while (background and not worker.pending and run.energy > 1e-20
+                   and time.perf_counter() - start < FOLLOW_UP_S):   # the mouse rests: catch up
+                more = solve_move(problem, solver_menu.value, steps.value, run.angles)
+                if not more.energy < run.energy:
+                    break
+                improved, run, rounds = more.energy < 0.99 * run.energy, more, rounds + 1
+                if not improved:
+                    break
             ms = 1e3 * (time.perf_counter() - start)
             tab.angles = run.angles
+            if background:                  # no faster than the browser can draw
+                time.sleep(max(0.0, last_draw[0] + DRAW_INTERVAL_S - time.perf_counter()))
             view.show_pose(run.angles)
+            last_draw[0] = time.perf_counter()
             gap = np.linalg.norm(view.effectors - np.asarray(targets).reshape(-1, 3), axis=1)
             status.value = status_text(float(gap.max(initial=0.0)), run.energy, solver_menu.value,
-                                       steps.value, ms)
+                                       rounds * steps.value, ms)
 
     def failed(text):
         status.value = f"<pre>the solver failed:\n{text}</pre>"

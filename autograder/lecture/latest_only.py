@@ -71,6 +71,11 @@ class LatestOnly:
                     self.done += 1
                     self._condition.notify_all()
 
+    @property
+    def pending(self) -> bool:
+        """A value is waiting (the worker will take it next)."""
+        return self._has_pending
+
     def wait(self, timeout: float | None = None) -> bool:
         """Block until nothing is pending or running; False if ``timeout`` ran out first."""
         with self._condition:

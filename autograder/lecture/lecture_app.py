@@ -59,8 +59,10 @@ def _pose_tab(rig, bundled=False):
         slider.layout.width = "100%"
     selector = tab.sliders.bone_selector
     _name_bones(selector, rig, bundled)
-    selector.layout.width = "100%"
+    selector.layout.width = "15em"
     selector.value = first_movable_bone(rig)
+    tab.sliders.mode.style.button_width = "4em"
+    tab.skinning.style.button_width = "11em"
     controls = [tab.sliders.widget] + ([tab.skinning] if rig.W is not None else [])
     if not any(not slider.disabled for slider in tab.sliders.sliders):
         controls.insert(0, widgets.HTML("Every joint of this rig is fixed (its limits allow no "

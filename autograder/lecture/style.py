@@ -7,9 +7,10 @@ so nothing else on a page changes. What it does:
 * text of 20 px (ipywidgets' own size variables, so sliders, menus and
   buttons grow with it; descriptions and widths are in em and follow);
 * each tab is a row (``beside``): the picture, growing to fill what the
-  controls leave (at least 55 % of a 1920 px wide window), and a controls
-  column of 30 em; the row wraps, so at 175 % zoom the controls go under the
-  picture instead of off the screen;
+  controls leave (at least 55 % of a 1920 px wide window) but never taller
+  than the window, and a controls column of 20 to 32 em; the row wraps, so
+  on a narrow window the controls go under the picture instead of off the
+  screen (at 175 % zoom of 1920x1080 they still fit beside it);
 * the canvas is drawn at ``VIEW_SIZE`` pixels and scaled by CSS to its
   column's width (pythreejs picks with the canvas's displayed size, so the
   mouse still hits what it points at);
@@ -41,12 +42,16 @@ CSS = f"""
 .kin-app .lm-TabBar-tab {{ min-height: 2em; line-height: 2em; padding: 0 1em; }}
 .kin-app .widget-html-content {{ line-height: 1.35; }}
 .kin-app .kin-row {{ flex-wrap: wrap; align-items: flex-start; gap: 0.5em; }}
-.kin-app .kin-picture {{ flex: 1 1 900px; min-width: 320px; max-width: 100%; }}
+.kin-app .kin-picture {{
+  flex: 1 1 900px; min-width: 320px;
+  max-width: min(100%, calc((100vh - 210px) * {VIEW_SIZE[0] / VIEW_SIZE[1]:.3f}));
+}}
 .kin-app .kin-picture canvas {{
   width: 100% !important; height: auto !important; max-width: 100%; display: block;
 }}
 .kin-app .kin-picture .jupyter-widgets, .kin-app .kin-picture .widget-box {{ max-width: 100%; }}
-.kin-app .kin-controls {{ flex: 0 1 30em; min-width: 18em; max-width: 100%; }}
+.kin-app .kin-controls {{ flex: 1 1 20em; min-width: 16em; max-width: 32em; }}
+.kin-app .kin-controls .widget-hbox {{ flex-wrap: wrap; }}
 .kin-app .kin-controls .widget-slider, .kin-app .kin-controls .widget-dropdown,
 .kin-app .kin-controls .widget-hslider {{ max-width: 100%; }}
 .kin-app.kin-hide-controls .kin-controls {{ display: none !important; }}

@@ -229,9 +229,12 @@ class RigView(MessageLabel):
     def _make_dot(self, colour, size, visible=True, order=2):
         geometry = three.SphereBufferGeometry(radius=size * self.scale, widthSegments=16,
                                               heightSegments=12)
-        # Markers are drawn over everything (no depth test), so the skin never hides them;
-        # effectors (order 3) over targets (order 2).
-        material = three.MeshLambertMaterial(color=colour, depthTest=False)
+        # Markers are drawn over everything (no depth test), so the skin never hides them.
+        # A target is larger than its effector; three.js draws "transparent" objects after
+        # the opaque ones, so the (fully opaque) "transparent" effectors come out on top:
+        # an orange dot inside a blue ring while they coincide.
+        material = three.MeshLambertMaterial(color=colour, depthTest=False,
+                                             transparent=order == 3, opacity=1.0)
         return three.Mesh(geometry, material, visible=visible, renderOrder=order)
 
     def _make_link(self):
