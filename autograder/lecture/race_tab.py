@@ -217,8 +217,10 @@ def race_tab(rig, current_targets, iterations: int = 100, budget_s: float = BUDG
                                  style={"description_width": "6em"},
                                  layout=widgets.Layout(width="100%"),
                                  tooltip="wall time each solver may take")
-    note = widgets.HTML("From the rest pose to the targets of the IK tab (move them there first). "
-                        "Each solver gets the iterations (restarts included) and the seconds set here.")
+    note = widgets.HTML(f"{html.escape(rig.name)}: from the rest pose to the targets of the IK tab "
+                        "(move them there first). Each solver gets the iterations (restarts "
+                        "included) and the seconds set here.")
+    note.add_class("kin-race-note")
     progress = widgets.HTML()
     progress.add_class("kin-race-progress")
     table, plot = widgets.HTML(), widgets.HTML()

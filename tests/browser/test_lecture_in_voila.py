@@ -342,14 +342,25 @@ def test_lecture_race_ends_with_a_table_on_every_rig(lecture, screenshot):
     select = lecture.locator(".kin-rig-select select")
     labels = [text for text in select.locator("option").all_inner_texts() if "unreadable" not in text]
     assert len(labels) >= 4
-    for label in reversed(labels):          # the hand last, for the screenshot
+    hand = next(label for label in labels if label.startswith("hand"))
+    for label in [label for label in labels if label != hand] + [hand]:   # the hand last
         choose_rig(lecture, label)
+        rig = label.replace("\xa0", " ").split(" (")[0]        # the tabs are rebuilt for it
+        lecture.locator(".kin-race-note", has_text=f"{rig}: from the rest pose").wait_for(state="attached")
+        if label == hand:                   # a real race: a target moved far out of reach
+            show_tab(lecture, "IK")
+            lecture.locator(".kin-controls:visible .widget-slider", has_text="x").last.locator(
+                ".noUi-handle").focus()
+            lecture.keyboard.press("End")
+            lecture.locator(".kin-ik-status:visible").first.wait_for()
+            lecture.wait_for_function("() => !document.querySelector('.kin-ik-status:not(.lm-mod-hidden)')"
+                                      ".innerText.startsWith('distance 0.00000')")
         show_tab(lecture, "Race")
         budget = float(lecture.locator(".kin-controls:visible .widget-slider", has_text="seconds")
                        .first.locator(".widget-readout").inner_text())
         started = time.monotonic()
         lecture.locator(".kin-race:visible").first.click()
-        progress = lecture.locator(".kin-race-progress:visible").first
+        progress = lecture.locator(".kin-race-progress").first      # empty (no size) until the race
         lecture.wait_for_function("(el) => el.innerText.startsWith('race done')",
                                   arg=progress.element_handle(), timeout=RACE_TIMEOUT_MS)
         wall = time.monotonic() - started
@@ -365,6 +376,7 @@ def test_lecture_race_ends_with_a_table_on_every_rig(lecture, screenshot):
         # Each solver checks the clock between its chunks: one chunk (an IPOPT or
         # Levenberg-Marquardt start) may run past the budget, not more.
         assert kernel_s <= 4 * budget + 4.0, f"{label}: the race took {kernel_s:.1f} s"
+    assert "out of reach: best E = " in text, "the hand's far target is not called out of reach"
     screenshot(lecture, "race")
 
 
