@@ -23,17 +23,16 @@ test: $(STAMP)
 	bash .ci/system-packages.sh
 	$(BIN)/python -m pytest
 
-## demo: the lecturer's page, Voila (no code shown) on http://127.0.0.1:8866 (PORT=... to change)
+## demo: the lecturer's page, Voila (no code shown) on http://127.0.0.1:8866 (PORT=... to change);
+##       a preheated kernel (the page is ready when opened), idle kernels culled
 demo: $(STAMP)
-	$(BIN)/voila --no-browser --Voila.ip=127.0.0.1 --Voila.port=$(or $(PORT),8866) \
-	  --VoilaConfiguration.extension_denylist=@jupyter/nbgrader \
-	  --VoilaConfiguration.extension_denylist=@jupyter-notebook/lab-extension \
-	  notebooks/demo/lecture.ipynb
+	$(BIN)/python -m autograder.lecture.serve voila $(if $(PORT),--port $(PORT))
 
-## demo-lab: the lecturer's notebook (every widget, code shown) in JupyterLab, localhost
+## demo-lab: the lecturer's notebook (every widget, code shown) in JupyterLab on 127.0.0.1:8888
+##           (PORT=... to change), without nbgrader's menus
 .PHONY: demo-lab
 demo-lab: $(STAMP)
-	$(LAB) --ServerApp.root_dir=notebooks notebooks/demo/demo.ipynb
+	$(BIN)/python -m autograder.lecture.serve lab $(if $(PORT),--port $(PORT))
 
 ## notebooks: rebuild notebooks/source and notebooks/demo from notebooks/text
 notebooks: $(STAMP)

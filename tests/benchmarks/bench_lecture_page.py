@@ -6,8 +6,9 @@ Rows (``measure()``, imported by bench_lecture.measure):
 * race per rig: ``race_tab(rig, targets).race()`` in this process, to the
   effectors of a random pose within the limits (seed 0, reachable) — wall and
   CPU seconds;
-* page ready: from ``page.goto`` to the first canvas showing a rig (Voila runs
-  the notebook first);
+* page ready: from ``page.goto`` to the first canvas showing a rig, with
+  ``make demo``'s options (``autograder.lecture.serve.VOILA_OPTIONS``: the
+  page opened once the preheated kernel has run the notebook);
 * slider-to-canvas: a pose slider stepped with the arrow key until the canvas's
   pixels change (median of 5; includes one screenshot's time, ~0.1 s);
 * drag in the browser: mouse moves over the IK tab's picture, canvas changes
@@ -96,7 +97,13 @@ def browser_rows() -> list[dict]:
         tmp = Path(tmp)
         (tmp / "demo").mkdir()
         shutil.copy(REPO / "notebooks" / "demo" / "lecture.ipynb", tmp / "demo" / "lecture.ipynb")
-        server = JupyterServer.voila_app(tmp / "demo" / "lecture.ipynb", tmp / "voila-state")
+        from autograder.lecture.serve import VOILA_OPTIONS
+        server = JupyterServer.voila_app(tmp / "demo" / "lecture.ipynb", tmp / "voila-state",
+                                         options=VOILA_OPTIONS)
+        heating = time.monotonic()
+        server.wait_for_log("is filled with")           # make demo's preheated kernel is ready
+        rows.append(row("lecture", "server start -> preheated kernel ready (make demo)",
+                        time.monotonic() - heating, "s", note="before anyone opens the page"))
         try:
             with sync_playwright() as playwright:
                 context = playwright.chromium.launch_persistent_context(

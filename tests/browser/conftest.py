@@ -81,11 +81,16 @@ def lab_server(workspace):
 
 @pytest.fixture(scope="session")
 def voila_server(workspace):
-    """Voila on the lecture page (a temp copy of notebooks/demo/lecture.ipynb)."""
+    """Voila on the lecture page (a temp copy of notebooks/demo/lecture.ipynb), with the
+    options of ``make demo`` (a preheated kernel, culling)."""
+    from autograder.lecture.serve import VOILA_OPTIONS
+
     lecture = workspace / "notebooks" / "demo" / "lecture.ipynb"
     require(lecture.is_file(), f"no lecture page at {lecture}")
     server = JupyterServer.voila_app(lecture, workspace / "voila-state",
-                                     env={"KINLIB_ANSWERS": str(workspace / "answers")})
+                                     env={"KINLIB_ANSWERS": str(workspace / "answers"),
+                                          "KINLIB_CACHE": str(workspace / "kinlib-cache")},
+                                     options=VOILA_OPTIONS)
     yield server
     server.stop()
 

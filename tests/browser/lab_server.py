@@ -103,14 +103,21 @@ class JupyterServer:
         return server
 
     @classmethod
-    def voila_app(cls, notebook: Path, state_dir: Path, env=None) -> "JupyterServer":
-        """Voila serving one notebook (its directory is the root)."""
+    def voila_app(cls, notebook: Path, state_dir: Path, env=None, options=None) -> "JupyterServer":
+        """Voila serving one notebook (its directory is the root).
+
+        ``options``: Voila's command-line options (default: only the
+        extension denylist); e.g. ``autograder.lecture.serve.VOILA_OPTIONS``,
+        those of ``make demo`` (a preheated kernel: see ``wait_for_log``).
+        """
         notebook = Path(notebook)
         server = cls.__new__(cls)
         port, token = free_port(), secrets.token_hex(16)
+        if options is None:
+            options = ["--VoilaConfiguration.extension_denylist=" + json.dumps(VOILA_DENYLIST)]
         command = [str(Path(sys.executable).parent / "voila"), str(notebook.name), "--no-browser",
                    f"--Voila.port={port}", "--Voila.ip=127.0.0.1", f"--Voila.token={token}",
-                   "--VoilaConfiguration.extension_denylist=" + json.dumps(VOILA_DENYLIST)]
+                   *options]
         server._start(command, notebook.parent, state_dir, env, port, token, voila=True)
         return server
 
@@ -142,7 +149,8 @@ class JupyterServer:
 
     def _wait_until_up(self):
         deadline = time.monotonic() + START_TIMEOUT
-        probe = "" if self.voila else "api/status"
+        # Voila: a static file, not the page (each page request takes a kernel).
+        probe = "voila/static/extension.js" if self.voila else "api/status"
         while time.monotonic() < deadline:
             if self.process.poll() is not None:
                 raise RuntimeError(f"server exited with {self.process.returncode}; "
@@ -151,11 +159,23 @@ class JupyterServer:
                 request = urllib.request.Request(self.url(probe))
                 with urllib.request.urlopen(request, timeout=5):
                     return
+            except urllib.error.HTTPError:     # an answer, if not a 200: the server is up
+                return
             except (urllib.error.URLError, ConnectionError, TimeoutError):
                 time.sleep(0.3)
         self.stop()
         raise RuntimeError(f"server did not answer within {START_TIMEOUT:.0f} s; "
                            f"log:\n{self.log_path.read_text()[-3000:]}")
+
+    def wait_for_log(self, text: str, timeout: float = 300.0):
+        """Block until ``text`` appears in the server's log (e.g. Voila's "is filled with"
+        once its kernel pool is heated); RuntimeError after ``timeout`` seconds."""
+        deadline = time.monotonic() + timeout
+        while text not in self.log_path.read_text(errors="replace"):
+            if self.process.poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError(f"{text!r} not in the server log after {timeout:.0f} s:\n"
+                                   f"{self.log_path.read_text(errors='replace')[-3000:]}")
+            time.sleep(0.2)
 
     def shutdown_kernels(self):
         """Shut every kernel of a Lab server down (``DELETE /api/kernels/<id>``)."""

@@ -1,0 +1,92 @@
+"""Serve the lecture: ``make demo`` (Voila) and ``make demo-lab`` (JupyterLab), both on localhost.
+
+::
+
+    python -m autograder.lecture.serve voila [--port 8866]   # notebooks/demo/lecture.ipynb, no code
+    python -m autograder.lecture.serve lab [--port 8888]     # notebooks/demo/demo.ipynb in Lab
+
+Voila runs with a preheated kernel (``VOILA_OPTIONS``): at start it already
+runs the lecture page in a kernel from a pool of one, so opening the page
+only attaches to it (the rigs read, the IK problems compiled), and a new
+kernel heats up for the next visitor. Idle kernels are culled (a reload
+leaves none behind): ``CULL_IDLE_S`` without activity and no page
+connected.
+
+The lecturer's Lab shows none of nbgrader's menus and panels: it gets a
+private, temporary Jupyter config folder (``lab_config_dir``) that disables
+nbgrader's lab extension (``labconfig/page_config.json``) and its server
+extension (``jupyter_server_config.json``). Everything else of the
+environment's config still applies (it lives in ``sys.prefix/etc/jupyter``).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+LECTURE = REPO / "notebooks" / "demo" / "lecture.ipynb"
+DEMO = REPO / "notebooks" / "demo" / "demo.ipynb"
+CULL_IDLE_S = 600
+VOILA_DENYLIST = ["@jupyter/nbgrader", "@jupyter-notebook/lab-extension"]
+"""Lab extensions that throw in Voila (they expect JupyterLab's shell)."""
+VOILA_OPTIONS = [
+    "--VoilaConfiguration.preheat_kernel=True",
+    "--VoilaConfiguration.default_pool_size=1",
+    f"--MappingKernelManager.cull_idle_timeout={CULL_IDLE_S}",
+    "--MappingKernelManager.cull_interval=60",
+    "--MappingKernelManager.cull_connected=False",
+    *(f"--VoilaConfiguration.extension_denylist={name}" for name in VOILA_DENYLIST),
+]
+NBGRADER_LAB_EXTENSIONS = ["@jupyter/nbgrader"]
+
+
+def voila_command(notebook: Path = LECTURE, port: int = 8866) -> list[str]:
+    """The ``voila`` command line of ``make demo`` (run it from the notebook's folder)."""
+    return [str(Path(sys.executable).parent / "voila"), str(Path(notebook).name), "--no-browser",
+            "--Voila.ip=127.0.0.1", f"--Voila.port={port}", *VOILA_OPTIONS]
+
+
+def lab_config_dir(folder: Path) -> Path:
+    """Write a Jupyter config folder that hides nbgrader from JupyterLab; returns it."""
+    folder = Path(folder)
+    (folder / "labconfig").mkdir(parents=True, exist_ok=True)
+    (folder / "labconfig" / "page_config.json").write_text(json.dumps(
+        {"disabledExtensions": {name: True for name in NBGRADER_LAB_EXTENSIONS}}, indent=1))
+    (folder / "jupyter_server_config.json").write_text(json.dumps(
+        {"ServerApp": {"jpserver_extensions": {"nbgrader": False}}}, indent=1))
+    return folder
+
+
+def lab_command(port: int = 8888, notebook: Path = DEMO) -> list[str]:
+    """The ``jupyter lab`` command line of ``make demo-lab`` (root: notebooks/)."""
+    command = [str(Path(sys.executable).parent / "jupyter"), "lab", "--ServerApp.ip=127.0.0.1",
+               f"--ServerApp.port={port}", f"--ServerApp.root_dir={REPO / 'notebooks'}",
+               str(Path(notebook).relative_to(REPO / "notebooks"))]
+    if os.getuid() == 0:
+        command.append("--allow-root")
+    return command
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("what", choices=("voila", "lab"))
+    parser.add_argument("--port", type=int, default=None)
+    args = parser.parse_args(argv)
+    if args.what == "voila":
+        os.chdir(LECTURE.parent)
+        command = voila_command(LECTURE, args.port or 8866)
+    else:
+        config = lab_config_dir(Path(tempfile.mkdtemp(prefix="kinlib-lecture-lab-")))
+        os.environ["JUPYTER_CONFIG_DIR"] = str(config)
+        os.chdir(REPO / "notebooks")
+        command = lab_command(args.port or 8888)
+    print(" ".join(command), flush=True)
+    os.execv(command[0], command)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
