@@ -233,8 +233,10 @@ class RigView(MessageLabel):
         # A target is larger than its effector; three.js draws "transparent" objects after
         # the opaque ones, so the (fully opaque) "transparent" effectors come out on top:
         # an orange dot inside a blue ring while they coincide.
-        material = three.MeshLambertMaterial(color=colour, depthTest=False,
-                                             transparent=order == 3, opacity=1.0)
+        # Unlit (MeshBasicMaterial): the exact orange and blue from every side (lit, the
+        # orange's shadow side turns olive).
+        material = three.MeshBasicMaterial(color=colour, depthTest=False,
+                                           transparent=order == 3, opacity=1.0)
         return three.Mesh(geometry, material, visible=visible, renderOrder=order)
 
     def _make_link(self):
