@@ -72,7 +72,6 @@ DRAG = textwrap.dedent("""
             point = start + radius * ((np.cos(angle) - 1) * right + np.sin(angle) * up)
             begin = time.perf_counter()
             targets.picker.point = tuple(float(c) for c in point)   # what the browser sends
-            tab.settle()                     # solved and drawn (in the tab's worker thread)
             seconds.append(time.perf_counter() - begin)
             gap = np.linalg.norm(tab.view.effectors - targets.targets, axis=1).max()
             distances.append(float(gap))
@@ -82,7 +81,10 @@ DRAG = textwrap.dedent("""
         '''The IK tab on the hand, posed half-way between its joint limits and its
         targets on that pose's effectors: from there a small circle is within reach.'''
         rig = kinlib.bundled_rig("hand")
-        tab = ik_tab(rig)
+        try:        # every move solved and drawn before the next (the kernel's cost per update)
+            tab = ik_tab(rig, background=False)
+        except TypeError:                           # before the background worker
+            tab = ik_tab(rig)
         low = np.concatenate([bone.xzx_min for bone in rig.skeleton])
         high = np.concatenate([bone.xzx_max for bone in rig.skeleton])
         middle = np.where(np.isfinite(low) & np.isfinite(high), (low + high) / 2, 0.0)

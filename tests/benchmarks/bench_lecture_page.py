@@ -48,6 +48,15 @@ def reachable_targets(rig, seed=0):
     return reference.transformed_tips(posed, np.asarray(rig.ik_constraints)).reshape(-1, 3)
 
 
+def _effectors(rig):
+    """The rig the lecture races (a rig without IK effectors gets its leaf bones)."""
+    try:
+        from autograder.lecture.ik_tab import effectors_for
+    except ImportError:
+        return rig
+    return effectors_for(rig)[0]
+
+
 def race_rows() -> list[dict]:
     import contextlib
     import io
@@ -63,20 +72,22 @@ def race_rows() -> list[dict]:
     rows = []
     entries, _ = rig_menu()
     for entry in entries:
-        rig = entry.rig
+        rig = None if entry.rig is None else _effectors(entry.rig)
         if rig is None or not len(rig.ik_constraints):
             rows.append(row("lecture", f"race: {entry.label}", None, "s",
                             note="no IK effectors or unreadable: not raced"))
             continue
-        targets = reachable_targets(rig)
-        tab = race_tab(rig, lambda: targets)
-        wall, cpu = time.perf_counter(), time.process_time()
-        with contextlib.redirect_stdout(io.StringIO()):
-            tab.race()
-        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-        rows.append(row("lecture", f"race: {entry.label}, to a reachable pose (seed 0)", wall, "s",
-                        target=f"<= {RACE_TARGET_S:g} s", met=wall <= RACE_TARGET_S,
-                        note=f"CPU {cpu:.2f} s; iterations slider {tab.iterations.value}"))
+        reachable = reachable_targets(rig)
+        far = reachable + 3 * (reachable - reachable.mean(axis=0)) + 0.5   # beyond every bone's reach
+        for what, targets in (("a reachable pose (seed 0)", reachable), ("targets out of reach", far)):
+            tab = race_tab(rig, lambda: targets)
+            wall, cpu = time.perf_counter(), time.process_time()
+            with contextlib.redirect_stdout(io.StringIO()):
+                tab.race()
+            wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+            rows.append(row("lecture", f"race: {entry.label}, to {what}", wall, "s",
+                            target=f"<= {RACE_TARGET_S:g} s", met=wall <= RACE_TARGET_S,
+                            note=f"CPU {cpu:.2f} s; iterations slider {tab.iterations.value}"))
     return rows
 
 
@@ -97,13 +108,17 @@ def browser_rows() -> list[dict]:
         tmp = Path(tmp)
         (tmp / "demo").mkdir()
         shutil.copy(REPO / "notebooks" / "demo" / "lecture.ipynb", tmp / "demo" / "lecture.ipynb")
-        from autograder.lecture.serve import VOILA_OPTIONS
-        server = JupyterServer.voila_app(tmp / "demo" / "lecture.ipynb", tmp / "voila-state",
-                                         options=VOILA_OPTIONS)
+        try:
+            from autograder.lecture.serve import VOILA_OPTIONS
+        except ImportError:                              # before autograder.lecture.serve
+            VOILA_OPTIONS = None
         heating = time.monotonic()
-        server.wait_for_log("is filled with")           # make demo's preheated kernel is ready
-        rows.append(row("lecture", "server start -> preheated kernel ready (make demo)",
-                        time.monotonic() - heating, "s", note="before anyone opens the page"))
+        server = JupyterServer.voila_app(tmp / "demo" / "lecture.ipynb", tmp / "voila-state",
+                                         **({} if VOILA_OPTIONS is None else {"options": VOILA_OPTIONS}))
+        if VOILA_OPTIONS is not None:
+            server.wait_for_log("is filled with")       # make demo's preheated kernel is ready
+            rows.append(row("lecture", "server start -> preheated kernel ready (make demo)",
+                            time.monotonic() - heating, "s", note="before anyone opens the page"))
         try:
             with sync_playwright() as playwright:
                 context = playwright.chromium.launch_persistent_context(

@@ -300,6 +300,8 @@ def choose_rig(page, prefix: str):
     select.select_option(label=label)
     page.wait_for_function("(label) => [...document.querySelectorAll('.kin-rig-select select')]"
                            ".some(s => s.options[s.selectedIndex].text === label)", arg=label)
+    rig = label.replace("\xa0", " ").split(" (")[0]        # wait for the tabs rebuilt for it
+    page.locator(".kin-race-note", has_text=f"{rig}: from the rest pose").wait_for(state="attached")
     return label
 
 
@@ -323,11 +325,13 @@ def test_lecture_course_hand_skin_moves_with_a_pose_slider(lecture, screenshot):
     show_tab(lecture, "Pose")
     label = choose_rig(lecture, "chimpanzee-hand")
     assert "weights computed" in label.replace("\xa0", " ")
+    show_tab(lecture, "Pose")
     canvas = visible_view(lecture)
     time.sleep(0.5)
     before = wait_for_picture(canvas, rig_is_drawn, "the course hand is not drawn")
     bone = lecture.locator(".kin-controls:visible select").first.evaluate(
-        "(s) => s.options[s.selectedIndex].text")
+        "(s) => s.options[s.selectedIndex].text").replace("\xa0", " ")
+    assert bone.startswith("bone ") and "(root)" not in bone, f"the course hand opens on {bone!r}"
     move_a_pose_slider(lecture, "End")
     after = wait_for_picture(canvas, lambda im: changed(before, im) >= MIN_CHANGED_PIXELS,
                              "the course hand did not move with its slider")
