@@ -91,6 +91,30 @@ def race_rows() -> list[dict]:
     return rows
 
 
+def wait_until_kernels_idle(server, quiet: float = 2.0, timeout: float = 300.0) -> bool:
+    """Block until the server's kernels have used no CPU for ``quiet`` seconds (the
+    preheated kernel has run the page's notebook). False without psutil or on timeout."""
+    try:
+        import psutil
+    except ImportError:
+        return False
+    deadline, last, since = time.monotonic() + timeout, None, time.monotonic()
+    while time.monotonic() < deadline:
+        try:
+            kernels = [p for p in psutil.Process(server.process.pid).children(recursive=True)
+                       if "ipykernel" in " ".join(p.cmdline())]
+            used = sum(sum(p.cpu_times()[:2]) for p in kernels)
+        except psutil.Error:
+            kernels, used = [], None
+        if kernels and used == last:
+            if time.monotonic() - since >= quiet:
+                return True
+        else:
+            last, since = used, time.monotonic()
+        time.sleep(0.25)
+    return False
+
+
 def browser_rows() -> list[dict]:
     chromium = Path(os.environ.get("KINLIB_CHROMIUM", "/usr/bin/chromium"))
     try:
@@ -116,9 +140,11 @@ def browser_rows() -> list[dict]:
         server = JupyterServer.voila_app(tmp / "demo" / "lecture.ipynb", tmp / "voila-state",
                                          **({} if VOILA_OPTIONS is None else {"options": VOILA_OPTIONS}))
         if VOILA_OPTIONS is not None:
-            server.wait_for_log("is filled with")       # make demo's preheated kernel is ready
-            rows.append(row("lecture", "server start -> preheated kernel ready (make demo)",
-                            time.monotonic() - heating, "s", note="before anyone opens the page"))
+            server.wait_for_log("is filled with")       # make demo's kernel pool is started ...
+            idle = wait_until_kernels_idle(server)      # ... and has run the page's notebook
+            rows.append(row("lecture", "server start -> preheated kernel has run the page (make demo)",
+                            time.monotonic() - heating if idle else None, "s",
+                            note="before anyone opens the page" if idle else "could not tell (psutil)"))
         try:
             with sync_playwright() as playwright:
                 context = playwright.chromium.launch_persistent_context(
