@@ -321,3 +321,41 @@ def test_the_lecture_page_runs_headless_and_shows_the_app(tmp_path, monkeypatch)
     outputs = [o for c in notebook.cells if c.cell_type == "code" for o in c.get("outputs", [])]
     assert [o for o in outputs if o.output_type == "error"] == []
     assert any("application/vnd.jupyter.widget-view+json" in o.get("data", {}) for o in outputs)
+
+
+def test_the_header_toggles_the_floor_grid_axes_and_the_controls(no_course_data):
+    app = lecture_app(no_course_data)
+    views = [app.pose.view, app.keyframes.view, app.ik.view]
+    assert not any(view.grid.visible or view.axes.visible for view in views)
+    app.grid.value = app.axes.value = True
+    assert all(view.grid.visible and view.axes.visible for view in views)
+    app.rig_select.value = "desk-lamp"                 # the new rig's views follow the toggles
+    assert app.pose.view.grid.visible and app.ik.view.axes.visible
+    app.show_controls.value = False
+    assert "kin-hide-controls" in app._dom_classes
+    app.show_controls.value = True
+    assert "kin-hide-controls" not in app._dom_classes
+
+
+def test_a_rig_without_keyframes_says_so_on_the_keyframes_tab(no_course_data):
+    app = lecture_app(no_course_data)
+    app.rig_select.value = "desk-lamp"
+    assert not any(app.keyframes.view.rig.fk_anim)
+    assert "no keyframes" in app.keyframes.controls.children[0].value
+
+
+def test_make_demo_preheats_and_culls_and_the_lab_hides_nbgrader(tmp_path):
+    import json
+    from autograder.lecture import serve
+    command = " ".join(serve.voila_command(port=9999))
+    for option in ("preheat_kernel=True", "cull_idle_timeout=", "--Voila.port=9999",
+                   "extension_denylist=@jupyter/nbgrader"):
+        assert option in command
+    folder = serve.lab_config_dir(tmp_path)
+    page = json.loads((folder / "labconfig" / "page_config.json").read_text())
+    assert page["disabledExtensions"] == {"@jupyter/nbgrader": True}
+    server = json.loads((folder / "jupyter_server_config.json").read_text())
+    disabled = server["ServerApp"]["jpserver_extensions"]
+    assert disabled and not any(disabled.values())
+    assert "nbgrader.server_extensions.formgrader" in disabled
+    assert "--ServerApp.port=9998" in serve.lab_command(port=9998)

@@ -42,6 +42,9 @@ VOILA_OPTIONS = [
     *(f"--VoilaConfiguration.extension_denylist={name}" for name in VOILA_DENYLIST),
 ]
 NBGRADER_LAB_EXTENSIONS = ["@jupyter/nbgrader"]
+NBGRADER_SERVER_EXTENSIONS = [f"nbgrader.server_extensions.{name}" for name in
+                              ("formgrader", "validate_assignment", "assignment_list", "course_list")]
+"""As nbgrader enables them (sys.prefix/etc/jupyter/jupyter_server_config.d/nbgrader.json)."""
 
 
 def voila_command(notebook: Path = LECTURE, port: int = 8866) -> list[str]:
@@ -57,7 +60,8 @@ def lab_config_dir(folder: Path) -> Path:
     (folder / "labconfig" / "page_config.json").write_text(json.dumps(
         {"disabledExtensions": {name: True for name in NBGRADER_LAB_EXTENSIONS}}, indent=1))
     (folder / "jupyter_server_config.json").write_text(json.dumps(
-        {"ServerApp": {"jpserver_extensions": {"nbgrader": False}}}, indent=1))
+        {"ServerApp": {"jpserver_extensions": {name: False for name in NBGRADER_SERVER_EXTENSIONS}}},
+        indent=1))
     return folder
 
 
