@@ -194,8 +194,11 @@ class IKTargets(QuietChanges):
     def _released(self, change):
         if not self.dragging or tuple(change["new"]) == self._UNREACHABLE:
             return
-        if self.release_picker.object is self.plane:       # the release point is the last move
-            self.set_targets(self._with_chosen_at(self.view.to_rig(change["new"])))
+        point = self.view.to_rig(change["new"])
+        chosen = self._targets[self.effector_selector.value]
+        if self.release_picker.object is self.plane and not np.allclose(point, chosen, rtol=0,
+                                                                         atol=1e-12):
+            self.set_targets(self._with_chosen_at(point))   # released off the last move's point
         self._end_drag()
 
     def _end_drag(self):

@@ -11,8 +11,9 @@ Rows (``measure()``, imported by bench_lecture.measure):
   page opened once the preheated kernel has run the notebook);
 * slider-to-canvas: a pose slider stepped with the arrow key until the canvas's
   pixels change (median of 5; includes one screenshot's time, ~0.1 s);
-* drag in the browser: mouse moves over the IK tab's picture, canvas changes
-  per second while the mouse moves (not a kernel number: the browser's).
+* drag in the browser: the mouse pressed on a target of the hand and circled
+  for 4 s; the IK status line's changes per second (one per redraw the page
+  receives) and the time from the release to the last one.
 
 Needs Chromium (/usr/bin/chromium) and Playwright for the browser rows; they
 are reported as not measured without them.
@@ -181,10 +182,61 @@ def browser_rows() -> list[dict]:
                                 1e3 * latency, "ms", target=f"<= {SLIDER_TARGET_MS:g} ms",
                                 met=1e3 * latency <= SLIDER_TARGET_MS,
                                 note="median of 5, includes a screenshot (~0.1 s)"))
+                rows += drag_rows(page, grab)
                 context.close()
         finally:
             server.stop()
     return rows
+
+
+DRAG_S = 4.0
+
+
+def drag_rows(page, grab) -> list[dict]:
+    """Press on the hand's right-most blue target and circle the mouse for ``DRAG_S``
+    seconds (a move every 20 ms); count the IK status updates the page receives (one
+    per redraw) and the time from the release to the last one."""
+    import numpy as np
+
+    from browser.test_lecture_in_voila import blue_target
+
+    page.locator(".kin-tabs .lm-TabBar-tab", has_text="IK").first.click()
+    canvas = page.locator(".kin-view:visible canvas").first
+    deadline = time.monotonic() + 60
+    while (target := blue_target(grab())) is None and time.monotonic() < deadline:
+        time.sleep(0.2)
+    if target is None:
+        return [row("lecture", "drag in the browser", None, "updates/s", note="no blue target seen")]
+    box = canvas.bounding_box()
+    page.evaluate("""() => { window.kinUpdates = [];
+        new MutationObserver(() => window.kinUpdates.push(performance.now()))
+        .observe(document.querySelector('.kin-ik-status'), {subtree: true, characterData: true,
+                                                           childList: true}); }""")
+    x0, y0 = box["x"] + target[0], box["y"] + target[1]
+    page.mouse.move(x0, y0)
+    page.mouse.down()
+    started = page.evaluate("performance.now()")
+    begin = time.monotonic()
+    k = 0
+    while time.monotonic() - begin < DRAG_S:
+        angle = 2 * np.pi * k / 100
+        page.mouse.move(x0 - 25 + 25 * np.cos(angle), y0 + 25 * np.sin(angle))
+        k += 1
+        time.sleep(0.02)
+    released = page.evaluate("performance.now()")
+    page.mouse.up()
+    time.sleep(3.0)             # then look back at when the updates came (no state to wait for)
+    updates = page.evaluate("window.kinUpdates")
+    during = [t for t in updates if started <= t <= released]
+    after = [t for t in updates if t > released]
+    per_s = len(during) / ((released - started) / 1e3)
+    settle_ms = (max(after) - released) if after else 0.0
+    return [row("lecture", "drag in the browser: page updates per second while the mouse moves (hand)",
+                per_s, "updates/s", target=">= 4 updates/s", met=per_s >= 4,
+                note=f"{k} mouse moves in {DRAG_S:g} s (Playwright waits for the busy page); "
+                     "IK status changes, one per redraw"),
+            row("lecture", "drag in the browser: release -> last page update", settle_ms, "ms",
+                target="<= 1000 ms", met=settle_ms <= 1000)]
 
 
 def measure(quick: bool = False) -> list[dict]:
