@@ -1,0 +1,251 @@
+"""The lecture page as the lecturer meets it: race time per rig (kernel side) and,
+in Voila + headless Chromium at 1920x1080, page ready and slider-to-canvas latency.
+
+Rows (``measure()``, imported by bench_lecture.measure):
+
+* race per rig: ``race_tab(rig, targets).race()`` in this process, to the
+  effectors of a random pose within the limits (seed 0, reachable) — wall and
+  CPU seconds;
+* page ready: from ``page.goto`` to the first canvas showing a rig, with
+  ``make demo``'s options (``autograder.lecture.serve.VOILA_OPTIONS``: the
+  page opened once the preheated kernel has run the notebook);
+* slider-to-canvas: a pose slider stepped with the arrow key until the canvas's
+  pixels change (median of 5; includes one screenshot's time, ~0.1 s);
+* drag in the browser: the mouse pressed on a target of the hand and circled
+  for 4 s; the IK status line's changes per second (one per redraw the page
+  receives) and the time from the release to the last one.
+
+Needs Chromium (/usr/bin/chromium) and Playwright for the browser rows; they
+are reported as not measured without them.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+sys.path[:0] = [str(REPO), str(REPO / "tests"), str(Path(__file__).resolve().parent)]
+
+from bench_rows import row  # noqa: E402
+
+VIEWPORT = {"width": 1920, "height": 1080}
+RACE_TARGET_S = 10.0
+PAGE_TARGET_S = 10.0
+SLIDER_TARGET_MS = 500.0
+
+
+def reachable_targets(rig, seed=0):
+    import numpy as np
+
+    from autograder import reference
+    from kinlib.random_skeleton import random_pose
+    pose = random_pose(np.random.default_rng(seed), rig.skeleton)
+    posed = reference.copy_skeleton_at(rig.skeleton, pose)
+    return reference.transformed_tips(posed, np.asarray(rig.ik_constraints)).reshape(-1, 3)
+
+
+def _effectors(rig):
+    """The rig the lecture races (a rig without IK effectors gets its leaf bones)."""
+    try:
+        from autograder.lecture.ik_tab import effectors_for
+    except ImportError:
+        return rig
+    return effectors_for(rig)[0]
+
+
+def race_rows() -> list[dict]:
+    import contextlib
+    import io
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import autograder.reference
+    from autograder.lecture import race_tab
+    from autograder.lecture.rig_menu import rig_menu
+    from kinlib.workbook import use
+
+    use(autograder.reference)
+    rows = []
+    entries, _ = rig_menu()
+    for entry in entries:
+        rig = None if entry.rig is None else _effectors(entry.rig)
+        if rig is None or not len(rig.ik_constraints):
+            rows.append(row("lecture", f"race: {entry.label}", None, "s",
+                            note="no IK effectors or unreadable: not raced"))
+            continue
+        reachable = reachable_targets(rig)
+        far = reachable + 3 * (reachable - reachable.mean(axis=0)) + 0.5   # beyond every bone's reach
+        for what, targets in (("a reachable pose (seed 0)", reachable), ("targets out of reach", far)):
+            tab = race_tab(rig, lambda: targets)
+            wall, cpu = time.perf_counter(), time.process_time()
+            with contextlib.redirect_stdout(io.StringIO()):
+                tab.race()
+            wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+            rows.append(row("lecture", f"race: {entry.label}, to {what}", wall, "s",
+                            target=f"<= {RACE_TARGET_S:g} s", met=wall <= RACE_TARGET_S,
+                            note=f"CPU {cpu:.2f} s; iterations slider {tab.iterations.value}"))
+    return rows
+
+
+def wait_until_kernels_idle(server, quiet: float = 2.0, timeout: float = 300.0) -> bool:
+    """Block until the server's kernels have used no CPU for ``quiet`` seconds (the
+    preheated kernel has run the page's notebook). False without psutil or on timeout."""
+    try:
+        import psutil
+    except ImportError:
+        return False
+    deadline, last, since = time.monotonic() + timeout, None, time.monotonic()
+    while time.monotonic() < deadline:
+        try:
+            kernels = [p for p in psutil.Process(server.process.pid).children(recursive=True)
+                       if "ipykernel" in " ".join(p.cmdline())]
+            used = sum(sum(p.cpu_times()[:2]) for p in kernels)
+        except psutil.Error:
+            kernels, used = [], None
+        if kernels and used == last:
+            if time.monotonic() - since >= quiet:
+                return True
+        else:
+            last, since = used, time.monotonic()
+        time.sleep(0.25)
+    return False
+
+
+def browser_rows() -> list[dict]:
+    chromium = Path(os.environ.get("KINLIB_CHROMIUM", "/usr/bin/chromium"))
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        return [row("lecture", "page ready (Voila)", None, "s", note="playwright not installed")]
+    if not chromium.is_file():
+        return [row("lecture", "page ready (Voila)", None, "s", note=f"no Chromium at {chromium}")]
+    from browser.conftest import CHROMIUM_FLAGS
+    from browser.lab_server import JupyterServer, isolated_env
+    from browser.pixels import changed, decode_png, not_background
+
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="bench-lecture-") as tmp:
+        tmp = Path(tmp)
+        (tmp / "demo").mkdir()
+        shutil.copy(REPO / "notebooks" / "demo" / "lecture.ipynb", tmp / "demo" / "lecture.ipynb")
+        try:
+            from autograder.lecture.serve import VOILA_OPTIONS
+        except ImportError:                              # before autograder.lecture.serve
+            VOILA_OPTIONS = None
+        heating = time.monotonic()
+        server = JupyterServer.voila_app(tmp / "demo" / "lecture.ipynb", tmp / "voila-state",
+                                         **({} if VOILA_OPTIONS is None else {"options": VOILA_OPTIONS}))
+        if VOILA_OPTIONS is not None:
+            server.wait_for_log("is filled with")       # make demo's kernel pool is started ...
+            idle = wait_until_kernels_idle(server)      # ... and has run the page's notebook
+            rows.append(row("lecture", "server start -> preheated kernel has run the page (make demo)",
+                            time.monotonic() - heating if idle else None, "s",
+                            note="before anyone opens the page" if idle else "could not tell (psutil)"))
+        try:
+            with sync_playwright() as playwright:
+                context = playwright.chromium.launch_persistent_context(
+                    str(tmp / "profile"), executable_path=str(chromium), headless=True,
+                    args=CHROMIUM_FLAGS, env=isolated_env(tmp / "chromium-home"),
+                    viewport=VIEWPORT, device_scale_factor=1)
+                context.set_default_timeout(300_000)
+                page = context.new_page()
+                grab = lambda: decode_png(page.locator(".kin-view:visible canvas").first.screenshot())
+                started = time.monotonic()
+                page.goto(server.url(""), timeout=300_000)
+                page.locator(".kin-view:visible canvas").first.wait_for(state="visible")
+                while not_background(grab()).sum() < 3000:
+                    time.sleep(0.1)
+                ready = time.monotonic() - started
+                rows.append(row("lecture", "page ready: goto -> first rig drawn (Voila, 1920x1080)",
+                                ready, "s", target=f"<= {PAGE_TARGET_S:g} s", met=ready <= PAGE_TARGET_S))
+                sliders = page.locator(".kin-pose-slider:visible")
+                enabled = [i for i in range(sliders.count())
+                           if not sliders.nth(i).locator(".noUi-target[disabled]").count()]
+                handle = sliders.nth(enabled[0]).locator(".noUi-handle")
+                latencies = []
+                for k in range(6):
+                    before = grab()
+                    handle.focus()
+                    start = time.monotonic()
+                    page.keyboard.press("End" if k % 2 == 0 else "Home")
+                    while changed(before, grab()) < 200:
+                        if time.monotonic() - start > 60:
+                            break
+                    latencies.append(time.monotonic() - start)
+                latency = statistics.median(latencies[1:])
+                rows.append(row("lecture", "slider-to-canvas: pose slider key press -> canvas changed",
+                                1e3 * latency, "ms", target=f"<= {SLIDER_TARGET_MS:g} ms",
+                                met=1e3 * latency <= SLIDER_TARGET_MS,
+                                note="median of 5, includes a screenshot (~0.1 s)"))
+                rows += drag_rows(page, grab)
+                context.close()
+        finally:
+            server.stop()
+    return rows
+
+
+DRAG_S = 4.0
+
+
+def drag_rows(page, grab) -> list[dict]:
+    """Press on the hand's right-most blue target and circle the mouse for ``DRAG_S``
+    seconds (a move every 20 ms); count the IK status updates the page receives (one
+    per redraw) and the time from the release to the last one."""
+    import numpy as np
+
+    from browser.test_lecture_in_voila import blue_target
+
+    page.locator(".kin-tabs .lm-TabBar-tab", has_text="IK").first.click()
+    canvas = page.locator(".kin-view:visible canvas").first
+    deadline = time.monotonic() + 60
+    while (target := blue_target(grab())) is None and time.monotonic() < deadline:
+        time.sleep(0.2)
+    if target is None:
+        return [row("lecture", "drag in the browser", None, "updates/s", note="no blue target seen")]
+    box = canvas.bounding_box()
+    page.evaluate("""() => { window.kinUpdates = [];
+        new MutationObserver(() => window.kinUpdates.push(performance.now()))
+        .observe(document.querySelector('.kin-ik-status'), {subtree: true, characterData: true,
+                                                           childList: true}); }""")
+    x0, y0 = box["x"] + target[0], box["y"] + target[1]
+    page.mouse.move(x0, y0)
+    page.mouse.down()
+    started = page.evaluate("performance.now()")
+    begin = time.monotonic()
+    k = 0
+    while time.monotonic() - begin < DRAG_S:
+        angle = 2 * np.pi * k / 100
+        page.mouse.move(x0 - 25 + 25 * np.cos(angle), y0 + 25 * np.sin(angle))
+        k += 1
+        time.sleep(0.02)
+    released = page.evaluate("performance.now()")
+    page.mouse.up()
+    time.sleep(3.0)             # then look back at when the updates came (no state to wait for)
+    updates = page.evaluate("window.kinUpdates")
+    during = [t for t in updates if started <= t <= released]
+    after = [t for t in updates if t > released]
+    per_s = len(during) / ((released - started) / 1e3)
+    settle_ms = (max(after) - released) if after else 0.0
+    return [row("lecture", "drag in the browser: page updates per second while the mouse moves (hand)",
+                per_s, "updates/s", target=">= 4 updates/s", met=per_s >= 4,
+                note=f"{k} mouse moves in {DRAG_S:g} s (Playwright waits for the busy page); "
+                     "IK status changes, one per redraw"),
+            row("lecture", "drag in the browser: release -> last page update", settle_ms, "ms",
+                target="<= 1000 ms", met=settle_ms <= 1000)]
+
+
+def measure(quick: bool = False) -> list[dict]:
+    rows = race_rows()
+    if not quick:
+        rows += browser_rows()
+    return rows
+
+
+if __name__ == "__main__":
+    for one in measure(quick="--quick" in sys.argv):
+        print(one)
