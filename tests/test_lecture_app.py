@@ -201,8 +201,8 @@ def test_the_tentacle_twist_preset_pinches_lbs_but_not_dqs(no_course_data):
     pose.skinning.value = "dqs"
     dqs = np.array(pose.view.mesh.geometry.attributes["position"].array)
 
-    from kinlib.views.posing import pose_skeleton
-    T = reference.forward_kinematics(pose_skeleton(pose.view.rig.skeleton, pose.sliders.angles))
+    posed = reference.copy_skeleton_at(pose.view.rig.skeleton, pose.sliders.angles)
+    T = reference.forward_kinematics(posed)
     joint = T[bone] @ pose.view.rig.skeleton[bone].rest_T        # the twisted joint's frame
 
     def radius(U):                  # mean distance from the bone's axis, across the joint
@@ -359,3 +359,14 @@ def test_make_demo_preheats_and_culls_and_the_lab_hides_nbgrader(tmp_path):
     assert disabled and not any(disabled.values())
     assert "nbgrader.server_extensions.formgrader" in disabled
     assert "--ServerApp.port=9998" in serve.lab_command(port=9998)
+
+
+def test_the_drag_and_the_race_run_the_compiled_solvers_where_there_is_a_compiler():
+    from autograder import native
+    from autograder.lecture import ik_tab, race_tab
+    from conftest import require
+    require(native.available(), "no C compiler: the lecture page runs the Python solvers")
+    assert ik_tab.SOLVERS["Levenberg-Marquardt"] is native.levenberg_marquardt
+    assert ik_tab.SOLVERS["Gauss-Newton"] is native.gauss_newton
+    assert race_tab.levenberg_marquardt is native.levenberg_marquardt
+    assert race_tab.gauss_newton is native.gauss_newton

@@ -38,12 +38,16 @@ import numpy as np
 from kinlib.bone import children
 from kinlib.views import IKTargets, RigView
 
+from .. import native
 from ..compiled_ik import CompiledIKProblem
 from ..solvers import IKProblem, gauss_newton, gradient_descent, levenberg_marquardt
 from .latest_only import LatestOnly
 from .style import beside
 
-SOLVERS = {"Levenberg-Marquardt": levenberg_marquardt, "Gauss-Newton": gauss_newton,
+# Gauss-Newton and Levenberg-Marquardt run compiled (autograder.native: the same
+# iterates in one call) where a compiler is there, else as the Python solvers.
+SOLVERS = {"Levenberg-Marquardt": native.levenberg_marquardt if native.available() else levenberg_marquardt,
+           "Gauss-Newton": native.gauss_newton if native.available() else gauss_newton,
            "projected gradient descent": gradient_descent}
 DEFAULT_SOLVER = "Levenberg-Marquardt"
 DEFAULT_ITERATIONS = 3

@@ -27,8 +27,11 @@ import numpy as np
 
 from ..compiled_ik import CompiledIKProblem
 from ..exact_ik import REACHED, solve_exact_ik
-from ..solvers import (Run, gauss_newton, gradient_descent, iterations_to, levenberg_marquardt,
-                       race_figure, random_starts)
+from ..solvers import Run, gradient_descent, iterations_to, race_figure, random_starts
+from .ik_tab import SOLVERS
+
+gauss_newton = SOLVERS["Gauss-Newton"]                 # compiled where it can be (ik_tab.SOLVERS)
+levenberg_marquardt = SOLVERS["Levenberg-Marquardt"]
 from .style import beside
 
 CONVERGED = 1e-10
