@@ -362,9 +362,12 @@ def test_make_demo_preheats_and_culls_and_the_lab_hides_nbgrader(tmp_path):
 
 
 def test_the_drag_and_the_race_run_the_compiled_solvers_where_there_is_a_compiler():
+    import importlib
+
     from autograder import native
-    from autograder.lecture import ik_tab, race_tab
     from conftest import require
+    ik_tab = importlib.import_module("autograder.lecture.ik_tab")     # the modules, not the
+    race_tab = importlib.import_module("autograder.lecture.race_tab")  # functions named alike
     require(native.available(), "no C compiler: the lecture page runs the Python solvers")
     assert ik_tab.SOLVERS["Levenberg-Marquardt"] is native.levenberg_marquardt
     assert ik_tab.SOLVERS["Gauss-Newton"] is native.gauss_newton
