@@ -21,7 +21,7 @@ lab: $(STAMP)
 ## test: the whole test suite (CI=true makes optional-resource tests mandatory)
 test: $(STAMP)
 	bash .ci/system-packages.sh
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest --durations=25
 
 ## demo: the lecturer's page, Voila (no code shown) on http://127.0.0.1:8866 (PORT=... to change);
 ##       a preheated kernel (the page is ready when opened), idle kernels culled

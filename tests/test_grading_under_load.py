@@ -26,7 +26,7 @@ import autograder.budgets as budgets
 import autograder.runner as runner
 from autograder import cli
 from autograder.budgets import FLOOR, budgets_for
-from autograder.cases import DEFAULT_SEED, cases_for
+from autograder.cases import DEFAULT_SEED, cases_for, points_of
 from autograder.grade import grade_submission
 from conftest import REPO
 from kinlib.assignment import ALL_FUNCTION_NAMES, FUNCTION_NAMES
@@ -131,7 +131,7 @@ def test_nbgrader_front_end_under_load_gives_full_marks(every_core_busy, monkeyp
     results = nbgrader_tests.run_cases(name, getattr(reference, name))
     assert [(r.id, r.feedback[:200]) for r in results if not r.passed] == []
     assert all(r.graded and 0 <= r.cpu_seconds <= r.budget for r in results)
-    assert nbgrader_tests.score_of(results) == nbgrader_tests.points_of(name)
+    assert nbgrader_tests.score_of(results) == points_of(name)
 
 
 # ---- a wall-clock expiry is never a zero --------------------------------------------
