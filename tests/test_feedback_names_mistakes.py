@@ -43,3 +43,12 @@ def test_a_known_mistake_is_named_in_the_feedback(mutant):
 
 def test_an_unknown_mistake_gets_the_numbers_only():
     assert not any("known mistake" in f for f in _feedback(SNIPPETS["fk_parents_first_single_pass"]))
+
+
+def test_forward_kinematics_names_the_first_wrong_bone_in_the_tree():
+    """Errors flow down to the children: the feedback points at the first bone that
+    is wrong while its parent is right (the worst entry is often a leaf far below)."""
+    failed = _feedback(SNIPPETS["fk_local_times_parent"])
+    first_lines = [f.splitlines()[0] for f in failed]
+    assert all(("(a root)" in line or "whose pose is right" in line) and " bones are wrong" in line
+               for line in first_lines), first_lines

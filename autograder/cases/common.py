@@ -109,12 +109,14 @@ def first_difference(expected, got, tolerance, label) -> str:
             f"(|difference| {error[index]:.3g} > tolerance {tolerance:.3g})")
 
 
-def close_to(expected, tolerance, label=None, what="the result", mistakes=None):
+def close_to(expected, tolerance, label=None, what="the result", mistakes=None, where=None):
     """A check: the return value equals ``expected`` within ``tolerance`` (absolute).
 
     ``mistakes(case)``, if given, lists ``(description, what that mistake
     returns)`` (autograder/cases/mistakes.py): a wrong answer equal to one of
-    them is told which mistake it looks like.
+    them is told which mistake it looks like. ``where(expected, got,
+    tolerance)``, if given, writes the first line of the feedback instead of
+    ``first_difference`` (forward kinematics names the first wrong bone).
     """
     expected = np.asarray(expected, dtype=float)
 
@@ -125,8 +127,8 @@ def close_to(expected, tolerance, label=None, what="the result", mistakes=None):
         if got is None:
             return False, problem
         if np.max(np.abs(expected - got), initial=0.0) > tolerance:
-            return False, first_difference(expected, got, tolerance, label) + _looks_like(
-                got, tolerance, mistakes, case)
+            said = (where or (lambda e, g, t: first_difference(e, g, t, label)))(expected, got, tolerance)
+            return False, said + _looks_like(got, tolerance, mistakes, case)
         if reply.inputs_changed:
             return False, "the values are right, but the function changed its arguments"
         return True, f"matches the reference within {tolerance:.3g}"
@@ -167,6 +169,27 @@ def scale_of(*arrays) -> float:
 def bone_label(index) -> str:
     """Label for an entry of an (m, 4, 4) stack."""
     return f"bone {index[0]}, row {index[1]}, column {index[2]}"
+
+
+def first_wrong_bone(skeleton):
+    """``where`` for an (m, 4, 4) pose stack: the first wrong bone in tree order (a
+    root, or a bone whose parent is right), named by its place in the tree, and
+    how many are wrong in all (errors flow down to the children)."""
+    from kinlib.bone import topological_order
+
+    def where(expected, got, tolerance) -> str:
+        wrong = {int(i) for i in np.flatnonzero(np.max(np.abs(expected - got), axis=(1, 2)) > tolerance)}
+        first = next(i for i in topological_order(skeleton) if i in wrong
+                     and skeleton[i].parent_index not in wrong)
+        parent = skeleton[first].parent_index
+        place = "a root" if parent == -1 else f"child of bone {parent}, whose pose is right"
+        error = np.abs(expected[first] - got[first])
+        row, column = (int(k) for k in np.unravel_index(np.argmax(error), error.shape))
+        return (f"bone {first} ({place}), row {row}, column {column}: expected "
+                f"{expected[first, row, column]:.12g}, got {got[first, row, column]:.12g} "
+                f"(|difference| {error[row, column]:.3g} > tolerance {tolerance:.3g}); "
+                f"{len(wrong)} of {len(skeleton)} bones are wrong")
+    return where
 
 
 def tip_label(bones):

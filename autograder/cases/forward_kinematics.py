@@ -18,7 +18,8 @@ import kinlib
 from autograder import reference as R
 from kinlib.random_skeleton import permute_bones, random_skeleton
 
-from .common import (Case, bone_label, bundled, close_to, course, course_rng, keyframe_pose, posed,
+from .common import (Case, bone_label, bundled, close_to, course, course_rng, first_wrong_bone,
+                     keyframe_pose, posed,
                      random_pose, scale_of, shuffled)
 from .mistakes import forward_kinematics_mistakes
 
@@ -35,7 +36,7 @@ def _case(name, skeleton, note, visible=True):
     return Case(id=f"forward_kinematics/{name}", function="forward_kinematics",
                 args=(skeleton,), note=note, visible=visible,
                 check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected[:, :3, 3]), bone_label,
-                               mistakes=forward_kinematics_mistakes))
+                               mistakes=forward_kinematics_mistakes, where=first_wrong_bone(skeleton)))
 
 
 def cases(rng):
