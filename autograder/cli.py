@@ -332,8 +332,8 @@ def main(argv=None) -> int:
     grade_parser.set_defaults(run=grade)
     summary_parser = commands.add_parser("summary", help="a class at a glance: means, most failed "
                                          "cases, a histogram (OUT/summary.png), OUT/lms.csv")
-    summary_parser.add_argument("out", metavar="OUT", help="the --out folder of a grading run")
-    summary_parser.set_defaults(run=lambda args: summary.main([args.out]))
+    summary_parser.add_argument("rest", nargs=argparse.REMAINDER, help="OUT [--due TIME --late-penalty PERCENT]")
+    summary_parser.set_defaults(run=lambda args: summary.main(args.rest))
     course_parser = commands.add_parser("course", add_help=False,
                                         help="course init DIR: an nbgrader course for the workbook")
     course_parser.add_argument("rest", nargs=argparse.REMAINDER)

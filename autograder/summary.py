@@ -12,8 +12,12 @@ wrote and prints:
 * a histogram of the totals (also drawn to ``OUT/summary.png``).
 
 It also writes ``OUT/lms.csv`` (``student,score,max_score``: one row per
-graded submission, for a learning platform's grade import). Nothing here
-changes a grade.
+graded submission, for a learning platform's grade import). With ``--due``
+and ``--late-penalty`` it adds when each was submitted (nbgrader's
+``timestamp.txt`` in the submission's folder), the days late (started days)
+and the score after the penalty (a percentage of the score per day, at most
+all of it); a submission without a time is not penalised and says so.
+Nothing here changes results.json or grades.csv.
 """
 from __future__ import annotations
 
@@ -21,8 +25,10 @@ import argparse
 import csv
 import io
 import json
+import math
 import sys
 from collections import Counter
+from datetime import datetime, timezone
 from pathlib import Path
 
 from kinlib.assignment import FUNCTION_NAMES
@@ -118,19 +124,58 @@ def draw_histogram(numbers: dict, path: Path):
     plt.close(figure)
 
 
-def lms_csv(graded: dict) -> str:
+def submitted_at(source) -> datetime | None:
+    """When nbgrader received the submission: ``timestamp.txt`` in its folder or one
+    below (``submitted/<student>/<assignment>/timestamp.txt``), as an aware UTC time."""
+    folder = Path(source)
+    found = [folder / "timestamp.txt"] + sorted(folder.glob("*/timestamp.txt")) if folder.is_dir() else []
+    for path in found:
+        try:
+            text = path.read_text().strip()
+            moment = datetime.fromisoformat(" ".join(text.split()[:2]))
+        except (OSError, ValueError):
+            continue
+        return moment.replace(tzinfo=timezone.utc) if moment.tzinfo is None else moment.astimezone(timezone.utc)
+    return None
+
+
+def late(when: datetime | None, due: datetime, penalty_percent: float) -> tuple[int, float]:
+    """(days late, counting started days; fraction of the score kept)."""
+    if when is None or when <= due:
+        return 0, 1.0
+    days = math.ceil((when - due).total_seconds() / 86400)
+    return days, max(0.0, 1.0 - penalty_percent / 100 * days)
+
+
+def lms_csv(graded: dict, due: datetime | None = None, penalty_percent: float = 0.0) -> str:
     text = io.StringIO()
     writer = csv.writer(text)
-    writer.writerow(["student", "score", "max_score"])
+    header = ["student", "score", "max_score"]
+    writer.writerow(header + (["submitted", "days_late", "late_penalty_percent", "final_score"] if due else []))
     for name, results in graded.items():
-        writer.writerow([name, results["score"], results["max_score"]])
+        row = [name, results["score"], results["max_score"]]
+        if due:
+            when = submitted_at(results["extra_data"].get("source", ""))
+            days, kept = late(when, due, penalty_percent)
+            row += [when.isoformat() if when else "unknown (not penalised)", days,
+                    round(100 * (1 - kept), 6), round(results["score"] * kept, 6)]
+        writer.writerow(row)
     return text.getvalue()
+
+
+def _aware(text: str) -> datetime:
+    moment = datetime.fromisoformat(text)
+    return moment.replace(tzinfo=timezone.utc) if moment.tzinfo is None else moment
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m autograder summary", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("out", metavar="OUT", type=Path, help="the --out folder of a grading run")
+    parser.add_argument("--due", metavar="TIME", type=_aware,
+                        help="the deadline, ISO 8601 (e.g. 2026-12-20T23:59+01:00; UTC if no offset)")
+    parser.add_argument("--late-penalty", metavar="PERCENT", type=float, default=10.0,
+                        help="percent of the score taken per started day late (default 10; with --due)")
     args = parser.parse_args(argv)
     if not args.out.is_dir():
         parser.error(f"{args.out}: no such folder")
@@ -141,6 +186,6 @@ def main(argv=None) -> int:
     numbers = summarise(graded, not_graded)
     print(report(numbers))
     draw_histogram(numbers, args.out / "summary.png")
-    write_atomically(args.out / "lms.csv", lms_csv(graded))
+    write_atomically(args.out / "lms.csv", lms_csv(graded, args.due, args.late_penalty))
     print(f"\nwrote {args.out / 'summary.png'} and {args.out / 'lms.csv'}")
     return 0

@@ -173,3 +173,24 @@ def test_grading_one_student_again_keeps_the_others_rows_and_a_second_grader_is_
     assert (out / "summary.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert (out / "lms.csv").read_text().splitlines() == ["student,score,max_score", "alice,100.0,100.0",
                                                           "bob,0.0,100.0"]
+
+
+def test_the_late_penalty_counts_started_days_from_nbgraders_timestamp(tmp_path):
+    from datetime import datetime, timezone
+
+    from autograder import summary
+    due = datetime(2026, 12, 20, 23, 59, tzinfo=timezone.utc)
+    graded = {}
+    for student, stamp in (("alice", "2026-12-20 22:00:00.5 UTC"), ("bob", "2026-12-21 00:30:00 UTC"),
+                           ("carol", "2026-12-23 01:00:00 UTC"), ("dave", None)):
+        folder = tmp_path / "submitted" / student / "workbook"
+        folder.mkdir(parents=True)
+        if stamp:
+            (folder / "timestamp.txt").write_text(stamp + "\n")
+        graded[student] = {"score": 90.0, "max_score": 100.0,
+                           "extra_data": {"source": str(tmp_path / "submitted" / student)}}
+    rows = summary.lms_csv(graded, due, 10.0).splitlines()
+    assert rows[0] == "student,score,max_score,submitted,days_late,late_penalty_percent,final_score"
+    assert [row.split(",")[4:] for row in rows[1:]] == [["0", "0.0", "90.0"], ["1", "10.0", "81.0"],
+                                                         ["3", "30.0", "63.0"], ["0", "0.0", "90.0"]]
+    assert rows[4].split(",")[3] == "unknown (not penalised)"
