@@ -39,6 +39,9 @@ VOILA_OPTIONS = [
     f"--MappingKernelManager.cull_idle_timeout={CULL_IDLE_S}",
     "--MappingKernelManager.cull_interval=60",
     "--MappingKernelManager.cull_connected=False",
+    # After a cell's reply, wait this long for its outputs (nbclient's default is 4 s; on a
+    # busy machine the widgets' display messages came later and the page stayed empty).
+    "--VoilaExecutor.iopub_timeout=120",
     *(f"--VoilaConfiguration.extension_denylist={name}" for name in VOILA_DENYLIST),
 ]
 NBGRADER_LAB_EXTENSIONS = ["@jupyter/nbgrader"]

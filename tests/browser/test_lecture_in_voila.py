@@ -20,6 +20,7 @@ from the page: pixels and the status text. Screenshots: build/screenshots/.
 """
 from __future__ import annotations
 
+import os
 import re
 import time
 
@@ -262,7 +263,13 @@ def test_lecture_pressing_on_an_ik_target_and_dragging_it_moves_the_effector(lec
     print(f"status {status.inner_text()!r}; canvas still {settled:.2f} s after the release; "
           f"effector {start_gap:.0f} px -> {gap:.0f} px from the release point")
     assert gap < 0.7 * start_gap, "the effector did not follow the target"
-    assert settled <= 1.0, f"the picture changed until {settled:.2f} s after the release"
+    # 1 s on a machine with a core to spare; the browser draws in software on the same
+    # cores, so on a busy machine every frame is slower by about load / cores (the
+    # benchmark, bench_lecture_page, reports the time itself). A backlog of moves, as
+    # before issue 14, took 5.5-8.5 s at load 2-3: still caught.
+    slowdown = max(1.0, os.getloadavg()[0] / (os.cpu_count() or 1))
+    assert settled <= 1.0 * slowdown, (f"the picture changed until {settled:.2f} s after the release "
+                                       f"(allowed {slowdown:.1f} s at load {os.getloadavg()[0]:.1f})")
     # A press away from the targets turns the camera instead (and moves no target).
     text = status.inner_text()
     still = grab(canvas)
