@@ -112,7 +112,7 @@ def calibrate(functions, seed: int, limits=None) -> dict[str, Budget]:
                     if case_run is None or case_run.busy:
                         again.append(case)
                         continue
-                    passed, feedback = judge(case, case_run.reply, case_run.error)
+                    passed, feedback = judge(case, case_run.message, case_run.error)
                     if not passed:
                         raise CalibrationError(f"the reference fails {case.id}: {feedback}")
                     measured[case.id] = Budget.from_reference(case_run.cpu_seconds)

@@ -6,7 +6,7 @@ the Gradescope runner call this; nbgrader's test cells use the same cases
 through ``autograder.nbgrader_tests``.
 
 The bonus functions (notebook 08) are graded the same way, but their
-results go to ``Report.bonus_cases`` and are scored apart: ``score`` and
+results go to the Report's ``bonus`` part and are scored apart: ``score`` and
 ``max_score`` stay the ten functions' 100 points, ``bonus_score`` and
 ``bonus_max_score`` are the bonus; results.json has them under
 ``extra_data["bonus"]`` and in its summary output.
@@ -21,14 +21,51 @@ from pathlib import Path
 from kinlib.assignment import ALL_FUNCTION_NAMES, BONUS_FUNCTION_NAMES, FUNCTION_NAMES
 
 from . import reference
-from .cases import DEFAULT_SEED, cases_for, decode_reply
+from .cases import DEFAULT_SEED, Case, cases_for, decode_reply
 from .budgets import FACTOR, FLOOR, Budget, budgets_for
-from .runner import BUSY, FunctionRun, Limits, run_function, sandbox_description
+from .runner import BUSY, CaseRun, FunctionRun, Limits, run_function, sandbox_description
 from .submission import Source, SubmissionError, read_submission
 
 
 @dataclass
 class CaseResult:
+    """The graded outcome of one case: what a TA and results.json see of it.
+
+    Attributes
+    ----------
+    id : str
+        The case's id, ``"<function>/<name>"`` (``Case.id``).
+    function : str
+        The assignment (or bonus) function the case calls.
+    points : float
+        Points earned: ``max_points`` if it passed, else 0.
+    max_points : float
+        What the case is worth (``Case.points``).
+    passed : bool
+        The case's check accepted the answer, in time.
+    feedback : str
+        What the student is told: the check's message, the error, or why
+        the case did not run.
+    visible : bool
+        Shown to students before the deadline (``Case.visible``); in
+        results.json hidden cases are ``"after_published"``.
+    note : str
+        What the case is about (``Case.note``), put above the feedback.
+    output : str
+        What the submission printed during the case (cut to
+        ``runner.OUTPUT_CHARACTERS``).
+    seconds : float
+        Wall time of the case.
+    cpu_seconds : float
+        CPU time of the case: what the budget counts.
+    budget : float
+        The case's CPU budget in seconds (``autograder.budgets``).
+    reference_seconds : float
+        The reference's CPU time for this case, measured in this run.
+    graded : bool
+        False when the case was stopped by the wall guard with budget left,
+        twice (``runner.BUSY``): the machine was too busy; not a score.
+    """
     id: str
     function: str
     points: float
@@ -38,24 +75,105 @@ class CaseResult:
     visible: bool
     note: str = ""
     output: str = ""
-    seconds: float = 0.0            # wall time
-    cpu_seconds: float = 0.0        # CPU time, what the budget counts
-    budget: float = 0.0             # its CPU budget (autograder.budgets)
-    reference_seconds: float = 0.0  # the reference's CPU time for this case, measured in this run
-    graded: bool = True             # False: stopped by the wall guard with budget left, twice (BUSY)
+    seconds: float = 0.0
+    cpu_seconds: float = 0.0
+    budget: float = 0.0
+    reference_seconds: float = 0.0
+    graded: bool = True
+
+
+@dataclass
+class Part:
+    """One separately scored part of a Report: the ten functions, or the bonus.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Functions ``by_function`` lists first, in this order, with 0 of 0
+        when none of their cases ran (the ten functions' part lists all ten;
+        the bonus part lists only those graded).
+    cases : list of CaseResult
+        The part's case results, in grading order.
+    problems : dict of str to str
+        ``{function: why none of its cases ran}`` (load error, not defined,
+        the released stub untouched, ...).
+    """
+    names: tuple[str, ...] = ()
+    cases: list[CaseResult] = field(default_factory=list)
+    problems: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def score(self) -> float:
+        """Points earned over the part's cases."""
+        return round(sum(c.points for c in self.cases), 6)
+
+    @property
+    def max_score(self) -> float:
+        """Points the part's cases are worth."""
+        return round(sum(c.max_points for c in self.cases), 6)
+
+    def by_function(self) -> dict[str, tuple[float, float]]:
+        """``{function: (score, max_score)}``: ``names`` first, then any other graded."""
+        return _totals(self.cases, self.names)
 
 
 @dataclass
 class Report:
+    """Everything grading one submission found; ``gradescope()`` is its results.json.
+
+    The ten functions and the bonus are two ``Part``s scored apart;
+    ``cases``, ``problems``, ``score``, ``max_score``, ``by_function()`` and
+    their ``bonus_`` twins are the parts' own, named as front ends use them.
+
+    Attributes
+    ----------
+    submission : str
+        The path that was graded.
+    seed : int
+        The seed the cases were drawn with (``cases.DEFAULT_SEED``).
+    assignment : Part
+        The ten functions: ``score`` and ``max_score`` (out of 100).
+    bonus : Part
+        The bonus functions (notebook 08): ``bonus_score``, not part of the 100.
+    warnings : list of str
+        What the TA and student should know that is no case's: statements
+        ignored while loading, an unreadable notebook, ...
+    sandbox : str
+        How submissions were confined (``runner.sandbox_description()``).
+    seconds : float
+        Wall time of the whole grading.
+    """
     submission: str
     seed: int
-    cases: list[CaseResult] = field(default_factory=list)
-    problems: dict = field(default_factory=dict)   # function -> why none of its cases ran
-    bonus_cases: list[CaseResult] = field(default_factory=list)
-    bonus_problems: dict = field(default_factory=dict)
+    assignment: Part = field(default_factory=lambda: Part(FUNCTION_NAMES))
+    bonus: Part = field(default_factory=Part)
     warnings: list[str] = field(default_factory=list)
     sandbox: str = ""
     seconds: float = 0.0
+
+    def part_of(self, function: str) -> Part:
+        """The part whose score ``function``'s cases count towards."""
+        return self.bonus if function in BONUS_FUNCTION_NAMES else self.assignment
+
+    @property
+    def cases(self) -> list[CaseResult]:
+        """The ten functions' case results."""
+        return self.assignment.cases
+
+    @property
+    def problems(self) -> dict[str, str]:
+        """``{function of the ten: why none of its cases ran}``."""
+        return self.assignment.problems
+
+    @property
+    def bonus_cases(self) -> list[CaseResult]:
+        """The bonus functions' case results."""
+        return self.bonus.cases
+
+    @property
+    def bonus_problems(self) -> dict[str, str]:
+        """``{bonus function: why none of its cases ran}``."""
+        return self.bonus.problems
 
     @property
     def not_graded(self) -> list[str]:
@@ -64,27 +182,31 @@ class Report:
 
     @property
     def score(self) -> float:
-        return round(sum(c.points for c in self.cases), 6)
+        """Points earned on the ten functions."""
+        return self.assignment.score
 
     @property
     def max_score(self) -> float:
-        return round(sum(c.max_points for c in self.cases), 6)
+        """Points the ten functions' graded cases are worth (100 when all are graded)."""
+        return self.assignment.max_score
 
     @property
     def bonus_score(self) -> float:
-        return round(sum(c.points for c in self.bonus_cases), 6)
+        """Bonus points earned."""
+        return self.bonus.score
 
     @property
     def bonus_max_score(self) -> float:
-        return round(sum(c.max_points for c in self.bonus_cases), 6)
+        """Bonus points the graded bonus cases are worth."""
+        return self.bonus.max_score
 
     def bonus_by_function(self) -> dict[str, tuple[float, float]]:
         """``{bonus function: (score, max_score)}`` for the bonus functions graded."""
-        return _totals(self.bonus_cases)
+        return self.bonus.by_function()
 
     def by_function(self) -> dict[str, tuple[float, float]]:
         """``{function: (score, max_score)}`` in the workbook's order."""
-        return _totals(self.cases, FUNCTION_NAMES)
+        return self.assignment.by_function()
 
     def gradescope(self) -> dict:
         """Gradescope's results.json: the ten functions' cases as its tests (score out
@@ -97,8 +219,7 @@ class Report:
         ] + [f"seed {self.seed}; {self.sandbox}"] + self.warnings + [
             f"{name}: {why}" for name, why in self.problems.items()]
         extra = {"seed": self.seed,
-                 "by_function": {name: {"score": score, "max_score": most}
-                                 for name, (score, most) in self.by_function().items()},
+                 "by_function": _scores_json(self.by_function()),
                  "seconds": round(self.seconds, 3)}
         if self.not_graded:
             summary.insert(0, f"{BUSY}: {len(self.not_graded)} case(s) could not be graded "
@@ -107,13 +228,10 @@ class Report:
         if self.bonus_cases:
             summary += self._bonus_summary()
             extra["bonus"] = {"score": self.bonus_score, "max_score": self.bonus_max_score,
-                              "by_function": {name: {"score": score, "max_score": most}
-                                              for name, (score, most)
-                                              in self.bonus_by_function().items()},
+                              "by_function": _scores_json(self.bonus_by_function()),
                               "tests": [_gradescope_test(case) for case in self.bonus_cases]}
         return {"score": self.score, "max_score": self.max_score, "tests": tests,
                 "output": "\n".join(summary), "visibility": "visible", "extra_data": extra}
-
 
     def _bonus_summary(self) -> list[str]:
         """The bonus's lines of the summary: one when it was not attempted."""
@@ -139,6 +257,11 @@ def _totals(cases, names=()) -> dict[str, tuple[float, float]]:
         total[0] += case.points
         total[1] += case.max_points
     return {name: (round(score, 6), round(most, 6)) for name, (score, most) in totals.items()}
+
+
+def _scores_json(totals: dict[str, tuple[float, float]]) -> dict[str, dict[str, float]]:
+    """``by_function()`` as results.json spells it: ``{function: {"score", "max_score"}}``."""
+    return {name: {"score": score, "max_score": most} for name, (score, most) in totals.items()}
 
 
 def _gradescope_test(case: CaseResult) -> dict:
@@ -192,6 +315,32 @@ def time_feedback(case_run, budget: Budget | None) -> str:
     return text
 
 
+def case_result(case: Case, run: FunctionRun, budget: Budget | None) -> CaseResult:
+    """The graded result of ``case`` from its function's ``run``, judged against its budget."""
+    case_run = run.runs.get(case.id)
+    timing = {}
+    if case_run is None:   # the reason is the function's problem, said once in Report.problems
+        passed, output, seconds = False, "", 0.0
+        feedback = f"not run: {(run.problem or 'not run').splitlines()[0]}"
+        timing["graded"] = not run.busy
+    else:
+        if case_run.out_of_budget:
+            passed, feedback = False, time_feedback(case_run, budget)
+        elif case_run.busy:
+            passed, feedback = False, case_run.error
+        else:
+            passed, feedback = judge(case, case_run.message, case_run.error)
+        output, seconds = case_run.output, case_run.seconds
+        timing.update(cpu_seconds=case_run.cpu_seconds, budget=case_run.budget,
+                      graded=not case_run.busy)
+    if budget is not None:
+        timing["reference_seconds"] = budget.reference_seconds
+    return CaseResult(id=case.id, function=run.function, points=case.points if passed else 0.0,
+                      max_points=case.points, passed=passed, feedback=feedback,
+                      visible=case.visible, note=case.note, output=output, seconds=seconds,
+                      **timing)
+
+
 def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
                      functions=FUNCTION_NAMES, bonus=None, budgets: dict | None = None) -> Report:
     """Grade the submission at ``path`` (.py, .ipynb or a folder of them).
@@ -221,7 +370,7 @@ def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
         program = Path(folder) / "submission.json"
         program.write_text(source.to_json(), encoding="utf-8")
         for name in (*functions, *bonus):
-            is_bonus = name in BONUS_FUNCTION_NAMES
+            part = report.part_of(name)
             cases = all_cases[name]
             if name in source.not_written:   # the released stub, untouched: nothing to run
                 run = FunctionRun(name, problem=f"{name} is not written yet: its answer cell "
@@ -241,31 +390,7 @@ def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
                 if warning not in report.warnings:
                     report.warnings.append(warning)
             if run.problem:
-                (report.bonus_problems if is_bonus else report.problems)[name] = run.problem
-            for case in cases:
-                case_run = run.runs.get(case.id)
-                budget = budgets.get(case.id)
-                timing = {}
-                if case_run is None:   # the reason is the function's problem, said once above
-                    passed, output, seconds = False, "", 0.0
-                    feedback = f"not run: {(run.problem or 'not run').splitlines()[0]}"
-                    timing["graded"] = not run.busy
-                else:
-                    if case_run.out_of_budget:
-                        passed, feedback = False, time_feedback(case_run, budget)
-                    elif case_run.busy:
-                        passed, feedback = False, case_run.error
-                    else:
-                        passed, feedback = judge(case, case_run.reply, case_run.error)
-                    output, seconds = case_run.output, case_run.seconds
-                    timing.update(cpu_seconds=case_run.cpu_seconds, budget=case_run.budget,
-                                  graded=not case_run.busy)
-                if budget is not None:
-                    timing["reference_seconds"] = budget.reference_seconds
-                (report.bonus_cases if is_bonus else report.cases).append(CaseResult(
-                    id=case.id, function=name, points=case.points if passed else 0.0,
-                    max_points=case.points, passed=passed, feedback=feedback,
-                    visible=case.visible, note=case.note, output=output, seconds=seconds,
-                    **timing))
+                part.problems[name] = run.problem
+            part.cases += [case_result(case, run, budgets.get(case.id)) for case in cases]
     report.seconds = time.monotonic() - start
     return report

@@ -850,27 +850,75 @@ def _cut(text, limit: int) -> str:
 
 @dataclass
 class CaseRun:
-    """What came back for one case: a value, an error, or a failure to run."""
+    """What came back from the child for one case: an answer, an error, or a failure to run.
+
+    Attributes
+    ----------
+    case_id : str
+        The case's id (``Case.id``).
+    message : dict or None
+        The child's ``"result"`` message as it arrived, undecoded (the
+        sandbox's ``run_case`` builds it; ``cases.decode_reply`` turns it
+        into a ``Reply`` for the case's check). None when there is no answer.
+    error : str or None
+        Why there is no answer: what the function raised, a limit that
+        stopped it, or the child lost. None when ``message`` is there.
+    output : str
+        What the submission printed during the case (cut to ``OUTPUT_CHARACTERS``).
+    seconds : float
+        Wall time.
+    cpu_seconds : float
+        CPU time: the child's processes (from /proc) and the grader's work for it.
+    budget : float
+        The CPU budget it had, in seconds.
+    out_of_budget : bool
+        Stopped for using up its CPU budget: the only time-out that costs points.
+    busy : bool
+        Stopped by the wall guard with CPU budget left, twice: not graded (``BUSY``).
+    idle_seconds : float
+        Of the wall time, how long nothing ran or waited to run.
+    """
     case_id: str
-    reply: dict | None = None       # the child's "result" message
-    error: str | None = None        # why there is no result
+    message: dict | None = None
+    error: str | None = None
     output: str = ""
-    seconds: float = 0.0            # wall time
-    cpu_seconds: float = 0.0        # CPU time: the child's processes (from /proc) + the grader's work for it
-    budget: float = 0.0             # the CPU budget it had
-    out_of_budget: bool = False     # stopped for using up its CPU budget (the only time-out that costs points)
-    busy: bool = False              # stopped by the wall guard with CPU budget left, twice: not graded
-    idle_seconds: float = 0.0       # of the wall time, how long nothing ran or waited to run
+    seconds: float = 0.0
+    cpu_seconds: float = 0.0
+    budget: float = 0.0
+    out_of_budget: bool = False
+    busy: bool = False
+    idle_seconds: float = 0.0
 
 
 @dataclass
 class FunctionRun:
+    """The cases of one function run from one submission (``run_function``).
+
+    Attributes
+    ----------
+    function : str
+        The function graded.
+    runs : dict of str to CaseRun
+        ``{case id: CaseRun}`` for the cases that were sent to a child;
+        a case missing here did not run (see ``problem``).
+    problem : str or None
+        Why no case ran: the submission did not load, does not define the
+        function, or loading was too slow. None when it loaded.
+    load_failures : list of str
+        Statements of the submission (other than the function's own) that
+        raised while loading, as ``"where, line N: message"``.
+    busy : bool
+        ``problem`` is ``BUSY``: loading hit its wall guard with CPU left, twice.
+    charged : float
+        CPU seconds (and idle seconds of hangs) of the cases that failed on
+        time, counted against ``Limits.function_seconds``.
+    """
     function: str
-    runs: dict = field(default_factory=dict)   # case id -> CaseRun
-    problem: str | None = None                 # load error, missing function
-    load_failures: list = field(default_factory=list)   # statements of others that raised on loading
-    busy: bool = False                         # problem is BUSY: loading hit its wall guard, twice
-    charged: float = 0.0                       # CPU (+ idle hanging) of cases that failed on time
+    runs: dict[str, CaseRun] = field(default_factory=dict)
+    problem: str | None = None
+    load_failures: list[str] = field(default_factory=list)
+    busy: bool = False
+    charged: float = 0.0
 
 
 class Callables:
@@ -1058,7 +1106,7 @@ def _run_in_child(child, function, cases, references, callbacks_for, limits, res
                         meter.check()   # an answer after the budget does not count
                         run.output = _cut(message.get("output", ""), OUTPUT_CHARACTERS)
                         if kind == "result":
-                            run.reply = message
+                            run.message = message
                         else:
                             run.error = (f"raised {_cut(message.get('message'), MESSAGE_CHARACTERS)}\n"
                                          f"{str(message.get('traceback', ''))[-1200:]}")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
+from typing import Callable
 from pathlib import Path
 
 import numpy as np
@@ -22,29 +23,91 @@ COURSE_DATA = Path(os.environ.get("KINLIB_COURSE_DATA", REPO.parent / "shared" /
 
 @dataclass
 class Reply:
-    """What the sandboxed child sent back for one case, decoded."""
-    value: object = None              # the return value (when the case has no probe)
-    error: str | None = None          # exception, time-out or crash; None if it returned
-    inputs_changed: bool = False      # the arguments differ after the call
-    shares_input: bool = False        # writing into the result changed the arguments
-    probe: dict = field(default_factory=dict)   # values of returned callables
+    """What the sandboxed child sent back for one case, decoded (``decode_reply``).
+
+    A case's ``check`` reads it.
+
+    Attributes
+    ----------
+    value : object
+        The function's return value, decoded (None when the case has a probe,
+        or when there is an ``error``).
+    error : str or None
+        What went wrong instead of an answer: the exception raised, a time-out
+        or a crash. None if the function returned.
+    inputs_changed : bool
+        The arguments differ after the call from before it.
+    shares_input : bool
+        Writing into the result changed the arguments: the result shares
+        memory with them (asked only when ``Case.check_fresh``).
+    probe : dict
+        For a case whose function returns callables (``Case.probe``):
+        ``{callable name: [its value at each probe point]}``, and
+        ``"mutated"``: the names of those that changed a point given to them.
+    inputs_changed_by_callables : bool
+        The arguments differ after the returned callables were evaluated.
+    """
+    value: object = None
+    error: str | None = None
+    inputs_changed: bool = False
+    shares_input: bool = False
+    probe: dict[str, list] = field(default_factory=dict)
     inputs_changed_by_callables: bool = False
+
+
+Check = Callable[[Reply, "Case"], tuple[bool, str]]
+"""A case's check: ``check(reply, case) -> (passed, feedback)``."""
 
 
 @dataclass
 class Case:
-    """One call of a student function, worth ``points``."""
+    """One call of a student function, worth ``points``.
+
+    Attributes
+    ----------
+    id : str
+        ``"<function>/<name>"``, unique among all cases; shown in feedback.
+    function : str
+        The assignment (or bonus) function called.
+    args : tuple
+        The arguments. Callables among them stay on the grader's side: the
+        child gets ids (``payload``) and calls back (``callbacks``).
+    check : Check
+        ``check(reply, case) -> (passed, feedback)``, judging the ``Reply``
+        against the reference's expected value (computed when the case is built).
+    weight : float
+        The case's share of the function's points, relative to its other cases.
+    visible : bool
+        Students see the case (``kinlib/visible_cases.json``) before the
+        deadline; course-rig cases never are.
+    probe : dict or None
+        For a function that returns callables: ``{"names": [name of each
+        returned callable], "points": [arrays to evaluate them at]}``; the
+        child evaluates them and sends their values (``Reply.probe``).
+        None: the return value itself is sent.
+    check_fresh : bool
+        Ask the child whether the result shares memory with the arguments
+        (``Reply.shares_input``): for functions that must return a new object.
+    note : str
+        What the case is about, shown above its feedback.
+    callbacks : dict of str to callable
+        The grader-side callables among ``args``, by the id ``payload`` gave
+        them (filled in by ``payload``).
+    points : float
+        What the case is worth; filled in by ``cases.cases_for`` from the
+        function's points and the weights.
+    """
     id: str
     function: str
     args: tuple
-    check: object                     # check(reply, case) -> (bool, str)
-    weight: float = 1.0               # share of the function's points
+    check: Check
+    weight: float = 1.0
     visible: bool = True
-    probe: dict | None = None         # {"names": [...], "points": [...]} for returned callables
+    probe: dict | None = None
     check_fresh: bool = False
-    note: str = ""                    # what the case is about, shown in feedback
-    callbacks: dict = field(default_factory=dict)
-    points: float = 0.0               # filled in by cases.all_cases
+    note: str = ""
+    callbacks: dict[str, Callable[..., object]] = field(default_factory=dict)
+    points: float = 0.0
 
     def payload(self) -> dict:
         """The JSON the child receives: arguments with callables as ids."""
@@ -65,6 +128,7 @@ class Case:
 
 
 def decode_reply(message: dict | None, error: str | None) -> Reply:
+    """The child's result ``message`` (``CaseRun.message``) as a Reply; ``error`` when there is none."""
     if message is None:
         return Reply(error=error or "no answer")
     reply = Reply(inputs_changed=bool(message.get("inputs_changed")),
