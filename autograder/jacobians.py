@@ -46,7 +46,7 @@ import numpy as np
 
 from kinlib import topological_order
 
-from . import reference as R
+from . import reference
 
 DEGREE = np.pi / 180
 K_X = np.array([[0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 0]], dtype=float)
@@ -55,8 +55,9 @@ K_Z = np.array([[0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]], dtype=
 
 def _axis_rotations(xzx):
     t1, t2, t3 = xzx
-    return (R.euler_angles_to_transform([t1, 0, 0]), R.euler_angles_to_transform([0, t2, 0]),
-            R.euler_angles_to_transform([t3, 0, 0]))
+    return (reference.euler_angles_to_transform([t1, 0, 0]),
+            reference.euler_angles_to_transform([0, t2, 0]),
+            reference.euler_angles_to_transform([t3, 0, 0]))
 
 
 def rotation_derivatives(xzx) -> np.ndarray:
@@ -77,7 +78,7 @@ def analytic_jacobian(skeleton, b) -> np.ndarray:
     """(3k, 3m) exact Jacobian of ``transformed_tips(skeleton, b)``."""
     b = np.asarray(b, dtype=int).reshape(-1)
     m = len(skeleton)
-    T = R.forward_kinematics(skeleton)
+    T = reference.forward_kinematics(skeleton)
     J = np.zeros((3 * b.size, 3 * m))
     for row, effector in enumerate(b):
         bone = skeleton[effector]
@@ -101,7 +102,7 @@ def forward_mode_jacobian(skeleton, b) -> np.ndarray:
     for i in topological_order(skeleton):
         bone = skeleton[i]
         inverse = np.linalg.inv(bone.rest_T)
-        M = bone.rest_T @ R.euler_angles_to_transform(bone.xzx) @ inverse
+        M = bone.rest_T @ reference.euler_angles_to_transform(bone.xzx) @ inverse
         dM = bone.rest_T @ rotation_derivatives(bone.xzx) @ inverse   # (3, 4, 4)
         if bone.parent_index == -1:
             T[i], dT[i] = M, 0.0

@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import reference as R
+from . import reference
 from .jacobians import analytic_jacobian
 
 
@@ -91,10 +91,10 @@ class IKProblem:
         self.upper = np.concatenate([bone.xzx_max for bone in self.skeleton])
 
     def residual(self, A) -> np.ndarray:
-        return R.transformed_tips(R.copy_skeleton_at(self.skeleton, A), self.b) - self.targets
+        return reference.transformed_tips(reference.copy_skeleton_at(self.skeleton, A), self.b) - self.targets
 
     def jacobian(self, A) -> np.ndarray:
-        return analytic_jacobian(R.copy_skeleton_at(self.skeleton, A), self.b)
+        return analytic_jacobian(reference.copy_skeleton_at(self.skeleton, A), self.b)
 
     def energy(self, A) -> float:
         r = self.residual(A)
@@ -132,7 +132,7 @@ def gradient_descent(problem: IKProblem, iterations: int, z0) -> Run:
     run = Run("projected gradient descent", z)
     _record(run, start, z, problem)
     for _ in range(iterations):
-        z = R.projected_gradient_descent(problem.energy, problem.gradient, problem.project, 1, z)
+        z = reference.projected_gradient_descent(problem.energy, problem.gradient, problem.project, 1, z)
         _record(run, start, z, problem)
     run.angles = z
     return run
@@ -158,9 +158,9 @@ def _step(J, r, free, damping=0.0):
     """
     dz = np.zeros(J.shape[1])
     if damping > 0:
-        dz[free] = R.levenberg_marquardt_step(J[:, free], r, damping)
+        dz[free] = reference.levenberg_marquardt_step(J[:, free], r, damping)
     else:
-        dz[free] = R.gauss_newton_step(J[:, free], r)
+        dz[free] = reference.gauss_newton_step(J[:, free], r)
     return dz
 
 
@@ -181,7 +181,7 @@ def gauss_newton(problem: IKProblem, iterations: int, z0, *, tolerance: float = 
         if r @ r < 1e-30 or projected_gradient_norm(problem, z, gradient) < tolerance:
             break
         dz = _step(J, r, free_angles(problem, z, gradient))
-        sigma = R.line_search(problem.energy, problem.project, z, dz, 1.0)
+        sigma = reference.line_search(problem.energy, problem.project, z, dz, 1.0)
         if sigma == 0:
             break
         z = problem.project(z + sigma * dz)
@@ -283,7 +283,7 @@ def _levenberg_marquardt_from(problem, iterations, z0, begin, tolerance):
         # (JᵀJ + λI) dz = -Jᵀr on the free angles, solved as the least-squares
         # problem it is the normal equation of: well posed even when λ is tiny.
         dz = bounded_step(problem, z, J, r, free_angles(problem, z, gradient), damping)
-        sigma = R.line_search(problem.energy, problem.project, z, dz, 1.0)
+        sigma = reference.line_search(problem.energy, problem.project, z, dz, 1.0)
         if sigma == 1.0:
             damping /= 3
         elif sigma > 0:

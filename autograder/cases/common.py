@@ -39,7 +39,7 @@ class Reply:
         The arguments differ after the call from before it.
     shares_input : bool
         Writing into the result changed the arguments: the result shares
-        memory with them (asked only when ``Case.check_fresh``).
+        memory with them (asked only when ``Case.ask_shares_input``).
     probe : dict
         For a case whose function returns callables (``Case.probe``):
         ``{callable name: [its value at each probe point]}``, and
@@ -85,7 +85,7 @@ class Case:
         returned callable], "points": [arrays to evaluate them at]}``; the
         child evaluates them and sends their values (``Reply.probe``).
         None: the return value itself is sent.
-    check_fresh : bool
+    ask_shares_input : bool
         Ask the child whether the result shares memory with the arguments
         (``Reply.shares_input``): for functions that must return a new object.
     note : str
@@ -104,7 +104,7 @@ class Case:
     weight: float = 1.0
     visible: bool = True
     probe: dict | None = None
-    check_fresh: bool = False
+    ask_shares_input: bool = False
     note: str = ""
     callbacks: dict[str, Callable[..., object]] = field(default_factory=dict)
     points: float = 0.0
@@ -120,7 +120,7 @@ class Case:
             return key
 
         message = {"id": self.id, "args": encode(list(self.args), register),
-                   "check_fresh": self.check_fresh}
+                   "ask_shares_input": self.ask_shares_input}
         if self.probe is not None:
             message["probe"] = {"names": self.probe["names"],
                                 "points": encode(list(self.probe["points"]))}

@@ -51,7 +51,7 @@ def skeleton_equals(expected):
 
 def _case(name, skeleton, A, note, visible=True):
     return Case(id=f"copy_skeleton_at/{name}", function="copy_skeleton_at", args=(skeleton, A),
-                check=skeleton_equals(R.copy_skeleton_at(skeleton, A)), check_fresh=True,
+                check=skeleton_equals(R.copy_skeleton_at(skeleton, A)), ask_shares_input=True,
                 note=note, visible=visible)
 
 

@@ -56,7 +56,7 @@ def _case(name, f, grad_f, proj_z, max_iters, z0, note, visible=True):
     expected = R.projected_gradient_descent(f, grad_f, proj_z, max_iters, z0)
     return Case(id=f"projected_gradient_descent/{name}", function="projected_gradient_descent",
                 args=(f, grad_f, proj_z, int(max_iters), z0), note=note, visible=visible,
-                check=path_check(f, proj_z, z0, expected), check_fresh=True)
+                check=path_check(f, proj_z, z0, expected), ask_shares_input=True)
 
 
 def _ik(rng, rig, offset=0.0):

@@ -169,6 +169,12 @@ def install_proxies(namespace, link, names):
 
 
 def run_case(function, case, link):
+    """Call ``function`` on one case's payload (``Case.payload``); the result message's fields.
+
+    ``inputs_changed``, and ``result`` or (for a case with a probe) ``probe`` and
+    ``inputs_changed_by_callables``; ``shares_input`` when the case asks
+    (``ask_shares_input``). The grader decodes them into a ``Reply``.
+    """
     args = decode(case["args"], link.callable_for)
     before = _snapshot(args)
     result = function(*args)
@@ -187,7 +193,7 @@ def run_case(function, case, link):
         reply["inputs_changed_by_callables"] = _snapshot(args) != before
     else:
         reply["result"] = encode(result)
-        if case.get("check_fresh"):
+        if case.get("ask_shares_input"):
             reply["shares_input"] = _shares_memory_with(result, args, before)
     return reply
 
