@@ -16,7 +16,7 @@ import numpy as np
 
 from kinlib import topological_order
 
-from .solvers import IKProblem, checked_targets, random_starts
+from .solvers import REACHED, IKProblem, checked_targets, random_starts
 
 NO_LIMIT = 1e9   # |limits| beyond this are treated as no limit
 # IPOPT's box for an angle without limits. Rotations repeat every 360°, so a
@@ -24,7 +24,6 @@ NO_LIMIT = 1e9   # |limits| beyond this are treated as no limit
 # depend on (a tip bone's own twist) would otherwise let IPOPT's iterates
 # run off to 1e20 ("Diverging_Iterates") on a flat direction.
 UNLIMITED_WINDOW = 540.0
-REACHED = 1e-20   # an energy this small is zero up to rounding (tips within 1e-10)
 
 
 def _rotation_x(degrees):

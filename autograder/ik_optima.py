@@ -22,6 +22,7 @@ from kinlib.random_skeleton import random_pose
 
 from . import reference as R
 from .exact_ik import solve_exact_ik
+from .solvers import REACHED
 
 SCENES = [("desk-lamp", "reachable"), ("desk-lamp", "unreachable"),
           ("hand", "reachable"), ("hand", "unreachable")]
@@ -39,7 +40,7 @@ def scene(rig_name: str, kind: str, seed: int = 7) -> dict:
     exact = solve_exact_ik(rig.skeleton, b, targets, starts=8, seed=seed)
     return {"name": f"{rig_name}-{kind}", "rig": rig_name, "effectors": b.tolist(),
             "targets": np.round(targets, 12).tolist(), "start": [0.0] * (3 * len(rig.skeleton)),
-            "optimum_energy": float(f"{exact.energy:.6e}") if exact.energy > 1e-20 else 0.0,
+            "optimum_energy": float(f"{exact.energy:.6e}") if exact.energy > REACHED else 0.0,
             "optimum_angles": np.round(exact.angles, 6).tolist(),
             "ipopt_status": exact.status, "kkt": float(f"{exact.kkt:.1e}")}
 

@@ -44,6 +44,14 @@ from .jacobians import analytic_jacobian
 # overflow to inf (E = inf, NaN steps); every rig is metres, not 1e100.
 MAX_TARGET = 1e100
 
+# The two energy levels the IK tools share (E = sum of squared tip-to-target distances):
+REACHED = 1e-20
+"""An energy this small is zero up to rounding: the targets are reached (tips within
+1e-10). Multi-start solves stop once the best energy is below it."""
+CONVERGED = 1e-10
+"""The level the solver comparisons count iterations to (``iterations_to``): below it
+a run counts as having reached the target."""
+
 
 def checked_targets(targets, b, where: str = "targets") -> np.ndarray:
     """``targets`` as a (3k,) float array for the k effector bones ``b``.
@@ -238,7 +246,7 @@ def levenberg_marquardt(problem: IKProblem, iterations: int, z0, *, starts: int 
     starts : int
         ``starts > 1`` also runs from ``starts - 1`` random points within the
         limits (``random_starts``, the same points IPOPT gets with the same
-        seed) and keeps the best; it stops early once E < 1e-20. Needed where
+        seed) and keeps the best; it stops early once E < REACHED. Needed where
         the rest pose lies in the basin of a local minimum (the course's
         IKEA lamp).
     tolerance : float
@@ -263,7 +271,7 @@ def levenberg_marquardt(problem: IKProblem, iterations: int, z0, *, starts: int 
             best.seconds += run.seconds
             if improved:
                 best.angles = run.angles
-        if best.energy < 1e-20:
+        if best.energy < REACHED:
             break
     return best
 
@@ -327,7 +335,7 @@ def ipopt(problem: IKProblem, z0, starts: int = 1, seed: int = 0) -> Run:
     return run
 
 
-def iterations_to(run: Run, level: float = 1e-10):
+def iterations_to(run: Run, level: float = CONVERGED):
     """The first iteration after which E < level (None if never); IPOPT counts its own iterations."""
     energies = run.ipopt_energies or run.energies
     return next((k for k, e in enumerate(energies) if e < level), None)
@@ -353,12 +361,12 @@ def compare_solvers(rig, targets, iterations: int = 100, z0=None, plot: bool = T
         IPOPT and Levenberg-Marquardt take the best of ``starts`` starts
         (z0 first, then ``random_starts``): from rest both can stop at a
         constrained local minimum, and IPOPT is here to give the optimum.
-        Levenberg-Marquardt stops early once E < 1e-20.
+        Levenberg-Marquardt stops early once E < REACHED.
 
     Returns
     -------
     list of Run: PGD, Gauss-Newton, Levenberg-Marquardt, IPOPT. Also prints
-    a table: final energy, iterations to E < 1e-10 and wall time. Gauss-Newton
+    a table: final energy, iterations to E < CONVERGED and wall time. Gauss-Newton
     and Levenberg-Marquardt run compiled (``autograder.native``: the same
     iterates as ``gauss_newton`` and ``levenberg_marquardt``, without Python
     in the loop), or these very functions where no C compiler is found.
@@ -377,7 +385,7 @@ def compare_solvers(rig, targets, iterations: int = 100, z0=None, plot: bool = T
             compiled.solve(problem.targets, z0, method="GN", iterations=iterations),
             compiled.solve(problem.targets, z0, method="LM", iterations=iterations, starts=starts),
             ipopt(problem, z0, starts=starts)]
-    print(f"{'solver':44s} {'energy':>12s} {'iterations to E<1e-10':>22s} {'seconds':>8s}")
+    print(f"{'solver':44s} {'energy':>12s} {f'iterations to E<{CONVERGED:g}':>22s} {'seconds':>8s}")
     for run in runs:
         reached = iterations_to(run)
         print(f"{run.solver:44s} {run.energy:12.4g} {str(reached) if reached is not None else '-':>22s}"

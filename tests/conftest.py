@@ -8,8 +8,10 @@ from pathlib import Path
 
 import pytest
 
+from autograder.course_data import course_data_path
+
 REPO = Path(__file__).resolve().parents[1]
-COURSE_DATA = Path(os.environ.get("KINLIB_COURSE_DATA", REPO.parent / "shared" / "course-data"))
+COURSE_DATA = course_data_path()
 IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 
 

@@ -42,7 +42,9 @@ VARIANTS = 2000
 def sources() -> list[Path]:
     """The rig .json files to mutate: data/ and, when present, the course's."""
     found = [REPO / "data" / f"{name}.json" for name in ("robot-arm", "desk-lamp", "hand", "tentacle")]
-    course = Path(os.environ.get("KINLIB_COURSE_DATA", REPO.parent / "shared" / "course-data"))
+    from autograder.course_data import course_data_path
+
+    course = course_data_path()
     found += sorted(course.glob("*.json")) if course.is_dir() else []
     return found
 

@@ -7,18 +7,16 @@ at grading time; they are never typed in.
 """
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from typing import Callable
-from pathlib import Path
 
 import numpy as np
 
 import kinlib
+from autograder.course_data import course_data_path
 from autograder.sandbox.protocol import Unencodable, decode, encode
 
-REPO = Path(__file__).resolve().parents[2]
-COURSE_DATA = Path(os.environ.get("KINLIB_COURSE_DATA", REPO.parent / "shared" / "course-data"))
+COURSE_DATA = course_data_path()   # read once, on import (tests set it to another folder)
 
 
 @dataclass

@@ -40,7 +40,7 @@ from kinlib.views import IKTargets, RigView
 
 from .. import native
 from ..compiled_ik import CompiledIKProblem
-from ..solvers import IKProblem, gauss_newton, gradient_descent, levenberg_marquardt
+from ..solvers import REACHED, IKProblem, gauss_newton, gradient_descent, levenberg_marquardt
 from .latest_only import LatestOnly
 from .style import beside
 
@@ -146,7 +146,7 @@ def ik_tab(rig, *, solver: str = DEFAULT_SOLVER, iterations: int = DEFAULT_ITERA
             start = time.perf_counter()
             run = solve_move(problem, solver_menu.value, steps.value, tab.angles)
             rounds = 1
-            while (background and not worker.pending and run.energy > 1e-20
+            while (background and not worker.pending and run.energy > REACHED
                    and time.perf_counter() - start < FOLLOW_UP_S):   # the mouse rests: catch up
                 more = solve_move(problem, solver_menu.value, steps.value, run.angles)
                 if not more.energy < run.energy:

@@ -26,16 +26,14 @@ import ipywidgets as widgets
 import numpy as np
 
 from ..compiled_ik import CompiledIKProblem
-from ..exact_ik import REACHED, solve_exact_ik
-from ..solvers import Run, gradient_descent, iterations_to, race_figure, random_starts
+from ..exact_ik import solve_exact_ik
+from ..solvers import CONVERGED, REACHED, Run, gradient_descent, iterations_to, race_figure, random_starts
 from .ik_tab import SOLVERS
 
 gauss_newton = SOLVERS["Gauss-Newton"]                 # compiled where it can be (ik_tab.SOLVERS)
 levenberg_marquardt = SOLVERS["Levenberg-Marquardt"]
 from .style import beside
 
-CONVERGED = 1e-10
-"""Energy below which a run counts as having reached the target."""
 BUDGET_S = 2.0
 """Default wall-time budget of each solver, seconds."""
 STARTS = 8
@@ -91,7 +89,7 @@ def run_solver(name: str, problem, iterations: int, z0, budget_s: float, seed: i
             part = levenberg_marquardt(problem, left, z_start)
             total = _append(total, part, best_so_far=True)
             left -= len(part.energies) - 1
-            if total.energy < 1e-20 or left <= 0:
+            if total.energy < REACHED or left <= 0:
                 break
             if time.perf_counter() > deadline:
                 stopped_by = "time budget"

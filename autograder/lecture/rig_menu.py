@@ -17,9 +17,8 @@ import numpy as np
 
 import kinlib
 
-REPO = Path(__file__).resolve().parents[2]
-DEFAULT_COURSE_DATA = REPO.parent / "shared" / "course-data"
-ENVIRONMENT_VARIABLE = "KINLIB_COURSE_DATA"
+from ..course_data import DEFAULT_COURSE_DATA, ENVIRONMENT_VARIABLE
+
 CACHE_VARIABLE = "KINLIB_CACHE"
 
 

@@ -39,7 +39,7 @@ nothing breaks: it is only slower. Students never need it.
 
 Multi-start (``starts > 1``): the rest pose first, then ``solvers.random_starts``
 with ``seed``; each start runs to its end and the next one starts only if the
-best energy so far is not below ``enough`` (1e-20; a reachable target). On
+best energy so far is not below ``enough`` (``solvers.REACHED``: a reachable target). On
 reachable targets this costs nothing when the rest pose reaches them and one
 or two more starts when it stops at a limit-pinned KKT point
 (tests/benchmarks/bench_peers.py measures the success rate and the cost).
@@ -144,7 +144,7 @@ class NativeIK:
 
     def solve(self, targets, z0=None, *, method: str = "LM", iterations: int = 100, starts: int = 1,
               seed: int = 0, tolerance: float = 1e-13, converged: float = 1e-30,
-              enough: float = 1e-20, stall_window: int = 0, stall_ratio: float = 0.5,
+              enough: float = solvers.REACHED, stall_window: int = 0, stall_ratio: float = 0.5,
               record_iterates: bool = False) -> NativeRun:
         """One IK solve, all iterations and starts in one compiled call.
 
@@ -164,7 +164,7 @@ class NativeIK:
         converged : float
             A start ends when E < converged (the Python solvers: 1e-30).
         enough : float
-            No further start once the best E < enough (levenberg_marquardt: 1e-20).
+            No further start once the best E < enough (default ``solvers.REACHED``).
         stall_window, stall_ratio : int, float
             Give a start up for the next one (never the last) when E >= enough and
             E > stall_ratio * (E stall_window iterations before): it is settling on a

@@ -30,7 +30,6 @@ start's are CPU times of this thread (``time.thread_time``: the kernel side,
 without the widgets).
 """
 import argparse
-import os
 import re
 import sys
 import time
@@ -46,13 +45,14 @@ import kinlib  # noqa: E402
 from autograder import native  # noqa: E402
 from autograder import reference as R  # noqa: E402
 from autograder.compiled_ik import CompiledIKProblem  # noqa: E402
+from autograder.course_data import course_data_path  # noqa: E402
 from autograder.solvers import (IKProblem, gauss_newton, gradient_descent, ipopt,  # noqa: E402
                                 levenberg_marquardt)
 from bench_rows import row, run_module  # noqa: E402
 from kinlib import children  # noqa: E402
 from kinlib.random_skeleton import random_pose  # noqa: E402
 
-COURSE_DATA = Path(os.environ.get("KINLIB_COURSE_DATA", REPO.parent / "shared" / "course-data"))
+COURSE_DATA = course_data_path()
 COURSE_RIGS = ("robot-arm", "ikea-lamp", "chimpanzee-hand")
 LAMPS = ("desk-lamp", "ikea-lamp")
 SOLVED = 1e-10             # "reached": E below this
