@@ -117,6 +117,11 @@ class Part:
         return _totals(self.cases, self.names)
 
 
+def _of_part(part: str, attribute: str, doc: str) -> property:
+    """A read-only property of Report: ``report.<part>.<attribute>``."""
+    return property(lambda report: getattr(getattr(report, part), attribute), doc=doc)
+
+
 @dataclass
 class Report:
     """Everything grading one submission found; ``gradescope()`` is its results.json.
@@ -155,50 +160,24 @@ class Report:
         """The part whose score ``function``'s cases count towards."""
         return self.bonus if function in BONUS_FUNCTION_NAMES else self.assignment
 
-    @property
-    def cases(self) -> list[CaseResult]:
-        """The ten functions' case results."""
-        return self.assignment.cases
-
-    @property
-    def problems(self) -> dict[str, str]:
-        """``{function of the ten: why none of its cases ran}``."""
-        return self.assignment.problems
-
-    @property
-    def bonus_cases(self) -> list[CaseResult]:
-        """The bonus functions' case results."""
-        return self.bonus.cases
-
-    @property
-    def bonus_problems(self) -> dict[str, str]:
-        """``{bonus function: why none of its cases ran}``."""
-        return self.bonus.problems
+    # The names front ends and tests use, each read from its part:
+    cases = _of_part("assignment", "cases", "list of CaseResult: the ten functions' case results.")
+    problems = _of_part("assignment", "problems",
+                        "dict: ``{function of the ten: why none of its cases ran}``.")
+    score = _of_part("assignment", "score", "float: points earned on the ten functions.")
+    max_score = _of_part("assignment", "max_score", "float: points the ten functions' graded cases "
+                                                    "are worth (100 when all are graded).")
+    bonus_cases = _of_part("bonus", "cases", "list of CaseResult: the bonus functions' case results.")
+    bonus_problems = _of_part("bonus", "problems",
+                              "dict: ``{bonus function: why none of its cases ran}``.")
+    bonus_score = _of_part("bonus", "score", "float: bonus points earned.")
+    bonus_max_score = _of_part("bonus", "max_score",
+                               "float: bonus points the graded bonus cases are worth.")
 
     @property
     def not_graded(self) -> list[str]:
         """Ids of the cases the machine was too busy to grade: regrade the submission."""
         return [c.id for c in (*self.cases, *self.bonus_cases) if not c.graded]
-
-    @property
-    def score(self) -> float:
-        """Points earned on the ten functions."""
-        return self.assignment.score
-
-    @property
-    def max_score(self) -> float:
-        """Points the ten functions' graded cases are worth (100 when all are graded)."""
-        return self.assignment.max_score
-
-    @property
-    def bonus_score(self) -> float:
-        """Bonus points earned."""
-        return self.bonus.score
-
-    @property
-    def bonus_max_score(self) -> float:
-        """Bonus points the graded bonus cases are worth."""
-        return self.bonus.max_score
 
     def bonus_by_function(self) -> dict[str, tuple[float, float]]:
         """``{bonus function: (score, max_score)}`` for the bonus functions graded."""
