@@ -23,7 +23,7 @@ from kinlib.assignment import ALL_FUNCTION_NAMES, BONUS_FUNCTION_NAMES, FUNCTION
 from . import reference
 from .cases import DEFAULT_SEED, Case, cases_for, decode_reply
 from .budgets import FACTOR, FLOOR, Budget, budgets_for
-from .runner import BUSY, CaseRun, FunctionRun, Limits, run_function, sandbox_description
+from .runner import BUSY, FunctionRun, Limits, run_function, sandbox_description
 from .submission import Source, SubmissionError, read_submission
 
 

@@ -786,7 +786,6 @@ def _kill_marked(marker: str, rounds: int = 5):
             return
 
 
-@contextlib.contextmanager
 def _time_limit(deadline: float):
     """Raise CaseTimeout when ``deadline`` passes, even inside the grader's own work.
 
@@ -796,51 +795,40 @@ def _time_limit(deadline: float):
     It needs SIGALRM, so it works in the main thread only, and only when no
     one else uses the timer; elsewhere the grader's own work is not timed.
     """
-    usable = (threading.current_thread() is threading.main_thread()
-              and signal.getsignal(signal.SIGALRM) == signal.SIG_DFL
-              and signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0))
-    if not usable:
-        yield
-        return
-
-    def expire(signum, frame):
-        raise CaseTimeout()
-
-    previous = signal.signal(signal.SIGALRM, expire)
-    try:
-        signal.setitimer(signal.ITIMER_REAL, max(deadline - time.monotonic(), 0.001))
-        yield
-    finally:
-        try:
-            signal.setitimer(signal.ITIMER_REAL, 0)
-        finally:
-            signal.signal(signal.SIGALRM, previous)
+    return _interval_timer(signal.ITIMER_REAL, signal.SIGALRM, deadline - time.monotonic(),
+                           CaseTimeout)
 
 
-@contextlib.contextmanager
 def _cpu_limit(seconds: float):
     """Raise CpuExhausted when the grader itself has computed ``seconds`` of CPU
     (ITIMER_PROF), e.g. a reference the child called on a huge input. As
     _time_limit: main thread only, and only when no one else uses the timer."""
+    return _interval_timer(signal.ITIMER_PROF, signal.SIGPROF, seconds, CpuExhausted)
+
+
+@contextlib.contextmanager
+def _interval_timer(timer: int, signum: int, seconds: float, stop: type[Exception]):
+    """Raise ``stop()`` when ``timer`` (an ITIMER_*, delivering ``signum``) has run
+    ``seconds`` (at least 1 ms); nothing where it cannot be used (see _time_limit)."""
     usable = (threading.current_thread() is threading.main_thread()
-              and signal.getsignal(signal.SIGPROF) == signal.SIG_DFL
-              and signal.getitimer(signal.ITIMER_PROF) == (0.0, 0.0))
+              and signal.getsignal(signum) == signal.SIG_DFL
+              and signal.getitimer(timer) == (0.0, 0.0))
     if not usable:
         yield
         return
 
     def expire(signum, frame):
-        raise CpuExhausted()
+        raise stop()
 
-    previous = signal.signal(signal.SIGPROF, expire)
+    previous = signal.signal(signum, expire)
     try:
-        signal.setitimer(signal.ITIMER_PROF, max(seconds, 0.001))
+        signal.setitimer(timer, max(seconds, 0.001))
         yield
     finally:
         try:
-            signal.setitimer(signal.ITIMER_PROF, 0)
+            signal.setitimer(timer, 0)
         finally:
-            signal.signal(signal.SIGPROF, previous)
+            signal.signal(signum, previous)
 
 
 def _cut(text, limit: int) -> str:
