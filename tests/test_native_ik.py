@@ -33,8 +33,8 @@ SAME = 1e-10            # largest difference of any angle at any iteration, rela
 # up to 3e-10 degrees there on angles near 80 degrees (4e-12 relative); ours by as much.
 
 
-class RecordingProblem(solvers.IKProblem):
-    """An IKProblem that remembers the angles of every Jacobian: the solvers' iterates."""
+class RecordsIterates:
+    """For an IK problem class: remember the angles of every Jacobian, the solvers' iterates."""
 
     def __post_init__(self):
         super().__post_init__()
@@ -43,6 +43,10 @@ class RecordingProblem(solvers.IKProblem):
     def jacobian(self, A):
         self.iterates.append(np.array(A, dtype=float))
         return super().jacobian(A)
+
+
+class RecordingProblem(RecordsIterates, solvers.IKProblem):
+    """An IKProblem that remembers the angles of every Jacobian: the solvers' iterates."""
 
 
 def python_iterates(method, skeleton, b, targets, iterations, z0):
@@ -119,16 +123,8 @@ def test_compiled_solve_takes_the_python_solvers_iterates_on_the_course_rigs(com
     assert compared >= 1, f"course {name}: no run reached E < 1e-10 in Python"
 
 
-class RecordingCompiledProblem(CompiledIKProblem):
+class RecordingCompiledProblem(RecordsIterates, CompiledIKProblem):
     """CompiledIKProblem (CasADi's FK) that remembers its iterates like RecordingProblem."""
-
-    def __post_init__(self):
-        super().__post_init__()
-        self.iterates = []
-
-    def jacobian(self, A):
-        self.iterates.append(np.array(A, dtype=float))
-        return super().jacobian(A)
 
 
 def well_conditioned(method, skeleton, b, targets, path, iterations=60):
