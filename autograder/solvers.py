@@ -36,13 +36,21 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import reference as R
+from . import reference
 from .jacobians import analytic_jacobian
 
 
 # Largest |target coordinate| accepted: squared distances of ones near 1e160
 # overflow to inf (E = inf, NaN steps); every rig is metres, not 1e100.
 MAX_TARGET = 1e100
+
+# The two energy levels the IK tools share (E = sum of squared tip-to-target distances):
+REACHED = 1e-20
+"""An energy this small is zero up to rounding: the targets are reached (tips within
+1e-10). Multi-start solves stop once the best energy is below it."""
+CONVERGED = 1e-10
+"""The level the solver comparisons count iterations to (``iterations_to``): below it
+a run counts as having reached the target."""
 
 
 def checked_targets(targets, b, where: str = "targets") -> np.ndarray:
@@ -91,10 +99,10 @@ class IKProblem:
         self.upper = np.concatenate([bone.xzx_max for bone in self.skeleton])
 
     def residual(self, A) -> np.ndarray:
-        return R.transformed_tips(R.copy_skeleton_at(self.skeleton, A), self.b) - self.targets
+        return reference.transformed_tips(reference.copy_skeleton_at(self.skeleton, A), self.b) - self.targets
 
     def jacobian(self, A) -> np.ndarray:
-        return analytic_jacobian(R.copy_skeleton_at(self.skeleton, A), self.b)
+        return analytic_jacobian(reference.copy_skeleton_at(self.skeleton, A), self.b)
 
     def energy(self, A) -> float:
         r = self.residual(A)
@@ -132,7 +140,7 @@ def gradient_descent(problem: IKProblem, iterations: int, z0) -> Run:
     run = Run("projected gradient descent", z)
     _record(run, start, z, problem)
     for _ in range(iterations):
-        z = R.projected_gradient_descent(problem.energy, problem.gradient, problem.project, 1, z)
+        z = reference.projected_gradient_descent(problem.energy, problem.gradient, problem.project, 1, z)
         _record(run, start, z, problem)
     run.angles = z
     return run
@@ -158,9 +166,9 @@ def _step(J, r, free, damping=0.0):
     """
     dz = np.zeros(J.shape[1])
     if damping > 0:
-        dz[free] = R.levenberg_marquardt_step(J[:, free], r, damping)
+        dz[free] = reference.levenberg_marquardt_step(J[:, free], r, damping)
     else:
-        dz[free] = R.gauss_newton_step(J[:, free], r)
+        dz[free] = reference.gauss_newton_step(J[:, free], r)
     return dz
 
 
@@ -181,7 +189,7 @@ def gauss_newton(problem: IKProblem, iterations: int, z0, *, tolerance: float = 
         if r @ r < 1e-30 or projected_gradient_norm(problem, z, gradient) < tolerance:
             break
         dz = _step(J, r, free_angles(problem, z, gradient))
-        sigma = R.line_search(problem.energy, problem.project, z, dz, 1.0)
+        sigma = reference.line_search(problem.energy, problem.project, z, dz, 1.0)
         if sigma == 0:
             break
         z = problem.project(z + sigma * dz)
@@ -238,7 +246,7 @@ def levenberg_marquardt(problem: IKProblem, iterations: int, z0, *, starts: int 
     starts : int
         ``starts > 1`` also runs from ``starts - 1`` random points within the
         limits (``random_starts``, the same points IPOPT gets with the same
-        seed) and keeps the best; it stops early once E < 1e-20. Needed where
+        seed) and keeps the best; it stops early once E < REACHED. Needed where
         the rest pose lies in the basin of a local minimum (the course's
         IKEA lamp).
     tolerance : float
@@ -263,7 +271,7 @@ def levenberg_marquardt(problem: IKProblem, iterations: int, z0, *, starts: int 
             best.seconds += run.seconds
             if improved:
                 best.angles = run.angles
-        if best.energy < 1e-20:
+        if best.energy < REACHED:
             break
     return best
 
@@ -283,7 +291,7 @@ def _levenberg_marquardt_from(problem, iterations, z0, begin, tolerance):
         # (JᵀJ + λI) dz = -Jᵀr on the free angles, solved as the least-squares
         # problem it is the normal equation of: well posed even when λ is tiny.
         dz = bounded_step(problem, z, J, r, free_angles(problem, z, gradient), damping)
-        sigma = R.line_search(problem.energy, problem.project, z, dz, 1.0)
+        sigma = reference.line_search(problem.energy, problem.project, z, dz, 1.0)
         if sigma == 1.0:
             damping /= 3
         elif sigma > 0:
@@ -327,7 +335,7 @@ def ipopt(problem: IKProblem, z0, starts: int = 1, seed: int = 0) -> Run:
     return run
 
 
-def iterations_to(run: Run, level: float = 1e-10):
+def iterations_to(run: Run, level: float = CONVERGED):
     """The first iteration after which E < level (None if never); IPOPT counts its own iterations."""
     energies = run.ipopt_energies or run.energies
     return next((k for k, e in enumerate(energies) if e < level), None)
@@ -353,12 +361,12 @@ def compare_solvers(rig, targets, iterations: int = 100, z0=None, plot: bool = T
         IPOPT and Levenberg-Marquardt take the best of ``starts`` starts
         (z0 first, then ``random_starts``): from rest both can stop at a
         constrained local minimum, and IPOPT is here to give the optimum.
-        Levenberg-Marquardt stops early once E < 1e-20.
+        Levenberg-Marquardt stops early once E < REACHED.
 
     Returns
     -------
     list of Run: PGD, Gauss-Newton, Levenberg-Marquardt, IPOPT. Also prints
-    a table: final energy, iterations to E < 1e-10 and wall time. Gauss-Newton
+    a table: final energy, iterations to E < CONVERGED and wall time. Gauss-Newton
     and Levenberg-Marquardt run compiled (``autograder.native``: the same
     iterates as ``gauss_newton`` and ``levenberg_marquardt``, without Python
     in the loop), or these very functions where no C compiler is found.
@@ -377,7 +385,7 @@ def compare_solvers(rig, targets, iterations: int = 100, z0=None, plot: bool = T
             compiled.solve(problem.targets, z0, method="GN", iterations=iterations),
             compiled.solve(problem.targets, z0, method="LM", iterations=iterations, starts=starts),
             ipopt(problem, z0, starts=starts)]
-    print(f"{'solver':44s} {'energy':>12s} {'iterations to E<1e-10':>22s} {'seconds':>8s}")
+    print(f"{'solver':44s} {'energy':>12s} {f'iterations to E<{CONVERGED:g}':>22s} {'seconds':>8s}")
     for run in runs:
         reached = iterations_to(run)
         print(f"{run.solver:44s} {run.energy:12.4g} {str(reached) if reached is not None else '-':>22s}"
