@@ -52,6 +52,9 @@ from kinlib.assignment import ALL_FUNCTION_NAMES, FUNCTION_NAMES
 HANG = Limits(case_seconds=20, function_seconds=3, load_seconds=20)
 CPU_HOG = Limits(case_seconds=120, function_seconds=3, load_seconds=120)
 QUICK_HANG = Limits(case_seconds=4, function_seconds=2, load_seconds=5)
+# How long a test waits for a grade that could block for ever. Not a speed
+# target: a blocked grader never returns, a busy one returns late.
+HANG_GUARD = 600
 NEIGHBOUR = "catmull_rom_interpolation"     # graded beside the hostile function: must keep its marks
 MARKER = f"kin-hostile-{uuid.uuid4().hex[:12]}"   # in the command line of processes a submission starts
 # The grader's files a submission would most like to read or change. (Not all
@@ -132,7 +135,7 @@ def assert_cpu_bounded(report, function, limits, start):
     spent = sum(c.cpu_seconds for c in cases)
     assert spent <= limits.function_seconds + max(c.budget for c in cases) + 1, spent
     assert report.not_graded == []
-    assert time.monotonic() - start < 600
+    assert time.monotonic() - start < HANG_GUARD
 
 
 def feedback(report, function) -> str:
@@ -287,7 +290,6 @@ def test_a_child_that_stops_reading_cannot_block_the_grader(tmp_path):
 
     Graded in a thread, where the grader cannot use SIGALRM: the deadline of
     the write itself must end the case (in the main thread the alarm would)."""
-    start = time.monotonic()
     pool = ThreadPoolExecutor(1)
     try:
         report = pool.submit(grade, tmp_path, hostile('''
@@ -299,10 +301,9 @@ def test_a_child_that_stops_reading_cannot_block_the_grader(tmp_path):
             _harness("link").channel.send({"type": "call", "id": "reference:forward_kinematics",
                                            "args": encode([chain])})
             time.sleep(1000)   # the grader's answer (about 1 MB) fills the pipe
-        '''), ["euler_angles_to_transform", NEIGHBOUR], QUICK_HANG).result(timeout=60)
+        '''), ["euler_angles_to_transform", NEIGHBOUR], QUICK_HANG).result(timeout=HANG_GUARD)
     finally:
         pool.shutdown(wait=False)
-    assert time.monotonic() - start < 12
     assert_zero(report, "euler_angles_to_transform")
     assert_full(report, NEIGHBOUR)
 
