@@ -12,11 +12,23 @@ wrote and prints:
 * a histogram of the totals (also drawn to ``OUT/summary.png``).
 
 It also writes ``OUT/lms.csv`` (``student,score,max_score``: one row per
-graded submission, for a learning platform's grade import). With ``--due``
+graded submission, for a learning platform's grade import) and, with
+``--lms canvas`` or ``--lms moodle`` and a ``--roster``, the same scores in
+that platform's import format (``OUT/lms-canvas.csv``, ``OUT/lms-moodle.csv``;
+see ``--help`` for what the roster holds). With ``--due``
 and ``--late-penalty`` it adds when each was submitted (nbgrader's
 ``timestamp.txt`` in the submission's folder), the days late (started days)
 and the score after the penalty (a percentage of the score per day, at most
 all of it); a submission without a time is not penalised and says so.
+
+Similar answers (``OUT/similarity.csv`` and a section of the report) are
+hints for a human to read, never a verdict and never scored: each pair of
+submissions whose answer to some function is much alike after variable
+names, literals, comments and the released stub are taken out
+(autograder/similarity.py says how). The answers are read again from the
+submission each results.json names (``extra_data.source``); one whose source
+is gone is listed as not compared.
+
 Nothing here changes results.json or grades.csv.
 """
 from __future__ import annotations
@@ -33,7 +45,9 @@ from pathlib import Path
 
 from kinlib.assignment import FUNCTION_NAMES
 
+from . import similarity
 from .batch import write_atomically
+from .submission import SubmissionError, read_submission
 
 BINS = 10   # histogram bins of 10 points
 
@@ -147,6 +161,15 @@ def late(when: datetime | None, due: datetime, penalty_percent: float) -> tuple[
     return days, max(0.0, 1.0 - penalty_percent / 100 * days)
 
 
+def _final(results: dict, due: datetime | None, penalty_percent: float) -> tuple[datetime | None, int, float]:
+    """(when submitted, days late, the score after the late penalty)."""
+    if not due:
+        return None, 0, results["score"]
+    when = submitted_at(results["extra_data"].get("source", ""))
+    days, kept = late(when, due, penalty_percent)
+    return when, days, round(results["score"] * kept, 6)
+
+
 def lms_csv(graded: dict, due: datetime | None = None, penalty_percent: float = 0.0) -> str:
     text = io.StringIO()
     writer = csv.writer(text)
@@ -163,29 +186,182 @@ def lms_csv(graded: dict, due: datetime | None = None, penalty_percent: float = 
     return text.getvalue()
 
 
+# ---- Canvas and Moodle ---------------------------------------------------------
+
+ROSTER_COLUMNS = {   # what a roster must have for each platform (besides "student")
+    "canvas": ("name", "canvas_id", "sis_user_id", "sis_login_id", "section"),
+    "moodle": (),    # and one of MOODLE_IDENTIFIERS
+}
+REQUIRED_VALUES = {"canvas": ("name", "canvas_id"), "moodle": ()}
+MOODLE_IDENTIFIERS = {"email": "Email address", "idnumber": "ID number", "username": "Username"}
+CANVAS_HEADER = ["Student", "ID", "SIS User ID", "SIS Login ID", "Section"]
+
+
+class RosterError(ValueError):
+    """A roster that cannot be used: the message names the file, line and column."""
+
+
+def read_roster(path: Path, lms: str) -> tuple[list[str], dict[str, dict[str, str]]]:
+    """``(columns, {student: row})`` of a roster CSV for ``lms`` (see ``--help``)."""
+    try:
+        text = Path(path).read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError) as error:
+        raise RosterError(f"{path}: cannot read the roster ({type(error).__name__}: {error})") from None
+    reader = csv.DictReader(io.StringIO(text))
+    columns = [c.strip() for c in reader.fieldnames or []]
+    reader.fieldnames = columns
+    wanted = ("student",) + ROSTER_COLUMNS[lms]
+    missing = [c for c in wanted if c not in columns]
+    if lms == "moodle" and not any(c in columns for c in MOODLE_IDENTIFIERS):
+        missing.append(" or ".join(MOODLE_IDENTIFIERS))
+    if missing:
+        raise RosterError(f"{path}: line 1: no column {', '.join(repr(c) for c in missing)} "
+                          f"(a {lms} roster needs {', '.join(wanted)}"
+                          f"{', and one of ' + ', '.join(MOODLE_IDENTIFIERS) if lms == 'moodle' else ''}; "
+                          f"found {', '.join(columns) or 'no header'})")
+    identifier = next((c for c in MOODLE_IDENTIFIERS if c in columns), None) if lms == "moodle" else None
+    required = ("student",) + REQUIRED_VALUES[lms] + ((identifier,) if identifier else ())
+    rows, first_line = {}, {}
+    for row in reader:
+        line = reader.line_num
+        if None in row:
+            raise RosterError(f"{path}: line {line}: more fields than the header's {len(columns)} columns")
+        row = {k: (v or "").strip() for k, v in row.items()}
+        if not any(row.values()):
+            continue
+        for column in required:
+            if not row[column]:
+                raise RosterError(f"{path}: line {line}, column {column!r}: empty")
+        student = row["student"]
+        if student in rows:
+            raise RosterError(f"{path}: line {line}, column 'student': {student!r} is already on "
+                              f"line {first_line[student]}")
+        rows[student], first_line[student] = row, line
+    if not rows:
+        raise RosterError(f"{path}: no students (only a header)")
+    return columns, rows
+
+
+def platform_csv(lms: str, graded: dict, roster: dict[str, dict[str, str]], assignment: str,
+                 due: datetime | None = None, penalty_percent: float = 0.0) -> str:
+    """The grade import of ``lms`` ("canvas" or "moodle"): one row per roster student
+    who has a graded submission, the score after any late penalty."""
+    text = io.StringIO()
+    writer = csv.writer(text)
+    identifier = next((c for c in MOODLE_IDENTIFIERS if c in next(iter(roster.values()))), None)
+    if lms == "canvas":
+        writer.writerow(CANVAS_HEADER + [assignment])
+    else:
+        writer.writerow([MOODLE_IDENTIFIERS[identifier], assignment])
+    for student in sorted(roster):
+        if student not in graded:
+            continue
+        row, final = roster[student], _final(graded[student], due, penalty_percent)[2]
+        if lms == "canvas":
+            writer.writerow([row["name"], row["canvas_id"], row["sis_user_id"], row["sis_login_id"],
+                             row["section"], final])
+        else:
+            writer.writerow([row[identifier], final])
+    return text.getvalue()
+
+
 def _aware(text: str) -> datetime:
     moment = datetime.fromisoformat(text)
     return moment.replace(tzinfo=timezone.utc) if moment.tzinfo is None else moment
 
 
+def class_answers(graded: dict) -> tuple[dict[str, dict[str, str]], list[str]]:
+    """``({submission: {function: answer code}}, [submissions whose source cannot be read])``."""
+    answers, unread = {}, []
+    for name, results in graded.items():
+        source = results["extra_data"].get("source")
+        try:
+            if not source:
+                raise SubmissionError("no source in results.json")
+            answers[name] = similarity.answers_of(read_submission(source))
+        except SubmissionError:
+            unread.append(name)
+    return answers, unread
+
+
+EPILOG = """\
+Canvas and Moodle (--lms, --roster ROSTER.csv)
+  The grader knows a student by the name of the submission's folder (nbgrader's
+  student id with --by-student); the platform knows them by its own ids. The
+  TA writes the roster: a CSV file with a header and one row per student.
+  --lms canvas  columns: student, name, canvas_id, sis_user_id, sis_login_id,
+                section (name and canvas_id must not be empty). Copy them from
+                Canvas's gradebook export (Student, ID, SIS User ID, SIS Login
+                ID, Section). --assignment must be the gradebook's column for
+                the assignment, "Name (id)", e.g. "Kinematics workbook (123456)":
+                Canvas matches the column by it.
+  --lms moodle  columns: student and one of email, idnumber, username. Moodle's
+                "Import grades > CSV file" then maps "Identify user by" to that
+                column (Email address, ID number or Username) and the column
+                --assignment (default "workbook") to the grade item.
+  The score exported is the total out of 100 (after the late penalty with
+  --due). Graded submissions not in the roster are listed and left out;
+  roster students without a graded submission are left out (no grade is
+  written for them).
+"""
+
+
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m autograder summary", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m autograder summary", description=__doc__, epilog=EPILOG,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("out", metavar="OUT", type=Path, help="the --out folder of a grading run")
     parser.add_argument("--due", metavar="TIME", type=_aware,
                         help="the deadline, ISO 8601 (e.g. 2026-12-20T23:59+01:00; UTC if no offset)")
     parser.add_argument("--late-penalty", metavar="PERCENT", type=float, default=10.0,
                         help="percent of the score taken per started day late (default 10; with --due)")
+    parser.add_argument("--lms", choices=("generic", "canvas", "moodle"), default="generic",
+                        help="also write OUT/lms-canvas.csv or OUT/lms-moodle.csv (needs --roster); "
+                             "OUT/lms.csv (generic) is always written")
+    parser.add_argument("--roster", metavar="CSV", type=Path,
+                        help="the TA's roster: grader's student name -> the platform's ids (see below)")
+    parser.add_argument("--assignment", metavar="COLUMN", default="workbook",
+                        help='the grade column\'s header (Canvas: "Name (id)" of the assignment)')
+    parser.add_argument("--similar-from", metavar="SCORE", type=float, default=similarity.THRESHOLD,
+                        help=f"list pairs whose answer to a function has a similarity of at least SCORE "
+                             f"(0..1, default {similarity.THRESHOLD})")
     args = parser.parse_args(argv)
     if not args.out.is_dir():
         parser.error(f"{args.out}: no such folder")
+    if args.lms != "generic" and not args.roster:
+        parser.error(f"--lms {args.lms} needs --roster CSV (what the TA must fill in: see below the options)")
+    if args.lms == "canvas" and not args.assignment.rstrip().endswith(")"):
+        parser.error('--lms canvas: --assignment must be the Canvas column "Name (id)", e.g. "Workbook (123456)"')
+    if not 0 < args.similar_from <= 1:
+        parser.error(f"--similar-from: {args.similar_from} is not in (0, 1]")
+    if args.roster and args.lms == "generic":
+        parser.error("--roster is for --lms canvas or --lms moodle")
+    roster = None
+    if args.roster:
+        try:
+            _, roster = read_roster(args.roster, args.lms)
+        except RosterError as error:
+            print(f"error: {error}", file=sys.stderr)
+            return 2
     graded, not_graded = read_batch(args.out)
     if not graded and not not_graded:
         print(f"error: {args.out} holds no results.json", file=sys.stderr)
         return 2
     numbers = summarise(graded, not_graded)
+    answers, unread = class_answers(graded)
+    hints = similarity.similar_pairs(answers, threshold=args.similar_from)
     print(report(numbers))
+    print()
+    print("\n".join(similarity.report_lines(hints, len(answers), unread, args.similar_from)))
     draw_histogram(numbers, args.out / "summary.png")
     write_atomically(args.out / "lms.csv", lms_csv(graded, args.due, args.late_penalty))
-    print(f"\nwrote {args.out / 'summary.png'} and {args.out / 'lms.csv'}")
+    write_atomically(args.out / "similarity.csv", similarity.similarity_csv(hints))
+    written = [args.out / "summary.png", args.out / "lms.csv", args.out / "similarity.csv"]
+    if args.lms != "generic":
+        written.append(args.out / f"lms-{args.lms}.csv")
+        write_atomically(written[-1], platform_csv(args.lms, graded, roster, args.assignment,
+                                                   args.due, args.late_penalty))
+        left_out = sorted(set(graded) - set(roster))
+        if left_out:
+            print(f"\nnot in the roster {args.roster}, left out of {written[-1].name}: {', '.join(left_out)}")
+    print(f"\nwrote {', '.join(str(p) for p in written)}")
     return 0
