@@ -330,8 +330,9 @@ def main(argv=None) -> int:
                               help=f"seed of the randomized cases (default {DEFAULT_SEED})")
     grade_parser.add_argument("--quiet", action="store_true", help="no progress bar or table")
     grade_parser.set_defaults(run=grade)
-    summary_parser = commands.add_parser("summary", help="a class at a glance: means, most failed "
-                                         "cases, a histogram (OUT/summary.png), OUT/lms.csv")
+    summary_parser = commands.add_parser("summary", help="a class at a glance: means, "
+                                         "most failed cases, a histogram (OUT/summary.png), OUT/lms.csv, "
+                                         "similarity hints (summary --help)")
     summary_parser.add_argument("rest", nargs=argparse.REMAINDER, help="OUT [--due TIME --late-penalty PERCENT]")
     summary_parser.set_defaults(run=lambda args: summary.main(args.rest))
     course_parser = commands.add_parser("course", add_help=False,
@@ -341,6 +342,9 @@ def main(argv=None) -> int:
     cases_parser = commands.add_parser("cases", help="list the cases and their points")
     cases_parser.add_argument("--seed", type=int, default=DEFAULT_SEED)
     cases_parser.set_defaults(run=list_cases)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["summary"]:   # all its options are its own (argparse's REMAINDER misses a leading --help)
+        return summary.main(argv[1:])
     args = parser.parse_args(argv)
     if getattr(args, "workers", 1) < 1:
         parser.error("--workers must be at least 1")
