@@ -233,24 +233,111 @@ def bone_label(index) -> str:
     return f"bone {index[0]}, row {index[1]}, column {index[2]}"
 
 
+_COUNTS = ("no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
+
+
+def bone_place(skeleton, i) -> str:
+    """Where bone ``i`` is in the tree, for feedback: 'a root', or 'child of bone 3,
+    two levels below root 0'."""
+    parent = skeleton[i].parent_index
+    if parent == -1:
+        return "a root"
+    depth, root = 0, i
+    while skeleton[root].parent_index != -1 and depth <= len(skeleton):
+        root, depth = skeleton[root].parent_index, depth + 1
+    levels = _COUNTS[depth] if depth < len(_COUNTS) else str(depth)
+    return f"child of bone {parent}, {levels} level{'s' if depth > 1 else ''} below root {root}"
+
+
+def _first_in_tree(skeleton, wrong: set[int]) -> int:
+    """The first bone of ``wrong`` in tree order whose parent is not wrong (a root if it is wrong)."""
+    from kinlib.bone import topological_order
+    order = list(topological_order(skeleton))
+    return next((i for i in order if i in wrong and skeleton[i].parent_index not in wrong),
+                next(i for i in order if i in wrong))
+
+
+def _entry(expected, got, tolerance, index) -> str:
+    error = abs(float(expected[index]) - float(got[index]))
+    return (f"expected {expected[index]:.12g}, got {got[index]:.12g} "
+            f"(|difference| {error:.3g} > tolerance {tolerance:.3g})")
+
+
 def first_wrong_bone(skeleton):
     """``where`` for an (m, 4, 4) pose stack: the first wrong bone in tree order (a
     root, or a bone whose parent is right), named by its place in the tree, and
     how many are wrong in all (errors flow down to the children)."""
-    from kinlib.bone import topological_order
-
     def where(expected, got, tolerance) -> str:
         wrong = {int(i) for i in np.flatnonzero(np.max(np.abs(expected - got), axis=(1, 2)) > tolerance)}
-        first = next(i for i in topological_order(skeleton) if i in wrong
-                     and skeleton[i].parent_index not in wrong)
-        parent = skeleton[first].parent_index
-        place = "a root" if parent == -1 else f"child of bone {parent}, whose pose is right"
+        first = _first_in_tree(skeleton, wrong)
+        place = bone_place(skeleton, first)
+        if skeleton[first].parent_index != -1:
+            place = place.replace(",", ", whose pose is right;", 1)
         error = np.abs(expected[first] - got[first])
         row, column = (int(k) for k in np.unravel_index(np.argmax(error), error.shape))
-        return (f"bone {first} ({place}), row {row}, column {column}: expected "
-                f"{expected[first, row, column]:.12g}, got {got[first, row, column]:.12g} "
-                f"(|difference| {error[row, column]:.3g} > tolerance {tolerance:.3g}); "
+        return (f"bone {first} ({place}), row {row}, column {column}: "
+                f"{_entry(expected, got, tolerance, (first, row, column))}; "
                 f"{len(wrong)} of {len(skeleton)} bones are wrong")
+    return where
+
+
+def first_wrong_tip(skeleton, bones):
+    """``where`` for stacked tips (3k,) of ``bones``: the wrong tip highest in the tree
+    (of the bones asked for), named by its place, and how many tips are wrong."""
+    bones = [int(j) for j in np.asarray(bones).reshape(-1)]
+
+    def where(expected, got, tolerance) -> str:
+        error = np.abs(expected - got).reshape(-1, 3)
+        wrong_entries = [k for k in range(len(bones)) if np.max(error[k]) > tolerance]
+        first_bone = _first_in_tree(skeleton, {bones[k] for k in wrong_entries})
+        k = next(k for k in wrong_entries if bones[k] == first_bone)
+        axis = int(np.argmax(error[k]))
+        return (f"tip of bone {first_bone} ({bone_place(skeleton, first_bone)}; entry {3 * k + axis}, "
+                f"{'xyz'[axis]}): {_entry(expected, got, tolerance, 3 * k + axis)}; "
+                f"{len(wrong_entries)} of {len(bones)} tips are wrong")
+    return where
+
+
+def first_wrong_vertex(skeleton, W):
+    """``where`` for skinned vertices (n, 3): the first wrong vertex, the bone that
+    weighs most on it (of the columns of W some bone's ``weight_index`` names) and
+    its place, and how many are wrong."""
+    W = np.asarray(W, dtype=float)
+    by_column = {bone.weight_index: i for i, bone in enumerate(skeleton) if bone.weight_index >= 0}
+
+    def where(expected, got, tolerance) -> str:
+        error = np.abs(expected - got)
+        wrong = np.flatnonzero(np.max(error, axis=1) > tolerance)
+        vertex = int(wrong[0])
+        axis = int(np.argmax(error[vertex]))
+        used = sorted(c for c in by_column if c < W.shape[1])
+        column = max(used, key=lambda c: W[vertex, c], default=None)   # the first on a tie
+        if column is None or W[vertex, column] == 0:
+            heaviest = "no bone weighs on it"
+        else:
+            bone = by_column[column]
+            heaviest = f"weighted most ({W[vertex, column]:.3g}) to bone {bone}, {bone_place(skeleton, bone)}"
+        return (f"vertex {vertex} ({heaviest}), {'xyz'[axis]}: "
+                f"{_entry(expected, got, tolerance, (vertex, axis))}; "
+                f"{len(wrong)} of {len(expected)} vertices are wrong")
+    return where
+
+
+def first_wrong_column(skeleton, bones):
+    """``where`` for a Jacobian (3k, 3m): the first wrong column block in tree order,
+    named by its bone (and the bone's place) and angle, and how many columns are wrong."""
+    bones = [int(j) for j in np.asarray(bones).reshape(-1)]
+
+    def where(expected, got, tolerance) -> str:
+        error = np.abs(expected - got)
+        wrong_columns = np.flatnonzero(np.max(error, axis=0, initial=0.0) > tolerance)
+        bone = _first_in_tree(skeleton, {int(c) // 3 for c in wrong_columns})
+        column = int(next(c for c in wrong_columns if c // 3 == bone))
+        row = int(np.argmax(error[:, column]))
+        return (f"column {column}, bone {bone}'s θ{column % 3 + 1} (bone {bone}: {bone_place(skeleton, bone)}), "
+                f"row {row} (tip of bone {bones[row // 3]}, {'xyz'[row % 3]}): "
+                f"{_entry(expected, got, tolerance, (row, column))}; "
+                f"{len(wrong_columns)} of {expected.shape[1]} columns are wrong")
     return where
 
 

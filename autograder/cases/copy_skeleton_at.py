@@ -19,7 +19,7 @@ import kinlib
 from autograder import reference as R
 from kinlib.random_skeleton import random_skeleton
 
-from .common import Case, Reply, bundled, raises, random_pose
+from .common import Case, Reply, bone_place, bundled, raises, random_pose
 
 POINTS = 6
 FIELDS = ("parent_index", "weight_index", "rest_T", "length", "xzx", "xzx_min", "xzx_max")
@@ -39,7 +39,7 @@ def skeleton_equals(expected):
                 return False, f"item {i} is {bone!r:.80}, not a Bone"
             for name in FIELDS:
                 if not np.array_equal(getattr(want, name), getattr(bone, name)):
-                    return False, (f"bone {i}, {name}: expected {np.asarray(getattr(want, name)).tolist()}, "
+                    return False, (f"bone {i} ({bone_place(expected, i)}), {name}: expected {np.asarray(getattr(want, name)).tolist()}, "
                                    f"got {np.asarray(getattr(bone, name)).tolist()}")
         if reply.inputs_changed:
             return False, "the result is right, but the input skeleton or A was changed"

@@ -17,7 +17,9 @@ import numpy as np
 from autograder import reference as R
 from kinlib.random_skeleton import random_skeleton
 
-from .common import Case, bundled, close_to, course, course_rng, posed, random_pose, scale_of
+from .common import (Case, bundled, close_to, course, course_rng, first_wrong_column, posed, random_pose,
+                     scale_of)
+from .mistakes import kinematics_jacobian_mistakes
 
 POINTS = 10
 # The reference uses forward differences with h = 1e-7°. Against the exact
@@ -42,7 +44,8 @@ def _case(name, skeleton, b, note, visible=True):
     scale = scale_of(R.transformed_tips(skeleton, b))
     return Case(id=f"kinematics_jacobian/{name}", function="kinematics_jacobian",
                 args=(skeleton, b), note=note, visible=visible,
-                check=close_to(expected, RELATIVE_TOLERANCE * scale, _label(b)))
+                check=close_to(expected, RELATIVE_TOLERANCE * scale, _label(b),
+                               mistakes=kinematics_jacobian_mistakes, where=first_wrong_column(skeleton, b)))
 
 
 def cases(rng):

@@ -18,7 +18,9 @@ import numpy as np
 from autograder import reference as R
 from kinlib.random_skeleton import random_skeleton
 
-from .common import Case, bundled, close_to, course, course_rng, posed, random_pose, scale_of
+from .common import (Case, bundled, close_to, course, course_rng, first_wrong_vertex, posed, random_pose,
+                     scale_of)
+from .mistakes import linear_blend_skinning_mistakes
 
 POINTS = 10
 RELATIVE_TOLERANCE = 1e-9   # sums of a few products of size s: rounding ~1e-15 s
@@ -32,7 +34,8 @@ def _case(name, V, skeleton, T, W, note, visible=True):
     expected = R.linear_blend_skinning(V, skeleton, T, W)
     return Case(id=f"linear_blend_skinning/{name}", function="linear_blend_skinning",
                 args=(V, skeleton, T, W), note=note, visible=visible,
-                check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), _label))
+                check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), _label,
+                               mistakes=linear_blend_skinning_mistakes, where=first_wrong_vertex(skeleton, W)))
 
 
 def _posed_rig(rng, rig, stride=1):

@@ -37,6 +37,7 @@ def _eulers(xzx):
         "the angles taken as radians, not degrees":
             R.euler_angles_to_transform(np.degrees([t1, t2, t3])),
         "the bend about y instead of z": _rx(t3) @ _ry(t2) @ _rx(t1),
+        "the axes z-x-z instead of x-z-x, Rz(θ3) Rx(θ2) Rz(θ1)": _rz(t3) @ _rx(t2) @ _rz(t1),
         "rotations turning the other way (sin with the wrong sign)": _rx(-t3) @ _rz(-t2) @ _rx(-t1),
         "the transpose (the inverse rotation)": (_rx(t3) @ _rz(t2) @ _rx(t1)).T,
     }
@@ -91,5 +92,43 @@ def transformed_tips_mistakes(case):
          stacked(lambda bone: bone.rest_T @ [0.0, 0.0, 0.0, 1.0])),
         ("T · (ℓ, 0, 0, 1) without rest_T (the tip in the canonical frame)",
          stacked(lambda bone: np.array([bone.length, 0.0, 0.0, 1.0]))),
+        ("the length added along the world's x axis at the rest tail, not along the bone",
+         stacked(lambda bone: np.append(bone.rest_T[:3, 3] + [bone.length, 0.0, 0.0], 1.0))),
+    ]
+
+
+def linear_blend_skinning_mistakes(case):
+    V, skeleton, T, W = (np.asarray(a, dtype=float) if k != 1 else a for k, a in enumerate(case.args))
+    homogeneous = np.hstack([V, np.ones((len(V), 1))])
+
+    def blend(moved, column=lambda j, bone: bone.weight_index, renormalised=False):
+        U, total = np.zeros_like(V), np.zeros((len(V), 1))
+        for j, bone in enumerate(skeleton):
+            c = column(j, bone)
+            if 0 <= c < W.shape[1]:
+                U += W[:, [c]] * moved(j)
+                total += W[:, [c]]
+        return U / np.where(total == 0, 1.0, total) if renormalised else U
+
+    def rigid(j):
+        return (homogeneous @ T[j].T)[:, :3]
+    return [
+        ("each T applied transposed (row vectors times T, V_h · T, not V_h · Tᵀ)",
+         blend(lambda j: (homogeneous @ T[j])[:, :3])),
+        ("the bone's position in the list used as its column of W, not its weight_index",
+         blend(rigid, column=lambda j, bone: j)),
+        ("the weights renormalised per vertex (divided by the sum of the weights used)",
+         blend(rigid, renormalised=True)),
+        ("the translation of T left out (the vertices moved as directions, w = 0)",
+         blend(lambda j: V @ T[j, :3, :3].T)),
+    ]
+
+
+def kinematics_jacobian_mistakes(case):
+    J = R.kinematics_jacobian(*case.args)
+    return [
+        ("derivatives per radian, not per degree (180/π ≈ 57.3 times too large)", J * 180 / np.pi),
+        ("twice the derivative (a central difference divided by h instead of 2h)", 2 * J),
+        ("the derivative with the wrong sign (x(θ) − x(θ + h), or the step subtracted)", -J),
     ]
 

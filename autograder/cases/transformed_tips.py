@@ -16,7 +16,8 @@ import numpy as np
 from autograder import reference as R
 from kinlib.random_skeleton import random_skeleton
 
-from .common import Case, bundled, close_to, course, course_rng, posed, random_pose, scale_of, tip_label
+from .common import (Case, bundled, close_to, course, course_rng, first_wrong_tip, posed, random_pose,
+                     scale_of, tip_label)
 from .mistakes import transformed_tips_mistakes
 
 POINTS = 8
@@ -29,7 +30,7 @@ def _case(name, skeleton, b, note, visible=True):
     return Case(id=f"transformed_tips/{name}", function="transformed_tips", args=(skeleton, b),
                 note=note, visible=visible,
                 check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), tip_label(b),
-                               mistakes=transformed_tips_mistakes))
+                               mistakes=transformed_tips_mistakes, where=first_wrong_tip(skeleton, b)))
 
 
 def cases(rng):
