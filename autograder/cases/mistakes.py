@@ -98,7 +98,8 @@ def transformed_tips_mistakes(case):
 
 
 def linear_blend_skinning_mistakes(case):
-    V, skeleton, T, W = (np.asarray(a, dtype=float) if k != 1 else a for k, a in enumerate(case.args))
+    V, skeleton, T, W = case.args
+    V, T, W = (np.asarray(a, dtype=float) for a in (V, T, W))
     homogeneous = np.hstack([V, np.ones((len(V), 1))])
 
     def blend(moved, column=lambda j, bone: bone.weight_index, renormalised=False):
