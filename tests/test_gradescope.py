@@ -71,10 +71,21 @@ def test_zip_holds_the_scripts_and_the_source_only(zip_path):
                    "autograder/reference/forward_kinematics.py", "data/hand.json", "data/hand.ply"):
         assert needed in names, needed
     tops = {name.split("/")[0] for name in names}
-    assert tops == {"setup.sh", "run_autograder", "pyproject.toml", "README.md",
+    assert tops == {"setup.sh", "run_autograder", "pyproject.toml", "README.md", "requirements.txt",
                     "kinlib", "autograder", "data"}
     assert not [n for n in names if "__pycache__" in n or n.endswith(".pyc") or "/." in n
                 or n.startswith((".", "tests/", ".venv/", "notebooks/", "course-data/"))]
+
+
+def test_requirements_are_pyprojects_less_the_jupyter_servers(zip_path):
+    import tomllib
+    project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
+    with zipfile.ZipFile(zip_path) as archive:
+        lines = archive.read("requirements.txt").decode().splitlines()
+    servers = [spec for spec in project["dependencies"] if spec.startswith(("jupyterlab", "voila", "nbgrader"))]
+    assert len(servers) == 3
+    assert lines == [spec for spec in project["dependencies"] if spec not in servers] + \
+        [spec for spec in project["optional-dependencies"]["test"] if spec.startswith("nbformat")]
 
 
 def test_zip_is_reproducible(zip_path, tmp_path):

@@ -3,7 +3,13 @@
 The zip holds, at its root, ``setup.sh`` and ``run_autograder`` (mode 755)
 and the project's source: ``pyproject.toml``, the ``README.md`` it names
 (pip needs it to install the project), and ``kinlib/``, ``autograder/`` and
-``data/`` without caches. No tests, no venv, no notebooks.
+``data/`` without caches. No tests, no venv, no notebooks. And
+``requirements.txt``, what ``setup.sh`` installs: made from pyproject.toml's
+dependencies (the same ranges) less the Jupyter servers that grading never
+imports (``SERVER_PACKAGES``: JupyterLab, Voila, nbgrader), plus nbformat,
+which the grader reads notebooks with (it came with nbgrader). So an answer
+cell may import whatever the TA's CLI has (numpy, scipy, casadi, matplotlib,
+the widgets), and the image skips a hundred packages it does not need.
 
 The zip is reproducible: entries sorted by name, every timestamp
 1980-01-01 00:00, fixed permissions (755 for the two scripts, 644 for the
@@ -22,7 +28,9 @@ it (the build says which it did).
 from __future__ import annotations
 
 import argparse
+import re
 import sys
+import tomllib
 import zipfile
 from pathlib import Path
 
@@ -34,6 +42,29 @@ FOLDERS = ("kinlib", "autograder", "data")
 TIMESTAMP = (1980, 1, 1, 0, 0, 0)
 SKIPPED_DIRS = {"__pycache__", ".ipynb_checkpoints", ".pytest_cache", ".hypothesis"}
 SKIPPED_SUFFIXES = (".pyc", ".pyo", ".egg-info")
+REQUIREMENTS = "requirements.txt"
+SERVER_PACKAGES = ("jupyterlab", "voila", "nbgrader")   # servers: grading imports none of them
+NOTEBOOK_READER = "nbformat"                            # from the test extra: nbgrader brought it
+
+
+def _name(requirement: str) -> str:
+    return re.match(r"[A-Za-z0-9_.-]+", requirement).group(0).lower()
+
+
+def requirements(repo: Path = REPO) -> list[str]:
+    """What setup.sh installs: pyproject.toml's dependencies less ``SERVER_PACKAGES``,
+    plus ``NOTEBOOK_READER`` with the range pyproject.toml gives it."""
+    project = tomllib.loads((repo / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+    everything = project["dependencies"] + [
+        spec for extra in project.get("optional-dependencies", {}).values() for spec in extra]
+    kept = [spec for spec in project["dependencies"] if _name(spec) not in SERVER_PACKAGES]
+    reader = [spec for spec in everything if _name(spec) == NOTEBOOK_READER]
+    missing = [name for name in (*SERVER_PACKAGES, NOTEBOOK_READER)
+               if name not in {_name(spec) for spec in everything}]
+    if missing:
+        raise ValueError(f"pyproject.toml: no dependency named {', '.join(missing)} "
+                         "(autograder/gradescope/build.py expects it)")
+    return kept + reader[:1]
 
 
 def _kept(path: Path, top: Path) -> bool:
@@ -64,19 +95,21 @@ def entries(repo: Path = REPO, course_data: Path | None = None) -> dict[str, tup
 
 
 def build(out, repo: Path = REPO, course_data: Path | None = None) -> Path:
-    """Write ``out/autograder.zip`` and return its path."""
+    """Write ``out/autograder.zip`` (``entries`` and ``REQUIREMENTS``) and return its path."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     target = out / "autograder.zip"
     partial = target.with_suffix(".zip.partial")
+    contents = {name: (path.read_bytes(), mode)
+                for name, (path, mode) in entries(repo, course_data).items()}
+    contents[REQUIREMENTS] = ("\n".join(requirements(repo)).encode() + b"\n", 0o644)
     with zipfile.ZipFile(partial, "w") as archive:
-        for name, (path, mode) in entries(repo, course_data).items():
+        for name, (data, mode) in sorted(contents.items()):
             info = zipfile.ZipInfo(name, date_time=TIMESTAMP)
             info.create_system = 3                      # Unix, so the mode counts
             info.external_attr = (0o100000 | mode) << 16
             info.compress_type = zipfile.ZIP_DEFLATED
-            archive.writestr(info, path.read_bytes(), compress_type=zipfile.ZIP_DEFLATED,
-                             compresslevel=9)
+            archive.writestr(info, data, compress_type=zipfile.ZIP_DEFLATED, compresslevel=9)
     partial.replace(target)
     return target
 

@@ -2,38 +2,90 @@
 # Gradescope runs this once, as root, when it builds the autograder image:
 # the zip is unpacked in /autograder/source (this script's folder).
 #
-# It installs Python 3.11 (the project requires >=3.11,<3.12; from Ubuntu's
-# archive, or the deadsnakes PPA where the archive has none), makes a venv at
-# $KIN_VENV (default: .venv beside this script) with the project installed
-# from this folder, and installs bubblewrap for the grader's sandbox when apt
-# has it (without it the grader falls back to resource limits only, and says
-# so in every results.json).
+# 1. apt: bubblewrap (the grader's sandbox; where it is missing or does not
+#    work, the grader runs with resource limits only and says so in every
+#    results.json) and, unless the image has a Python 3.11 with venv,
+#    python3.11 + python3.11-venv from the image's archive (Debian bookworm,
+#    Ubuntu 22.04), else from the deadsnakes PPA on Ubuntu (24.04 has no
+#    3.11; this branch needs Launchpad and is the one not tested here).
+#    One apt-get install, no upgrade, no recommends, no compilers: every
+#    Python package comes as a wheel.
+# 2. a venv at $KIN_VENV (default: .venv beside this script) with
+#    requirements.txt (build.py makes it from pyproject.toml: the project's
+#    dependencies less the Jupyter servers), wheels only. The project itself
+#    is not pip-installed: run_autograder puts this folder first on
+#    PYTHONPATH, so kinlib and autograder are the zip's, with their rigs.
+#
+# Each step prints its time. `setup.sh --plan` stops after apt-get update and
+# says which Python it would use and what it would install.
+# tests/test_gradescope_clean_root.py runs this in fresh debootstrap'd Debian
+# roots, with and without Python 3.11.
 set -euo pipefail
+plan_only=false
+case "${1:-}" in
+  --plan) plan_only=true ;;
+  "") ;;
+  *) echo "usage: setup.sh [--plan]" >&2; exit 2 ;;
+esac
 SOURCE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 VENV="${KIN_VENV:-$SOURCE/.venv}"
 export DEBIAN_FRONTEND=noninteractive
+last=$SECONDS
+took() { echo "setup: $1 ($((SECONDS - last)) s)"; last=$SECONDS; }
 
 apt_install() { apt-get install -y -qq --no-install-recommends "$@" >/dev/null; }
+in_archive() { [ -n "$(apt-cache policy "$1" 2>/dev/null | sed -n 's/^ *Candidate: *//p' | grep -v '(none)')" ]; }
+python_ok() { command -v python3.11 >/dev/null && python3.11 -c 'import ensurepip, venv' 2>/dev/null; }
 
 apt-get update -qq >/dev/null
-if ! { command -v python3.11 >/dev/null && python3.11 -c 'import ensurepip, venv' 2>/dev/null; }; then
-  if ! apt_install python3.11 python3.11-venv; then
-    echo "python3.11 is not in this image's archive: adding the deadsnakes PPA"
+took "apt-get update"
+packages=()
+if python_ok; then
+  echo "setup: Python 3.11 from the image: $(command -v python3.11) ($(python3.11 -V 2>&1))"
+elif in_archive python3.11-venv; then
+  if command -v python3.11 >/dev/null; then
+    echo "setup: Python 3.11 from the image ($(python3.11 -V 2>&1)), its venv module from the archive (python3.11-venv)"
+  else
+    echo "setup: Python 3.11 from the image's archive (python3.11, python3.11-venv)"
+  fi
+  packages+=(python3.11 python3.11-venv)
+elif grep -qs '^ID=ubuntu' /etc/os-release; then
+  echo "setup: python3.11 is not in this image's archive: from the deadsnakes PPA"
+  if ! $plan_only; then
     apt_install software-properties-common gpg-agent
     add-apt-repository -y ppa:deadsnakes/ppa >/dev/null
     apt-get update -qq >/dev/null
-    apt_install python3.11 python3.11-venv
+    took "adding the deadsnakes PPA"
   fi
-fi
-if apt_install bubblewrap; then
-  echo "bubblewrap installed: $(bwrap --version)"
+  packages+=(python3.11 python3.11-venv)
 else
-  echo "bubblewrap is not available here: the grader will run with resource limits only"
+  echo "setup: no Python 3.11 here and none in this image's archive ($(. /etc/os-release && echo "$PRETTY_NAME")):" \
+       "use a Debian bookworm or Ubuntu 22.04/24.04 base image" >&2
+  exit 1
 fi
+if in_archive bubblewrap; then
+  packages+=(bubblewrap)
+else
+  echo "setup: bubblewrap is not in this image's archive: the grader will run with resource limits only"
+fi
+if $plan_only; then
+  echo "setup: would apt-get install ${packages[*]:-(nothing)}, then pip install -r requirements.txt in $VENV"
+  exit 0
+fi
+if [ ${#packages[@]} -gt 0 ]; then
+  apt_install "${packages[@]}"
+fi
+python_ok || { echo "setup: python3.11 with venv is still missing after apt-get install" >&2; exit 1; }
+took "apt-get install ${packages[*]:-(nothing)}"
 
 python3.11 -m venv "$VENV"
-"$VENV/bin/python" -m pip install --quiet --upgrade pip
-# Editable, so that kinlib finds its rigs in $SOURCE/data (run_autograder also
-# puts $SOURCE first on PYTHONPATH).
-"$VENV/bin/python" -m pip install --quiet -e "$SOURCE"
-"$VENV/bin/python" -c "import autograder.grade, kinlib; print('autograder ready:', kinlib.__file__)"
+"$VENV/bin/python" -m pip install --quiet --disable-pip-version-check --only-binary=:all: \
+  -r "$SOURCE/requirements.txt"
+took "venv and pip install -r requirements.txt"
+
+cd "$SOURCE"
+PYTHONPATH="$SOURCE" "$VENV/bin/python" -c "import autograder.grade, kinlib
+from autograder.runner import sandbox_description
+print('setup: autograder ready:', kinlib.__file__)
+print('setup:', sandbox_description())"
+took "check"
