@@ -2,8 +2,8 @@
 
 The zip is unpacked as Gradescope does (source/, submission/, results/);
 run_autograder runs with GRADESCOPE_ROOT pointing there and PYTHON set to
-this venv's python (setup.sh's install is Gradescope's business; its
-syntax is checked here).
+this venv's python. setup.sh's syntax is checked here; it runs for real, with
+run_autograder after it, in a clean Debian root in test_gradescope_clean_root.py.
 """
 import json
 import os

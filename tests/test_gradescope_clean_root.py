@@ -12,9 +12,10 @@ release, as root:
   two gradings there too would double the cost of this module, over six
   minutes on a busy 2-core machine, to test what the first root tests).
 
-Cost: the first run on a clone debootstraps (about 2.5 minutes at load 10)
-and keeps each root as a tar in build/clean-root/, so a later run unpacks it
-in seconds.
+Cost, measured on a shared 2-core machine: the first run on a clone 4:47 wall
+at load 6-9 (debootstrap about 2 minutes, setup.sh 87 s, each grading about
+22 s); it keeps each root as a tar in build/clean-root/, so a later run
+unpacks it in seconds (2:34 at load 6).
 
 Mounts: each root lives in a tmpfs of a mount namespace of its own
 (``unshare --mount --pid --kill-child``), entered by ``pivot_root`` as a
