@@ -65,6 +65,28 @@ def read_rig(path, weights: str = "required") -> Rig:
         raise ValueError(f"read_rig: weights must be one of {WEIGHT_MODES}, got {weights!r}")
     path = Path(path)
     name = file_label(path)
+    doc = _read_document(path, name)
+    skeleton = [_bone(b, f"{name}: bones[{i}]")
+                for i, b in enumerate(_list(_key(doc, "bones", name), f"{name}: bones"))]
+    mesh_file = path.parent / _file_entry(_key(doc, "model", name), f"{name}: model")
+    V, F = _read_part(read_mesh, mesh_file, f"{name}: model.file")
+    W = _read_weights(doc, path, name, mesh_file, len(V), weights)
+    validate_skeleton(skeleton, None if W is None else W.shape[1],
+                      where=f"{name}: bones", field_names=FILE_FIELD_NAMES,
+                      angles_within_limits=True)
+    if W is None and weights == "compute":
+        from .automatic_weights import automatic_weights
+        W = automatic_weights(V, F, skeleton)
+    return Rig(V=V, F=F, skeleton=skeleton, W=W,
+               fk_anim=_read_fk_animation(doc, name, len(skeleton)),
+               ik_constraints=_read_ik_constraints(doc, name, len(skeleton)),
+               name=path.stem, path=path)
+
+
+# ---- the parts of a rig file, in the order read_rig reads them ---------------
+
+def _read_document(path: Path, name: str) -> dict:
+    """The rig file's JSON object; RigError if it is not a readable JSON object."""
     data = read_regular_file(path, MAX_RIG_FILE_BYTES, "rig file")
     try:
         text = data.decode("utf-8-sig")  # -sig: accept a leading BOM
@@ -74,47 +96,42 @@ def read_rig(path, weights: str = "required") -> Rig:
     doc = _parse_json(text, name)
     if not isinstance(doc, dict):
         raise RigError(f"{name}: expected a JSON object at the top level")
+    return doc
 
-    skeleton = [_bone(b, f"{name}: bones[{i}]")
-                for i, b in enumerate(_list(_key(doc, "bones", name), f"{name}: bones"))]
 
-    model = _key(doc, "model", name)
-    mesh_file = path.parent / _file_entry(model, f"{name}: model")
-    V, F = _read_part(read_mesh, mesh_file, f"{name}: model.file")
+def _read_weights(doc: dict, path: Path, name: str, mesh_file: Path, vertices: int,
+                  weights: str):
+    """The (vertices, k) weights the rig file names, or None (none named, or missing
+    and ``weights`` is not ``"required"``); RigError if they are unusable."""
+    if "weights" not in doc:
+        return None
+    weights_file = path.parent / _file_entry(doc["weights"], f"{name}: weights")
+    where = f"{name}: weights.file: {file_label(weights_file)}"
+    try:
+        W = _read_part(read_dmat, weights_file, f"{name}: weights.file")
+    except RigError as error:
+        if not error.missing:   # a directory, a FIFO, /dev/zero: an error in every mode
+            raise
+        if weights == "required":
+            raise RigError(f"{where} not found at {weights_file} (read_rig(..., "
+                           "weights='optional') loads the rig without weights, "
+                           "weights='compute' computes them)") from None
+        return None
+    if W.shape[0] != vertices:
+        raise RigError(f"{where}: has {W.shape[0]} rows but "
+                       f"{file_label(mesh_file)} has {vertices} vertices")
+    if not np.all(np.isfinite(W)):
+        raise RigError(f"{where}: contains NaN or infinity")
+    if np.any(W < 0):
+        row, column = np.argwhere(W < 0)[0]
+        raise RigError(f"{where}: weights must be >= 0, got W[{row}, {column}] "
+                       f"= {W[row, column]:g} (linear blend skinning would "
+                       "pull the vertex away from the bone)")
+    return W
 
-    W = None
-    if "weights" in doc:
-        weights_file = path.parent / _file_entry(doc["weights"], f"{name}: weights")
-        where = f"{name}: weights.file: {file_label(weights_file)}"
-        try:
-            W = _read_part(read_dmat, weights_file, f"{name}: weights.file")
-        except RigError as error:
-            if not error.missing:   # a directory, a FIFO, /dev/zero: an error in every mode
-                raise
-            if weights == "required":
-                raise RigError(f"{where} not found at {weights_file} (read_rig(..., "
-                               "weights='optional') loads the rig without weights, "
-                               "weights='compute' computes them)") from None
-        if W is not None:
-            if W.shape[0] != len(V):
-                raise RigError(f"{where}: has {W.shape[0]} rows but "
-                               f"{file_label(mesh_file)} has {len(V)} vertices")
-            if not np.all(np.isfinite(W)):
-                raise RigError(f"{where}: contains NaN or infinity")
-            if np.any(W < 0):
-                row, column = np.argwhere(W < 0)[0]
-                raise RigError(f"{where}: weights must be >= 0, got W[{row}, {column}] "
-                               f"= {W[row, column]:g} (linear blend skinning would "
-                               "pull the vertex away from the bone)")
 
-    validate_skeleton(skeleton, None if W is None else W.shape[1],
-                      where=f"{name}: bones", field_names=FILE_FIELD_NAMES,
-                      angles_within_limits=True)
-    if W is None and weights == "compute":
-        from .automatic_weights import automatic_weights
-        W = automatic_weights(V, F, skeleton)
-
-    m = len(skeleton)
+def _read_fk_animation(doc: dict, name: str, m: int) -> list:
+    """``fk_animation`` as keys per bone (``Rig.fk_anim``): m lists of (t, (3,) xzx), sorted by t."""
     fk_anim = [[] for _ in range(m)]
     animated = set()  # not `if fk_anim[bone_id]`: an entry may have no keys
     for i, entry in enumerate(_list(doc.get("fk_animation", []), f"{name}: fk_animation")):
@@ -131,16 +148,17 @@ def read_rig(path, weights: str = "required") -> Rig:
             if t == t_next:
                 raise RigError(f"{where}.keys: two keys at the same time t = {t:g}")
         fk_anim[bone_id] = keys
+    return fk_anim
 
+
+def _read_ik_constraints(doc: dict, name: str, m: int) -> np.ndarray:
+    """``ik_constraints`` (one bone index or a list of them; none if absent) as an int64 array."""
     raw = doc.get("ik_constraints", [])
     if isinstance(raw, list):
         ik = [_index(b, f"{name}: ik_constraints[{i}]", 0, m) for i, b in enumerate(raw)]
     else:  # a single bone index
         ik = [_index(raw, f"{name}: ik_constraints", 0, m)]
-    ik = np.array(ik, dtype=np.int64)
-
-    return Rig(V=V, F=F, skeleton=skeleton, W=W, fk_anim=fk_anim, ik_constraints=ik,
-               name=path.stem, path=path)
+    return np.array(ik, dtype=np.int64)
 
 
 # ---- small checked readers; each names the field it reads -------------------
