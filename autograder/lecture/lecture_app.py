@@ -142,8 +142,28 @@ def lecture_app(course_data=None):
     use(autograder.reference)
     entries, note = rig_menu(course_data)
     by_key = {entry.key: entry for entry in entries}
+    app = _page(entries, FIRST_RIG if FIRST_RIG in by_key else entries[0].key)
+    unreadable = [entry for entry in entries if entry.error]
+
+    def notes(extra=""):
+        lines = [note] if note else []
+        lines += [f"{entry.path.name}: unreadable — {entry.error}" for entry in unreadable]
+        lines += [extra] if extra else []
+        return "<br>".join(html.escape(line) for line in lines)
+
+    app.rig_select.observe(lambda change: _show_rig(app, by_key[change["new"]], notes), names="value")
+    app.show_controls.observe(lambda change: _show_controls(app, change["new"]), names="value")
+    app.grid.observe(lambda _change: _show_helpers(app), names="value")
+    app.axes.observe(lambda _change: _show_helpers(app), names="value")
+    _show_rig(app, by_key[app.rig_select.value], notes)
+    return app
+
+
+def _page(entries, first_key):
+    """The page's widgets, no rig shown yet: the header (rig menu opened at ``first_key``,
+    the controls toggle, floor grid and axes), the message line and the empty tabs."""
     select = widgets.Dropdown(options=[(entry.label, entry.key) for entry in entries],
-                              value=FIRST_RIG if FIRST_RIG in by_key else entries[0].key,
+                              value=first_key,
                               description="rig", style={"description_width": "2.5em"},
                               layout=widgets.Layout(width="22em"))
     select.add_class("kin-rig-select")
@@ -164,53 +184,51 @@ def lecture_app(course_data=None):
     app.add_class("kin-app")
     app.rig_select, app.tabs, app.entries, app.message = select, tabs, entries, message
     app.show_controls, app.grid, app.axes = show_controls, grid, axes
-    unreadable = [entry for entry in entries if entry.error]
-
-    def notes(extra=""):
-        lines = [note] if note else []
-        lines += [f"{entry.path.name}: unreadable — {entry.error}" for entry in unreadable]
-        lines += [extra] if extra else []
-        return "<br>".join(html.escape(line) for line in lines)
-
-    def views():
-        return [tab.view for tab in (app.pose, app.keyframes, app.ik) if tab is not None]
-
-    def helpers(_change=None):
-        for view in views():
-            view.grid.visible, view.axes.visible = grid.value, axes.value
-
-    def controls_shown(change):
-        (app.remove_class if change["new"] else app.add_class)("kin-hide-controls")
-
-    def build(key):
-        old = tuple(tabs.children)
-        entry = by_key[key]
-        if entry.rig is None:
-            app.pose = app.keyframes = app.ik = app.race = None
-            tabs.children, tabs.titles = (), ()
-            tabs.layout.display = "none"            # no empty frame under the message
-            message.value = notes(f"{entry.label}: choose another rig")
-        else:
-            rig, bundled = entry.rig, entry.key in kinlib.BUNDLED_RIGS
-            ik = ik_tab(rig, **_view_options())
-            ik.targets.effector_selector.options = [
-                (label, j) for j, label in enumerate(
-                    bone_names(ik.rig, bundled)[b] for b in np.asarray(ik.rig.ik_constraints))]
-            app.pose, app.keyframes, app.ik = _pose_tab(rig, bundled), _keyframes_tab(rig), ik
-            app.race = race_tab(ik.rig, lambda: ik.targets.targets)   # the IK tab's targets, then
-            selected = tabs.selected_index
-            tabs.children = (app.pose, app.keyframes, app.ik, app.race)
-            tabs.layout.display = None
-            tabs.titles = TAB_TITLES
-            tabs.selected_index = selected if selected is not None else 0
-            message.value = notes()
-            helpers()
-        for tab in old:
-            _close(tab)
-
-    select.observe(lambda change: build(change["new"]), names="value")
-    show_controls.observe(controls_shown, names="value")
-    grid.observe(helpers, names="value")
-    axes.observe(helpers, names="value")
-    build(select.value)
     return app
+
+
+def _show_rig(app, entry, notes):
+    """Rebuild the tabs for ``entry``'s rig, or say it cannot be read; close the old tabs.
+    ``notes(extra)`` is the message line's text."""
+    tabs = app.tabs
+    old = tuple(tabs.children)
+    if entry.rig is None:
+        app.pose = app.keyframes = app.ik = app.race = None
+        tabs.children, tabs.titles = (), ()
+        tabs.layout.display = "none"            # no empty frame under the message
+        app.message.value = notes(f"{entry.label}: choose another rig")
+    else:
+        app.pose, app.keyframes, app.ik, app.race = _rig_tabs(entry)
+        selected = tabs.selected_index
+        tabs.children = (app.pose, app.keyframes, app.ik, app.race)
+        tabs.layout.display = None
+        tabs.titles = TAB_TITLES
+        tabs.selected_index = selected if selected is not None else 0
+        app.message.value = notes()
+        _show_helpers(app)
+    for tab in old:
+        _close(tab)
+
+
+def _rig_tabs(entry):
+    """The Pose, Keyframes, IK and Race tabs of ``entry``'s (readable) rig."""
+    rig, bundled = entry.rig, entry.key in kinlib.BUNDLED_RIGS
+    ik = ik_tab(rig, **_view_options())
+    ik.targets.effector_selector.options = [
+        (label, j) for j, label in enumerate(
+            bone_names(ik.rig, bundled)[b] for b in np.asarray(ik.rig.ik_constraints))]
+    pose, keyframes = _pose_tab(rig, bundled), _keyframes_tab(rig)
+    race = race_tab(ik.rig, lambda: ik.targets.targets)   # the IK tab's targets, then
+    return pose, keyframes, ik, race
+
+
+def _show_helpers(app):
+    """The floor grid and axes of every view as the header's checkboxes say."""
+    for tab in (app.pose, app.keyframes, app.ik):
+        if tab is not None:
+            tab.view.grid.visible, tab.view.axes.visible = app.grid.value, app.axes.value
+
+
+def _show_controls(app, shown: bool):
+    """Show or hide the controls beside the pictures (the page's ``kin-hide-controls`` class)."""
+    (app.remove_class if shown else app.add_class)("kin-hide-controls")
