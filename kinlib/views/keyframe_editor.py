@@ -154,8 +154,19 @@ class KeyframeEditor(QuietChanges, MessageLabel):
         else:
             self.view = None
         self.pose_sliders = PoseSliders(rig, on_change=self._pose_moved)
+        self._build_key_controls()
+        self._build_interpolation_controls()
+        self._build_curve_controls(bone, angle)
+        self._build_time_controls()
+        self.label = widgets.HTML()
+        self.widget = self._layout()
+        self._keys_changed()
+        self._show_time()
 
-        # --- keys
+    # --- building the widgets (in __init__, in this order) ------------------------------
+
+    def _build_key_controls(self):
+        """The key list and its "add key", "new time", "move key" and "delete key" controls."""
         self.key_list = widgets.Select(options=[], rows=6, description="keys",
                                        layout=widgets.Layout(width="18em"))
         self.key_time = widgets.BoundedFloatText(value=0.0, min=0.0, max=1e6, step=0.1,
@@ -170,7 +181,8 @@ class KeyframeEditor(QuietChanges, MessageLabel):
         self.delete_button.on_click(lambda _b: self._delete_selected())
         self.key_list.observe(self._key_selected, names="value")
 
-        # --- interpolation
+    def _build_interpolation_controls(self):
+        """The interpolation drop-down and the tension, continuity and bias sliders."""
         self.method = widgets.Dropdown(options=list(self.interpolations), description="interpolation",
                                        style={"description_width": "7em"},
                                        layout=widgets.Layout(width="22em"))
@@ -183,14 +195,16 @@ class KeyframeEditor(QuietChanges, MessageLabel):
         for control in (self.method, self.tension, self.continuity, self.bias):
             control.observe(lambda _change: self._interpolation_changed(), names="value")
 
-        # --- the curve
+    def _build_curve_controls(self, bone, angle):
+        """The bone and angle drop-downs of the curve (``bone``, ``angle``: None for the
+        liveliest; ValueError if out of range) and the plot."""
         bone = self._liveliest_bone() if bone is None else bone
         if not 0 <= int(bone) < self._m:
             raise ValueError(f"KeyframeEditor: bone must be in [0, {self._m}), got {bone!r}")
         angle = self._liveliest_angle(int(bone)) if angle is None else angle
         if angle not in (0, 1, 2):
             raise ValueError(f"KeyframeEditor: angle must be 0, 1 or 2, got {angle!r}")
-        self.curve_bone = widgets.Dropdown(options=[(bone_label(rig, i), i) for i in range(self._m)],
+        self.curve_bone = widgets.Dropdown(options=[(bone_label(self.rig, i), i) for i in range(self._m)],
                                            value=int(bone), description="curve of",
                                            layout=widgets.Layout(width="22em"))
         self.curve_angle = widgets.Dropdown(options=[(name, j) for j, name in enumerate(ANGLE_NAMES)],
@@ -202,7 +216,8 @@ class KeyframeEditor(QuietChanges, MessageLabel):
         self.plot = widgets.Output(layout=widgets.Layout(min_height="260px"))
         self._figure = None
 
-        # --- time
+    def _build_time_controls(self):
+        """The time slider and Play (``fps`` frames per second)."""
         self.time_slider = widgets.FloatSlider(value=0.0, min=0.0, max=MIN_TIMELINE,
                                                step=1 / self.fps, description="time (s)",
                                                readout_format=".2f", continuous_update=True,
@@ -212,7 +227,8 @@ class KeyframeEditor(QuietChanges, MessageLabel):
         self.play.observe(self._frame_ticked, names="value")
         self.time_slider.observe(self._time_moved, names="value")
 
-        self.label = widgets.HTML()
+    def _layout(self) -> widgets.VBox:
+        """The whole editor: the 3D view (if any) above the controls and the pose sliders."""
         key_buttons = widgets.VBox([self.add_button, self.key_time, self.move_button,
                                     self.delete_button])
         controls = widgets.VBox([
@@ -223,10 +239,7 @@ class KeyframeEditor(QuietChanges, MessageLabel):
             self.plot, self.label])
         parts = ([self.view.widget] if self.view is not None else []) + [
             widgets.HBox([controls, self.pose_sliders.widget])]
-        self.widget = widgets.VBox(parts)
-
-        self._keys_changed()
-        self._show_time()
+        return widgets.VBox(parts)
 
     # --- checking what we are given ---------------------------------------------------
 
