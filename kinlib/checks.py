@@ -24,12 +24,12 @@ from pathlib import Path
 import numpy as np
 
 from .bone import Bone
-from .serialize import arrays_in, decode
+from .checked_array import checked_array
+from .serialize import BONE_FIELDS, arrays_in, decode
 from .toy_energies import rebuild
 from .workbook import not_written_message, solution
 
 CASES_FILE = Path(__file__).with_name("visible_cases.json")
-FIELDS = ("parent_index", "weight_index", "rest_T", "length", "xzx", "xzx_min", "xzx_max")
 WARN_WITHIN = 3.0   # warn when a case's CPU time is more than 1/3 of the smallest budget
 
 
@@ -54,15 +54,11 @@ def _same(before, after) -> bool:
 
 
 def _compare_array(expected, got, tolerance, what="the result"):
+    """None if ``got`` is ``expected``'s shape and within ``tolerance`` of it, else what differs."""
     expected = np.asarray(expected, dtype=float)
-    try:
-        got = np.asarray(got, dtype=float)
-    except (TypeError, ValueError):
-        return f"{what} is not numeric ({type(got).__name__})"
-    if got.shape != expected.shape:
-        return f"{what} has shape {got.shape}, expected {expected.shape}"
-    if not np.all(np.isfinite(got)):
-        return f"{what} contains NaN or infinity"
+    got, problem = checked_array(got, expected.shape, what)
+    if got is None:
+        return problem
     error = np.abs(got - expected)
     if error.size and error.max() > tolerance:
         index = tuple(int(k) for k in np.unravel_index(np.argmax(error), error.shape))
@@ -98,7 +94,7 @@ def _run(name, case, function):
         if not isinstance(result, list) or len(result) != len(expected):
             return f"expected a list of {len(expected)} bones"
         for i, (want, bone) in enumerate(zip(expected, result)):
-            for field in FIELDS:
+            for field in BONE_FIELDS:
                 if not np.array_equal(getattr(want, field), getattr(bone, field, None)):
                     return f"bone {i}, {field}: expected {np.asarray(getattr(want, field)).tolist()}"
         for got_array in arrays_in(result):

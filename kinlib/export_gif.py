@@ -31,7 +31,8 @@ from pathlib import Path
 import numpy as np
 
 from .views.colours import weight_colours
-from .views.posing import check_array, set_angles, tips_from_transforms
+from .checked_array import checked_array
+from .views.posing import set_angles, tips_from_transforms
 from .workbook import try_call
 
 BONE_COLOUR = "#1f3b73"
@@ -123,7 +124,7 @@ def pose_frame(rig, A, skinning=None):
     m = len(posed)
     T, error = try_call("forward_kinematics", posed)
     if error is None:
-        T, error = check_array(T, (m, 4, 4), "forward_kinematics")
+        T, error = checked_array(T, (m, 4, 4), "the result of forward_kinematics")
     if error is not None:
         raise RuntimeError(f"export_gif: {error}")
     tails = (T @ np.array([bone.rest_T for bone in posed]).reshape(m, 4, 4))[:, :3, 3]
@@ -137,7 +138,7 @@ def pose_frame(rig, A, skinning=None):
         U, error = try_call("linear_blend_skinning", V.copy(), posed, T.copy(),
                             np.array(rig.W, dtype=float))
         if error is None:
-            U, error = check_array(U, V.shape, "linear_blend_skinning")
+            U, error = checked_array(U, V.shape, "the result of linear_blend_skinning")
         if error is not None:
             raise RuntimeError(f"export_gif: {error} (or pass show_mesh=False)")
     return U, tails, tips

@@ -13,8 +13,9 @@ from typing import Callable
 import numpy as np
 
 import kinlib
+from kinlib.checked_array import checked_array
 from autograder.course_data import course_data_path
-from autograder.sandbox.protocol import Unencodable, decode, encode
+from autograder.sandbox.protocol import decode, encode
 
 COURSE_DATA = course_data_path()   # read once, on import (tests set it to another folder)
 
@@ -147,21 +148,6 @@ def decode_reply(message: dict | None, error: str | None) -> Reply:
 
 # ---- checks ------------------------------------------------------------------
 
-def as_array(value, shape, what="the result"):
-    """``value`` as a float array of ``shape``, or a message why not."""
-    if isinstance(value, Unencodable):
-        return None, f"{what} is {value!r}; expected an array of shape {shape}"
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        return None, f"{what} is not numeric ({type(value).__name__}); expected shape {shape}"
-    if array.shape != tuple(shape):
-        return None, f"{what} has shape {array.shape}; expected {tuple(shape)}"
-    if not np.all(np.isfinite(array)):
-        return None, f"{what} contains NaN or infinity"
-    return array, ""
-
-
 def first_difference(expected, got, tolerance, label) -> str:
     """Feedback naming the worst entry, e.g. 'bone 3, row 0, col 3'."""
     error = np.abs(expected - got)
@@ -185,7 +171,7 @@ def close_to(expected, tolerance, label=None, what="the result", mistakes=None, 
     def check(reply: Reply, case: Case):
         if reply.error:
             return False, reply.error
-        got, problem = as_array(reply.value, expected.shape, what)
+        got, problem = checked_array(reply.value, expected.shape, what)
         if got is None:
             return False, problem
         if np.max(np.abs(expected - got), initial=0.0) > tolerance:

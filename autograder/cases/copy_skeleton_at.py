@@ -18,11 +18,11 @@ import numpy as np
 import kinlib
 from autograder import reference as R
 from kinlib.random_skeleton import random_skeleton
+from kinlib.serialize import BONE_FIELDS
 
 from .common import Case, Reply, bundled, raises, random_pose
 
 POINTS = 6
-FIELDS = ("parent_index", "weight_index", "rest_T", "length", "xzx", "xzx_min", "xzx_max")
 
 
 def skeleton_equals(expected):
@@ -37,7 +37,7 @@ def skeleton_equals(expected):
         for i, (want, bone) in enumerate(zip(expected, got)):
             if not isinstance(bone, kinlib.Bone):
                 return False, f"item {i} is {bone!r:.80}, not a Bone"
-            for name in FIELDS:
+            for name in BONE_FIELDS:
                 if not np.array_equal(getattr(want, name), getattr(bone, name)):
                     return False, (f"bone {i}, {name}: expected {np.asarray(getattr(want, name)).tolist()}, "
                                    f"got {np.asarray(getattr(bone, name)).tolist()}")

@@ -19,9 +19,10 @@ case's points and the grader compares with the reference's.
 import numpy as np
 
 from autograder import reference as R
+from kinlib.checked_array import checked_array
 from kinlib.random_skeleton import random_skeleton
 
-from .common import (Case, Reply, angle_label, as_array, bundled, course, course_rng,
+from .common import (Case, Reply, angle_label, bundled, course, course_rng,
                      first_difference, posed, random_pose)
 
 POINTS = 10
@@ -40,22 +41,22 @@ def probe_check(expected_f, expected_grad, expected_proj, scale, residual):
             return False, reply.error
         for k, want in enumerate(expected_f):
             got = reply.probe.get("f", [None] * len(expected_f))[k]
-            value, problem = as_array(got, (), f"f at point {k}")
+            value, problem = checked_array(got, (), f"f at point {k}")
             if value is None:
                 return False, problem
             if abs(value - want) > F_TOLERANCE * scale**2 + F_TOLERANCE * abs(want):
                 return False, f"f at point {k}: expected {want:.15g}, got {float(value):.15g}"
         tolerance = GRAD_TOLERANCE * scale * max(1.0, residual)
         for k, want in enumerate(expected_grad):
-            got, problem = as_array(reply.probe.get("grad_f", [None] * len(expected_grad))[k],
-                                    want.shape, f"grad_f at point {k}")
+            got, problem = checked_array(reply.probe.get("grad_f", [None] * len(expected_grad))[k],
+                                         want.shape, f"grad_f at point {k}")
             if got is None:
                 return False, problem
             if np.max(np.abs(got - want)) > tolerance:
                 return False, f"grad_f at point {k}: " + first_difference(want, got, tolerance, angle_label)
         for k, want in enumerate(expected_proj):
-            got, problem = as_array(reply.probe.get("proj_z", [None] * len(expected_proj))[k],
-                                    want.shape, f"proj_z at point {k}")
+            got, problem = checked_array(reply.probe.get("proj_z", [None] * len(expected_proj))[k],
+                                         want.shape, f"proj_z at point {k}")
             if got is None:
                 return False, problem
             if not np.array_equal(got, want):

@@ -16,9 +16,10 @@ likely next to each, and the case that separates them:
 import numpy as np
 
 from autograder import reference as R
-
-from .common import Case, Reply, angle_label, as_array, bundled, first_difference, posed, random_pose
+from kinlib.checked_array import checked_array
 from kinlib.toy_energies import Box, Quadratic
+
+from .common import Case, Reply, angle_label, bundled, first_difference, posed, random_pose
 
 POINTS = 12
 # Both sides take the same steps (the line search and the gradient are the
@@ -32,7 +33,7 @@ def path_check(f, proj_z, z0, expected):
     def check(reply: Reply, case):
         if reply.error:
             return False, reply.error
-        z, problem = as_array(reply.value, expected.shape)
+        z, problem = checked_array(reply.value, expected.shape)
         if z is None:
             return False, problem
         if reply.inputs_changed:

@@ -104,7 +104,7 @@ def euler_demo(**view_options):
     import numpy as np
 
     from ..workbook import try_call
-    from .posing import check_array
+    from ..checked_array import checked_array
 
     rig = canonical_bone_rig()
     view = RigView(rig, show_mesh=False, **view_options)
@@ -116,7 +116,7 @@ def euler_demo(**view_options):
         xzx = [s.value for s in sliders]
         E, error = try_call("euler_angles_to_transform", xzx)
         if error is None:
-            E, error = check_array(E, (4, 4), "euler_angles_to_transform")
+            E, error = checked_array(E, (4, 4), "the result of euler_angles_to_transform")
         if error is not None:
             view.show_rest()
             view.message = error

@@ -36,7 +36,8 @@ import numpy as np
 from ..workbook import try_call
 from .keyframe_player import linear_interpolation
 from .pose_sliders import ANGLE_NAMES, PoseSliders, bone_label
-from .posing import check_array, stacked_angles
+from ..checked_array import checked_array
+from .posing import stacked_angles
 from .widget_parts import MessageLabel, QuietChanges
 
 TCB = "Kochanek-Bartels"
@@ -408,7 +409,7 @@ class KeyframeEditor(QuietChanges, MessageLabel):
             except Exception as problem:  # noqa: BLE001 - a student's bug must not kill the widget
                 value, error = None, f"{name} raised {type(problem).__name__}: {problem}"
         if error is None:
-            value, error = check_array(value, (3,), name)
+            value, error = checked_array(value, (3,), f"the result of {name}")
         return value, error
 
     def _too_few_keys(self):

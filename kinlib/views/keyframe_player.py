@@ -16,7 +16,8 @@ import numpy as np
 
 from .widget_parts import MessageLabel
 from ..workbook import try_call
-from .posing import check_array, stacked_angles
+from ..checked_array import checked_array
+from .posing import stacked_angles
 
 LINEAR = "linear"
 FRAMES_PER_SECOND = 20
@@ -135,7 +136,7 @@ class KeyframePlayer(MessageLabel):
                 continue
             value, error = try_call(self.method.value, list(keys), float(t))
             if error is None:
-                value, error = check_array(value, (3,), self.method.value)
+                value, error = checked_array(value, (3,), f"the result of {self.method.value}")
             if error is None:
                 angles[3 * i:3 * i + 3] = value
             elif error not in messages:           # one line per kind of failure

@@ -74,20 +74,3 @@ def rigid_skinning(V, T, vertex_bone) -> np.ndarray:
     chosen = transforms[vertex_bone]                                        # (n, 4, 4)
     return np.einsum("nij,nj->ni", chosen[:, :3, :3], V) + chosen[:, :3, 3]
 
-
-def check_array(value, shape, what):
-    """``value`` as a float array of ``shape``, else a message saying what is wrong.
-
-    Returns
-    -------
-    (array, None) or (None, str)
-    """
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        return None, f"{what} returned {type(value).__name__}, expected a float array of shape {shape}"
-    if array.shape != tuple(shape):
-        return None, f"{what} returned an array of shape {array.shape}, expected {tuple(shape)}"
-    if not np.all(np.isfinite(array)):
-        return None, f"{what} returned NaN or infinite entries"
-    return array, None

@@ -35,7 +35,8 @@ from ..dual_quaternion_skinning import dual_quaternion_skinning
 from .colours import bone_colour, weight_colours
 from .geometry import (PYRAMID_WIDTH, bounding_sphere, link_matrix, look_at_quaternion, pyramid,
                        three_matrix, vertex_normals, viewing_direction)
-from .posing import check_array, rigid_skinning, set_angles, strongest_bone, tips_from_transforms
+from ..checked_array import checked_array
+from .posing import rigid_skinning, set_angles, strongest_bone, tips_from_transforms
 
 FIELD_OF_VIEW = 40.0                # degrees, vertical
 FRAMING = 1.25                      # margin round the rig's bounding sphere in the picture
@@ -302,7 +303,7 @@ class RigView(MessageLabel):
         messages = []
         T, error = try_call("forward_kinematics", posed)
         if error is None:
-            T, error = check_array(T, (self._m, 4, 4), "forward_kinematics")
+            T, error = checked_array(T, (self._m, 4, 4), "the result of forward_kinematics")
         if error is not None:
             self._draw(np.tile(np.eye(4), (self._m, 1, 1)), self._V, self._rest_tips)
             self.message = f"{error} — showing the rest pose"
@@ -322,7 +323,7 @@ class RigView(MessageLabel):
         U, error = try_call("linear_blend_skinning", self._V.copy(), posed, T.copy(),
                             np.array(self.rig.W, dtype=float))
         if error is None:
-            U, error = check_array(U, self._V.shape, "linear_blend_skinning")
+            U, error = checked_array(U, self._V.shape, "the result of linear_blend_skinning")
         if error is not None:
             messages.append(f"{error} — the mesh follows each vertex's strongest bone rigidly")
             U = rigid_skinning(self._V, T, self._vertex_bone)
@@ -333,7 +334,7 @@ class RigView(MessageLabel):
             return np.zeros((0, 3))
         tips, error = try_call("transformed_tips", posed, self._effector_bones.copy())
         if error is None:
-            tips, error = check_array(tips, (3 * self._k,), "transformed_tips")
+            tips, error = checked_array(tips, (3 * self._k,), "the result of transformed_tips")
         if error is not None:
             messages.append(f"{error} — effectors computed from forward_kinematics instead")
             return tips_from_transforms(self.rig.skeleton, T, self._effector_bones)
