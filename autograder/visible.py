@@ -26,20 +26,24 @@ from kinlib.serialize import encode
 
 from . import reference
 from .budgets import FACTOR, FLOOR
-from .cases import cases_for
+from .cases import MODULES, cases_for
 
 VISIBLE_FILE = Path(__file__).resolve().parents[1] / "kinlib" / "visible_cases.json"
 BONUS_FILE = VISIBLE_FILE.with_name("visible_bonus_cases.json")
 MAX_CASE_BYTES = 150_000   # keep the file small: big meshes stay in the hidden cases
 
-# Absolute tolerance = RELATIVE[name] * max(1, largest |expected|), as in the cases.
-RELATIVE = {"euler_angles_to_transform": 1e-12, "forward_kinematics": 1e-9,
-            "transformed_tips": 1e-9, "catmull_rom_interpolation": 1e-9,
-            "linear_blend_skinning": 1e-9, "copy_skeleton_at": 0.0,
-            "end_effectors_objective_and_gradient": 1e-6, "kinematics_jacobian": 1e-6,
-            "line_search": 0.0, "projected_gradient_descent": 1e-9,
-            # the bonus steps: as their cases (1e-8 · scale of dz)
-            "gauss_newton_step": 1e-8, "levenberg_marquardt_step": 1e-8}
+
+def relative_tolerance(name: str) -> float:
+    """The case module's ``RELATIVE_TOLERANCE`` of function ``name`` (the rule:
+    autograder/cases/common.py, "tolerances"); a case's tolerance here is it
+    times max(1, the largest |expected|).
+
+    A visible case carries one tolerance: where the module has one per quantity
+    (end_effectors_objective_and_gradient), the largest (grad_f's 1e-6; the
+    check compares proj_z exactly all the same).
+    """
+    tolerance = MODULES[name].RELATIVE_TOLERANCE
+    return max(tolerance.values()) if isinstance(tolerance, dict) else tolerance
 
 
 class NotDescribable(Exception):
@@ -98,8 +102,8 @@ def visible_cases(names=FUNCTION_NAMES) -> dict:
             expected = _expected(case)
             entry = {"id": case.id.split("/", 1)[1], "note": case.note, "args": args,
                      "expected": encode(expected),
-                     "tolerance": RELATIVE[name] * (0 if isinstance(expected, dict) and "raises" in expected
-                                                    else _scale(expected))}
+                     "tolerance": relative_tolerance(name) * (
+                         0 if isinstance(expected, dict) and "raises" in expected else _scale(expected))}
             if case.probe is not None:
                 entry["probe_points"] = encode(list(case.probe["points"]))
             # the grader's CPU budget rule (budgets.py): the check warns against its floor

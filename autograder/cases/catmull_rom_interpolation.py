@@ -35,7 +35,8 @@ from autograder import reference as R
 from .common import Case, bundled, close_to, raises, scale_of
 
 POINTS = 12
-# Angles up to a few hundred degrees through a cubic: rounding ~1e-13 s;
+# The rule: autograder/cases/common.py, "tolerances"; s is the largest angle
+# returned. Angles up to a few hundred degrees through a cubic: rounding ~1e-13 s;
 # 1e-9 s accepts any arrangement of the Hermite basis and fails wrong tangents.
 RELATIVE_TOLERANCE = 1e-9
 

@@ -26,13 +26,14 @@ from .common import (Case, Reply, angle_label, bundled, course, course_rng,
                      first_difference, posed, random_pose)
 
 POINTS = 10
+# The rule: autograder/cases/common.py, "tolerances"; one value for each of the
+# three callables. s is the largest tip or target coordinate.
 # f: a sum of squares of positions of size s, computed from the reference
 # tips: 1e-12 * s² (relative rounding). grad_f: both sides use forward
 # differences with h = 1e-7°, whose rounding error is ~eps * s / h ≈ 2e-9 s
 # per entry, times |x - q|; 1e-6 * s * max(1, |x - q|) leaves a wide margin
 # and still fails a missing factor 2 or a wrong sign. proj_z: clamping is exact.
-F_TOLERANCE = 1e-12
-GRAD_TOLERANCE = 1e-6
+RELATIVE_TOLERANCE = {"f": 1e-12, "grad_f": 1e-6, "proj_z": 0.0}
 
 
 def probe_check(expected_f, expected_grad, expected_proj, scale, residual):
@@ -44,9 +45,10 @@ def probe_check(expected_f, expected_grad, expected_proj, scale, residual):
             value, problem = checked_array(got, (), f"f at point {k}")
             if value is None:
                 return False, problem
-            if abs(value - want) > F_TOLERANCE * scale**2 + F_TOLERANCE * abs(want):
+            relative = RELATIVE_TOLERANCE["f"]
+            if abs(value - want) > relative * scale**2 + relative * abs(want):
                 return False, f"f at point {k}: expected {want:.15g}, got {float(value):.15g}"
-        tolerance = GRAD_TOLERANCE * scale * max(1.0, residual)
+        tolerance = RELATIVE_TOLERANCE["grad_f"] * scale * max(1.0, residual)
         for k, want in enumerate(expected_grad):
             got, problem = checked_array(reply.probe.get("grad_f", [None] * len(expected_grad))[k],
                                          want.shape, f"grad_f at point {k}")

@@ -20,10 +20,11 @@ from .common import Case, close_to
 from .mistakes import euler_angles_to_transform_mistakes
 
 POINTS = 8
-# Entries are cosines and sines (size <= 1): rounding of an alternative but
-# correct construction stays below 1e-15; 1e-12 leaves room and still fails
-# any real mistake (the smallest one here, a 1e-7° angle in radians, differs by 1e-9).
-TOLERANCE = 1e-12
+# The rule: autograder/cases/common.py, "tolerances". Entries are cosines and
+# sines (size <= 1), so the scale is 1: rounding of an alternative but correct
+# construction stays below 1e-15; 1e-12 leaves room and still fails any real
+# mistake (the smallest one here, a 1e-7° angle in radians, differs by 1e-9).
+RELATIVE_TOLERANCE = 1e-12
 
 FIXED = {
     "zero": [0, 0, 0],
@@ -48,7 +49,7 @@ def cases(rng):
         xzx = np.asarray(xzx, dtype=float)
         result.append(Case(
             id=f"euler_angles_to_transform/{name}", function="euler_angles_to_transform",
-            args=(xzx,), check=close_to(R.euler_angles_to_transform(xzx), TOLERANCE, label,
+            args=(xzx,), check=close_to(R.euler_angles_to_transform(xzx), RELATIVE_TOLERANCE, label,
                            mistakes=euler_angles_to_transform_mistakes),
             visible=not name.startswith("random"), note=f"xzx = {np.round(xzx, 6).tolist()} degrees"))
     return result

@@ -21,6 +21,7 @@ from kinlib.random_skeleton import random_skeleton
 from .common import Case, bundled, close_to, course, course_rng, posed, random_pose, scale_of
 
 POINTS = 10
+# The rule: autograder/cases/common.py, "tolerances"; s is the skinned vertices' scale.
 RELATIVE_TOLERANCE = 1e-9   # sums of a few products of size s: rounding ~1e-15 s
 
 

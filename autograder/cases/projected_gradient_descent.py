@@ -19,16 +19,17 @@ from autograder import reference as R
 from kinlib.checked_array import checked_array
 from kinlib.toy_energies import Box, Quadratic
 
-from .common import Case, Reply, angle_label, bundled, first_difference, posed, random_pose
+from .common import Case, Reply, angle_label, bundled, first_difference, posed, random_pose, scale_of
 
 POINTS = 12
-# Both sides take the same steps (the line search and the gradient are the
-# grader's), so the path agrees to rounding; 1e-9 · max(1, |z|) degrees.
+# The rule: autograder/cases/common.py, "tolerances"; s is the largest angle of
+# the expected z. Both sides take the same steps (the line search and the
+# gradient are the grader's), so the path agrees to rounding; 1e-9 · s degrees.
 RELATIVE_TOLERANCE = 1e-9
 
 
 def path_check(f, proj_z, z0, expected):
-    tolerance = RELATIVE_TOLERANCE * max(1.0, float(np.max(np.abs(expected))))
+    tolerance = RELATIVE_TOLERANCE * scale_of(expected)
 
     def check(reply: Reply, case):
         if reply.error:
