@@ -30,7 +30,7 @@ and last values differ in every angle and whose middle keys are not on a line.
 """
 import numpy as np
 
-from autograder import reference as R
+from autograder import reference
 
 from .common import Case, bundled, close_to, raises, scale_of
 
@@ -46,7 +46,7 @@ def _label(index):
 
 
 def _case(name, keyframes, t, note, visible=True):
-    expected = R.catmull_rom_interpolation(keyframes, t)
+    expected = reference.catmull_rom_interpolation(keyframes, t)
     return Case(id=f"catmull_rom_interpolation/{name}", function="catmull_rom_interpolation",
                 args=(keyframes, float(t)), note=note, visible=visible,
                 check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), _label))

@@ -16,7 +16,7 @@ likely next to each, and the case that separates them:
 import numpy as np
 
 import kinlib
-from autograder import reference as R
+from autograder import reference
 from kinlib.random_skeleton import random_skeleton
 from kinlib.serialize import BONE_FIELDS
 
@@ -54,7 +54,7 @@ def skeleton_equals(expected):
 
 def _case(name, skeleton, A, note, visible=True):
     return Case(id=f"copy_skeleton_at/{name}", function="copy_skeleton_at", args=(skeleton, A),
-                check=skeleton_equals(R.copy_skeleton_at(skeleton, A)), ask_shares_input=True,
+                check=skeleton_equals(reference.copy_skeleton_at(skeleton, A)), ask_shares_input=True,
                 note=note, visible=visible)
 
 

@@ -18,7 +18,7 @@ case's points and the grader compares with the reference's.
 """
 import numpy as np
 
-from autograder import reference as R
+from autograder import reference
 from kinlib.checked_array import checked_array
 from kinlib.random_skeleton import random_skeleton
 
@@ -74,8 +74,8 @@ def probe_check(expected_f, expected_grad, expected_proj, scale, residual):
 
 def _case(name, skeleton, b, target, points, note, visible=True):
     b = np.asarray(b, dtype=int)
-    f, grad_f, proj_z = R.end_effectors_objective_and_gradient(skeleton, b, target)
-    tips = [R.transformed_tips(posed(skeleton, A), b) for A in points]
+    f, grad_f, proj_z = reference.end_effectors_objective_and_gradient(skeleton, b, target)
+    tips = [reference.transformed_tips(posed(skeleton, A), b) for A in points]
     scale = max([1.0] + [float(np.max(np.abs(t))) for t in tips] + [float(np.max(np.abs(target)))])
     residual = max(float(np.max(np.abs(t - target))) for t in tips)
     return Case(
@@ -93,7 +93,7 @@ def _points(rng, skeleton, count=2):
 
 
 def _target_near(rng, skeleton, b):
-    return R.transformed_tips(posed(skeleton, random_pose(rng, skeleton)), b)
+    return reference.transformed_tips(posed(skeleton, random_pose(rng, skeleton)), b)
 
 
 def cases(rng):

@@ -14,7 +14,7 @@ likely next to each, and the case that separates them:
 """
 import numpy as np
 
-from autograder import reference as R
+from autograder import reference
 
 from .common import Case, close_to
 from .mistakes import euler_angles_to_transform_mistakes
@@ -49,7 +49,7 @@ def cases(rng):
         xzx = np.asarray(xzx, dtype=float)
         result.append(Case(
             id=f"euler_angles_to_transform/{name}", function="euler_angles_to_transform",
-            args=(xzx,), check=close_to(R.euler_angles_to_transform(xzx), RELATIVE_TOLERANCE, label,
+            args=(xzx,), check=close_to(reference.euler_angles_to_transform(xzx), RELATIVE_TOLERANCE, label,
                            mistakes=euler_angles_to_transform_mistakes),
             visible=not name.startswith("random"), note=f"xzx = {np.round(xzx, 6).tolist()} degrees"))
     return result

@@ -15,7 +15,7 @@ neighbour most likely next to each, and the case that separates them:
 import numpy as np
 
 import kinlib
-from autograder import reference as R
+from autograder import reference
 from kinlib.random_skeleton import permute_bones, random_skeleton
 
 from .common import (Case, bone_label, bundled, close_to, course, course_rng, first_wrong_bone,
@@ -33,7 +33,7 @@ RELATIVE_TOLERANCE = 1e-9
 
 
 def _case(name, skeleton, note, visible=True):
-    expected = R.forward_kinematics(skeleton)
+    expected = reference.forward_kinematics(skeleton)
     return Case(id=f"forward_kinematics/{name}", function="forward_kinematics",
                 args=(skeleton,), note=note, visible=visible,
                 check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected[:, :3, 3]), bone_label,

@@ -21,7 +21,7 @@ neighbour most likely next to each, and the case that separates them:
 """
 import numpy as np
 
-from autograder import reference as R
+from autograder import reference
 from autograder.jacobians import analytic_jacobian
 
 from .common import Case, bundled, close_to, posed, raises, random_pose, scale_of
@@ -48,7 +48,7 @@ def _label(index):
 
 
 def _case(name, J, r, note, visible=True):
-    expected = R.gauss_newton_step(J, r)
+    expected = reference.gauss_newton_step(J, r)
     return Case(id=f"gauss_newton_step/{name}", function="gauss_newton_step", args=(J, r),
                 note=note, visible=visible,
                 check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), _label))
@@ -59,7 +59,7 @@ def cases(rng):
     pose = posed(lamp.skeleton, random_pose(rng, lamp.skeleton))
     b = lamp.ik_constraints
     lamp_J = analytic_jacobian(pose, b)
-    lamp_r = R.transformed_tips(pose, b) - R.transformed_tips(lamp.skeleton, b)
+    lamp_r = reference.transformed_tips(pose, b) - reference.transformed_tips(lamp.skeleton, b)
     return [
         _case("square", conditioned(rng, 6, 6), rng.normal(size=6),
               "square and invertible: dz = -J⁻¹ r"),

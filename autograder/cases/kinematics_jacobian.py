@@ -14,7 +14,7 @@ likely next to each, and the case that separates them:
 """
 import numpy as np
 
-from autograder import reference as R
+from autograder import reference
 from kinlib.random_skeleton import random_skeleton
 
 from .common import Case, bundled, close_to, course, course_rng, posed, random_pose, scale_of
@@ -39,8 +39,8 @@ def _label(b):
 
 def _case(name, skeleton, b, note, visible=True):
     b = np.asarray(b, dtype=int)
-    expected = R.kinematics_jacobian(skeleton, b)
-    scale = scale_of(R.transformed_tips(skeleton, b))
+    expected = reference.kinematics_jacobian(skeleton, b)
+    scale = scale_of(reference.transformed_tips(skeleton, b))
     return Case(id=f"kinematics_jacobian/{name}", function="kinematics_jacobian",
                 args=(skeleton, b), note=note, visible=visible,
                 check=close_to(expected, RELATIVE_TOLERANCE * scale, _label(b)))

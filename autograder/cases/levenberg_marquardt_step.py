@@ -21,7 +21,7 @@ wrong neighbour most likely next to each, and the case that separates them:
 """
 import numpy as np
 
-from autograder import reference as R
+from autograder import reference
 
 from .common import Case, close_to, raises, scale_of
 from .gauss_newton_step import conditioned
@@ -37,7 +37,7 @@ def _label(index):
 
 
 def _case(name, J, r, damping, note, visible=True):
-    expected = R.levenberg_marquardt_step(J, r, damping)
+    expected = reference.levenberg_marquardt_step(J, r, damping)
     return Case(id=f"levenberg_marquardt_step/{name}", function="levenberg_marquardt_step",
                 args=(J, r, damping), note=note, visible=visible,
                 check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), _label))

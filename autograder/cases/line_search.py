@@ -22,7 +22,7 @@ lowers f (a solver's cap may be anywhere from 30 to 100 halvings).
 """
 import numpy as np
 
-from autograder import reference as R
+from autograder import reference
 from kinlib.assignment.line_search import MIN_HALVINGS
 from kinlib.toy_energies import Box, Quadratic
 
@@ -98,8 +98,8 @@ def cases(rng):
     ]
     for name, rig in (("lamp", lamp), ("hand", hand)):
         b = rig.ik_constraints
-        target = R.transformed_tips(posed(rig.skeleton, random_pose(rng, rig.skeleton)), b)
-        f, grad_f, proj_z = R.end_effectors_objective_and_gradient(rig.skeleton, b, target)
+        target = reference.transformed_tips(posed(rig.skeleton, random_pose(rng, rig.skeleton)), b)
+        f, grad_f, proj_z = reference.end_effectors_objective_and_gradient(rig.skeleton, b, target)
         z = random_pose(rng, rig.skeleton)
         result.append(_case(f"{name}-ik-gradient", f, proj_z, z, -grad_f(z), 10000,
                             f"IK energy of the {name}, along minus the gradient", visible=name == "lamp"))

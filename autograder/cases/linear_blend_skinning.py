@@ -15,7 +15,7 @@ neighbour most likely next to each, and the case that separates them:
 """
 import numpy as np
 
-from autograder import reference as R
+from autograder import reference
 from kinlib.random_skeleton import random_skeleton
 
 from .common import Case, bundled, close_to, course, course_rng, posed, random_pose, scale_of
@@ -30,7 +30,7 @@ def _label(index):
 
 
 def _case(name, V, skeleton, T, W, note, visible=True):
-    expected = R.linear_blend_skinning(V, skeleton, T, W)
+    expected = reference.linear_blend_skinning(V, skeleton, T, W)
     return Case(id=f"linear_blend_skinning/{name}", function="linear_blend_skinning",
                 args=(V, skeleton, T, W), note=note, visible=visible,
                 check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), _label))
@@ -38,7 +38,7 @@ def _case(name, V, skeleton, T, W, note, visible=True):
 
 def _posed_rig(rng, rig, stride=1):
     skeleton = posed(rig.skeleton, random_pose(rng, rig.skeleton))
-    return rig.V[::stride], skeleton, R.forward_kinematics(skeleton), rig.W[::stride]
+    return rig.V[::stride], skeleton, reference.forward_kinematics(skeleton), rig.W[::stride]
 
 
 def cases(rng):
@@ -59,7 +59,7 @@ def cases(rng):
     V = rng.normal(size=(50, 3))
     W = rng.random((50, columns))
     W /= W.sum(axis=1, keepdims=True)
-    T = R.forward_kinematics(skeleton)
+    T = reference.forward_kinematics(skeleton)
     result.append(_case("shuffled-weight-columns", V, skeleton, T, W,
                         "weight_index is not the bone index; some bones have none"))
     unweighted = [i for i, b in enumerate(skeleton) if b.weight_index < 0]

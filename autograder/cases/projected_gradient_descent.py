@@ -15,7 +15,7 @@ likely next to each, and the case that separates them:
 """
 import numpy as np
 
-from autograder import reference as R
+from autograder import reference
 from kinlib.checked_array import checked_array
 from kinlib.toy_energies import Box, Quadratic
 
@@ -55,7 +55,7 @@ def path_check(f, proj_z, z0, expected):
 
 def _case(name, f, grad_f, proj_z, max_iters, z0, note, visible=True):
     z0 = np.asarray(z0, dtype=float)
-    expected = R.projected_gradient_descent(f, grad_f, proj_z, max_iters, z0)
+    expected = reference.projected_gradient_descent(f, grad_f, proj_z, max_iters, z0)
     return Case(id=f"projected_gradient_descent/{name}", function="projected_gradient_descent",
                 args=(f, grad_f, proj_z, int(max_iters), z0), note=note, visible=visible,
                 check=path_check(f, proj_z, z0, expected), ask_shares_input=True)
@@ -63,8 +63,8 @@ def _case(name, f, grad_f, proj_z, max_iters, z0, note, visible=True):
 
 def _ik(rng, rig, offset=0.0):
     b = rig.ik_constraints
-    target = R.transformed_tips(posed(rig.skeleton, random_pose(rng, rig.skeleton)), b) + offset
-    return R.end_effectors_objective_and_gradient(rig.skeleton, b, target)
+    target = reference.transformed_tips(posed(rig.skeleton, random_pose(rng, rig.skeleton)), b) + offset
+    return reference.end_effectors_objective_and_gradient(rig.skeleton, b, target)
 
 
 def cases(rng):

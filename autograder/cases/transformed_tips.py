@@ -13,7 +13,7 @@ neighbour most likely next to each, and the case that separates them:
 """
 import numpy as np
 
-from autograder import reference as R
+from autograder import reference
 from kinlib.random_skeleton import random_skeleton
 
 from .common import Case, bundled, close_to, course, course_rng, posed, random_pose, scale_of, tip_label
@@ -26,7 +26,7 @@ RELATIVE_TOLERANCE = 1e-9   # as forward_kinematics: positions of size s to 1e-9
 
 def _case(name, skeleton, b, note, visible=True):
     b = np.asarray(b, dtype=int)
-    expected = R.transformed_tips(skeleton, b)
+    expected = reference.transformed_tips(skeleton, b)
     return Case(id=f"transformed_tips/{name}", function="transformed_tips", args=(skeleton, b),
                 note=note, visible=visible,
                 check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), tip_label(b),
