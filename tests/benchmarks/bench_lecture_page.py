@@ -124,8 +124,8 @@ def browser_rows() -> list[dict]:
         return [row("lecture", "page ready (Voila)", None, "s", note="playwright not installed")]
     if not chromium.is_file():
         return [row("lecture", "page ready (Voila)", None, "s", note=f"no Chromium at {chromium}")]
-    from browser.conftest import CHROMIUM_FLAGS
-    from browser.lab_server import JupyterServer, isolated_env
+    from browser.conftest import launch_chromium
+    from browser.lab_server import JupyterServer
     from browser.pixels import changed, decode_png, not_background
 
     rows = []
@@ -148,10 +148,8 @@ def browser_rows() -> list[dict]:
                             note="before anyone opens the page" if idle else "could not tell (psutil)"))
         try:
             with sync_playwright() as playwright:
-                context = playwright.chromium.launch_persistent_context(
-                    str(tmp / "profile"), executable_path=str(chromium), headless=True,
-                    args=CHROMIUM_FLAGS, env=isolated_env(tmp / "chromium-home"),
-                    viewport=VIEWPORT, device_scale_factor=1)
+                context = launch_chromium(playwright, chromium, tmp / "profile", tmp / "chromium-home",
+                                          VIEWPORT)
                 context.set_default_timeout(300_000)
                 page = context.new_page()
                 grab = lambda: decode_png(page.locator(".kin-view:visible canvas").first.screenshot())

@@ -42,6 +42,14 @@ VIEWPORT = {"width": 1280, "height": 1000}
 SCREENSHOTS = REPO / "build" / "screenshots"
 
 
+def launch_chromium(playwright, chromium: Path, profile: Path, home: Path, viewport: dict):
+    """Headless Chromium with CHROMIUM_FLAGS, its profile in ``profile`` and its HOME (and
+    XDG folders) in ``home``: a playwright persistent context (the tests' and the benchmark's)."""
+    return playwright.chromium.launch_persistent_context(
+        str(profile), executable_path=str(chromium), headless=True,
+        args=CHROMIUM_FLAGS, env=isolated_env(home), viewport=viewport, device_scale_factor=1)
+
+
 def pytest_collection_modifyitems(items):
     for item in items:
         if Path(str(item.fspath)).parent == Path(__file__).parent:
@@ -100,10 +108,8 @@ def browser(chromium, workspace):
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as playwright:
-        context = playwright.chromium.launch_persistent_context(
-            str(workspace / "chromium-profile"), executable_path=str(chromium), headless=True,
-            args=CHROMIUM_FLAGS, env=isolated_env(workspace / "chromium-home"),
-            viewport=VIEWPORT, device_scale_factor=1)
+        context = launch_chromium(playwright, chromium, workspace / "chromium-profile",
+                                  workspace / "chromium-home", VIEWPORT)
         context.set_default_timeout(60_000)
         yield context
         context.close()
