@@ -183,6 +183,8 @@ SPECIAL = ("/dev/zero", "/dev/urandom", "fifo", "directory", "/", "missing")
 
 
 def place_special(path: Path, kind: str):
+    """Replace ``path`` by a special file (a symlink to a device or ``/``, a FIFO, a
+    directory) or, for ``"missing"``, by nothing (also used by test_read_rig_hostile)."""
     if path.is_symlink() or path.is_file():
         path.unlink()
     if kind == "fifo":

@@ -10,7 +10,6 @@ their targets is at the end.
 """
 import json
 import math
-import os
 import threading
 
 import numpy as np
@@ -22,6 +21,7 @@ from kinlib.dmat import MAX_DMAT_BYTES
 from kinlib.read_rig import MAX_RIG_FILE_BYTES
 from kinlib.validate_skeleton import FILE_FIELD_NAMES
 from test_read_rig import tiny_rig
+from test_read_rig_fuzz import place_special
 
 
 @pytest.fixture
@@ -94,18 +94,6 @@ def test_a_duplicate_json_key_is_a_rig_error_naming_the_key(rig_file):
 SPECIAL = ["/dev/zero", "/dev/urandom", "fifo", "directory"]
 
 
-def make_special(path, kind):
-    """Replace ``path`` by a special file: a symlink to a device, a FIFO or a directory."""
-    if path.exists() or path.is_symlink():
-        path.unlink()
-    if kind == "fifo":
-        os.mkfifo(path)
-    elif kind == "directory":
-        path.mkdir()
-    else:
-        path.symlink_to(kind)
-
-
 def without_hanging(function, *args, **kwargs):
     """Call ``function`` in a thread; fail (instead of hanging the suite) if it
     has not returned by the time a thread blocked on a FIFO never would."""
@@ -132,7 +120,7 @@ KIND_WORDS = {"/dev/zero": "a character device", "/dev/urandom": "a character de
 
 @pytest.mark.parametrize("kind", SPECIAL)
 def test_a_rig_json_that_is_a_special_file_is_a_rig_error(rig_file, kind):
-    make_special(rig_file, kind)
+    place_special(rig_file, kind)
     with pytest.raises(RigError, match=rf"^tiny\.json: rig file is {KIND_WORDS[kind]}"):
         without_hanging(read_rig, rig_file)
 
@@ -144,7 +132,7 @@ def test_read_rig_of_the_root_folder_names_it():
 
 @pytest.mark.parametrize("kind", SPECIAL)
 def test_a_mesh_that_is_a_special_file_is_a_rig_error(rig_file, kind):
-    make_special(rig_file.with_suffix(".ply"), kind)
+    place_special(rig_file.with_suffix(".ply"), kind)
     with pytest.raises(RigError, match=rf"^tiny\.json: model\.file: tiny\.ply: mesh file is "
                                        rf"{KIND_WORDS[kind]}"):
         without_hanging(read_rig, rig_file)
@@ -153,7 +141,7 @@ def test_a_mesh_that_is_a_special_file_is_a_rig_error(rig_file, kind):
 @pytest.mark.parametrize("weights", ["required", "optional"])
 @pytest.mark.parametrize("kind", SPECIAL)
 def test_weights_that_are_a_special_file_are_a_rig_error_even_when_optional(rig_file, kind, weights):
-    make_special(rig_file.with_suffix(".dmat"), kind)
+    place_special(rig_file.with_suffix(".dmat"), kind)
     with pytest.raises(RigError, match=rf"^tiny\.json: weights\.file: tiny\.dmat: weights file "
                                        rf"is {KIND_WORDS[kind]}"):
         without_hanging(read_rig, rig_file, weights=weights)
