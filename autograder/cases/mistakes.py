@@ -12,16 +12,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from autograder import reference as R
+from autograder import reference
 from kinlib.bone import topological_order
 
 
 def _rx(degrees):
-    return R.euler_angles_to_transform([degrees, 0.0, 0.0])
+    return reference.euler_angles_to_transform([degrees, 0.0, 0.0])
 
 
 def _rz(degrees):
-    return R.euler_angles_to_transform([0.0, degrees, 0.0])
+    return reference.euler_angles_to_transform([0.0, degrees, 0.0])
 
 
 def _ry(degrees):
@@ -35,7 +35,7 @@ def _eulers(xzx):
     return {
         "the three turns in the opposite order, Rx(θ1) Rz(θ2) Rx(θ3)": _rx(t1) @ _rz(t2) @ _rx(t3),
         "the angles taken as radians, not degrees":
-            R.euler_angles_to_transform(np.degrees([t1, t2, t3])),
+            reference.euler_angles_to_transform(np.degrees([t1, t2, t3])),
         "the bend about y instead of z": _rx(t3) @ _ry(t2) @ _rx(t1),
         "rotations turning the other way (sin with the wrong sign)": _rx(-t3) @ _rz(-t2) @ _rx(-t1),
         "the transpose (the inverse rotation)": (_rx(t3) @ _rz(t2) @ _rx(t1)).T,
@@ -60,7 +60,7 @@ def _forward(skeleton, local, parent_on_the_right=False):
 def forward_kinematics_mistakes(case):
     skeleton = case.args[0]
     inverse = np.linalg.inv
-    E = R.euler_angles_to_transform
+    E = reference.euler_angles_to_transform
     wrong = {
         "the parent's pose multiplied on the wrong side (T = local · T_parent)":
             _forward(skeleton, lambda b: b.rest_T @ E(b.xzx) @ inverse(b.rest_T), parent_on_the_right=True),
@@ -81,7 +81,7 @@ def forward_kinematics_mistakes(case):
 
 def transformed_tips_mistakes(case):
     skeleton, b = case.args
-    T = R.forward_kinematics(skeleton)
+    T = reference.forward_kinematics(skeleton)
     b = np.asarray(b, dtype=int).reshape(-1)
 
     def stacked(point):
