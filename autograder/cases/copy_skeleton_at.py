@@ -16,13 +16,16 @@ likely next to each, and the case that separates them:
 import numpy as np
 
 import kinlib
-from autograder import reference as R
+from autograder import reference
 from kinlib.random_skeleton import random_skeleton
+from kinlib.serialize import BONE_FIELDS
 
 from .common import Case, Reply, bone_place, bundled, raises, random_pose
 
 POINTS = 6
-FIELDS = ("parent_index", "weight_index", "rest_T", "length", "xzx", "xzx_min", "xzx_max")
+# The rule: autograder/cases/common.py, "tolerances". Exact: a copy's fields
+# equal the input's (and bone i's angles are A[3i:3i+3]) bit for bit.
+RELATIVE_TOLERANCE = 0.0
 
 
 def skeleton_equals(expected):
@@ -37,7 +40,7 @@ def skeleton_equals(expected):
         for i, (want, bone) in enumerate(zip(expected, got)):
             if not isinstance(bone, kinlib.Bone):
                 return False, f"item {i} is {bone!r:.80}, not a Bone"
-            for name in FIELDS:
+            for name in BONE_FIELDS:
                 if not np.array_equal(getattr(want, name), getattr(bone, name)):
                     return False, (f"bone {i} ({bone_place(expected, i)}), {name}: expected {np.asarray(getattr(want, name)).tolist()}, "
                                    f"got {np.asarray(getattr(bone, name)).tolist()}")
@@ -51,7 +54,7 @@ def skeleton_equals(expected):
 
 def _case(name, skeleton, A, note, visible=True):
     return Case(id=f"copy_skeleton_at/{name}", function="copy_skeleton_at", args=(skeleton, A),
-                check=skeleton_equals(R.copy_skeleton_at(skeleton, A)), ask_shares_input=True,
+                check=skeleton_equals(reference.copy_skeleton_at(skeleton, A)), ask_shares_input=True,
                 note=note, visible=visible)
 
 

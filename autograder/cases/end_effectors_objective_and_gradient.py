@@ -18,20 +18,22 @@ case's points and the grader compares with the reference's.
 """
 import numpy as np
 
-from autograder import reference as R
+from autograder import reference
+from kinlib.checked_array import checked_array
 from kinlib.random_skeleton import random_skeleton
 
-from .common import (Case, Reply, angle_label, as_array, bundled, course, course_rng,
+from .common import (Case, Reply, angle_label, bundled, course, course_rng,
                      first_difference, posed, random_pose)
 
 POINTS = 10
+# The rule: autograder/cases/common.py, "tolerances"; one value for each of the
+# three callables. s is the largest tip or target coordinate.
 # f: a sum of squares of positions of size s, computed from the reference
 # tips: 1e-12 * s² (relative rounding). grad_f: both sides use forward
 # differences with h = 1e-7°, whose rounding error is ~eps * s / h ≈ 2e-9 s
 # per entry, times |x - q|; 1e-6 * s * max(1, |x - q|) leaves a wide margin
 # and still fails a missing factor 2 or a wrong sign. proj_z: clamping is exact.
-F_TOLERANCE = 1e-12
-GRAD_TOLERANCE = 1e-6
+RELATIVE_TOLERANCE = {"f": 1e-12, "grad_f": 1e-6, "proj_z": 0.0}
 
 
 def probe_check(expected_f, expected_grad, expected_proj, scale, residual):
@@ -40,22 +42,23 @@ def probe_check(expected_f, expected_grad, expected_proj, scale, residual):
             return False, reply.error
         for k, want in enumerate(expected_f):
             got = reply.probe.get("f", [None] * len(expected_f))[k]
-            value, problem = as_array(got, (), f"f at point {k}")
+            value, problem = checked_array(got, (), f"f at point {k}")
             if value is None:
                 return False, problem
-            if abs(value - want) > F_TOLERANCE * scale**2 + F_TOLERANCE * abs(want):
+            relative = RELATIVE_TOLERANCE["f"]
+            if abs(value - want) > relative * scale**2 + relative * abs(want):
                 return False, f"f at point {k}: expected {want:.15g}, got {float(value):.15g}"
-        tolerance = GRAD_TOLERANCE * scale * max(1.0, residual)
+        tolerance = RELATIVE_TOLERANCE["grad_f"] * scale * max(1.0, residual)
         for k, want in enumerate(expected_grad):
-            got, problem = as_array(reply.probe.get("grad_f", [None] * len(expected_grad))[k],
-                                    want.shape, f"grad_f at point {k}")
+            got, problem = checked_array(reply.probe.get("grad_f", [None] * len(expected_grad))[k],
+                                         want.shape, f"grad_f at point {k}")
             if got is None:
                 return False, problem
             if np.max(np.abs(got - want)) > tolerance:
                 return False, f"grad_f at point {k}: " + first_difference(want, got, tolerance, angle_label)
         for k, want in enumerate(expected_proj):
-            got, problem = as_array(reply.probe.get("proj_z", [None] * len(expected_proj))[k],
-                                    want.shape, f"proj_z at point {k}")
+            got, problem = checked_array(reply.probe.get("proj_z", [None] * len(expected_proj))[k],
+                                         want.shape, f"proj_z at point {k}")
             if got is None:
                 return False, problem
             if not np.array_equal(got, want):
@@ -71,8 +74,8 @@ def probe_check(expected_f, expected_grad, expected_proj, scale, residual):
 
 def _case(name, skeleton, b, target, points, note, visible=True):
     b = np.asarray(b, dtype=int)
-    f, grad_f, proj_z = R.end_effectors_objective_and_gradient(skeleton, b, target)
-    tips = [R.transformed_tips(posed(skeleton, A), b) for A in points]
+    f, grad_f, proj_z = reference.end_effectors_objective_and_gradient(skeleton, b, target)
+    tips = [reference.transformed_tips(posed(skeleton, A), b) for A in points]
     scale = max([1.0] + [float(np.max(np.abs(t))) for t in tips] + [float(np.max(np.abs(target)))])
     residual = max(float(np.max(np.abs(t - target))) for t in tips)
     return Case(
@@ -90,7 +93,7 @@ def _points(rng, skeleton, count=2):
 
 
 def _target_near(rng, skeleton, b):
-    return R.transformed_tips(posed(skeleton, random_pose(rng, skeleton)), b)
+    return reference.transformed_tips(posed(skeleton, random_pose(rng, skeleton)), b)
 
 
 def cases(rng):

@@ -15,7 +15,7 @@ neighbour most likely next to each, and the case that separates them:
 import numpy as np
 
 import kinlib
-from autograder import reference as R
+from autograder import reference
 from kinlib.random_skeleton import permute_bones, random_skeleton
 
 from .common import (Case, bone_label, bundled, close_to, course, course_rng, first_wrong_bone,
@@ -24,7 +24,8 @@ from .common import (Case, bone_label, bundled, close_to, course, course_rng, fi
 from .mistakes import forward_kinematics_mistakes
 
 POINTS = 12
-# T holds rotations (entries <= 1) and translations up to the rig's size s:
+# The rule: autograder/cases/common.py, "tolerances"; the scale s is that of
+# the translations. T holds rotations (entries <= 1) and translations up to s:
 # products of ~depth 4x4 matrices round to about depth * 1e-16 * s, so an
 # absolute 1e-9 * s accepts any correct evaluation order and rejects bugs,
 # which move bones by far more than a nanometre per metre.
@@ -32,7 +33,7 @@ RELATIVE_TOLERANCE = 1e-9
 
 
 def _case(name, skeleton, note, visible=True):
-    expected = R.forward_kinematics(skeleton)
+    expected = reference.forward_kinematics(skeleton)
     return Case(id=f"forward_kinematics/{name}", function="forward_kinematics",
                 args=(skeleton,), note=note, visible=visible,
                 check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected[:, :3, 3]), bone_label,

@@ -14,7 +14,7 @@ likely next to each, and the case that separates them:
 """
 import numpy as np
 
-from autograder import reference as R
+from autograder import reference
 from kinlib.random_skeleton import random_skeleton
 
 from .common import (Case, bundled, close_to, course, course_rng, first_wrong_column, posed, random_pose,
@@ -22,6 +22,7 @@ from .common import (Case, bundled, close_to, course, course_rng, first_wrong_co
 from .mistakes import kinematics_jacobian_mistakes
 
 POINTS = 10
+# The rule: autograder/cases/common.py, "tolerances"; s is the effectors' tips'.
 # The reference uses forward differences with h = 1e-7°. Against the exact
 # derivative it is off by truncation (h/2 · |x''| ≤ 1e-7/2 · (π/180)² · s ≈
 # 1.5e-11 s) plus rounding (≈ eps · s / h ≈ 2e-9 s). An absolute 1e-6 · s
@@ -40,8 +41,8 @@ def _label(b):
 
 def _case(name, skeleton, b, note, visible=True):
     b = np.asarray(b, dtype=int)
-    expected = R.kinematics_jacobian(skeleton, b)
-    scale = scale_of(R.transformed_tips(skeleton, b))
+    expected = reference.kinematics_jacobian(skeleton, b)
+    scale = scale_of(reference.transformed_tips(skeleton, b))
     return Case(id=f"kinematics_jacobian/{name}", function="kinematics_jacobian",
                 args=(skeleton, b), note=note, visible=visible,
                 check=close_to(expected, RELATIVE_TOLERANCE * scale, _label(b),

@@ -15,24 +15,26 @@ likely next to each, and the case that separates them:
 """
 import numpy as np
 
-from autograder import reference as R
-
-from .common import Case, Reply, angle_label, as_array, bundled, first_difference, posed, random_pose
+from autograder import reference
+from kinlib.checked_array import checked_array
 from kinlib.toy_energies import Box, Quadratic
 
+from .common import Case, Reply, angle_label, bundled, first_difference, posed, random_pose, scale_of
+
 POINTS = 12
-# Both sides take the same steps (the line search and the gradient are the
-# grader's), so the path agrees to rounding; 1e-9 · max(1, |z|) degrees.
+# The rule: autograder/cases/common.py, "tolerances"; s is the largest angle of
+# the expected z. Both sides take the same steps (the line search and the
+# gradient are the grader's), so the path agrees to rounding; 1e-9 · s degrees.
 RELATIVE_TOLERANCE = 1e-9
 
 
 def path_check(f, proj_z, z0, expected):
-    tolerance = RELATIVE_TOLERANCE * max(1.0, float(np.max(np.abs(expected))))
+    tolerance = RELATIVE_TOLERANCE * scale_of(expected)
 
     def check(reply: Reply, case):
         if reply.error:
             return False, reply.error
-        z, problem = as_array(reply.value, expected.shape)
+        z, problem = checked_array(reply.value, expected.shape)
         if z is None:
             return False, problem
         if reply.inputs_changed:
@@ -53,7 +55,7 @@ def path_check(f, proj_z, z0, expected):
 
 def _case(name, f, grad_f, proj_z, max_iters, z0, note, visible=True):
     z0 = np.asarray(z0, dtype=float)
-    expected = R.projected_gradient_descent(f, grad_f, proj_z, max_iters, z0)
+    expected = reference.projected_gradient_descent(f, grad_f, proj_z, max_iters, z0)
     return Case(id=f"projected_gradient_descent/{name}", function="projected_gradient_descent",
                 args=(f, grad_f, proj_z, int(max_iters), z0), note=note, visible=visible,
                 check=path_check(f, proj_z, z0, expected), ask_shares_input=True)
@@ -61,8 +63,8 @@ def _case(name, f, grad_f, proj_z, max_iters, z0, note, visible=True):
 
 def _ik(rng, rig, offset=0.0):
     b = rig.ik_constraints
-    target = R.transformed_tips(posed(rig.skeleton, random_pose(rng, rig.skeleton)), b) + offset
-    return R.end_effectors_objective_and_gradient(rig.skeleton, b, target)
+    target = reference.transformed_tips(posed(rig.skeleton, random_pose(rng, rig.skeleton)), b) + offset
+    return reference.end_effectors_objective_and_gradient(rig.skeleton, b, target)
 
 
 def cases(rng):
