@@ -126,7 +126,7 @@ def linear_blend_skinning_mistakes(case):
 
 
 def kinematics_jacobian_mistakes(case):
-    J = R.kinematics_jacobian(*case.args)
+    J = reference.kinematics_jacobian(*case.args)
     return [
         ("derivatives per radian, not per degree (180/π ≈ 57.3 times too large)", J * 180 / np.pi),
         ("twice the derivative (a central difference divided by h instead of 2h)", 2 * J),
