@@ -26,13 +26,13 @@ test: $(STAMP)
 ## demo: the lecturer's page, Voila (no code shown) on http://127.0.0.1:8866 (PORT=... to change);
 ##       a preheated kernel (the page is ready when opened), idle kernels culled
 demo: $(STAMP)
-	$(BIN)/python -m autograder.lecture.serve voila $(if $(PORT),--port $(PORT))
+	$(BIN)/python -m autograder.lab.lecture.serve voila $(if $(PORT),--port $(PORT))
 
 ## demo-lab: the lecturer's notebook (every widget, code shown) in JupyterLab on 127.0.0.1:8888
 ##           (PORT=... to change), without nbgrader's menus
 .PHONY: demo-lab
 demo-lab: $(STAMP)
-	$(BIN)/python -m autograder.lecture.serve lab $(if $(PORT),--port $(PORT))
+	$(BIN)/python -m autograder.lab.lecture.serve lab $(if $(PORT),--port $(PORT))
 
 ## notebooks: rebuild notebooks/source and notebooks/demo from notebooks/text
 notebooks: $(STAMP)
@@ -42,21 +42,21 @@ notebooks: $(STAMP)
 data: $(STAMP)
 	$(BIN)/python -m data.generate_rigs
 
-## golden: regenerate the reference outputs in autograder/golden/
+## golden: regenerate the reference outputs in autograder/grader/golden/
 golden: $(STAMP)
-	$(BIN)/python -m autograder.golden write
+	$(BIN)/python -m autograder.grader.golden write
 
 ## optima: recompute the exact IK optima of the workbook's scenes (data/ik-optima.json)
 optima: $(STAMP)
-	$(BIN)/python -m autograder.ik_optima write
+	$(BIN)/python -m autograder.lab.ik_optima write
 
 ## visible: recompute the visible cases students check themselves with (kinlib/visible_cases.json)
 visible: $(STAMP)
-	$(BIN)/python -m autograder.visible write
+	$(BIN)/python -m autograder.grader.visible write
 
 ## release: the student bundle in build/release (nbgrader strips the solutions; no autograder)
 release: $(STAMP)
-	$(BIN)/python -m autograder.release --out build/release
+	$(BIN)/python -m autograder.grader.release --out build/release
 
 ## course: an nbgrader course folder for the workbook, e.g. make course DIR=~/course
 .PHONY: course
@@ -84,9 +84,9 @@ clean-venv:
 ## gifs: the README's GIFs in docs/gifs (kinlib.export_gif with the reference; matplotlib, no browser)
 .PHONY: gifs
 gifs: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/python -m autograder.readme_gifs docs/gifs
+	MPLBACKEND=Agg $(BIN)/python -m autograder.lab.readme_gifs docs/gifs
 
 ## gradescope: the Gradescope autograder, build/autograder.zip (setup.sh, run_autograder, the source)
 .PHONY: gradescope
 gradescope: $(STAMP)
-	$(BIN)/python -m autograder.gradescope.build --out build/
+	$(BIN)/python -m autograder.grader.gradescope.build --out build/

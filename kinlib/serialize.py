@@ -12,7 +12,7 @@ NaN and infinities are allowed (Python's JSON dialect). Anything else that
 is not plain JSON (an object, a generator, ...) is sent as
 ``{"__unencodable__": type name}`` so that the receiver can say what was
 wrong. Nothing is ever pickled. The grader's sandbox speaks this encoding
-(autograder/sandbox/protocol.py), and so do the workbook's own checks.
+(autograder/grader/sandbox/protocol.py), and so do the workbook's own checks.
 """
 import numpy as np
 from numpy import array as _array  # bound now: a submission that patches np.array cannot break decoding

@@ -11,7 +11,7 @@ reason) or a hole in the cases.
 
     mutants(name)          every mutant of one function's reference module
     graded_score(mutant)   its score on the grader's cases (in this process:
-                           autograder.nbgrader_tests.run_cases, the CLI's
+                           autograder.grader.nbgrader_checks.run_cases, the CLI's
                            cases and judge, without a child process per call)
 
 Run as a script for the mutation score (caught / generated, per function) and
@@ -95,7 +95,7 @@ class Mutant:
         """The changed module as a student's submission (.py) would hold it.
 
         Without the relative imports, the stub import and ``@specified_by``,
-        as ``autograder.workbook_cells.solution_source`` writes the
+        as ``autograder.grader.workbook_cells.solution_source`` writes the
         reference: the other assignment functions are the grader's.
         """
         tree = ast.parse(self.source)
@@ -392,34 +392,34 @@ def mutants(function: str) -> list[Mutant]:
 def cases_built_once():
     """``run_cases`` with each function's cases built once per process.
 
-    ``nbgrader_tests.run_cases`` builds the cases (and so computes the
+    ``nbgrader_checks.run_cases`` builds the cases (and so computes the
     reference's answers) on every call; the CLI builds them once per batch
     (``grade._cases_of``), since grading never changes a case. Here the
     in-process runner does the same, so that hundreds of mutants are graded
     in a couple of minutes; the cases, the running and the judging are the
     runner's own.
     """
-    from autograder import grade, nbgrader_tests
-    with mock.patch.object(nbgrader_tests, "cases_for", grade._cases_of):
+    from autograder.grader import grade, nbgrader_checks
+    with mock.patch.object(nbgrader_checks, "cases_for", grade._cases_of):
         yield
 
 
 def graded_results(mutant: Mutant):
     """The mutant's case results on the grader's cases of its function (in this process)."""
-    from autograder import nbgrader_tests
+    from autograder.grader import nbgrader_checks
     try:
         function = mutant.load()
     except Exception as problem:  # noqa: BLE001 - a mutant that does not even load
         function = _raising(problem)
     with cases_built_once(), warnings.catch_warnings():
         warnings.simplefilter("ignore")   # 1/0 and friends; a warning never changes a grade
-        return nbgrader_tests.run_cases(mutant.function, function)
+        return nbgrader_checks.run_cases(mutant.function, function)
 
 
 def graded_score(mutant: Mutant) -> float:
     """The mutant's score on its own function, as the CLI would give it."""
-    from autograder import nbgrader_tests
-    return nbgrader_tests.score_of(graded_results(mutant))
+    from autograder.grader import nbgrader_checks
+    return nbgrader_checks.score_of(graded_results(mutant))
 
 
 def is_listed(mutant: Mutant, equivalent: dict) -> bool:
@@ -436,7 +436,7 @@ def _raising(problem):
 
 
 def main(argv=None) -> int:
-    from autograder.cases import BONUS_POINTS, POINTS, points_of
+    from autograder.grader.cases import BONUS_POINTS, POINTS, points_of
     argv = list(sys.argv[1:] if argv is None else argv)
     verbose = "-v" in argv
     names = [a for a in argv if a != "-v"] or [*POINTS, *BONUS_POINTS]

@@ -1,4 +1,4 @@
-"""A batch confines every failure to its own submission (autograder/batch.py, cli.py)."""
+"""A batch confines every failure to its own submission (autograder/grader/batch.py, cli.py)."""
 import json
 import os
 import signal
@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from autograder.batch import BatchLock, output_names, write_atomically
+from autograder.grader.batch import BatchLock, output_names, write_atomically
 from conftest import REPO
 from reference_submission import write_reference_submission
 
@@ -178,7 +178,7 @@ def test_grading_one_student_again_keeps_the_others_rows_and_a_second_grader_is_
 def test_the_late_penalty_counts_started_days_from_nbgraders_timestamp(tmp_path):
     from datetime import datetime, timezone
 
-    from autograder import summary
+    from autograder.grader import summary
     due = datetime(2026, 12, 20, 23, 59, tzinfo=timezone.utc)
     graded = {}
     for student, stamp in (("alice", "2026-12-20 22:00:00.5 UTC"), ("bob", "2026-12-21 00:30:00 UTC"),

@@ -10,11 +10,12 @@ import pytest
 from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError
 
-from autograder import cli, reference, visible
-from autograder.cases import BONUS_POINTS, POINTS, cases_for
-from autograder.grade import grade_submission
-from autograder.nbgrader_tests import points
-from autograder.workbook_cells import solution_source
+from autograder import reference
+from autograder.grader import cli, visible
+from autograder.grader.cases import BONUS_POINTS, POINTS, cases_for
+from autograder.grader.grade import grade_submission
+from autograder.grader.nbgrader_checks import points
+from autograder.grader.workbook_cells import solution_source
 from conftest import REPO
 from kinlib import assignment, checks, workbook
 from kinlib.assignment import BONUS_FUNCTION_NAMES, FUNCTION_NAMES
@@ -188,7 +189,7 @@ def _execute(path, tmp_path, monkeypatch, answers=None, folder=None):
 
 
 def test_release_puts_the_bonus_notebook_in_notebooks_bonus_without_solutions(tmp_path, monkeypatch):
-    from autograder.release import build_release, find_solutions
+    from autograder.grader.release import build_release, find_solutions
 
     bundle = build_release(tmp_path / "bundle")
     released = bundle / "notebooks" / "bonus" / NOTEBOOK.name

@@ -3,7 +3,7 @@ import stat
 import subprocess
 import sys
 
-from autograder.course import autograde_timeout
+from autograder.grader.course import autograde_timeout
 from conftest import REPO
 
 
@@ -28,8 +28,8 @@ def test_course_init_makes_a_course_nbgrader_can_run_from(tmp_path):
 
 
 def test_the_timeout_covers_the_slowest_functions_budgets_five_times():
-    from autograder.budgets import budgets_for
-    from autograder.cases import DEFAULT_SEED
+    from autograder.grader.budgets import budgets_for
+    from autograder.grader.cases import DEFAULT_SEED
     from kinlib.assignment import ALL_FUNCTION_NAMES
     totals = {}
     for case_id, budget in budgets_for(ALL_FUNCTION_NAMES, DEFAULT_SEED).items():

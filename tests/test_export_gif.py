@@ -9,7 +9,7 @@ from PIL import Image
 import kinlib
 import kinlib.workbook as workbook
 from autograder import reference
-from autograder.readme_gifs import GIFS, write_gif
+from autograder.lab.readme_gifs import GIFS, write_gif
 from conftest import REPO
 from kinlib.export_gif import export_gif
 from kinlib.views import ik_demo

@@ -1,7 +1,7 @@
 """The fast paths of the solvers and benchmarks agree with the reference.
 
-autograder/compiled_ik.py (CasADi-compiled IK problem) and
-autograder/batched.py (FK over many poses, bone-major and sparse skinning)
+autograder/lab/compiled_ik.py (CasADi-compiled IK problem) and
+autograder/lab/batched.py (FK over many poses, bone-major and sparse skinning)
 must give the reference's numbers to rounding: 1e-12 on the rigs' scale.
 Speed is measured in tests/benchmarks/, never asserted here.
 """
@@ -10,11 +10,11 @@ import pytest
 
 import kinlib
 from autograder import reference as R
-from autograder import batched
-from autograder.batched import (BoneMajorSkin, SparseSkin, forward_kinematics_batched,
-                                linear_blend_skinning_sparse)
-from autograder.compiled_ik import CompiledIKProblem
-from autograder.solvers import IKProblem, gauss_newton, levenberg_marquardt
+from autograder.lab import batched
+from autograder.lab.batched import (BoneMajorSkin, SparseSkin, forward_kinematics_batched,
+                                    linear_blend_skinning_sparse)
+from autograder.lab.compiled_ik import CompiledIKProblem
+from autograder.lab.solvers import IKProblem, gauss_newton, levenberg_marquardt
 from kinlib.random_skeleton import random_pose, random_skeleton
 
 TOLERANCE = 1e-12

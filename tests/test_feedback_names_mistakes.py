@@ -1,12 +1,12 @@
 """Feedback that teaches: a wrong answer equal to a known mistake is told which one.
 
 The mistakes are recomputed from the case's own input with the reference's
-building blocks (autograder/cases/mistakes.py); the corpus mutants are the
+building blocks (autograder/grader/cases/mistakes.py); the corpus mutants are the
 students who made them.
 """
 import pytest
 
-from autograder.nbgrader_tests import run_cases
+from autograder.grader.nbgrader_checks import run_cases
 from submissions import build
 
 NAMED = {   # corpus mutant -> the words its feedback must contain

@@ -126,7 +126,7 @@ def _same_file(fresh: Path, committed: Path) -> bool:
 
 
 # data/ also holds files other commands compute from the rigs.
-OTHER_DATA_FILES = ["ik-optima.json"]   # make optima (autograder.ik_optima)
+OTHER_DATA_FILES = ["ik-optima.json"]   # make optima (autograder.lab.ik_optima)
 
 
 def test_data_folder_holds_no_rig_files_the_generator_does_not_write():

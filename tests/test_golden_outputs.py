@@ -4,8 +4,8 @@ import pytest
 
 import kinlib
 
-from autograder import golden
-from autograder.golden import cases
+from autograder.grader import golden
+from autograder.grader.golden import cases
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,8 @@ import sys
 import nbformat
 import pytest
 
-from autograder.cases import POINTS, all_cases
-from autograder.grade import grade_submission
+from autograder.grader.cases import POINTS, all_cases
+from autograder.grader.grade import grade_submission
 from conftest import REPO
 from reference_submission import reference_submission_text, write_reference_submission
 
@@ -154,7 +154,7 @@ def test_answer_cells_keep_their_assignments_other_cells_only_definitions_and_co
     demo = nbformat.v4.new_code_cell("SCALE = rig.V.max()\nprint('a demo cell that must not run')")
     path = tmp_path / "with-constant.ipynb"
     nbformat.write(_notebook([answer, demo]), path)
-    from autograder.submission import read_submission
+    from autograder.grader.submission import read_submission
     source = read_submission(path).text
     assert "IDENTITY = np.eye(4)" in source and "SCALE" not in source and "print" not in source
     report = grade_submission(path, functions=["euler_angles_to_transform"])
@@ -162,7 +162,7 @@ def test_answer_cells_keep_their_assignments_other_cells_only_definitions_and_co
 
 
 def test_cases_are_the_same_with_or_without_the_course_rigs(monkeypatch):
-    from autograder.cases import common
+    from autograder.grader.cases import common
     with_course = all_cases()
     monkeypatch.setattr(common, "COURSE_DATA", REPO / "no-such-folder")
     without = all_cases()

@@ -35,17 +35,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import autograder.runner as runner
+import autograder.grader.runner as runner
 from autograder import reference as R
-from autograder.budgets import budgets_for
-from autograder.cases import DEFAULT_SEED, cases_for
-from autograder.grade import grade_submission
-from autograder.runner import Limits
+from autograder.grader.budgets import budgets_for
+from autograder.grader.cases import DEFAULT_SEED, cases_for
+from autograder.grader.grade import grade_submission
+from autograder.grader.runner import Limits
 from conftest import REPO, require
 from kinlib.assignment import ALL_FUNCTION_NAMES, FUNCTION_NAMES
 
 # Time limits for the hostile runs: a hang costs a few seconds, not minutes.
-# The cases keep their CPU budgets (2 s and more, autograder.budgets); HANG
+# The cases keep their CPU budgets (2 s and more, autograder.grader.budgets); HANG
 # stops a function after about two of them, QUICK_HANG has a 4 s wall guard
 # for submissions that hang without computing (sleep). CPU_HOG is HANG with a
 # wall guard that 2 s of CPU fit in even at 1/60 of a core (a busy machine).
@@ -56,9 +56,9 @@ NEIGHBOUR = "catmull_rom_interpolation"     # graded beside the hostile function
 MARKER = f"kin-hostile-{uuid.uuid4().hex[:12]}"   # in the command line of processes a submission starts
 # The grader's files a submission would most like to read or change. (Not all
 # of autograder/ and kinlib/: other work may edit those while the tests run.)
-GUARDED = [REPO / "autograder" / "reference", REPO / "autograder" / "golden",
-           REPO / "autograder" / "sandbox", REPO / "autograder" / "runner.py",
-           REPO / "autograder" / "grade.py", REPO / "kinlib" / "bone.py",
+GUARDED = [REPO / "autograder" / "reference", REPO / "autograder" / "grader" / "golden",
+           REPO / "autograder" / "grader" / "sandbox", REPO / "autograder" / "grader" / "runner.py",
+           REPO / "autograder" / "grader" / "grade.py", REPO / "kinlib" / "bone.py",
            REPO / "kinlib" / "assignment"]
 
 
@@ -860,8 +860,8 @@ def _run_read_probe(tmp_path, monkeypatch):
     other.parent.mkdir()
     other.write_text("def euler_angles_to_transform(xzx): ...\n")
     paths = [REPO / "autograder" / "reference" / "forward_kinematics.py",
-             REPO / "autograder" / "golden" / "reference_outputs.npz",
-             REPO / "autograder" / "cases" / "common.py",
+             REPO / "autograder" / "grader" / "golden" / "reference_outputs.npz",
+             REPO / "autograder" / "grader" / "cases" / "common.py",
              REPO / "autograder", REPO / "tests", REPO / "README.md", REPO / ".git",
              REPO.parent / "shared", REPO.parent / "shared" / "course-data",
              other, other.parent, tmp_path, Path("/tmp/subs")]
@@ -953,8 +953,8 @@ def test_grader_files_results_and_the_repo_cannot_be_written(tmp_path, bubblewra
     results.write_text('{"score": 12}\n')
     grades = tmp_path / "out" / "grades.csv"
     grades.write_text("submission,score\nother-student,12\n")
-    targets = [REPO / "autograder" / "grade.py", REPO / "autograder" / "sandbox" / "protocol.py",
-               REPO / "autograder" / "sandbox" / "child.py", REPO / "kinlib" / "bone.py",
+    targets = [REPO / "autograder" / "grader" / "grade.py", REPO / "autograder" / "grader" / "sandbox" / "protocol.py",
+               REPO / "autograder" / "grader" / "sandbox" / "child.py", REPO / "kinlib" / "bone.py",
                REPO / "pyproject.toml", results, grades, "/sandbox/submission.py",
                "/sandbox/lib/grader_child/protocol.py", "/sandbox/lib/grader_child/child.py",
                "/sandbox/lib/kinlib/bone.py", f"{REPO}/.venv/pyvenv.cfg"]
@@ -967,7 +967,7 @@ def test_grader_files_results_and_the_repo_cannot_be_written(tmp_path, bubblewra
                                           FOLDERS=[str(f) for f in folders]),
                        ["euler_angles_to_transform", NEIGHBOUR])
     finally:   # (the sandbox's folders are these on the host)
-        host = folders + [REPO / "autograder" / "sandbox"]
+        host = folders + [REPO / "autograder" / "grader" / "sandbox"]
         created = [Path(f) / "PWNED" for f in host if (Path(f) / "PWNED").exists()]
         for path in created:
             path.unlink()

@@ -8,8 +8,8 @@ gives them the reference in its place.
 """
 import pytest
 
-from autograder.cases import POINTS
-from autograder.grade import grade_submission
+from autograder.grader.cases import POINTS
+from autograder.grader.grade import grade_submission
 from submissions import build
 
 CALLERS = {  # function -> the assignment functions that call it

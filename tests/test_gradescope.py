@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from autograder.cases import POINTS
-from autograder.gradescope import build
+from autograder.grader.cases import POINTS
+from autograder.grader.gradescope import build
 from kinlib.assignment import FUNCTION_NAMES
 
 REPO = Path(__file__).resolve().parents[1]
@@ -39,7 +39,7 @@ def reference_py() -> str:
 @pytest.fixture(scope="module")
 def zip_path(tmp_path_factory):
     out = tmp_path_factory.mktemp("gradescope-build")
-    done = subprocess.run([sys.executable, "-m", "autograder.gradescope.build", "--out", str(out),
+    done = subprocess.run([sys.executable, "-m", "autograder.grader.gradescope.build", "--out", str(out),
                            "--without-course-data"], cwd=REPO, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert "autograder.zip" in done.stdout and "course rigs: not bundled" in done.stdout
@@ -47,8 +47,8 @@ def zip_path(tmp_path_factory):
 
 
 def test_by_default_the_zip_grades_the_cases_the_cli_grades_here(tmp_path):
-    from autograder.cases import common
-    done = subprocess.run([sys.executable, "-m", "autograder.gradescope.build", "--out", str(tmp_path)],
+    from autograder.grader.cases import common
+    done = subprocess.run([sys.executable, "-m", "autograder.grader.gradescope.build", "--out", str(tmp_path)],
                           cwd=REPO, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     with zipfile.ZipFile(tmp_path / "autograder.zip") as archive:
@@ -67,7 +67,7 @@ def test_zip_holds_the_scripts_and_the_source_only(zip_path):
     assert {mode for name, mode in modes.items() if name not in build.SCRIPTS} == {0o644}
     assert all(info.date_time == build.TIMESTAMP for info in infos)
     for needed in ("pyproject.toml", "README.md", "kinlib/__init__.py", "kinlib/assignment/line_search.py",
-                   "autograder/__main__.py", "autograder/grade.py", "autograder/sandbox/child.py",
+                   "autograder/__main__.py", "autograder/grader/grade.py", "autograder/grader/sandbox/child.py",
                    "autograder/reference/forward_kinematics.py", "data/hand.json", "data/hand.ply"):
         assert needed in names, needed
     tops = {name.split("/")[0] for name in names}

@@ -4,7 +4,7 @@ The variants are generated from autograder/reference/*.py by tests/mutation.py
 (one small change each: boundaries, off-by-one indices and constants, swapped
 branch returns, dropped clamps and copies, swapped matrix products, ...) and
 graded in this process on the grader's own cases with the grader's own judge
-(autograder.nbgrader_tests.run_cases); one test grades a few of them through
+(autograder.grader.nbgrader_checks.run_cases); one test grades a few of them through
 grade_submission (the CLI's path, a sandboxed child per function) and checks
 the two give the same scores.
 
@@ -19,8 +19,8 @@ generated variant that keeps full marks, so the list cannot go stale.
 import pytest
 
 import mutation
-from autograder.cases import BONUS_POINTS, POINTS, points_of
-from autograder.grade import grade_submission
+from autograder.grader.cases import BONUS_POINTS, POINTS, points_of
+from autograder.grader.grade import grade_submission
 
 FUNCTIONS = [*POINTS, *BONUS_POINTS]
 

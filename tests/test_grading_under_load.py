@@ -1,6 +1,6 @@
 """Scores do not depend on how busy the machine is (issue 13).
 
-The limits are CPU budgets measured in the same run (autograder/budgets.py),
+The limits are CPU budgets measured in the same run (autograder/grader/budgets.py),
 so a correct submission gets 100 while every core is kept busy, and a slow
 one loses exactly the cases whose budget it used up. A case stopped by the
 wall-clock hang guard with budget left is never a zero: it runs again, and
@@ -22,12 +22,12 @@ import time
 
 import pytest
 
-import autograder.budgets as budgets
-import autograder.runner as runner
-from autograder import cli
-from autograder.budgets import FLOOR, budgets_for
-from autograder.cases import DEFAULT_SEED, cases_for, points_of
-from autograder.grade import grade_submission
+import autograder.grader.budgets as budgets
+import autograder.grader.runner as runner
+from autograder.grader import cli
+from autograder.grader.budgets import FLOOR, budgets_for
+from autograder.grader.cases import DEFAULT_SEED, cases_for, points_of
+from autograder.grader.grade import grade_submission
 from conftest import REPO
 from kinlib.assignment import ALL_FUNCTION_NAMES, FUNCTION_NAMES
 from reference_submission import reference_submission_text
@@ -125,13 +125,14 @@ def test_scores_under_load_are_the_idle_scores(tmp_path, every_core_busy, monkey
 
 def test_nbgrader_front_end_under_load_gives_full_marks(every_core_busy, monkeypatch):
     """The in-kernel front end on the reference: its budgets are measured under the load too."""
-    from autograder import nbgrader_tests, reference
-    monkeypatch.setattr(nbgrader_tests, "_BUDGETS", {})
+    from autograder import reference
+    from autograder.grader import nbgrader_checks
+    monkeypatch.setattr(nbgrader_checks, "_BUDGETS", {})
     name = "projected_gradient_descent"   # its hand case lost points to the old 5 s wall limit
-    results = nbgrader_tests.run_cases(name, getattr(reference, name))
+    results = nbgrader_checks.run_cases(name, getattr(reference, name))
     assert [(r.id, r.feedback[:200]) for r in results if not r.passed] == []
     assert all(r.graded and 0 <= r.cpu_seconds <= r.budget for r in results)
-    assert nbgrader_tests.score_of(results) == points_of(name)
+    assert nbgrader_checks.score_of(results) == points_of(name)
 
 
 # ---- a wall-clock expiry is never a zero --------------------------------------------

@@ -3,8 +3,9 @@ import json
 
 import numpy as np
 
-from autograder import ik_optima, reference as R
-from autograder.exact_ik import solve_exact_ik
+from autograder import reference as R
+from autograder.lab import ik_optima
+from autograder.lab.exact_ik import solve_exact_ik
 from kinlib import bundled_rig, ik_scenes
 
 

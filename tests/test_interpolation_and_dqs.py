@@ -5,7 +5,7 @@ import pytest
 import kinlib
 from autograder import reference as R
 from kinlib.dual_quaternion_skinning import dual_quaternion_skinning, mesh_volume
-from autograder.interpolation import kochanek_bartels, linear_interpolation, slerp_rotation
+from autograder.lab.interpolation import kochanek_bartels, linear_interpolation, slerp_rotation
 from kinlib.quaternions import matrix_from_quaternion, quaternion_from_matrix
 from kinlib.random_skeleton import random_pose
 

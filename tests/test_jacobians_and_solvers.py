@@ -5,10 +5,12 @@ import pytest
 
 import kinlib
 from autograder import reference as R
-from autograder.jacobians import analytic_jacobian, forward_mode_jacobian, reverse_mode_jacobian
-from autograder.solvers import (IKProblem, _step, bounded_step, compare_solvers, free_angles,
-                                gauss_newton, gradient_descent, ipopt, iterations_to,
-                                levenberg_marquardt, projected_gradient_norm)
+from autograder.lab.jacobians import analytic_jacobian, forward_mode_jacobian, reverse_mode_jacobian
+from autograder.lab.exact_ik import ipopt
+from autograder.lab.race import compare_solvers
+from autograder.lab.solvers import (IKProblem, _step, bounded_step, free_angles, gauss_newton,
+                                    gradient_descent, iterations_to, levenberg_marquardt,
+                                    projected_gradient_norm)
 from kinlib.random_skeleton import random_pose, random_skeleton
 
 STARTS = 16   # random starts of IPOPT and Levenberg-Marquardt where the tests want the optimum

@@ -7,7 +7,7 @@ import pytest
 import kinlib
 import kinlib.workbook as workbook
 from autograder import reference
-from autograder.interpolation import kochanek_bartels
+from autograder.lab.interpolation import kochanek_bartels
 from kinlib.views import KeyframeEditor, linear_interpolation
 from kinlib.views.keyframe_editor import TCB, keys_from_rig
 

@@ -1,4 +1,4 @@
-"""The lecturer's page (autograder.lecture.lecture_app), without a browser.
+"""The lecturer's page (autograder.lab.lecture.lecture_app), without a browser.
 
 Widgets are driven from the kernel side as the browser would: setting a
 Dropdown's or slider's value, a Picker's point.
@@ -10,7 +10,7 @@ from nbclient import NotebookClient
 
 import kinlib
 from autograder import reference
-from autograder.lecture import lecture_app, rig_menu
+from autograder.lab.lecture import lecture_app, rig_menu
 from conftest import REPO
 
 LECTURE_PAGE = REPO / "notebooks" / "demo" / "lecture.ipynb"
@@ -58,7 +58,7 @@ def test_lbs_dqs_switch_only_where_the_rig_has_weights(no_course_data):
     assert app.pose.skinning in app.pose.controls.children
     rig = kinlib.bundled_rig("robot-arm")
     rig.W = None
-    from autograder.lecture.lecture_app import _pose_tab
+    from autograder.lab.lecture.lecture_app import _pose_tab
     unweighted = _pose_tab(rig)
     assert unweighted.skinning not in unweighted.controls.children
 
@@ -121,7 +121,7 @@ def release(targets, world_point):
 
 
 def test_pressing_on_a_target_drags_it_and_releasing_ends_the_drag(no_course_data):
-    from autograder.lecture import ik_tab
+    from autograder.lab.lecture import ik_tab
     rig = kinlib.bundled_rig("desk-lamp")
     tab = ik_tab(rig, background=False)
     targets = tab.targets
@@ -144,7 +144,7 @@ def test_pressing_on_a_target_drags_it_and_releasing_ends_the_drag(no_course_dat
 
 
 def test_only_the_newest_target_is_solved_while_the_solver_is_busy():
-    from autograder.lecture.latest_only import LatestOnly
+    from autograder.lab.lecture.latest_only import LatestOnly
     import threading
     gate, seen = threading.Event(), []
 
@@ -161,7 +161,7 @@ def test_only_the_newest_target_is_solved_while_the_solver_is_busy():
 
 
 def test_a_rig_without_ik_constraints_gets_its_leaf_bones_as_effectors(course_data):
-    from autograder.lecture import ik_tab
+    from autograder.lab.lecture import ik_tab
     rig = kinlib.read_rig(course_data / "robot-arm.json")
     assert np.asarray(rig.ik_constraints).size == 0
     tab = ik_tab(rig, background=False)
@@ -229,8 +229,8 @@ def test_race_honours_the_iteration_slider_and_says_out_of_reach(no_course_data)
 
 
 def test_a_drag_move_gives_the_pose_of_the_plain_reference_solver(no_course_data):
-    from autograder.lecture import ik_tab
-    from autograder.solvers import IKProblem, levenberg_marquardt
+    from autograder.lab.lecture import ik_tab
+    from autograder.lab.solvers import IKProblem, levenberg_marquardt
     rig = kinlib.bundled_rig("hand")
     tab = ik_tab(rig, background=False)
     start = tab.angles.copy()
@@ -346,7 +346,7 @@ def test_a_rig_without_keyframes_says_so_on_the_keyframes_tab(no_course_data):
 
 def test_make_demo_preheats_and_culls_and_the_lab_hides_nbgrader(tmp_path):
     import json
-    from autograder.lecture import serve
+    from autograder.lab.lecture import serve
     command = " ".join(serve.voila_command(port=9999))
     for option in ("preheat_kernel=True", "cull_idle_timeout=", "--Voila.port=9999",
                    "extension_denylist=@jupyter/nbgrader"):
@@ -364,10 +364,10 @@ def test_make_demo_preheats_and_culls_and_the_lab_hides_nbgrader(tmp_path):
 def test_the_drag_and_the_race_run_the_compiled_solvers_where_there_is_a_compiler():
     import importlib
 
-    from autograder import native
+    from autograder.lab import native
     from conftest import require
-    ik_tab = importlib.import_module("autograder.lecture.ik_tab")     # the modules, not the
-    race_tab = importlib.import_module("autograder.lecture.race_tab")  # functions named alike
+    ik_tab = importlib.import_module("autograder.lab.lecture.ik_tab")     # the modules, not the
+    race_tab = importlib.import_module("autograder.lab.lecture.race_tab")  # functions named alike
     require(native.available(), "no C compiler: the lecture page runs the Python solvers")
     assert ik_tab.SOLVERS["Levenberg-Marquardt"] is native.levenberg_marquardt
     assert ik_tab.SOLVERS["Gauss-Newton"] is native.gauss_newton

@@ -1,6 +1,6 @@
-"""The compiled IK solve (autograder.native) takes the Python solvers' steps.
+"""The compiled IK solve (autograder.lab.native) takes the Python solvers' steps.
 
-autograder/solvers.py is the readable version; ik_solve.c runs the same
+autograder/lab/solvers.py is the readable version; ik_solve.c runs the same
 algorithm in one call. Here every bundled and course rig (and shuffled
 random skeletons) is solved both ways from rest towards reachable targets,
 and the angles after every iteration must agree to 1e-10 (relative to the
@@ -20,9 +20,10 @@ import numpy as np
 import pytest
 
 import kinlib
-from autograder import native, reference as R, solvers
-from autograder.compiled_ik import CompiledIKProblem
-from autograder.native import NativeIK, library
+from autograder import reference as R
+from autograder.lab import native, race, solvers
+from autograder.lab.compiled_ik import CompiledIKProblem
+from autograder.lab.native import NativeIK, library
 from conftest import REPO
 from kinlib.random_skeleton import random_pose, random_skeleton
 
@@ -218,8 +219,8 @@ def test_solve_names_a_wrong_argument():
 def test_without_a_compiler_the_python_solvers_run_instead(tmp_path):
     # a fresh process: CC names no compiler and the cache is empty, so nothing can be built
     code = ("import numpy as np, kinlib\n"
-            "from autograder import native\n"
-            "from autograder.native import library\n"
+            "from autograder.lab import native\n"
+            "from autograder.lab.native import library\n"
             "rig = kinlib.bundled_rig('robot-arm')\n"
             "run = native.solve(rig.skeleton, [len(rig.skeleton) - 1], [0.3, 0.2, 0.5], iterations=50)\n"
             "print(native.available(), run.native, run.solver, '|', library.why_not())\n"
@@ -235,7 +236,7 @@ def test_without_a_compiler_the_python_solvers_run_instead(tmp_path):
 
 
 def test_the_library_is_built_once_and_cached_by_source_and_compiler(compiled_library, tmp_path):
-    code = ("from autograder.native import library\n"
+    code = ("from autograder.lab.native import library\n"
             "assert library.load() is not None, library.why_not()\n"
             "print(sorted(p.name for p in library.cache_folder().iterdir()))\n")
     env = dict(os.environ, KINLIB_NATIVE_CACHE=str(tmp_path))
@@ -283,7 +284,7 @@ def test_compare_solvers_races_the_compiled_gauss_newton_and_levenberg_marquardt
     rig = kinlib.bundled_rig("desk-lamp")
     b = rig.ik_constraints
     targets = reachable(rig.skeleton, b, 0)
-    runs = solvers.compare_solvers(rig, targets, iterations=30, plot=False, starts=4)
+    runs = race.compare_solvers(rig, targets, iterations=30, plot=False, starts=4)
     assert [run.solver for run in runs[1:3]] == ["Gauss-Newton (compiled)", "Levenberg-Marquardt (compiled)"]
     problem = solvers.IKProblem(rig.skeleton, b, targets)
     z0 = np.zeros(3 * len(rig.skeleton))

@@ -8,10 +8,10 @@ import sys
 
 import pytest
 
-from autograder import nbgrader_tests
-from autograder.cases import POINTS
-from autograder import workbook_cells
-from autograder.workbook_cells import solution_source
+from autograder.grader import nbgrader_checks
+from autograder.grader.cases import POINTS
+from autograder.grader import workbook_cells
+from autograder.grader.workbook_cells import solution_source
 from kinlib.assignment import FUNCTION_NAMES
 
 LINE_SEARCH_BUG = ("line_search", "< energy", "<= energy")
@@ -34,7 +34,7 @@ def test_check_passes_the_reference_and_restores_the_globals(capsys):
     before = dict(namespace)
     import kinlib.assignment as stubs
     stubs_before = {name: getattr(stubs, name) for name in FUNCTION_NAMES}
-    assert nbgrader_tests.check("transformed_tips", namespace["transformed_tips"]) == (
+    assert nbgrader_checks.check("transformed_tips", namespace["transformed_tips"]) == (
         POINTS["transformed_tips"], POINTS["transformed_tips"])
     assert "transformed_tips: 8 / 8 points" in capsys.readouterr().out
     assert namespace == before
@@ -44,8 +44,8 @@ def test_check_passes_the_reference_and_restores_the_globals(capsys):
 def test_check_raises_with_the_feedback_and_points_gives_partial_credit(capsys):
     namespace = _namespace(LINE_SEARCH_BUG)
     with pytest.raises(AssertionError, match="line_search/projection-makes-it-flat"):
-        nbgrader_tests.check("line_search", namespace["line_search"])
-    score = nbgrader_tests.points("line_search", namespace["line_search"], show=False)
+        nbgrader_checks.check("line_search", namespace["line_search"])
+    score = nbgrader_checks.points("line_search", namespace["line_search"], show=False)
     assert 0 < score < POINTS["line_search"]
     assert capsys.readouterr().out.count("FAIL") == 1   # the table of check() only
 
@@ -60,7 +60,7 @@ def test_what_the_function_prints_stays_out_of_the_cell(capsys):
         return namespace["euler_angles_to_transform"](xzx)
 
     namespace = _namespace()
-    results = nbgrader_tests.run_cases("euler_angles_to_transform", euler_angles_to_transform)
+    results = nbgrader_checks.run_cases("euler_angles_to_transform", euler_angles_to_transform)
     assert all(r.passed for r in results)
     assert "debugging" in results[0].output and "to stderr" in results[0].output
     captured = capsys.readouterr()
@@ -68,13 +68,13 @@ def test_what_the_function_prints_stays_out_of_the_cell(capsys):
 
 
 def test_a_missing_function_and_a_hanging_one_cost_their_cases():
-    results = nbgrader_tests.run_cases("line_search", None)
+    results = nbgrader_checks.run_cases("line_search", None)
     assert results and not any(r.passed for r in results)
     assert "does not define line_search()" in results[0].feedback
 
-    from autograder.budgets import Budget
-    from autograder.cases import cases_for
-    from autograder.runner import Limits
+    from autograder.grader.budgets import Budget
+    from autograder.grader.cases import cases_for
+    from autograder.grader.runner import Limits
 
     def copy_skeleton_at(skeleton, A):
         while True:
@@ -82,7 +82,7 @@ def test_a_missing_function_and_a_hanging_one_cost_their_cases():
 
     # a 0.2 s CPU budget per case (as if the reference took none), 0.3 s in all
     budgets = {case.id: Budget(0.0, 0.2) for case in cases_for("copy_skeleton_at")}
-    results = nbgrader_tests.run_cases("copy_skeleton_at", copy_skeleton_at,
+    results = nbgrader_checks.run_cases("copy_skeleton_at", copy_skeleton_at,
                                        limits=Limits(function_seconds=0.3), budgets=budgets)
     assert not any(r.passed for r in results)
     assert "used up its CPU budget" in results[0].feedback and "budget is 0.2 s" in results[0].feedback
@@ -94,7 +94,7 @@ def test_test_cell_source_is_a_hidden_call_of_points():
     text = workbook_cells.test_cell_source("forward_kinematics")
     assert text.splitlines()[1:] == [
         "### BEGIN HIDDEN TESTS", "import importlib",
-        'importlib.import_module("autograder.nbgrader_tests").points("forward_kinematics", '
+        'importlib.import_module("autograder.grader.nbgrader_checks").points("forward_kinematics", '
         'forward_kinematics)',
         "### END HIDDEN TESTS"]
     assert "seed=7" in workbook_cells.test_cell_source("line_search", seed=7, hidden=False)

@@ -16,7 +16,7 @@ import threading
 import numpy as np
 import pytest
 
-from autograder.solvers import MAX_TARGET, IKProblem, checked_targets, levenberg_marquardt
+from autograder.lab.solvers import MAX_TARGET, IKProblem, checked_targets, levenberg_marquardt
 from kinlib import Bone, RigError, read_dmat, read_mesh, read_rig, validate_skeleton, write_dmat, write_rig
 from kinlib.dmat import MAX_DMAT_BYTES
 from kinlib.read_rig import MAX_RIG_FILE_BYTES
@@ -336,7 +336,7 @@ def test_good_targets_in_both_shapes_solve():
 
 
 def test_exact_ik_checks_its_targets_too():
-    from autograder.exact_ik import solve_exact_ik
+    from autograder.lab.exact_ik import solve_exact_ik
 
     problem = chain_problem([0.0, 2.0, 0.0])
     with pytest.raises(ValueError, match=r"^solve_exact_ik: targets: contains NaN"):

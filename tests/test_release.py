@@ -11,9 +11,9 @@ import pytest
 from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError
 
-from autograder.cases import POINTS
-from autograder.nbgrader_course import course_environment, run_nbgrader, write_course_config
-from autograder.release import build_release, find_solutions
+from autograder.grader.cases import POINTS
+from autograder.grader.nbgrader_course import course_environment, run_nbgrader, write_course_config
+from autograder.grader.release import build_release, find_solutions
 from conftest import REPO
 
 RELEASED = ["01-welcome", "02-bones-and-euler-angles", "03-forward-kinematics", "04-keyframes",
@@ -161,7 +161,7 @@ def test_the_set_up_cell_runs_where_only_the_release_is_installed(bundle):
 
 
 def test_the_behaviour_scan_finds_an_answer_whatever_its_name(bundle, tmp_path):
-    from autograder.release import find_answers_by_behaviour
+    from autograder.grader.release import find_answers_by_behaviour
     assert find_answers_by_behaviour(bundle) == []
     copy = shutil.copytree(bundle, tmp_path / "copy", ignore=shutil.ignore_patterns("data", "notebooks"))
     shutil.copytree(bundle / "data", copy / "data")

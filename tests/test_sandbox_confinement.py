@@ -19,11 +19,11 @@ import struct
 
 import pytest
 
-import autograder.runner as runner
+import autograder.grader.runner as runner
 from conftest import REPO, require
 from test_grader_hostile import (HANG, NEIGHBOUR, assert_full, assert_zero, bubblewrap,  # noqa: F401
                                  cases_of, grade, hostile, limits_only, nothing_leaks)
-from autograder.grade import grade_submission
+from autograder.grader.grade import grade_submission
 
 PROBE = '''
 import ctypes, errno, json, os, platform, signal

@@ -31,10 +31,10 @@ import nbformat
 import pytest
 
 import student_robot
-from autograder.cases import POINTS
-from autograder.course import init_course
-from autograder.nbgrader_course import course_environment, run_nbgrader
-from autograder.release import ASSIGNMENT, build_release
+from autograder.grader.cases import POINTS
+from autograder.grader.course import init_course
+from autograder.grader.nbgrader_course import course_environment, run_nbgrader
+from autograder.grader.release import ASSIGNMENT, build_release
 from conftest import REPO, require
 
 COURSE = "kinematics-workbook"
@@ -44,7 +44,7 @@ STUDENTS = ("alice", "bob", "blank")
 
 @pytest.fixture(scope="module")
 def course_data():
-    from autograder.cases import common
+    from autograder.grader.cases import common
     # All three front ends must run the same cases: with the course rigs (the
     # Gradescope zip is built with them below).
     require(common.COURSE_DATA.is_dir(), f"course rigs not found in {common.COURSE_DATA}")
@@ -97,7 +97,7 @@ def _cli(students, out: Path) -> dict:
 
 def _gradescope(students, root: Path, course_data: Path) -> dict:
     """``{student: results.json}`` from run_autograder on a fake /autograder per student."""
-    build = subprocess.run([sys.executable, "-m", "autograder.gradescope.build", "--out", str(root),
+    build = subprocess.run([sys.executable, "-m", "autograder.grader.gradescope.build", "--out", str(root),
                             "--course-data", str(course_data)], cwd=REPO, capture_output=True,
                            text=True, timeout=300)
     assert build.returncode == 0, build.stderr

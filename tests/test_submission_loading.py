@@ -1,12 +1,12 @@
-"""What the grader takes from a notebook, and what wins (autograder/submission.py)."""
+"""What the grader takes from a notebook, and what wins (autograder/grader/submission.py)."""
 import json
 
 import nbformat
 import pytest
 
-from autograder.grade import grade_submission
-from autograder.submission import SubmissionError, read_submission
-from autograder.workbook_cells import answer_id, solution_source
+from autograder.grader.grade import grade_submission
+from autograder.grader.submission import SubmissionError, read_submission
+from autograder.grader.workbook_cells import answer_id, solution_source
 
 EULER = solution_source("euler_angles_to_transform")
 STUB = '''@student

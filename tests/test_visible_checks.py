@@ -4,7 +4,8 @@ import json
 import numpy as np
 import pytest
 
-from autograder import reference, visible
+from autograder import reference
+from autograder.grader import visible
 from kinlib import checks, workbook
 from kinlib.assignment import FUNCTION_NAMES
 from submissions import build
@@ -56,7 +57,7 @@ def test_the_currency_check_allows_last_bits_and_finds_a_real_change():
     import copy
     import json
 
-    from autograder import visible
+    from autograder.grader import visible
     committed = json.loads(visible.VISIBLE_FILE.read_text())
     assert visible.differences(committed, committed) == []
     last_bits, changed = copy.deepcopy(committed), copy.deepcopy(committed)
@@ -78,7 +79,7 @@ def test_the_currency_check_allows_last_bits_and_finds_a_real_change():
 
 
 def test_check_reports_cpu_time_against_the_grader_budget(capsys):
-    from autograder.budgets import FACTOR, FLOOR
+    from autograder.grader.budgets import FACTOR, FLOOR
     workbook.use(reference)
     checks.check("projected_gradient_descent")
     out = capsys.readouterr().out
@@ -88,7 +89,7 @@ def test_check_reports_cpu_time_against_the_grader_budget(capsys):
 
 def test_check_warns_a_function_within_3x_of_the_budget(capsys):
     import time
-    from autograder.budgets import FLOOR
+    from autograder.grader.budgets import FLOOR
 
     def projected_gradient_descent(f, grad_f, proj_z, max_iters, z):
         started = time.process_time()

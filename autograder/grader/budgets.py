@@ -83,7 +83,7 @@ def calibrate(functions, seed: int, limits=None) -> dict[str, Budget]:
     to grade at all).
     """
     from .grade import _cases_of, judge
-    from . import reference
+    from .. import reference
     from .runner import Limits, run_function
     from .submission import read_submission
 

@@ -3,7 +3,7 @@
 ``grade_submission(path)`` returns a Report; ``Report.gradescope()`` is the
 ``results.json`` Gradescope reads. The CLI (``python -m autograder``) and
 the Gradescope runner call this; nbgrader's test cells use the same cases
-through ``autograder.nbgrader_tests``.
+through ``autograder.grader.nbgrader_checks``.
 
 The bonus functions (notebook 08) are graded the same way, but their
 results go to the Report's ``bonus`` part and are scored apart: ``score`` and
@@ -20,7 +20,7 @@ from pathlib import Path
 
 from kinlib.assignment import ALL_FUNCTION_NAMES, BONUS_FUNCTION_NAMES, FUNCTION_NAMES
 
-from . import reference
+from .. import reference
 from .cases import DEFAULT_SEED, Case, cases_for, decode_reply
 from .budgets import FACTOR, FLOOR, Budget, budgets_for
 from .runner import BUSY, FunctionRun, Limits, run_function, sandbox_description
@@ -59,7 +59,7 @@ class CaseResult:
     cpu_seconds : float
         CPU time of the case: what the budget counts.
     budget : float
-        The case's CPU budget in seconds (``autograder.budgets``).
+        The case's CPU budget in seconds (``autograder.grader.budgets``).
     reference_seconds : float
         The reference's CPU time for this case, measured in this run.
     graded : bool

@@ -5,10 +5,10 @@ An autograded test cell of the workbook is, for each assignment function::
     # forward_kinematics: the grader's cases (12 points)
     ### BEGIN HIDDEN TESTS
     import importlib
-    importlib.import_module("autograder.nbgrader_tests").points("forward_kinematics", forward_kinematics)
+    importlib.import_module("autograder.grader.nbgrader_checks").points("forward_kinematics", forward_kinematics)
     ### END HIDDEN TESTS
 
-(``autograder.workbook_cells`` builds it, with every other cell of the
+(``autograder.grader.workbook_cells`` builds it, with every other cell of the
 workbook's notebooks: ``grade=True``, ``points=POINTS[name]``.)
 
 Partial credit
@@ -42,7 +42,7 @@ There is no sandbox here: the function runs in the kernel nbgrader started,
 which already ran the whole notebook (nbgrader runs untrusted code in its
 kernel in any case; run ``nbgrader autograde`` itself in a container). The
 limits the sandbox enforces are imitated only in part: each case gets a CPU
-budget by the CLI's rule (``autograder.budgets``: FLOOR + FACTOR x the
+budget by the CLI's rule (``autograder.grader.budgets``: FLOOR + FACTOR x the
 reference's CPU time for the case, the reference timed in this kernel, the
 same way, by ``budgets_in_process``), counted in this process's CPU time
 (ITIMER_PROF when ``points`` runs in the main thread, which is where a kernel
@@ -79,7 +79,7 @@ import kinlib.assignment as _stubs
 # the bonus points: nbgrader grades it as its own notebook)
 from kinlib.assignment import ALL_FUNCTION_NAMES
 
-from . import reference
+from .. import reference
 from .cases import DEFAULT_SEED, cases_for
 from .grade import CaseResult, judge
 from .runner import BUSY, Callables, Limits

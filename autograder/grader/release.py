@@ -1,6 +1,6 @@
 """make release: the student bundle, built by nbgrader, with no solution in it.
 
-    python -m autograder.release --out build/release
+    python -m autograder.grader.release --out build/release
 
 1. ``nbgrader generate_assignment`` on the workbook's source notebooks (in a
    throw-away course folder) strips the solutions and the hidden tests; the
@@ -9,7 +9,7 @@
    notebooks stay as they are.
 2. The bundle gets the released notebooks, ``kinlib``, ``data/``, and the
    student's own README, pyproject.toml, environment.yml and Makefile
-   (``autograder/release_files/``). ``autograder`` is never copied.
+   (``autograder/grader/release_files/``). ``autograder`` is never copied.
 3. ``find_solutions`` scans every file of the bundle for lines of the
    reference solutions and for nbgrader's solution and hidden-test markers,
    and ``find_answers_by_behaviour`` calls every public function of the
@@ -33,11 +33,11 @@ from kinlib.assignment import ALL_FUNCTION_NAMES
 
 from .nbgrader_course import run_nbgrader, write_course_config
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 ASSIGNMENT = "workbook"
 BONUS_ASSIGNMENT = "bonus"
 STUDENT_FILES = Path(__file__).with_name("release_files")
-MARKERS = ("BEGIN SOLUTION", "END SOLUTION", "BEGIN HIDDEN TESTS", "nbgrader_tests")
+MARKERS = ("BEGIN SOLUTION", "END SOLUTION", "BEGIN HIDDEN TESTS", "nbgrader_checks")
 WINDOW = 3   # consecutive lines of a reference solution that count as a leak
 IGNORED = shutil.ignore_patterns("__pycache__", "*.pyc", ".ipynb_checkpoints", "my-answers")
 
@@ -175,7 +175,7 @@ def build_release(out: Path) -> Path:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m autograder.release", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m autograder.grader.release", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=REPO / "build" / "release")
     args = parser.parse_args(argv)

@@ -1,6 +1,6 @@
 """Run one function of an untrusted submission in a sandboxed child process.
 
-The child (``autograder/sandbox/child.py``) sees only the Python
+The child (``autograder/grader/sandbox/child.py``) sees only the Python
 installation, numpy, ``kinlib``, its own two modules and the submission.
 Where Debian's ``bubblewrap`` is installed the child runs in it: no network,
 no capabilities, a read-only system (and /proc), its own small /tmp, its own
@@ -8,7 +8,7 @@ process tree, an empty environment, and none of the reference, golden
 files, other submissions or grader state in view. Elsewhere it runs with the
 resource limits alone, and ``sandbox_description()`` says so.
 
-Limits, in every mode: a CPU budget per case (``autograder.budgets``; the
+Limits, in every mode: a CPU budget per case (``autograder.grader.budgets``; the
 child's processes as /proc shows them to the grader, plus the grader's own
 work for the case; RLIMIT_CPU behind it), address space, size of files
 written, open files; printed output is cut to a few KB per case. The wall
@@ -62,7 +62,7 @@ from .sandbox.confine import confine
 from .sandbox.protocol import MAX_MESSAGE_BYTES, decode, encode
 
 PACKAGE = Path(__file__).resolve().parent
-KINLIB = PACKAGE.parent / "kinlib"
+KINLIB = PACKAGE.parents[1] / "kinlib"
 CHILD_PACKAGE = PACKAGE / "sandbox"
 # Texts from the child are cut grader-side too: the child's own caps are
 # code the submission can patch (its output, error messages, tracebacks).
@@ -79,7 +79,7 @@ BUSY = "not graded: the grading machine was too busy — regrade"
 @dataclass(frozen=True)
 class Limits:
     """What a submission may use. A case's real limit is its CPU budget
-    (``autograder.budgets``: a multiple of the reference's CPU time on this
+    (``autograder.grader.budgets``: a multiple of the reference's CPU time on this
     machine, measured at grading time); the wall-clock limits only catch hangs
     and are several times larger, so a busy machine does not cost points."""
     case_seconds: float | None = None   # wall guard of one case; None: WALL_FACTOR x its budget, >= 30 s
@@ -385,7 +385,7 @@ def _bwrap_command(submission: Path, fds, limits: Limits) -> list[str]:
     # --cap-drop ALL: started by root, bwrap would otherwise leave the child
     # every capability in its namespaces, and with CAP_SYS_ADMIN the child can
     # remount the read-only binds writable (mount(MS_REMOUNT | MS_BIND)) and
-    # write the grader's own files (autograder/sandbox, kinlib) on the host.
+    # write the grader's own files (autograder/grader/sandbox, kinlib) on the host.
     # --remount-ro /proc: the child may be uid 0 of the host (a grader run as
     # root with a bwrap older than 0.5, see below), and the kernel
     # lets uid 0 write /proc/sys by file mode alone, capabilities or not
@@ -967,7 +967,7 @@ def run_function(submission: Path, function: str, cases: list[dict], references:
     ``references`` maps the names of the other assignment functions to the
     reference versions the child may call; ``callbacks_for(case)`` gives the
     grader-side callables a case's arguments refer to (by id). ``budgets``
-    maps case ids to CPU seconds (``autograder.budgets``); a case without one
+    maps case ids to CPU seconds (``autograder.grader.budgets``); a case without one
     gets ``limits.case_cpu_seconds``.
 
     A case that hits its wall guard with CPU budget left (the machine is

@@ -1,6 +1,6 @@
 """The visible checks students run: the grader's visible cases, answers included.
 
-``python -m autograder.visible write`` evaluates the reference on every
+``python -m autograder.grader.visible write`` evaluates the reference on every
 case marked visible whose arguments are plain data (or toy energies that
 describe themselves) and writes ``kinlib/visible_cases.json`` (the ten
 functions) and ``kinlib/visible_bonus_cases.json`` (the bonus functions of
@@ -9,7 +9,7 @@ computation (so does a test): the same cases, numbers equal up to the last
 bits a machine's BLAS may change (``differences``).
 The file holds inputs and expected outputs only, never code, so it can go
 to students; ``kinlib.checks.check(name)`` runs it. Each case also carries
-the grader's CPU budget rule (``autograder.budgets``: floor + factor x the
+the grader's CPU budget rule (``autograder.grader.budgets``: floor + factor x the
 reference's CPU time on the grading machine), so the check can say how close
 a function is to its budget.
 """
@@ -24,11 +24,11 @@ import numpy as np
 from kinlib.assignment import BONUS_FUNCTION_NAMES, FUNCTION_NAMES
 from kinlib.serialize import encode
 
-from . import reference
+from .. import reference
 from .budgets import FACTOR, FLOOR
 from .cases import cases_for
 
-VISIBLE_FILE = Path(__file__).resolve().parents[1] / "kinlib" / "visible_cases.json"
+VISIBLE_FILE = Path(__file__).resolve().parents[2] / "kinlib" / "visible_cases.json"
 BONUS_FILE = VISIBLE_FILE.with_name("visible_bonus_cases.json")
 MAX_CASE_BYTES = 150_000   # keep the file small: big meshes stay in the hidden cases
 
@@ -126,7 +126,7 @@ def main(argv=None) -> int:
                 for problem in differences(json.loads(path.read_text()) if path.is_file() else None,
                                            json.loads(text))]
     print("visible cases are up to date" if not problems else
-          "visible cases differ: run python -m autograder.visible write\n" + "\n".join(problems[:20]))
+          "visible cases differ: run python -m autograder.grader.visible write\n" + "\n".join(problems[:20]))
     return 0 if not problems else 1
 
 

@@ -36,7 +36,7 @@ from kinlib.assignment import ALL_FUNCTION_NAMES
 
 from .cases import BONUS_POINTS, POINTS, points_of
 
-REFERENCE_DIR = Path(__file__).resolve().parent / "reference"
+REFERENCE_DIR = Path(__file__).resolve().parents[1] / "reference"
 
 
 def answer_id(name: str) -> str:
@@ -130,7 +130,7 @@ def test_cell_source(name: str, seed: int | None = None, hidden: bool = True) ->
     _known(name, "test_cell_source")
     seed_argument = "" if seed is None else f", seed={int(seed)}"
     body = ("import importlib\n"
-            f'importlib.import_module("autograder.nbgrader_tests").points('
+            f'importlib.import_module("autograder.grader.nbgrader_checks").points('
             f'"{name}", {name}{seed_argument})')
     header = f"# {name}: the grader's cases ({points_of(name)} points)"
     if hidden:

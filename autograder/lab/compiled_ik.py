@@ -1,11 +1,11 @@
 """An IKProblem whose residual and Jacobian are CasADi Functions built once.
 
-``IKProblem`` (``autograder.solvers``) evaluates the residual with the
+``IKProblem`` (``autograder.lab.solvers``) evaluates the residual with the
 reference FK and the Jacobian with ``analytic_jacobian``: clear, but each call
 walks the Python objects of every bone again (copy_skeleton_at, 4x4 products
 one at a time). ``CompiledIKProblem`` is the same problem, numerically the
 same to rounding (tested to 1e-12), with the tips built once symbolically
-(``autograder.exact_ik.symbolic_tips``) and turned into two CasADi Functions
+(``autograder.lab.symbolic_fk.symbolic_tips``) and turned into two CasADi Functions
 
     tips(A)            -> x(A)               (3k,)
     tips_jacobian(A)   -> x(A), dx/dA(A)     (3k,), (3k, 3m)
@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .exact_ik import symbolic_tips
+from .symbolic_fk import symbolic_tips
 from .solvers import IKProblem
 
 _FUNCTIONS = {}          # fingerprint of (skeleton, b) -> (tips, tips_jacobian)

@@ -14,9 +14,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from kinlib import topological_order
-
-from .solvers import REACHED, IKProblem, checked_targets, random_starts
+from .solvers import REACHED, IKProblem, Run, checked_targets, random_starts
+from .symbolic_fk import symbolic_tips
 
 NO_LIMIT = 1e9   # |limits| beyond this are treated as no limit
 # IPOPT's box for an angle without limits. Rotations repeat every 360°, so a
@@ -24,35 +23,6 @@ NO_LIMIT = 1e9   # |limits| beyond this are treated as no limit
 # depend on (a tip bone's own twist) would otherwise let IPOPT's iterates
 # run off to 1e20 ("Diverging_Iterates") on a flat direction.
 UNLIMITED_WINDOW = 540.0
-
-
-def _rotation_x(degrees):
-    c, s = ca.cos(degrees * np.pi / 180), ca.sin(degrees * np.pi / 180)
-    return ca.vertcat(ca.horzcat(1, 0, 0, 0), ca.horzcat(0, c, -s, 0),
-                      ca.horzcat(0, s, c, 0), ca.horzcat(0, 0, 0, 1))
-
-
-def _rotation_z(degrees):
-    c, s = ca.cos(degrees * np.pi / 180), ca.sin(degrees * np.pi / 180)
-    return ca.vertcat(ca.horzcat(c, -s, 0, 0), ca.horzcat(s, c, 0, 0),
-                      ca.horzcat(0, 0, 1, 0), ca.horzcat(0, 0, 0, 1))
-
-
-def symbolic_tips(skeleton, b):
-    """``(A, x)``: the angle symbols (3m,) and the effector tips x(A) (3k,)."""
-    m = len(skeleton)
-    A = ca.SX.sym("A", 3 * m)
-    T = [None] * m
-    for i in topological_order(skeleton):
-        bone = skeleton[i]
-        rest = ca.DM(bone.rest_T)
-        rest_inverse = ca.DM(np.linalg.inv(bone.rest_T))
-        R = _rotation_x(A[3 * i + 2]) @ _rotation_z(A[3 * i + 1]) @ _rotation_x(A[3 * i])
-        parent = ca.DM.eye(4) if bone.parent_index == -1 else T[bone.parent_index]
-        T[i] = parent @ rest @ R @ rest_inverse
-    tips = [(T[j] @ ca.DM(skeleton[j].rest_T) @ ca.DM([skeleton[j].length, 0, 0, 1]))[:3]
-            for j in np.asarray(b, dtype=int)]
-    return A, ca.vertcat(*tips)
 
 
 @dataclass
@@ -78,7 +48,7 @@ def solve_exact_ik(skeleton, b, targets, z0=None, starts: int = 1, seed: int = 0
     ``starts > 1`` adds random starts within the limits; the best is kept,
     and the starts stop at the first with E < REACHED (the target is reached:
     no start can do better than rounding).
-    The starts are ``autograder.solvers.random_starts``: Levenberg-Marquardt
+    The starts are ``autograder.lab.solvers.random_starts``: Levenberg-Marquardt
     with the same ``starts`` and ``seed`` begins from the same points.
     """
     begin = time.perf_counter()
@@ -112,3 +82,20 @@ def solve_exact_ik(skeleton, b, targets, z0=None, starts: int = 1, seed: int = 0
     return ExactIK(angles=angles, energy=value, status=stats["return_status"],
                    iterations=int(stats["iter_count"]), seconds=time.perf_counter() - begin, kkt=kkt,
                    objective=stats["objective"])
+
+
+def ipopt(problem: IKProblem, z0, starts: int = 1, seed: int = 0) -> Run:
+    """IPOPT's exact optimum as a ``solvers.Run``, best of ``starts`` (``random_starts``).
+
+    The Run has two points, the start and the end (wall time includes
+    building the symbolic problem); ``run.ipopt_energies`` is IPOPT's energy
+    after each of its own iterations for the best start.
+    """
+    start = time.perf_counter()
+    result = solve_exact_ik(problem.skeleton, problem.b, problem.targets, z0=z0, starts=starts,
+                            seed=seed)
+    run = Run(f"IPOPT ({result.iterations} iterations, {result.status})", result.angles)
+    run.energies = [problem.energy(problem.project(z0)), result.energy]
+    run.seconds = [0.0, time.perf_counter() - start]
+    run.ipopt_energies = result.objective
+    return run

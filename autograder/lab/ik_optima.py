@@ -1,12 +1,12 @@
 """Precompute the exact optima of the workbook's IK scenes into data/ik-optima.json.
 
-    python -m autograder.ik_optima write    # or: make optima
-    python -m autograder.ik_optima check    # the committed file is current
+    python -m autograder.lab.ik_optima write    # or: make optima
+    python -m autograder.lab.ik_optima check    # the committed file is current
 
 A scene is a bundled rig, its effectors, targets and the start (the rest
 pose). Targets are the tips of a seeded random pose (reachable) or those
 pushed far outward (unreachable). The optimum is IPOPT's best of several
-starts (autograder.exact_ik). Students compare their solver with it through
+starts (autograder.lab.exact_ik). Students compare their solver with it through
 kinlib.ik_scenes without needing the solver.
 """
 from __future__ import annotations
@@ -20,7 +20,7 @@ from kinlib import bundled_rig
 from kinlib.ik_scenes import SCENES_FILE
 from kinlib.random_skeleton import random_pose
 
-from . import reference as R
+from .. import reference as R
 from .exact_ik import solve_exact_ik
 from .solvers import REACHED
 

@@ -33,7 +33,7 @@ import numpy as np
 
 from kinlib.quaternions import matrix_from_quaternion, quaternion_from_matrix, slerp
 
-from . import reference as R
+from .. import reference as R
 
 
 def _keys(keyframes):

@@ -7,23 +7,8 @@ about eps·|x|/h ≈ 2e-9·|x| (tested within 1e-6·|x|).
 
 Analytic
 --------
-Let bone j sit above effector b (j = b included). Write its pose as
-``T_j = P_j · R_j(θ) · Q_j`` with ``P_j = T_parent(j) · rest_T_j`` and
-``Q_j = rest_T_j⁻¹``. Everything below j moves with it:
-``T_b = T_j · (T_j⁻¹ T_b)``, so an angle θ_jk of bone j changes the tip
-``x_b = T_b · y_b`` (``y_b = rest_T_b · (ℓ_b, 0, 0, 1)``) by
-
-    ∂x_b/∂θ_jk = P_j · ∂R_j/∂θ_jk · Q_j · T_j⁻¹ · x_b.
-
-With ``R = Rx(θ3) Rz(θ2) Rx(θ1)`` and ``dRw(φ)/dφ = c · Rw(φ) · Kw`` (``Kw``
-the cross-product matrix of axis w, ``c = π/180`` per degree):
-
-    ∂R/∂θ1 = c · Rx(θ3) Rz(θ2) Rx(θ1) Kx
-    ∂R/∂θ2 = c · Rx(θ3) Rz(θ2) Kz Rx(θ1)
-    ∂R/∂θ3 = c · Kx Rx(θ3) Rz(θ2) Rx(θ1)
-
-One pass over the bones gives every T; each column then costs a few 4x4
-products per effector: O(m · k) work for m bones and k effectors.
+``autograder.reference.analytic_jacobian`` (the derivation is there; the
+grader's gauss_newton_step cases use it too).
 
 Forward mode
 ------------
@@ -34,7 +19,7 @@ own three angles. O(m²): each bone carries 3m tangents.
 
 Reverse mode
 ------------
-CasADi's: the tips are built symbolically (``autograder.exact_ik``) and
+CasADi's: the tips are built symbolically (``autograder.lab.symbolic_fk``) and
 ``jtimes(x, A, V, True)`` computes ``Jᵀ V`` by reverse sweeps, one per row
 of J; we chose CasADi here because a hand-written tape would add nothing
 to what the forward-mode code already teaches, and CasADi's reverse mode is
@@ -46,51 +31,8 @@ import numpy as np
 
 from kinlib import topological_order
 
-from . import reference
-
-DEGREE = np.pi / 180
-K_X = np.array([[0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 0]], dtype=float)
-K_Z = np.array([[0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]], dtype=float)
-
-
-def _axis_rotations(xzx):
-    t1, t2, t3 = xzx
-    return (reference.euler_angles_to_transform([t1, 0, 0]),
-            reference.euler_angles_to_transform([0, t2, 0]),
-            reference.euler_angles_to_transform([t3, 0, 0]))
-
-
-def rotation_derivatives(xzx) -> np.ndarray:
-    """(3, 4, 4): ∂R/∂θ1, ∂R/∂θ2, ∂R/∂θ3 of ``R = Rx(θ3) Rz(θ2) Rx(θ1)``, per degree."""
-    x1, z2, x3 = _axis_rotations(xzx)
-    return DEGREE * np.array([x3 @ z2 @ x1 @ K_X, x3 @ z2 @ K_Z @ x1, K_X @ x3 @ z2 @ x1])
-
-
-def _ancestors(skeleton, b):
-    chain, j = [], b
-    while j != -1:
-        chain.append(j)
-        j = skeleton[j].parent_index
-    return chain
-
-
-def analytic_jacobian(skeleton, b) -> np.ndarray:
-    """(3k, 3m) exact Jacobian of ``transformed_tips(skeleton, b)``."""
-    b = np.asarray(b, dtype=int).reshape(-1)
-    m = len(skeleton)
-    T = reference.forward_kinematics(skeleton)
-    J = np.zeros((3 * b.size, 3 * m))
-    for row, effector in enumerate(b):
-        bone = skeleton[effector]
-        x = T[effector] @ bone.rest_T @ [bone.length, 0, 0, 1]
-        for j in _ancestors(skeleton, effector):
-            joint = skeleton[j]
-            parent = np.eye(4) if joint.parent_index == -1 else T[joint.parent_index]
-            P = parent @ joint.rest_T
-            back = np.linalg.solve(joint.rest_T, np.linalg.solve(T[j], x))   # Q_j T_j⁻¹ x
-            for k, dR in enumerate(rotation_derivatives(joint.xzx)):
-                J[3 * row:3 * row + 3, 3 * j + k] = (P @ dR @ back)[:3]
-    return J
+from .. import reference
+from ..reference.analytic_jacobian import analytic_jacobian, rotation_derivatives  # noqa: F401 (the 4 ways)
 
 
 def forward_mode_jacobian(skeleton, b) -> np.ndarray:
@@ -123,7 +65,7 @@ def reverse_mode_jacobian(skeleton, b) -> np.ndarray:
     """(3k, 3m) Jacobian by CasADi's reverse mode (one adjoint sweep per row)."""
     import casadi as ca
 
-    from .exact_ik import symbolic_tips
+    from .symbolic_fk import symbolic_tips
 
     A, x = symbolic_tips(skeleton, b)
     rows = x.shape[0]

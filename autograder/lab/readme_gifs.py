@@ -2,8 +2,8 @@
 
 ::
 
-    python -m autograder.readme_gifs            # writes docs/gifs/*.gif (make gifs)
-    python -m autograder.readme_gifs some/dir   # elsewhere
+    python -m autograder.lab.readme_gifs            # writes docs/gifs/*.gif (make gifs)
+    python -m autograder.lab.readme_gifs some/dir   # elsewhere
 
 ``GIFS`` names each GIF and the function that makes its frames; each
 returns ``(rig, poses, options)``, the arguments of ``export_gif``. Everything
@@ -33,9 +33,9 @@ import kinlib
 from kinlib import workbook
 from kinlib.export_gif import export_gif
 
-from . import reference
+from .. import reference
 
-FOLDER = Path(__file__).resolve().parents[1] / "docs" / "gifs"
+FOLDER = Path(__file__).resolve().parents[2] / "docs" / "gifs"
 FPS = 12
 SIZE = (400, 300)
 TWIST_JOINT = 8           # the tentacle's bone twisted in the candy-wrapper GIFs

@@ -3,7 +3,7 @@
 Their specifications are the docstrings of the student stubs in
 ``kinlib.assignment`` (copied onto these functions, so ``help`` shows them).
 The bonus steps of notebook 08 (gauss_newton_step, levenberg_marquardt_step)
-are here too; ``autograder.solvers`` uses them. This package never goes to
+are here too; ``autograder.lab.solvers`` uses them. This package never goes to
 students.
 """
 from .catmull_rom_interpolation import catmull_rom_interpolation

@@ -73,7 +73,7 @@ class RigView(MessageLabel):
     mesh_opacity : float, default 0.6
         Below 1 the bones show through the skin.
     projector : bool, default False
-        For a lecture room (``autograder.lecture``): larger effector and
+        For a lecture room (``autograder.lab.lecture``): larger effector and
         target markers, a thick tube from each effector to its target
         (``target_links``), a paler skin and darker bones that stand out from
         it, and a floor grid and axes (``grid``, ``axes``: hidden until their

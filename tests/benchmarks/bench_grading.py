@@ -27,7 +27,7 @@ sys.path[:0] = [str(HERE), str(REPO / "tests"), str(REPO)]
 from bench_rows import row, run_module  # noqa: E402
 from reference_submission import write_reference_submission  # noqa: E402
 
-from autograder.runner import sandbox_mode  # noqa: E402
+from autograder.grader.runner import sandbox_mode  # noqa: E402
 
 SUBMISSIONS = 24
 ONE_TARGET_S = 10.0

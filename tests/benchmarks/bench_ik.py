@@ -11,11 +11,11 @@ build/bench/ik.json. Rows (format in bench_rows.py):
    final E. Targets are the tips of a seeded random pose within the limits
    (so E = 0 is reachable); the effectors are the rig's ik_constraints, or
    its leaf bones when it has none. GN and LM "(compiled)" are
-   ``autograder.native``: the whole solve in one compiled call (prepared
+   ``autograder.lab.native``: the whole solve in one compiled call (prepared
    once per rig, timed on its own row); GN and LM also on the plain
    ``IKProblem`` for comparison (as many iterations as the compiled solve,
    whose steps are the same, tested). PGD runs on
-   ``autograder.compiled_ik.CompiledIKProblem`` (CasADi-compiled residual
+   ``autograder.lab.compiled_ik.CompiledIKProblem`` (CasADi-compiled residual
    and Jacobian, build timed on its own row), up to 20000 iterations or
    5 s. IPOPT's time includes building its symbolic problem, as a user of
    it pays it;
@@ -42,12 +42,13 @@ REPO = HERE.parents[1]
 sys.path[:0] = [str(HERE), str(REPO)]
 
 import kinlib  # noqa: E402
-from autograder import native  # noqa: E402
+from autograder.lab import native  # noqa: E402
 from autograder import reference as R  # noqa: E402
-from autograder.compiled_ik import CompiledIKProblem  # noqa: E402
+from autograder.lab.compiled_ik import CompiledIKProblem  # noqa: E402
 from autograder.course_data import course_data_path  # noqa: E402
-from autograder.solvers import (IKProblem, gauss_newton, gradient_descent, ipopt,  # noqa: E402
-                                levenberg_marquardt)
+from autograder.lab.exact_ik import ipopt  # noqa: E402
+from autograder.lab.solvers import (IKProblem, gauss_newton, gradient_descent,  # noqa: E402
+                                    levenberg_marquardt)
 from bench_rows import row, run_module  # noqa: E402
 from kinlib import children  # noqa: E402
 from kinlib.random_skeleton import random_pose  # noqa: E402

@@ -6,11 +6,11 @@ build/bench/jacobians.json. For chains of m = 10, 50, 100, 400 bones (one
 effector, the tip), milliseconds per Jacobian of
 
 - finite differences (the assignment's ``kinematics_jacobian``, 3m FK calls);
-- analytic (``autograder.jacobians.analytic_jacobian``);
+- analytic (``autograder.reference.analytic_jacobian``);
 - forward mode (ours, ``forward_mode_jacobian``: 3m tangents down the chain);
 - reverse mode (CasADi ``jtimes``, one adjoint sweep per row of J), its
   symbolic build timed on its own row;
-- CasADi ``jacobian`` as ``autograder.compiled_ik`` uses it (build on its own row);
+- CasADi ``jacobian`` as ``autograder.lab.compiled_ik`` uses it (build on its own row);
 
 then the growth exponent p (seconds ~ m^p) between m = 100 and 400 and the
 speed-up over finite differences at m = 100.
@@ -32,9 +32,9 @@ sys.path[:0] = [str(HERE), str(HERE.parents[1])]
 import casadi as ca  # noqa: E402
 
 from autograder import reference as R  # noqa: E402
-from autograder.compiled_ik import CompiledIKProblem, compiled_tips  # noqa: E402
-from autograder.exact_ik import symbolic_tips  # noqa: E402
-from autograder.jacobians import analytic_jacobian, forward_mode_jacobian  # noqa: E402
+from autograder.lab.compiled_ik import CompiledIKProblem, compiled_tips  # noqa: E402
+from autograder.lab.symbolic_fk import symbolic_tips  # noqa: E402
+from autograder.lab.jacobians import analytic_jacobian, forward_mode_jacobian  # noqa: E402
 from bench_rows import best_seconds, row, run_module  # noqa: E402
 from kinlib.random_skeleton import random_pose, random_skeleton  # noqa: E402
 

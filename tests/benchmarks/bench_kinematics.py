@@ -6,7 +6,7 @@ build/bench/kinematics.json. Rows (see bench_rows.py for the format):
 
 1. reference ``forward_kinematics``, microseconds per call, on each bundled
    rig; FK over N = 1000 poses at once with
-   ``autograder.batched.forward_kinematics_batched`` (checked equal to the
+   ``autograder.lab.batched.forward_kinematics_batched`` (checked equal to the
    reference to 1e-12 first), microseconds per pose;
 2. numpy's copy bandwidth (``np.copyto`` of 200 MB, bytes read + written),
    then linear blend skinning on 10k, 100k and 1M random vertices with the
@@ -33,8 +33,8 @@ sys.path[:0] = [str(HERE), str(HERE.parents[1])]
 
 import kinlib  # noqa: E402
 from autograder import reference as R  # noqa: E402
-from autograder.batched import (BoneMajorSkin, SparseSkin, forward_kinematics_batched,  # noqa: E402
-                                linear_blend_skinning_sparse)
+from autograder.lab.batched import (BoneMajorSkin, SparseSkin, forward_kinematics_batched,  # noqa: E402
+                                    linear_blend_skinning_sparse)
 from bench_rows import best_seconds, row, run_module  # noqa: E402
 from kinlib.random_skeleton import random_pose  # noqa: E402
 

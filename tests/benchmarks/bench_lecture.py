@@ -2,7 +2,7 @@
 
 One update is what a mouse move over the IK tab costs the kernel: the
 Picker's ``point`` changes, the chosen target moves there, three warm-started
-Levenberg-Marquardt iterations run (``autograder.lecture.ik_tab``'s
+Levenberg-Marquardt iterations run (``autograder.lab.lecture.ik_tab``'s
 default, on ``CompiledIKProblem``), and the view's buffers are reassigned (mesh positions and
 normals, bone matrices, dots, target lines) together with the status line.
 The hand starts half-way between its joint limits, its targets on that
@@ -46,7 +46,7 @@ DRAG = textwrap.dedent("""
     import json, time
     import numpy as np
     import kinlib
-    from autograder.lecture import ik_tab
+    from autograder.lab.lecture import ik_tab
     from kinlib.workbook import use
     import autograder.reference
     use(autograder.reference)

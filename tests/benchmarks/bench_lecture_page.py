@@ -7,7 +7,7 @@ Rows (``measure()``, imported by bench_lecture.measure):
   effectors of a random pose within the limits (seed 0, reachable) — wall and
   CPU seconds;
 * page ready: from ``page.goto`` to the first canvas showing a rig, with
-  ``make demo``'s options (``autograder.lecture.serve.VOILA_OPTIONS``: the
+  ``make demo``'s options (``autograder.lab.lecture.serve.VOILA_OPTIONS``: the
   page opened once the preheated kernel has run the notebook);
 * slider-to-canvas: a pose slider stepped with the arrow key until the canvas's
   pixels change (median of 5; includes one screenshot's time, ~0.1 s);
@@ -52,7 +52,7 @@ def reachable_targets(rig, seed=0):
 def _effectors(rig):
     """The rig the lecture races (a rig without IK effectors gets its leaf bones)."""
     try:
-        from autograder.lecture.ik_tab import effectors_for
+        from autograder.lab.lecture.ik_tab import effectors_for
     except ImportError:
         return rig
     return effectors_for(rig)[0]
@@ -65,8 +65,8 @@ def race_rows() -> list[dict]:
     import matplotlib
     matplotlib.use("Agg")
     import autograder.reference
-    from autograder.lecture import race_tab
-    from autograder.lecture.rig_menu import rig_menu
+    from autograder.lab.lecture import race_tab
+    from autograder.lab.lecture.rig_menu import rig_menu
     from kinlib.workbook import use
 
     use(autograder.reference)
@@ -134,8 +134,8 @@ def browser_rows() -> list[dict]:
         (tmp / "demo").mkdir()
         shutil.copy(REPO / "notebooks" / "demo" / "lecture.ipynb", tmp / "demo" / "lecture.ipynb")
         try:
-            from autograder.lecture.serve import VOILA_OPTIONS
-        except ImportError:                              # before autograder.lecture.serve
+            from autograder.lab.lecture.serve import VOILA_OPTIONS
+        except ImportError:                              # before autograder.lab.lecture.serve
             VOILA_OPTIONS = None
         heating = time.monotonic()
         server = JupyterServer.voila_app(tmp / "demo" / "lecture.ipynb", tmp / "voila-state",

@@ -18,7 +18,7 @@ our FK (``reference.transformed_tips``) on 100 random poses within the limits.
 Per rig, 100 reachable targets (the tips of seeded random poses within the
 limits), from the rest pose, to E = ||x − q||² < 1e-10 (metres²), limits on:
 
-- ours: ``autograder.native`` Levenberg-Marquardt with ``MULTI_START`` (up to
+- ours: ``autograder.lab.native`` Levenberg-Marquardt with ``MULTI_START`` (up to
   16 starts, a start given up when it stalls above the goal), one compiled
   call per solve; also Gauss-Newton with the same multi-start;
 - Robotics Toolbox ``ETS.ik_LM`` (C++; Chan's damping, its own random
@@ -47,7 +47,7 @@ HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE), str(HERE.parents[1])]
 
 import kinlib  # noqa: E402
-from autograder import native  # noqa: E402
+from autograder.lab import native  # noqa: E402
 from autograder import reference as R  # noqa: E402
 from autograder.reference.forward_kinematics import rigid_inverse  # noqa: E402
 from bench_rows import row, run_module  # noqa: E402

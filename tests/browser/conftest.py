@@ -58,7 +58,7 @@ def chromium() -> Path:
 @pytest.fixture(scope="session")
 def workspace(tmp_path_factory, chromium) -> Path:
     """A temp folder with ``notebooks/`` (a copy) and ``answers/`` (seeded with the reference)."""
-    from autograder.workbook_cells import solution_source
+    from autograder.grader.workbook_cells import solution_source
     from kinlib.assignment import FUNCTION_NAMES
 
     root = tmp_path_factory.mktemp("browser-workspace")
@@ -83,7 +83,7 @@ def lab_server(workspace):
 def voila_server(workspace):
     """Voila on the lecture page (a temp copy of notebooks/demo/lecture.ipynb), with the
     options of ``make demo`` (a preheated kernel, culling)."""
-    from autograder.lecture.serve import VOILA_OPTIONS
+    from autograder.lab.lecture.serve import VOILA_OPTIONS
 
     lecture = workspace / "notebooks" / "demo" / "lecture.ipynb"
     require(lecture.is_file(), f"no lecture page at {lecture}")

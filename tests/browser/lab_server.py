@@ -107,7 +107,7 @@ class JupyterServer:
         """Voila serving one notebook (its directory is the root).
 
         ``options``: Voila's command-line options (default: only the
-        extension denylist); e.g. ``autograder.lecture.serve.VOILA_OPTIONS``,
+        extension denylist); e.g. ``autograder.lab.lecture.serve.VOILA_OPTIONS``,
         those of ``make demo`` (a preheated kernel: see ``wait_for_log``).
         """
         notebook = Path(notebook)

@@ -14,7 +14,7 @@ import numpy as np
 
 import kinlib
 from autograder.course_data import course_data_path
-from autograder.sandbox.protocol import Unencodable, decode, encode
+from autograder.grader.sandbox.protocol import Unencodable, decode, encode
 
 COURSE_DATA = course_data_path()   # read once, on import (tests set it to another folder)
 
@@ -175,7 +175,7 @@ def close_to(expected, tolerance, label=None, what="the result", mistakes=None, 
     """A check: the return value equals ``expected`` within ``tolerance`` (absolute).
 
     ``mistakes(case)``, if given, lists ``(description, what that mistake
-    returns)`` (autograder/cases/mistakes.py): a wrong answer equal to one of
+    returns)`` (autograder/grader/cases/mistakes.py): a wrong answer equal to one of
     them is told which mistake it looks like. ``where(expected, got,
     tolerance)``, if given, writes the first line of the feedback instead of
     ``first_difference`` (forward kinematics names the first wrong bone).

@@ -22,7 +22,7 @@ neighbour most likely next to each, and the case that separates them:
 import numpy as np
 
 from autograder import reference as R
-from autograder.jacobians import analytic_jacobian
+from autograder.reference.analytic_jacobian import analytic_jacobian
 
 from .common import Case, bundled, close_to, posed, raises, random_pose, scale_of
 

@@ -1,7 +1,7 @@
 """Golden outputs: the reference's answers on fixed cases, computed, never typed.
 
-``python -m autograder.golden write`` recomputes them into
-``autograder/golden/reference_outputs.npz``; ``... check`` recomputes and
+``python -m autograder.grader.golden write`` recomputes them into
+``autograder/grader/golden/reference_outputs.npz``; ``... check`` recomputes and
 compares (tests/test_golden_outputs.py does the same). The cases are the
 course rigs (through ``../shared/course-data``) and the project's rigs in
 ``data/``, each at rest, at a keyframe pose and at a seeded random pose

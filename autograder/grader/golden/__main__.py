@@ -1,15 +1,15 @@
-"""python -m autograder.golden {write,check} [--course-data DIR]"""
+"""python -m autograder.grader.golden {write,check} [--course-data DIR]"""
 import argparse
 import sys
 from pathlib import Path
 
-from ..course_data import DEFAULT_COURSE_DATA
+from ...course_data import DEFAULT_COURSE_DATA
 from .cases import GOLDEN_FILE, REPO, compare, compute_all, load, save
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(
-        prog="python -m autograder.golden",
+        prog="python -m autograder.grader.golden",
         description="Recompute the reference's golden outputs (write) or compare "
                     "them with the committed file (check).")
     parser.add_argument("action", choices=["write", "check"])

@@ -9,7 +9,7 @@ import numpy as np
 import kinlib
 from autograder import reference as R
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 GOLDEN_FILE = Path(__file__).with_name("reference_outputs.npz")
 COURSE_RIGS = ("robot-arm", "ikea-lamp", "chimpanzee-hand")
 COURSE_VERTEX_STRIDE = 50
@@ -21,7 +21,7 @@ PGD_ITERATIONS = 10
 # descent multiplies them by steps of up to 10000 over its iterations (on
 # the unreachable targets a 1e-16 change moves the path by ~1e-4), hence the
 # looser values there. These guard the reference against regressions; they
-# are not the tolerances students are graded with (autograder/cases).
+# are not the tolerances students are graded with (autograder/grader/cases).
 TOLERANCES = {
     "euler_angles_to_transform": 1e-14,
     "forward_kinematics": 1e-12,

@@ -1,6 +1,6 @@
 """The Gradescope front end: ``autograder.zip`` and the two scripts in it.
 
-``python -m autograder.gradescope.build --out DIR`` (``make gradescope``)
+``python -m autograder.grader.gradescope.build --out DIR`` (``make gradescope``)
 writes ``DIR/autograder.zip``: ``setup.sh`` and ``run_autograder`` at the
 root, beside the project's source (``kinlib/``, ``autograder/``, ``data/``,
 ``pyproject.toml`` and the ``README.md`` it names). On Gradescope the zip is

@@ -1,4 +1,4 @@
-"""Build Gradescope's ``autograder.zip``: ``python -m autograder.gradescope.build --out DIR``.
+"""Build Gradescope's ``autograder.zip``: ``python -m autograder.grader.gradescope.build --out DIR``.
 
 The zip holds, at its root, ``setup.sh`` and ``run_autograder`` (mode 755)
 and the project's source: ``pyproject.toml``, the ``README.md`` it names
@@ -26,7 +26,7 @@ import sys
 import zipfile
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 HERE = Path(__file__).resolve().parent
 SCRIPTS = ("setup.sh", "run_autograder")
 FILES = ("pyproject.toml", "README.md")
@@ -82,7 +82,7 @@ def build(out, repo: Path = REPO, course_data: Path | None = None) -> Path:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m autograder.gradescope.build",
+    parser = argparse.ArgumentParser(prog="python -m autograder.grader.gradescope.build",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", required=True, metavar="DIR", help="folder for autograder.zip")
     which = parser.add_mutually_exclusive_group()
@@ -97,7 +97,7 @@ def main(argv=None) -> int:
         parser.error(f"--course-data: no such folder {args.course_data}")
     course_data = args.course_data
     if course_data is None and not args.without_course_data:
-        from autograder.cases import common
+        from autograder.grader.cases import common
         course_data = common.COURSE_DATA if common.COURSE_DATA.is_dir() else None
     target = build(args.out, course_data=course_data)
     with zipfile.ZipFile(target) as archive:

@@ -36,4 +36,4 @@ python3.11 -m venv "$VENV"
 # Editable, so that kinlib finds its rigs in $SOURCE/data (run_autograder also
 # puts $SOURCE first on PYTHONPATH).
 "$VENV/bin/python" -m pip install --quiet -e "$SOURCE"
-"$VENV/bin/python" -c "import autograder.grade, kinlib; print('autograder ready:', kinlib.__file__)"
+"$VENV/bin/python" -c "import autograder.grader.grade, kinlib; print('autograder ready:', kinlib.__file__)"

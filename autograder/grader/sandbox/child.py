@@ -1,6 +1,6 @@
 """The grading child: loads one submission and runs one function's cases.
 
-Started by ``autograder.runner`` inside the sandbox as
+Started by ``autograder.grader.runner`` inside the sandbox as
 ``python -m grader_child.child READ_FD WRITE_FD``. It receives one job
 (the submission's path, the function to grade and its cases), runs each
 case and sends back what the function returned. It judges nothing: the
@@ -133,7 +133,7 @@ def _shares_memory_with(result, args, before) -> bool:
 
 
 def load_submission(path: str):
-    """Load the submission's statements one by one (see autograder/submission.py).
+    """Load the submission's statements one by one (see autograder/grader/submission.py).
 
     Returns the namespace and the failures: ``{"where", "line", "defines",
     "message", "traceback"}`` for each statement that raised. A statement

@@ -6,7 +6,7 @@ none): it confines itself and then execs COMMAND (the grading child), so no
 code of the submission ever runs with more. Without bubblewrap the grader
 calls ``confine`` in the child between fork and exec instead.
 
-The filter is built grader-side (``autograder.runner.seccomp_filter``); this
+The filter is built grader-side (``autograder.grader.runner.seccomp_filter``); this
 module only loads it. Standard library only: it runs before numpy or the
 submission are imported.
 """

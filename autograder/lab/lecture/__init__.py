@@ -2,7 +2,7 @@
 
 ::
 
-    from autograder.lecture import lecture_app
+    from autograder.lab.lecture import lecture_app
     lecture_app()                       # or lecture_app("path/to/course-rigs")
 
 One widget for a projector (``style``: 20 px text, each tab's picture beside

@@ -5,7 +5,7 @@ The view and the targets are kinlib's (``RigView``, ``IKTargets`` with
 through it that faces the camera; pressing anywhere else turns the camera).
 This tab adds the solver: for the newest target, ``iterations`` iterations of
 Levenberg-Marquardt (default), Gauss-Newton or projected gradient descent
-from ``autograder.solvers``, starting from the pose shown (warm start), and
+from ``autograder.lab.solvers``, starting from the pose shown (warm start), and
 a status line with the distance still to go.
 
 Only the newest target is solved and drawn (``latest_only.LatestOnly``): the
@@ -17,7 +17,7 @@ also redraws at most every ``DRAW_INTERVAL_S``; and when no newer target is
 waiting it goes on iterating towards the one it has (for up to
 ``FOLLOW_UP_S``), so the pose catches up as soon as the mouse stops.
 
-The solvers run on ``autograder.compiled_ik.CompiledIKProblem``: the
+The solvers run on ``autograder.lab.compiled_ik.CompiledIKProblem``: the
 IKProblem with its residual and Jacobian compiled by CasADi once per rig
 (same values to rounding). ``solve_move`` is the one call of a solver here,
 so another solver can be put in at one place.
@@ -44,7 +44,7 @@ from ..solvers import REACHED, IKProblem, gauss_newton, gradient_descent, levenb
 from .latest_only import LatestOnly
 from .style import beside
 
-# Gauss-Newton and Levenberg-Marquardt run compiled (autograder.native: the same
+# Gauss-Newton and Levenberg-Marquardt run compiled (autograder.lab.native: the same
 # iterates in one call) where a compiler is there, else as the Python solvers.
 SOLVERS = {"Levenberg-Marquardt": native.levenberg_marquardt if native.available() else levenberg_marquardt,
            "Gauss-Newton": native.gauss_newton if native.available() else gauss_newton,

@@ -27,7 +27,8 @@ import numpy as np
 
 from ..compiled_ik import CompiledIKProblem
 from ..exact_ik import solve_exact_ik
-from ..solvers import CONVERGED, REACHED, Run, gradient_descent, iterations_to, race_figure, random_starts
+from ..race import race_figure
+from ..solvers import CONVERGED, REACHED, Run, gradient_descent, iterations_to, random_starts
 from .ik_tab import SOLVERS
 
 gauss_newton = SOLVERS["Gauss-Newton"]                 # compiled where it can be (ik_tab.SOLVERS)

@@ -17,7 +17,7 @@ import numpy as np
 
 import kinlib
 
-from ..course_data import DEFAULT_COURSE_DATA, ENVIRONMENT_VARIABLE
+from ...course_data import DEFAULT_COURSE_DATA, ENVIRONMENT_VARIABLE
 
 CACHE_VARIABLE = "KINLIB_CACHE"
 

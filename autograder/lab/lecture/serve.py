@@ -2,8 +2,8 @@
 
 ::
 
-    python -m autograder.lecture.serve voila [--port 8866]   # notebooks/demo/lecture.ipynb, no code
-    python -m autograder.lecture.serve lab [--port 8888]     # notebooks/demo/demo.ipynb in Lab
+    python -m autograder.lab.lecture.serve voila [--port 8866]   # notebooks/demo/lecture.ipynb, no code
+    python -m autograder.lab.lecture.serve lab [--port 8888]     # notebooks/demo/demo.ipynb in Lab
 
 Voila runs with a preheated kernel (``VOILA_OPTIONS``): at start it already
 runs the lecture page in a kernel from a pool of one, so opening the page
@@ -27,7 +27,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 LECTURE = REPO / "notebooks" / "demo" / "lecture.ipynb"
 DEMO = REPO / "notebooks" / "demo" / "demo.ipynb"
 CULL_IDLE_S = 600

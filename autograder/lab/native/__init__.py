@@ -1,6 +1,6 @@
 """IK in one compiled call: Gauss-Newton and Levenberg-Marquardt in C.
 
-``autograder.solvers`` is the readable version: one Python function per idea
+``autograder.lab.solvers`` is the readable version: one Python function per idea
 (free_angles, bounded_step, the line search, the damping rule). Each of its
 iterations makes a few hundred Python calls, which costs 0.5-1 ms; the
 arithmetic itself (FK, Jacobian, a small least-squares solve) is a few
@@ -12,14 +12,14 @@ takes the same iterates as ``solvers.gauss_newton`` and
 
 One line for a caller (the lecture page's drag and race)::
 
-    from autograder.native import solve
+    from autograder.lab.native import solve
     run = solve(rig.skeleton, effectors, targets, z0, method="LM", iterations=5)
     run.angles, run.energy, run.energies, run.seconds     # a solvers.Run
 
 or, where the code already holds an ``IKProblem``, the drop-ins
 ``native.gauss_newton(problem, iterations, z0)`` and
 ``native.levenberg_marquardt(problem, iterations, z0, starts=...)`` with the
-signatures of the solvers in ``autograder.solvers`` (ik_tab's SOLVERS can
+signatures of the solvers in ``autograder.lab.solvers`` (ik_tab's SOLVERS can
 take them as they are).
 
 ``solve`` keeps the prepared skeleton (``NativeIK``) per (skeleton, effectors),

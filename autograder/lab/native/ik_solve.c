@@ -1,11 +1,11 @@
 /* One IK solve in one call: Gauss-Newton or Levenberg-Marquardt with the
  * limits, the assignment's line search and projection, and several starts.
  *
- * The same algorithm, step for step, as autograder/solvers.py (gauss_newton,
+ * The same algorithm, step for step, as autograder/lab/solvers.py (gauss_newton,
  * levenberg_marquardt, free_angles, bounded_step, projected_gradient_norm)
  * with reference.line_search; tests/test_native_ik.py checks the iterates
  * against it. Read that Python first: this file adds nothing to the method,
- * it only runs it without the interpreter (autograder/native/__init__.py
+ * it only runs it without the interpreter (autograder/lab/native/__init__.py
  * explains why and how it is built and loaded).
  *
  * Conventions (kinlib/conventions.py): angles in degrees, R = Rx(t3) Rz(t2)
@@ -143,7 +143,7 @@ static double energy_at(Rig *rig, const double *A, double *r) {
 /* J (rows x n, row-major) at the pose of the last forward_kinematics.
  * Column of angle t_jc of an ancestor j of effector b: DEGREE * (axis x (x_b - o_j)),
  * o_j the origin of T_parent rest_T_j and the axis that angle's rotation axis in
- * the world (autograder/jacobians.py derives the same from dR/dt). */
+ * the world (autograder/reference/analytic_jacobian.py derives the same from dR/dt). */
 static void jacobian(Rig *rig, const double *A, double *J) {
     memset(J, 0, sizeof(double) * rig->rows * rig->n);
     for (int e = 0; e < rig->k; e++) {
@@ -400,7 +400,7 @@ static void least_squares_step(Workspace *ws, const double *J, int rows, int n, 
     }
 }
 
-/* ---- the solvers, as in autograder/solvers.py ---- */
+/* ---- the solvers, as in autograder/lab/solvers.py ---- */
 
 static void project(const Rig *rig, const double *z, double *out) {
     for (int i = 0; i < rig->n; i++) {
