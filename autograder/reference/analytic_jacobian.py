@@ -5,25 +5,7 @@ gauss_newton_step case on the lamp (``autograder.grader.cases``).
 
 Units are length per degree, as in the assignment.
 
-Analytic
---------
-Let bone j sit above effector b (j = b included). Write its pose as
-``T_j = P_j · R_j(θ) · Q_j`` with ``P_j = T_parent(j) · rest_T_j`` and
-``Q_j = rest_T_j⁻¹``. Everything below j moves with it:
-``T_b = T_j · (T_j⁻¹ T_b)``, so an angle θ_jk of bone j changes the tip
-``x_b = T_b · y_b`` (``y_b = rest_T_b · (ℓ_b, 0, 0, 1)``) by
-
-    ∂x_b/∂θ_jk = P_j · ∂R_j/∂θ_jk · Q_j · T_j⁻¹ · x_b.
-
-With ``R = Rx(θ3) Rz(θ2) Rx(θ1)`` and ``dRw(φ)/dφ = c · Rw(φ) · Kw`` (``Kw``
-the cross-product matrix of axis w, ``c = π/180`` per degree):
-
-    ∂R/∂θ1 = c · Rx(θ3) Rz(θ2) Rx(θ1) Kx
-    ∂R/∂θ2 = c · Rx(θ3) Rz(θ2) Kz Rx(θ1)
-    ∂R/∂θ3 = c · Kx Rx(θ3) Rz(θ2) Rx(θ1)
-
-One pass over the bones gives every T; each column then costs a few 4x4
-products per effector: O(m · k) work for m bones and k effectors.
+The derivation is in ``autograder/lab/jacobians.py`` (the Jacobian four ways).
 """
 import numpy as np
 
