@@ -1,7 +1,7 @@
 """checked_array: what a function returned, as a finite float array of a known shape.
 
 The one check of a returned array, shared by the grader's cases
-(``autograder/cases/common.py``), the workbook's visible checks
+(``autograder/grader/cases/common.py``), the workbook's visible checks
 (``kinlib/checks.py``) and the views (``kinlib/views``), so that a wrong
 shape, a non-number or a NaN is told the same way everywhere.
 """

@@ -3,7 +3,7 @@
 Two roots made by ``debootstrap --variant=minbase`` of the host's Debian
 release, as root:
 
-* **no Python at all**: the zip built by ``python -m autograder.gradescope.build``
+* **no Python at all**: the zip built by ``python -m autograder.grader.gradescope.build``
   unpacked in /autograder/source, ``setup.sh`` run there, ``run_autograder``
   copied to /autograder, then a full-marks and a broken submission graded
   from /autograder/submission into /autograder/results/results.json;
@@ -40,7 +40,7 @@ from pathlib import Path
 
 import pytest
 
-from autograder.cases import POINTS
+from autograder.grader.cases import POINTS
 from conftest import require
 from test_gradescope import reference_py
 
@@ -227,7 +227,7 @@ def python_tar(minbase_tar, release, zip_path, tmp_path_factory):
 @pytest.fixture(scope="module")
 def zip_path(tmp_path_factory):
     out = tmp_path_factory.mktemp("clean-root-zip")
-    done = subprocess.run([sys.executable, "-m", "autograder.gradescope.build", "--out", str(out),
+    done = subprocess.run([sys.executable, "-m", "autograder.grader.gradescope.build", "--out", str(out),
                            "--without-course-data"], cwd=REPO, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     return out / "autograder.zip"

@@ -10,7 +10,7 @@ import re
 
 import pytest
 
-from autograder import similarity
+from autograder.grader import similarity
 from submissions import build
 
 FK = "forward_kinematics"

@@ -12,7 +12,7 @@ import sys
 
 import pytest
 
-from autograder import summary
+from autograder.grader import summary
 from test_similarity import other_fk, own_fk, renamed
 
 REPO = summary.Path(__file__).resolve().parents[1]

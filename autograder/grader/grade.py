@@ -1,0 +1,375 @@
+"""Grade one submission: every function in isolation, every case in the sandbox.
+
+``grade_submission(path)`` returns a Report; ``Report.gradescope()`` is the
+``results.json`` Gradescope reads. The CLI (``python -m autograder``) and
+the Gradescope runner call this; nbgrader's test cells use the same cases
+through ``autograder.grader.nbgrader_checks``.
+
+The bonus functions (notebook 08) are graded the same way, but their
+results go to the Report's ``bonus`` part and are scored apart: ``score`` and
+``max_score`` stay the ten functions' 100 points, ``bonus_score`` and
+``bonus_max_score`` are the bonus; results.json has them under
+``extra_data["bonus"]`` and in its summary output.
+"""
+from __future__ import annotations
+
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from kinlib.assignment import ALL_FUNCTION_NAMES, BONUS_FUNCTION_NAMES, FUNCTION_NAMES
+
+from .. import reference
+from .cases import DEFAULT_SEED, Case, cases_for, decode_reply
+from .budgets import FACTOR, FLOOR, Budget, budgets_for
+from .runner import BUSY, FunctionRun, Limits, run_function, sandbox_description
+from .submission import Source, SubmissionError, read_submission
+
+
+@dataclass
+class CaseResult:
+    """The graded outcome of one case: what a TA and results.json see of it.
+
+    Attributes
+    ----------
+    id : str
+        The case's id, ``"<function>/<name>"`` (``Case.id``).
+    function : str
+        The assignment (or bonus) function the case calls.
+    points : float
+        Points earned: ``max_points`` if it passed, else 0.
+    max_points : float
+        What the case is worth (``Case.points``).
+    passed : bool
+        The case's check accepted the answer, in time.
+    feedback : str
+        What the student is told: the check's message, the error, or why
+        the case did not run.
+    visible : bool
+        Shown to students before the deadline (``Case.visible``); in
+        results.json hidden cases are ``"after_published"``.
+    note : str
+        What the case is about (``Case.note``), put above the feedback.
+    output : str
+        What the submission printed during the case (cut to
+        ``runner.OUTPUT_CHARACTERS``).
+    seconds : float
+        Wall time of the case.
+    cpu_seconds : float
+        CPU time of the case: what the budget counts.
+    budget : float
+        The case's CPU budget in seconds (``autograder.grader.budgets``).
+    reference_seconds : float
+        The reference's CPU time for this case, measured in this run.
+    graded : bool
+        False when the case was stopped by the wall guard with budget left,
+        twice (``runner.BUSY``): the machine was too busy; not a score.
+    """
+    id: str
+    function: str
+    points: float
+    max_points: float
+    passed: bool
+    feedback: str
+    visible: bool
+    note: str = ""
+    output: str = ""
+    seconds: float = 0.0
+    cpu_seconds: float = 0.0
+    budget: float = 0.0
+    reference_seconds: float = 0.0
+    graded: bool = True
+
+
+@dataclass
+class Part:
+    """One separately scored part of a Report: the ten functions, or the bonus.
+
+    Attributes
+    ----------
+    names : tuple of str
+        Functions ``by_function`` lists first, in this order, with 0 of 0
+        when none of their cases ran (the ten functions' part lists all ten;
+        the bonus part lists only those graded).
+    cases : list of CaseResult
+        The part's case results, in grading order.
+    problems : dict of str to str
+        ``{function: why none of its cases ran}`` (load error, not defined,
+        the released stub untouched, ...).
+    """
+    names: tuple[str, ...] = ()
+    cases: list[CaseResult] = field(default_factory=list)
+    problems: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def score(self) -> float:
+        """Points earned over the part's cases."""
+        return round(sum(c.points for c in self.cases), 6)
+
+    @property
+    def max_score(self) -> float:
+        """Points the part's cases are worth."""
+        return round(sum(c.max_points for c in self.cases), 6)
+
+    def by_function(self) -> dict[str, tuple[float, float]]:
+        """``{function: (score, max_score)}``: ``names`` first, then any other graded."""
+        return _totals(self.cases, self.names)
+
+
+def _of_part(part: str, attribute: str, doc: str) -> property:
+    """A read-only property of Report: ``report.<part>.<attribute>``."""
+    return property(lambda report: getattr(getattr(report, part), attribute), doc=doc)
+
+
+@dataclass
+class Report:
+    """Everything grading one submission found; ``gradescope()`` is its results.json.
+
+    The ten functions and the bonus are two ``Part``s scored apart;
+    ``cases``, ``problems``, ``score``, ``max_score``, ``by_function()`` and
+    their ``bonus_`` twins are the parts' own, named as front ends use them.
+
+    Attributes
+    ----------
+    submission : str
+        The path that was graded.
+    seed : int
+        The seed the cases were drawn with (``cases.DEFAULT_SEED``).
+    assignment : Part
+        The ten functions: ``score`` and ``max_score`` (out of 100).
+    bonus : Part
+        The bonus functions (notebook 08): ``bonus_score``, not part of the 100.
+    warnings : list of str
+        What the TA and student should know that is no case's: statements
+        ignored while loading, an unreadable notebook, ...
+    sandbox : str
+        How submissions were confined (``runner.sandbox_description()``).
+    seconds : float
+        Wall time of the whole grading.
+    """
+    submission: str
+    seed: int
+    assignment: Part = field(default_factory=lambda: Part(FUNCTION_NAMES))
+    bonus: Part = field(default_factory=Part)
+    warnings: list[str] = field(default_factory=list)
+    sandbox: str = ""
+    seconds: float = 0.0
+
+    def part_of(self, function: str) -> Part:
+        """The part whose score ``function``'s cases count towards."""
+        return self.bonus if function in BONUS_FUNCTION_NAMES else self.assignment
+
+    # The names front ends and tests use, each read from its part:
+    cases = _of_part("assignment", "cases", "list of CaseResult: the ten functions' case results.")
+    problems = _of_part("assignment", "problems",
+                        "dict: ``{function of the ten: why none of its cases ran}``.")
+    score = _of_part("assignment", "score", "float: points earned on the ten functions.")
+    max_score = _of_part("assignment", "max_score", "float: points the ten functions' graded cases "
+                                                    "are worth (100 when all are graded).")
+    bonus_cases = _of_part("bonus", "cases", "list of CaseResult: the bonus functions' case results.")
+    bonus_problems = _of_part("bonus", "problems",
+                              "dict: ``{bonus function: why none of its cases ran}``.")
+    bonus_score = _of_part("bonus", "score", "float: bonus points earned.")
+    bonus_max_score = _of_part("bonus", "max_score",
+                               "float: bonus points the graded bonus cases are worth.")
+
+    @property
+    def not_graded(self) -> list[str]:
+        """Ids of the cases the machine was too busy to grade: regrade the submission."""
+        return [c.id for c in (*self.cases, *self.bonus_cases) if not c.graded]
+
+    def bonus_by_function(self) -> dict[str, tuple[float, float]]:
+        """``{bonus function: (score, max_score)}`` for the bonus functions graded."""
+        return self.bonus.by_function()
+
+    def by_function(self) -> dict[str, tuple[float, float]]:
+        """``{function: (score, max_score)}`` in the workbook's order."""
+        return self.assignment.by_function()
+
+    def gradescope(self) -> dict:
+        """Gradescope's results.json: the ten functions' cases as its tests (score out
+        of 100); the bonus in ``extra_data["bonus"]`` and the summary output, so
+        Gradescope's total stays the 100-point score."""
+        tests = [_gradescope_test(case) for case in self.cases]
+        width = max(len(name) for name in FUNCTION_NAMES)
+        summary = [f"{self.score:g} of {self.max_score:g} points"] + [
+            f"  {name:{width}s} {score:g} / {most:g}" for name, (score, most) in self.by_function().items()
+        ] + [f"seed {self.seed}; {self.sandbox}"] + self.warnings + [
+            f"{name}: {why}" for name, why in self.problems.items()]
+        extra = {"seed": self.seed,
+                 "by_function": _scores_json(self.by_function()),
+                 "seconds": round(self.seconds, 3)}
+        if self.not_graded:
+            summary.insert(0, f"{BUSY}: {len(self.not_graded)} case(s) could not be graded "
+                              f"({', '.join(self.not_graded)}); this is not a score")
+            extra["not_graded"] = self.not_graded
+        if self.bonus_cases:
+            summary += self._bonus_summary()
+            extra["bonus"] = {"score": self.bonus_score, "max_score": self.bonus_max_score,
+                              "by_function": _scores_json(self.bonus_by_function()),
+                              "tests": [_gradescope_test(case) for case in self.bonus_cases]}
+        return {"score": self.score, "max_score": self.max_score, "tests": tests,
+                "output": "\n".join(summary), "visibility": "visible", "extra_data": extra}
+
+    def _bonus_summary(self) -> list[str]:
+        """The bonus's lines of the summary: one when it was not attempted."""
+        if all(name in self.bonus_problems for name in self.bonus_by_function()):
+            return ["BONUS (not part of the 100): not attempted"]
+        lines = [f"BONUS (not part of the 100): {self.bonus_score:g} of {self.bonus_max_score:g} points"]
+        for name, (score, most) in self.bonus_by_function().items():
+            why = self.bonus_problems.get(name)
+            lines.append(f"  {name}: {score:g} of {most:g}" + (f" ({why.splitlines()[0]})" if why else ""))
+        for case in self.bonus_cases:
+            if case.visible:
+                lines.append(f"  {'passed' if case.passed else 'FAILED'} {case.id}: "
+                             f"{case.feedback.splitlines()[0] if case.feedback else ''}")
+        return lines
+
+
+def _totals(cases, names=()) -> dict[str, tuple[float, float]]:
+    """``{function: (score, max_score)}`` over ``cases``: ``names`` first (0 of 0 when
+    none of their cases ran), then any other function in the order met."""
+    totals = {name: [0.0, 0.0] for name in names}
+    for case in cases:
+        total = totals.setdefault(case.function, [0.0, 0.0])
+        total[0] += case.points
+        total[1] += case.max_points
+    return {name: (round(score, 6), round(most, 6)) for name, (score, most) in totals.items()}
+
+
+def _scores_json(totals: dict[str, tuple[float, float]]) -> dict[str, dict[str, float]]:
+    """``by_function()`` as results.json spells it: ``{function: {"score", "max_score"}}``."""
+    return {name: {"score": score, "max_score": most} for name, (score, most) in totals.items()}
+
+
+def _gradescope_test(case: CaseResult) -> dict:
+    text = case.feedback
+    if case.note:
+        text = f"{case.note}\n{text}"
+    if case.output:
+        text += f"\n--- printed output ---\n{case.output}"
+    return {"name": case.id, "score": round(case.points, 6),
+            "max_score": round(case.max_points, 6),
+            "status": "passed" if case.passed else "failed",
+            "output": text,
+            "visibility": "visible" if case.visible else "after_published"}
+
+
+def judge(case, message: dict | None, error: str | None) -> tuple[bool, str]:
+    """Run a case's check on what came back; a check that fails is a failed case."""
+    try:
+        passed, feedback = case.check(decode_reply(message, error), case)
+    except Exception as problem:  # noqa: BLE001 - garbage answers must not crash grading
+        return False, f"the answer could not be checked: {type(problem).__name__}: {problem}"
+    return bool(passed), str(feedback)
+
+
+_CASES = {}
+
+
+def _cases_of(name: str, seed: int):
+    """``cases_for(name, seed)``, built once per process (and course-data folder).
+
+    Building the cases computes the reference's expected values (about a
+    second for all twelve functions); a batch reuses them. Grading never
+    changes a Case: its arguments reach the child as JSON, and ``payload``
+    registers the same callables under the same ids every time.
+    """
+    from .cases import common
+
+    key = (name, seed, str(common.COURSE_DATA))
+    if key not in _CASES:
+        _CASES[key] = cases_for(name, seed)
+    return _CASES[key]
+
+
+def time_feedback(case_run, budget: Budget | None) -> str:
+    """What a case that ran out of CPU budget is told: the budget and the reference's time."""
+    text = (f"used up its CPU budget: stopped at {case_run.cpu_seconds:.3g} s of CPU time, "
+            f"the budget is {case_run.budget:.3g} s")
+    if budget is not None:
+        text += (f" ({FLOOR:g} s + {FACTOR:g} x the reference's {budget.reference_seconds:.3g} s "
+                 "on this machine, measured in this grading run)")
+    return text
+
+
+def case_result(case: Case, run: FunctionRun, budget: Budget | None) -> CaseResult:
+    """The graded result of ``case`` from its function's ``run``, judged against its budget."""
+    case_run = run.runs.get(case.id)
+    timing = {}
+    if case_run is None:   # the reason is the function's problem, said once in Report.problems
+        passed, output, seconds = False, "", 0.0
+        feedback = f"not run: {(run.problem or 'not run').splitlines()[0]}"
+        timing["graded"] = not run.busy
+    else:
+        if case_run.out_of_budget:
+            passed, feedback = False, time_feedback(case_run, budget)
+        elif case_run.busy:
+            passed, feedback = False, case_run.error
+        else:
+            passed, feedback = judge(case, case_run.message, case_run.error)
+        output, seconds = case_run.output, case_run.seconds
+        timing.update(cpu_seconds=case_run.cpu_seconds, budget=case_run.budget,
+                      graded=not case_run.busy)
+    if budget is not None:
+        timing["reference_seconds"] = budget.reference_seconds
+    return CaseResult(id=case.id, function=run.function, points=case.points if passed else 0.0,
+                      max_points=case.points, passed=passed, feedback=feedback,
+                      visible=case.visible, note=case.note, output=output, seconds=seconds,
+                      **timing)
+
+
+def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
+                     functions=FUNCTION_NAMES, bonus=None, budgets: dict | None = None) -> Report:
+    """Grade the submission at ``path`` (.py, .ipynb or a folder of them).
+
+    ``functions`` (of the ten) count towards ``score``; ``bonus`` (bonus
+    function names) towards ``bonus_score``. ``bonus=None`` means every
+    bonus function when all ten are graded, and none when ``functions`` is
+    a selection (grading one function grades just that one).
+
+    ``budgets`` (``{case id: Budget}``) are the cases' CPU budgets; by default
+    ``budgets_for`` measures the reference on this machine, once per process.
+    """
+    if bonus is None:
+        bonus = BONUS_FUNCTION_NAMES if tuple(functions) == FUNCTION_NAMES else ()
+    start = time.monotonic()
+    report = Report(submission=str(path), seed=seed, sandbox=sandbox_description())
+    all_cases = {name: _cases_of(name, seed) for name in (*functions, *bonus)}
+    if budgets is None:
+        budgets = budgets_for((*functions, *bonus), seed)
+    try:
+        source = read_submission(path)
+    except SubmissionError as error:
+        source = Source()
+        report.warnings.append(str(error))
+    report.warnings += source.warnings
+    with tempfile.TemporaryDirectory(prefix="kin-submission-") as folder:
+        program = Path(folder) / "submission.json"
+        program.write_text(source.to_json(), encoding="utf-8")
+        for name in (*functions, *bonus):
+            part = report.part_of(name)
+            cases = all_cases[name]
+            if name in source.not_written:   # the released stub, untouched: nothing to run
+                run = FunctionRun(name, problem=f"{name} is not written yet: its answer cell "
+                                                f"({source.not_written[name]}) still raises "
+                                                "NotImplementedError")
+            else:
+                payloads = [case.payload() for case in cases]
+                by_id = {case.id: case for case in cases}
+                references = {other: getattr(reference, other)
+                              for other in ALL_FUNCTION_NAMES if other != name}
+                run = run_function(program, name, payloads, references,
+                                   lambda payload: by_id[payload["id"]].callbacks, limits,
+                                   budgets={case_id: budget.seconds
+                                            for case_id, budget in budgets.items()})
+            for failure in run.load_failures:   # the same in every child: said once
+                warning = f"ignored while loading: {failure}"
+                if warning not in report.warnings:
+                    report.warnings.append(warning)
+            if run.problem:
+                part.problems[name] = run.problem
+            part.cases += [case_result(case, run, budgets.get(case.id)) for case in cases]
+    report.seconds = time.monotonic() - start
+    return report

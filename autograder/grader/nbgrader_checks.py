@@ -1,0 +1,424 @@
+"""nbgrader's front end: the grader's cases, run in the notebook's own kernel.
+
+An autograded test cell of the workbook is, for each assignment function::
+
+    # forward_kinematics: the grader's cases (12 points)
+    ### BEGIN HIDDEN TESTS
+    import importlib
+    importlib.import_module("autograder.grader.nbgrader_checks").points("forward_kinematics", forward_kinematics)
+    ### END HIDDEN TESTS
+
+(``autograder.grader.workbook_cells`` builds it, with every other cell of the
+workbook's notebooks: ``grade=True``, ``points=POINTS[name]``.)
+
+Partial credit
+--------------
+nbgrader 0.9 scores a grade cell from its outputs (``nbgrader.utils.
+determine_grade``): an error, or anything written to stderr, gives 0; an
+``execute_result`` that reads as one number gives that many points; no result
+gives full points. ``points()`` is the cell's last expression and returns
+the function's score, so the cell is worth exactly what the CLI gives the
+function. The equality is by construction, not by calibration:
+
+* the cases are the same objects (``cases_for(name, seed)``, same seed);
+* each case's reply is built by the sandbox child's own ``run_case``, and every
+  value crosses the same JSON encoding the sandbox's channel uses (callables
+  included, both ways), so the function sees copies exactly as it would there;
+* replies are judged by ``grade.judge`` (the CLI's judge);
+* the score is summed and rounded like ``Report.by_function`` (same order,
+  ``round(..., 6)``), and nbgrader stores the float it reads back from its
+  ``repr``, which round-trips exactly.
+
+``points()`` never raises for a wrong answer (that would give 0 for the cell)
+and keeps everything the student's code prints (stdout and stderr, warnings
+too) out of the cell's output, as the child does, so a stray warning cannot
+zero the cell. ``check()`` is the all-or-nothing variant: it raises
+AssertionError naming the failed cases (for cells worth all or nothing, or a
+student's own test cell).
+
+What is not the sandbox
+-----------------------
+There is no sandbox here: the function runs in the kernel nbgrader started,
+which already ran the whole notebook (nbgrader runs untrusted code in its
+kernel in any case; run ``nbgrader autograde`` itself in a container). The
+limits the sandbox enforces are imitated only in part: each case gets a CPU
+budget by the CLI's rule (``autograder.grader.budgets``: FLOOR + FACTOR x the
+reference's CPU time for the case, the reference timed in this kernel, the
+same way, by ``budgets_in_process``), counted in this process's CPU time
+(ITIMER_PROF when ``points`` runs in the main thread, which is where a kernel
+runs cells; checked after the call elsewhere), and the CLI's wall-clock hang
+guard; a case stopped by the guard with budget left runs again, and if it
+still cannot finish, ``points`` raises "not graded: the grading machine was
+too busy — regrade" (nbgrader has no ungraded cell, so the cell errors and
+shows why). After cases over budget, the rest of the function's cases are
+skipped once they used 20 s of CPU, as the runner does; memory and file-size
+limits do not apply, and nbgrader's own per-cell timeout
+(``ExecutePreprocessor.timeout``) still applies and gives 0 for the cell. Two more differences can make scores differ, for
+submissions that do odd things: the kernel ran every cell of the notebook,
+while the CLI keeps only definitions (imports, defs, classes, assignments that
+call nothing), so a function that relies on a global computed by a call sees
+it here but not there; a KeyboardInterrupt (nbgrader's timeout) is not
+caught, so the cell fails; and the kernel can import ``autograder`` (the
+reference included), which the sandboxed child cannot, so a notebook that
+imports the reference scores here and gets 0 from the CLI. The CLI is the
+authority where the two differ.
+"""
+from __future__ import annotations
+
+import contextlib
+import inspect
+import json
+import signal
+import sys
+import threading
+import time
+import traceback
+
+import kinlib.assignment as _stubs
+# the ten and the two bonus functions (notebook 08, whose test cells are worth
+# the bonus points: nbgrader grades it as its own notebook)
+from kinlib.assignment import ALL_FUNCTION_NAMES
+
+from .. import reference
+from .cases import DEFAULT_SEED, cases_for
+from .grade import CaseResult, judge
+from .runner import BUSY, Callables, Limits
+from .sandbox.child import TRACEBACK_LIMIT, CappedWriter, Link, Remote, _one_line, run_case
+from .sandbox.protocol import decode, encode
+
+__all__ = ["check", "points", "run_cases", "score_of", "table"]
+
+_MISSING = object()
+
+
+# ---- running the cases in this process -----------------------------------------
+
+def _wire(message):
+    """``message`` as the other end of the sandbox's channel reads it (a JSON round trip)."""
+    return json.loads(json.dumps(message, allow_nan=True))
+
+
+class _CaseTimeout(BaseException):
+    """Raised by the alarm when a case runs past its wall guard."""
+
+
+class _OutOfBudget(BaseException):
+    """Raised by the CPU timer (SIGPROF) when a case has used up its CPU budget."""
+
+
+class _InProcessLink(Link):
+    """The child's ``Link`` with the grader in the same process.
+
+    The child side (``register``, ``callable_for``, ``Remote`` proxies) is the
+    child's own code; the grader side repeats ``runner._serve_call`` and
+    ``runner._call_child``: every argument and value crosses as the JSON the
+    channel would carry, and errors come back as the same RuntimeErrors.
+    """
+
+    def __init__(self):
+        self.local = {}       # child's callables handed to the grader ("child:N")
+        self.grader = Callables({}, {})   # "reference:NAME", "case:N", "grader:N"
+
+    def start_case(self, references: dict, callbacks: dict):
+        """A fresh set of grader callables for one case, as the runner makes them."""
+        self.grader = Callables(references, callbacks)
+
+    def _grader_register(self, function) -> str:
+        return self.grader.register(function)
+
+    def _grader_callable(self, key):
+        if key in self.grader.functions:
+            return self.grader.functions[key]
+        return lambda *args: self._call_child(key, args)
+
+    def _call_child(self, key, args):
+        """The grader calls a callable the submission gave it."""
+        message = _wire(encode(list(args), self._grader_register))
+        try:
+            function = self.local[key]
+            value = function(*decode(message, self.callable_for))
+            answer = _wire(encode(value, self.register))
+        except Exception as error:  # noqa: BLE001 - as Link.answer reports it
+            raise RuntimeError(f"a function of the submission raised {_one_line(error)}") from None
+        return decode(answer)
+
+    def call(self, remote_id, args):
+        """The submission calls a reference or a case's callable."""
+        message = _wire(encode(list(args), self.register))
+        function = self.grader.functions.get(remote_id)
+        if function is None:
+            raise RuntimeError(f"no such grader function {remote_id!r}")
+        try:
+            value = function(*decode(message, self._grader_callable))
+            answer = _wire(encode(value, self._grader_register))
+        except Exception as error:  # noqa: BLE001 - as runner._serve_call reports it
+            raise RuntimeError(f"{type(error).__name__}: {error}"[:500]) from None
+        return decode(answer, self.callable_for)
+
+
+@contextlib.contextmanager
+def _references_in(function, name: str, link: _InProcessLink):
+    """The other nine assignment functions point at the reference while grading ``name``.
+
+    As the child's ``install_proxies``: in the function's globals and in
+    ``kinlib.assignment``; put back afterwards.
+    """
+    try:
+        namespace = getattr(inspect.unwrap(function), "__globals__", None)
+    except ValueError:
+        namespace = None
+    saved_namespace, saved_stubs = {}, {}
+    try:
+        for other in ALL_FUNCTION_NAMES:
+            if other == name:
+                continue
+            proxy = Remote(link, f"reference:{other}")
+            if namespace is not None:
+                saved_namespace[other] = namespace.get(other, _MISSING)
+                namespace[other] = proxy
+            saved_stubs[other] = getattr(_stubs, other)
+            setattr(_stubs, other, proxy)
+        yield
+    finally:
+        for other, value in saved_namespace.items():
+            if value is _MISSING:
+                namespace.pop(other, None)
+            else:
+                namespace[other] = value
+        for other, value in saved_stubs.items():
+            setattr(_stubs, other, value)
+
+
+@contextlib.contextmanager
+def _captured(writer: CappedWriter):
+    """What the case prints goes to ``writer`` (the child's stdout and stderr)."""
+    saved = sys.stdout, sys.stderr
+    sys.stdout = sys.stderr = writer
+    try:
+        yield
+    finally:
+        sys.stdout, sys.stderr = saved
+
+
+@contextlib.contextmanager
+def _time_limits(cpu_seconds: float, wall_seconds: float):
+    """Raise _OutOfBudget after ``cpu_seconds`` of this process's CPU time
+    (ITIMER_PROF) and _CaseTimeout after ``wall_seconds`` of wall time.
+
+    By signals, so only in the main thread (where a kernel runs its cells),
+    and each only when no other timer of its kind runs (pytest-timeout, say);
+    elsewhere the budget is checked after the call (``run_cases``) and
+    nbgrader's cell timeout is the only stop.
+    """
+    timers = []
+    if hasattr(signal, "setitimer") and threading.current_thread() is threading.main_thread():
+        for which, number, seconds, error in (
+                (signal.ITIMER_PROF, signal.SIGPROF, cpu_seconds, _OutOfBudget),
+                (signal.ITIMER_REAL, signal.SIGALRM, wall_seconds, _CaseTimeout)):
+            if signal.getitimer(which) == (0.0, 0.0):
+                timers.append((which, number, seconds, error))
+
+    def raiser(error):
+        def expire(signum, frame):
+            raise error()
+        return expire
+
+    previous = []
+    try:
+        for which, number, seconds, error in timers:
+            previous.append((which, number, signal.signal(number, raiser(error))))
+            signal.setitimer(which, max(seconds, 0.001))
+        yield
+    finally:
+        for which, number, handler in previous:
+            signal.setitimer(which, 0)
+            signal.signal(number, handler)
+
+
+def _run_one(function, case, link, references, budget: float, wall_seconds: float):
+    """One case: ``(message, error, cpu_seconds, stop)``; stop is None, "cpu" or "wall"."""
+    payload = _wire(case.payload())
+    link.start_case(references, case.callbacks)
+    message, error, stop = None, None, None
+    cpu_start = time.process_time()
+    try:
+        with _time_limits(budget, wall_seconds):
+            message = _wire(run_case(function, payload, link))
+    except _OutOfBudget:
+        stop = "cpu"
+    except _CaseTimeout:
+        stop = "wall"
+    except KeyboardInterrupt:
+        raise   # nbgrader's own timeout interrupts the kernel: let the cell fail
+    except BaseException as problem:  # noqa: BLE001 - SystemExit too, as in the child
+        trace = traceback.format_exc()[-TRACEBACK_LIMIT:]
+        error = f"raised {_one_line(problem)}\n{trace[-1200:]}"
+    cpu = time.process_time() - cpu_start
+    if stop == "wall" and cpu >= budget:
+        stop = "cpu"
+    if stop is None and cpu > budget:   # no SIGPROF here (a thread): the budget still holds
+        stop, message, error = "cpu", None, None
+    return message, error, cpu, stop
+
+
+_BUDGETS = {}
+
+
+def budgets_in_process(function_name: str, seed: int = DEFAULT_SEED) -> dict:
+    """``{case id: Budget}``: the reference's CPU time per case, measured here
+    (in this kernel, the way ``run_cases`` measures a submission), once per
+    process; the budget is ``budgets.FLOOR + budgets.FACTOR x`` it, as the CLI's."""
+    from .budgets import CALIBRATION_BUDGET, Budget
+    key = (function_name, seed)
+    if key not in _BUDGETS:
+        cases = cases_for(function_name, seed)
+        references = {other: getattr(reference, other) for other in ALL_FUNCTION_NAMES
+                      if other != function_name}
+        function = getattr(reference, function_name)
+        link = _InProcessLink()
+        measured = {}
+        with _references_in(function, function_name, link):
+            for case in cases:
+                with _captured(CappedWriter()):
+                    message, error, cpu, stop = _run_one(function, case, link, references,
+                                                         CALIBRATION_BUDGET, 10 * CALIBRATION_BUDGET)
+                measured[case.id] = Budget.from_reference(cpu)
+        _BUDGETS[key] = measured
+    return _BUDGETS[key]
+
+
+def run_cases(function_name: str, function, seed: int = DEFAULT_SEED,
+              limits: Limits = Limits(), budgets: dict | None = None) -> list[CaseResult]:
+    """Run and judge every case of ``function_name`` on ``function``, in this process.
+
+    ``budgets`` (``{case id: Budget}``) default to ``budgets_in_process``: the
+    reference timed in this process. A case over its CPU budget fails and is
+    told the budget and the reference's time; one stopped by the wall guard
+    with budget left is run again with twice the guard, and if that too runs
+    out it is marked ``graded=False`` (the machine was too busy).
+    """
+    if function_name not in ALL_FUNCTION_NAMES:
+        raise ValueError(f"run_cases: function_name must be one of {ALL_FUNCTION_NAMES}, "
+                         f"got {function_name!r}")
+    from .grade import time_feedback
+    from .runner import CaseRun
+    cases = cases_for(function_name, seed)
+    results = []
+
+    def record(case, passed, feedback, output="", seconds=0.0, **timing):
+        results.append(CaseResult(
+            id=case.id, function=function_name, points=case.points if passed else 0.0,
+            max_points=case.points, passed=passed, feedback=feedback, visible=case.visible,
+            note=case.note, output=output, seconds=seconds, **timing))
+
+    if not callable(function):
+        for case in cases:
+            record(case, False, f"the submission does not define {function_name}()")
+        return results
+    if budgets is None:
+        budgets = budgets_in_process(function_name, seed)
+    references = {other: getattr(reference, other) for other in ALL_FUNCTION_NAMES
+                  if other != function_name}
+    link = _InProcessLink()
+    charged = 0.0   # CPU time of cases that ran out of budget (as the runner's FunctionRun.charged)
+    stopped = None
+    with _references_in(function, function_name, link):
+        for case in cases:
+            if stopped:
+                record(case, False, stopped)
+                continue
+            budget = budgets.get(case.id)
+            seconds_allowed = budget.seconds if budget else limits.case_cpu_seconds
+            writer = CappedWriter()
+            case_start = time.monotonic()
+            for attempt in (1, 2):   # the wall guard with CPU left: once more, twice as long
+                with _captured(writer):
+                    message, error, cpu, stop = _run_one(
+                        function, case, link, references, seconds_allowed,
+                        limits.wall_guard(seconds_allowed) * attempt)
+                if stop != "wall":
+                    break
+            seconds = time.monotonic() - case_start
+            timing = dict(cpu_seconds=cpu, budget=seconds_allowed, graded=stop != "wall",
+                          reference_seconds=budget.reference_seconds if budget else 0.0)
+            if stop == "cpu":
+                passed = False
+                feedback = time_feedback(CaseRun(case.id, cpu_seconds=cpu, budget=seconds_allowed),
+                                         budget)
+                charged += cpu
+                if charged > limits.function_seconds:
+                    stopped = (f"not run: {function_name} used up {limits.function_seconds:g} s "
+                               "of CPU on earlier cases")
+            elif stop == "wall":
+                passed, feedback = False, BUSY
+            else:
+                passed, feedback = judge(case, message, error)
+            record(case, passed, feedback, writer.take(), seconds, **timing)
+    return results
+
+
+def score_of(results: list[CaseResult]) -> float:
+    """The function's score, summed and rounded as ``Report.by_function`` does."""
+    total = 0.0
+    for result in results:
+        total += result.points
+    return round(total, 6)
+
+
+def table(results: list[CaseResult], seed: int = DEFAULT_SEED) -> str:
+    """A short per-case table: pass/fail, points, case, first line of feedback."""
+    if not results:
+        return "no cases"
+    name = results[0].function
+    maximum = round(sum(r.max_points for r in results), 6)
+    lines = [f"{name}: {score_of(results):g} / {maximum:g} points "
+             f"({sum(r.passed for r in results)} of {len(results)} cases passed; seed {seed})"]
+    width = max(len(r.id.split("/", 1)[-1]) for r in results)
+    for r in results:
+        case = r.id.split("/", 1)[-1]
+        mark = "ok  " if r.passed else "FAIL"
+        hidden = " (hidden)" if not r.visible else ""
+        line = f"  {mark} {r.points:5.2f}/{r.max_points:<5.2f} {case:{width}s}"
+        if not r.passed:
+            first = (r.feedback.splitlines() or [""])[0]
+            line += f"  {first[:160]}{hidden}"
+        elif hidden:
+            line += hidden
+        lines.append(line)
+    return "\n".join(lines)
+
+
+def points(function_name: str, function, seed: int = DEFAULT_SEED, show: bool = True) -> float:
+    """The function's score on the grader's cases; the last expression of a test cell.
+
+    Prints the per-case table (unless ``show`` is false) and returns the
+    score, which nbgrader takes as the cell's partial credit. Never raises
+    for a wrong answer.
+    """
+    results = run_cases(function_name, function, seed)
+    if show:
+        print(table(results, seed))
+    busy = [r.id for r in results if not r.graded]
+    if busy:   # nbgrader has no "not graded": the cell errors, naming the cases, for the TA to regrade
+        raise RuntimeError(f"{function_name}: {BUSY}: {', '.join(busy)} hit the wall-clock "
+                           "guard twice with CPU budget left; run nbgrader autograde again")
+    return score_of(results)
+
+
+def check(function_name: str, function, seed: int = DEFAULT_SEED,
+          show: bool = True) -> tuple[float, float]:
+    """``(score, max_score)`` when every case passes; AssertionError otherwise."""
+    results = run_cases(function_name, function, seed)
+    if show:
+        print(table(results, seed))
+    failed = [r for r in results if not r.passed]
+    score, maximum = score_of(results), round(sum(r.max_points for r in results), 6)
+    if failed:
+        details = []
+        for r in failed:
+            feedback = "\n      ".join(r.feedback.splitlines()[:6])
+            details.append(f"  {r.id}: {feedback}" + (f"\n      printed: {r.output[:300]}"
+                                                       if r.output else ""))
+        raise AssertionError(f"{function_name}: {len(failed)} of {len(results)} cases failed "
+                             f"({score:g} / {maximum:g} points)\n" + "\n".join(details))
+    return score, maximum

@@ -1,0 +1,188 @@
+"""make release: the student bundle, built by nbgrader, with no solution in it.
+
+    python -m autograder.grader.release --out build/release
+
+1. ``nbgrader generate_assignment`` on the workbook's source notebooks (in a
+   throw-away course folder) strips the solutions and the hidden tests; the
+   bonus notebook (``notebooks/bonus/``) is a second assignment, ``bonus``,
+   released into ``notebooks/bonus/`` so the workbook's own 100 points and
+   notebooks stay as they are.
+2. The bundle gets the released notebooks, ``kinlib``, ``data/``, and the
+   student's own README, pyproject.toml, environment.yml and Makefile
+   (``autograder/grader/release_files/``). ``autograder`` is never copied.
+3. ``find_solutions`` scans every file of the bundle for lines of the
+   reference solutions and for nbgrader's solution and hidden-test markers,
+   and ``find_answers_by_behaviour`` calls every public function of the
+   bundle's ``kinlib`` on the students' visible cases: one that passes all
+   of an assignment function's cases is an answer handed out, whatever its
+   name or spelling. The build fails if either finds anything.
+"""
+from __future__ import annotations
+
+import argparse
+import ast
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from kinlib.assignment import ALL_FUNCTION_NAMES
+
+from .nbgrader_course import run_nbgrader, write_course_config
+
+REPO = Path(__file__).resolve().parents[2]
+ASSIGNMENT = "workbook"
+BONUS_ASSIGNMENT = "bonus"
+STUDENT_FILES = Path(__file__).with_name("release_files")
+MARKERS = ("BEGIN SOLUTION", "END SOLUTION", "BEGIN HIDDEN TESTS", "nbgrader_checks")
+WINDOW = 3   # consecutive lines of a reference solution that count as a leak
+IGNORED = shutil.ignore_patterns("__pycache__", "*.pyc", ".ipynb_checkpoints", "my-answers")
+
+
+def _statement_lines(text: str) -> list[str]:
+    """Non-blank, non-comment lines, stripped: what code is made of."""
+    return [line.strip() for line in text.splitlines()
+            if line.strip() and not line.strip().startswith(("#", '"""'))]
+
+
+def solution_fingerprints(window: int = WINDOW) -> set[tuple[str, ...]]:
+    """Every run of ``window`` consecutive lines of a reference function's body.
+
+    A single line (``A = np.asarray(A, dtype=float)``) says nothing; three
+    lines of a solution in a row do.
+    """
+    runs = set()
+    for name in ALL_FUNCTION_NAMES:
+        source = (REPO / "autograder" / "reference" / f"{name}.py").read_text()
+        for node in ast.walk(ast.parse(source)):
+            if isinstance(node, ast.FunctionDef):
+                body = node.body[1:] if ast.get_docstring(node) else node.body
+                lines = _statement_lines("\n".join(ast.get_source_segment(source, s) for s in body))
+                runs.update(tuple(lines[k:k + window]) for k in range(len(lines) - window + 1))
+    return runs
+
+
+def _texts(path: Path) -> list[str]:
+    """The text of a file; for a notebook, the source of each cell."""
+    text = path.read_text(encoding="utf-8")
+    if path.suffix == ".ipynb":
+        cells = json.loads(text).get("cells", [])
+        return [c["source"] if isinstance(c["source"], str) else "".join(c["source"]) for c in cells]
+    return [text]
+
+
+def find_solutions(folder: Path) -> list[str]:
+    """``file: what`` for every run of solution lines or marker found under ``folder``."""
+    fingerprints = solution_fingerprints()
+    found = []
+    for path in sorted(folder.rglob("*")):
+        if not path.is_file() or path.suffix in (".ply", ".dmat"):
+            continue
+        relative = path.relative_to(folder)
+        if "autograder" in relative.parts:
+            found.append(f"{relative}: part of autograder")
+        try:
+            texts = _texts(path)
+        except (UnicodeDecodeError, ValueError):
+            continue
+        for text in texts:
+            for marker in MARKERS:
+                if marker in text:
+                    found.append(f"{relative}: contains {marker!r}")
+            lines = _statement_lines(text)
+            for k in range(len(lines) - WINDOW + 1):
+                if tuple(lines[k:k + WINDOW]) in fingerprints:
+                    found.append(f"{relative}: contains the solution lines {lines[k:k + WINDOW]}")
+    return found
+
+
+BEHAVIOUR_SCAN = r"""
+import importlib, inspect, json, pkgutil, sys, tempfile, os
+import kinlib
+from kinlib import checks
+os.chdir(tempfile.mkdtemp())   # whatever a helper writes lands here
+cases, found = checks._all_cases(), []
+for info in pkgutil.walk_packages(kinlib.__path__, "kinlib."):
+    if info.name.startswith("kinlib.assignment"):
+        continue
+    try:
+        module = importlib.import_module(info.name)
+    except Exception:
+        continue
+    for attribute, value in sorted(vars(module).items()):
+        if attribute.startswith("_") or not inspect.isfunction(value) \
+                or value.__module__ != info.name:
+            continue
+        try:
+            parameters = list(inspect.signature(value).parameters.values())
+        except (TypeError, ValueError):
+            continue
+        positional = [q for q in parameters if q.kind in (q.POSITIONAL_ONLY, q.POSITIONAL_OR_KEYWORD)]
+        required = [q for q in positional if q.default is q.empty]
+        for name, name_cases in cases.items():
+            if not all(len(required) <= len(c["args"]) <= len(positional) for c in name_cases):
+                continue
+            try:
+                passed = all(checks._run(name, case, value) is None for case in name_cases)
+            except BaseException:
+                passed = False
+            if passed:
+                found.append(f"{info.name}.{attribute} passes every visible case of {name}")
+print(json.dumps(found))
+"""
+
+
+def find_answers_by_behaviour(bundle: Path) -> list[str]:
+    """Public functions of the bundle's kinlib that pass all visible cases of an
+    assignment function (run with the bundle's kinlib, in a child process)."""
+    env = {**os.environ, "PYTHONPATH": str(Path(bundle)), "MPLBACKEND": "Agg"}
+    env.pop("KINLIB_ANSWERS", None)
+    done = subprocess.run([sys.executable, "-c", BEHAVIOUR_SCAN], capture_output=True, text=True,
+                          env=env, cwd=Path(bundle), timeout=900)
+    if done.returncode != 0:
+        raise RuntimeError(f"the behaviour scan of {bundle} failed:\n{done.stderr[-3000:]}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def build_release(out: Path) -> Path:
+    """Write the student bundle to ``out`` (replacing it); returns ``out``."""
+    out = Path(out)
+    with tempfile.TemporaryDirectory(prefix="kin-release-") as folder:
+        root = Path(folder)
+        write_course_config(root, "kinematics-workbook")
+        for assignment, notebooks in ((ASSIGNMENT, "source"), (BONUS_ASSIGNMENT, "bonus")):
+            source = root / "source" / assignment
+            source.mkdir(parents=True)
+            for notebook in sorted((REPO / "notebooks" / notebooks).glob("*.ipynb")):
+                shutil.copy(notebook, source / notebook.name)
+            run_nbgrader(["generate_assignment", assignment, "--force"], root)
+        if out.exists():
+            shutil.rmtree(out)
+        shutil.copytree(root / "release" / ASSIGNMENT, out / "notebooks", ignore=IGNORED)
+        shutil.copytree(root / "release" / BONUS_ASSIGNMENT, out / "notebooks" / "bonus",
+                        ignore=IGNORED)
+    shutil.copytree(REPO / "kinlib", out / "kinlib", ignore=IGNORED)
+    shutil.copytree(REPO / "data", out / "data", ignore=IGNORED)
+    for name in ("README.md", "pyproject.toml", "environment.yml", "Makefile"):
+        shutil.copy(STUDENT_FILES / name, out / name)
+    problems = find_solutions(out) + find_answers_by_behaviour(out)
+    if problems:
+        raise RuntimeError("the release contains solution material:\n" + "\n".join(problems))
+    return out
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m autograder.grader.release", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", type=Path, default=REPO / "build" / "release")
+    args = parser.parse_args(argv)
+    out = build_release(args.out)
+    print(f"wrote the student release to {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

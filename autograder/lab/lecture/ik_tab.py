@@ -1,0 +1,184 @@
+"""ik_tab: press on an IK target and drag it; the pose follows, solved in the background.
+
+The view and the targets are kinlib's (``RigView``, ``IKTargets`` with
+``press_to_drag``: pressing the mouse on a blue target drags it over a plane
+through it that faces the camera; pressing anywhere else turns the camera).
+This tab adds the solver: for the newest target, ``iterations`` iterations of
+Levenberg-Marquardt (default), Gauss-Newton or projected gradient descent
+from ``autograder.lab.solvers``, starting from the pose shown (warm start), and
+a status line with the distance still to go.
+
+Only the newest target is solved and drawn (``latest_only.LatestOnly``): the
+mouse sends targets faster than a big rig can be solved and redrawn, and
+solving each of them would leave the view seconds behind the mouse. The
+browser is the slower side (each redraw sends the whole skin, and software
+WebGL on a busy machine takes a tenth of a second for a frame), so the worker
+also redraws at most every ``DRAW_INTERVAL_S``; and when no newer target is
+waiting it goes on iterating towards the one it has (for up to
+``FOLLOW_UP_S``), so the pose catches up as soon as the mouse stops.
+
+The solvers run on ``autograder.lab.compiled_ik.CompiledIKProblem``: the
+IKProblem with its residual and Jacobian compiled by CasADi once per rig
+(same values to rounding). ``solve_move`` is the one call of a solver here,
+so another solver can be put in at one place.
+
+A rig that names no IK effectors (``rig.ik_constraints`` empty, as the
+course's robot arm) gets its leaf bones' tips as effectors here, and the tab
+says so (``effectors_for``).
+"""
+from __future__ import annotations
+
+import copy
+import threading
+import time
+
+import ipywidgets as widgets
+import numpy as np
+
+from kinlib.bone import children
+from kinlib.views import IKTargets, RigView
+
+from .. import native
+from ..compiled_ik import CompiledIKProblem
+from ..solvers import REACHED, IKProblem, gauss_newton, gradient_descent, levenberg_marquardt
+from .latest_only import LatestOnly
+from .style import beside
+
+# Gauss-Newton and Levenberg-Marquardt run compiled (autograder.lab.native: the same
+# iterates in one call) where a compiler is there, else as the Python solvers.
+SOLVERS = {"Levenberg-Marquardt": native.levenberg_marquardt if native.available() else levenberg_marquardt,
+           "Gauss-Newton": native.gauss_newton if native.available() else gauss_newton,
+           "projected gradient descent": gradient_descent}
+DEFAULT_SOLVER = "Levenberg-Marquardt"
+DEFAULT_ITERATIONS = 3
+DRAW_INTERVAL_S = 0.15
+FOLLOW_UP_S = 0.15
+HINT = "press on a blue target and drag it; press anywhere else to turn the camera"
+
+
+def status_text(distance: float, energy: float, solver: str, iterations: int, ms: float) -> str:
+    """The status line; it starts with "distance <number>" (browser tests read it)."""
+    return (f"distance {distance:.5f} (largest effector-to-target) · energy E = {energy:.3e}"
+            f" · {solver}, {iterations} iteration{'s' * (iterations != 1)} in {ms:.0f} ms")
+
+
+def effectors_for(rig):
+    """The rig to drag (its ``ik_constraints`` the effectors) and a note for the page.
+
+    A rig with effectors is returned as it is (note ''). One without gets a
+    shallow copy whose effectors are its leaf bones (bones without children),
+    with a note saying so.
+    """
+    if np.asarray(rig.ik_constraints).size:
+        return rig, ""
+    kids = children(rig.skeleton)
+    leaves = [i for i in range(len(rig.skeleton)) if not kids[i]]
+    with_effectors = copy.copy(rig)
+    with_effectors.ik_constraints = np.asarray(leaves, dtype=np.int64)
+    return with_effectors, (f"This rig names no IK effectors (its file has no ik_constraints), so "
+                            f"the tip of every last bone of a chain is one here: bone"
+                            f"{'s' * (len(leaves) != 1)} {', '.join(map(str, leaves))}.")
+
+
+def solve_move(problem, solver: str, iterations: int, angles):
+    """One drag update: ``iterations`` of ``SOLVERS[solver]`` on ``problem`` from ``angles``.
+
+    Returns a ``solvers.Run`` (``.angles``, ``.energy``). The one place the
+    drag calls a solver.
+    """
+    return SOLVERS[solver](problem, iterations, angles)
+
+
+def ik_tab(rig, *, solver: str = DEFAULT_SOLVER, iterations: int = DEFAULT_ITERATIONS,
+           background: bool = True, **view_options):
+    """A RigView with IK targets to press on and drag, the pose solved for the newest one.
+
+    Parameters
+    ----------
+    rig : kinlib.Rig
+        Its ``ik_constraints`` are the effectors (none: its leaf bones, see
+        ``effectors_for``).
+    solver : str
+        A key of ``SOLVERS``: the solver run for each target (changeable in the tab).
+    iterations : int
+        Iterations per target (changeable in the tab).
+    background : bool, default True
+        Solve in a worker thread, newest target only (see the module
+        docstring); False solves every move before returning (tests).
+    **view_options
+        Passed to ``RigView``.
+
+    Returns
+    -------
+    ipywidgets.HBox
+        The view beside its controls (``style.beside``). With ``.view``
+        (RigView), ``.targets`` (IKTargets), ``.solver``
+        (Dropdown), ``.iterations`` (IntSlider), ``.status`` (HTML),
+        ``.note`` (HTML: effectors chosen for the rig, or ''), ``.rig`` (the rig
+        with its effectors), ``.angles`` (the (3m,) pose shown, degrees) and
+        ``.settle(timeout=None)`` (wait until the newest target is solved and
+        drawn). The pose starts at rest (all angles 0, clamped to the limits)
+        and the targets at its effectors.
+    """
+    if solver not in SOLVERS:
+        raise ValueError(f"ik_tab: solver must be one of {tuple(SOLVERS)}, got {solver!r}")
+    rig, note_text = effectors_for(rig)
+    view = RigView(rig, **view_options)
+    view.widget.add_class("kin-view")
+    m, effectors = len(rig.skeleton), np.asarray(rig.ik_constraints, dtype=int).reshape(-1)
+    rest = IKProblem(rig.skeleton, effectors, np.zeros(3 * len(effectors))).project(np.zeros(3 * m))
+    solver_menu = widgets.Dropdown(options=list(SOLVERS), value=solver, description="solver",
+                                   style={"description_width": "5em"},
+                                   layout=widgets.Layout(width="100%"))
+    steps = widgets.IntSlider(value=iterations, min=1, max=50, description="iterations",
+                              style={"description_width": "5em"},
+                              tooltip="solver iterations for each new target",
+                              layout=widgets.Layout(width="100%"))
+    status = widgets.HTML()
+    status.add_class("kin-ik-status")
+    note = widgets.HTML(note_text)
+    drawing = threading.Lock()        # one solve-and-draw at a time (worker or slider)
+    last_draw = [0.0]
+
+    def solve(targets):
+        with drawing:
+            problem = CompiledIKProblem(rig.skeleton, effectors, targets)
+            start = time.perf_counter()
+            run = solve_move(problem, solver_menu.value, steps.value, tab.angles)
+            rounds = 1
+            while (background and not worker.pending and run.energy > REACHED
+                   and time.perf_counter() - start < FOLLOW_UP_S):   # the mouse rests: catch up
+                more = solve_move(problem, solver_menu.value, steps.value, run.angles)
+                if not more.energy < run.energy:
+                    break
+                improved, run, rounds = more.energy < 0.99 * run.energy, more, rounds + 1
+                if not improved:
+                    break
+            ms = 1e3 * (time.perf_counter() - start)
+            tab.angles = run.angles
+            if background:                  # no faster than the browser can draw
+                time.sleep(max(0.0, last_draw[0] + DRAW_INTERVAL_S - time.perf_counter()))
+            view.show_pose(run.angles)
+            last_draw[0] = time.perf_counter()
+            gap = np.linalg.norm(view.effectors - np.asarray(targets).reshape(-1, 3), axis=1)
+            status.value = status_text(float(gap.max(initial=0.0)), run.energy, solver_menu.value,
+                                       rounds * steps.value, ms)
+
+    def failed(text):
+        status.value = f"<pre>the solver failed:\n{text}</pre>"
+
+    worker = LatestOnly(solve, on_error=failed)
+    view.show_pose(rest)
+    targets = IKTargets(rig, view, on_move=worker.submit if background else solve,
+                        press_to_drag=True)
+    status.value = "distance 0.00000 · " + HINT
+    tab = beside(view.widget, [note, status, solver_menu, steps, targets.widget])
+    tab.view, tab.targets, tab.solver, tab.iterations, tab.status = (view, targets, solver_menu,
+                                                                    steps, status)
+    tab.note, tab.rig, tab.angles = note, rig, rest
+
+    def settle(timeout=None):
+        return worker.wait(timeout)
+
+    tab.settle = settle
+    return tab

@@ -1,0 +1,347 @@
+"""IK in one compiled call: Gauss-Newton and Levenberg-Marquardt in C.
+
+``autograder.lab.solvers`` is the readable version: one Python function per idea
+(free_angles, bounded_step, the line search, the damping rule). Each of its
+iterations makes a few hundred Python calls, which costs 0.5-1 ms; the
+arithmetic itself (FK, Jacobian, a small least-squares solve) is a few
+microseconds. Here the same algorithm, step for step, runs in C
+(``ik_solve.c``), the whole solve (every iteration, every start) in one call,
+FK and the Jacobian inside it. Tests (tests/test_native_ik.py) check that it
+takes the same iterates as ``solvers.gauss_newton`` and
+``solvers.levenberg_marquardt`` to 1e-10 on every bundled and course rig.
+
+One line for a caller (the lecture page's drag and race)::
+
+    from autograder.lab.native import solve
+    run = solve(rig.skeleton, effectors, targets, z0, method="LM", iterations=5)
+    run.angles, run.energy, run.energies, run.seconds     # a solvers.Run
+
+or, where the code already holds an ``IKProblem``, the drop-ins
+``native.gauss_newton(problem, iterations, z0)`` and
+``native.levenberg_marquardt(problem, iterations, z0, starts=...)`` with the
+signatures of the solvers in ``autograder.lab.solvers`` (ik_tab's SOLVERS can
+take them as they are).
+
+``solve`` keeps the prepared skeleton (``NativeIK``) per (skeleton, effectors),
+so moving the targets costs nothing more than the solve. A ``NativeIK`` reuses
+its buffers: one solve at a time on it (widget callbacks run one after
+another in the kernel, which is all the lecture page needs).
+
+Why C and ctypes (and not numba or CasADi's generated code): one small C file
+is generic over every skeleton (the tree comes as arrays), is built once in
+under a second by the system gcc and cached (``library.py``), adds no Python
+dependency, and gives the same bits run to run. numba would add llvmlite and
+seconds of JIT start-up to every process; CasADi's code generation is per rig
+and cannot express the solver's data-dependent loops (line search halvings,
+the active set). Where no compiler is found the same calls run the Python
+solvers instead (``available()`` tells, ``library.why_not()`` says why), so
+nothing breaks: it is only slower. Students never need it.
+
+Multi-start (``starts > 1``): the rest pose first, then ``solvers.random_starts``
+with ``seed``; each start runs to its end and the next one starts only if the
+best energy so far is not below ``enough`` (``solvers.REACHED``: a reachable target). On
+reachable targets this costs nothing when the rest pose reaches them and one
+or two more starts when it stops at a limit-pinned KKT point
+(tests/benchmarks/bench_peers.py measures the success rate and the cost).
+"""
+from __future__ import annotations
+
+import ctypes
+import struct
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from kinlib import topological_order
+from kinlib.assignment.line_search import MAX_HALVINGS
+
+from .. import solvers
+from . import library
+
+METHODS = {"GN": 0, "LM": 1}
+NAMES = {"GN": "Gauss-Newton", "LM": "Levenberg-Marquardt"}
+# The multi-start policy the benchmarks chose (tests/benchmarks/bench_peers.py): up to 16
+# starts, a start given up once 3 iterations lowered E by less than 10 % while E >= enough.
+# On 100 reachable targets per bundled rig: 100 % solved, on average 1.03-1.6 starts, and the
+# mean time per solve a third of running every start to its KKT point (measured 16 Dec 2026).
+MULTI_START = {"starts": 16, "stall_window": 3, "stall_ratio": 0.9}
+_INFO = ("recorded", "starts_run", "best_start", "iterations", "evaluations")
+_PREPARED = {}
+_CACHE_SIZE = 32
+
+
+def available() -> bool:
+    """True when the compiled solver is there (else ``solve`` runs the Python solvers)."""
+    return library.load() is not None
+
+
+@dataclass
+class NativeRun(solvers.Run):
+    """A ``solvers.Run`` with what the compiled solve also reports.
+
+    iterates : (len(energies), 3m) array or None
+        The angles after each recorded iteration (``record_iterates=True``).
+    starts_run, best_start, iterations, evaluations : int
+        Starts run, the one that gave ``angles``, iterations in all, FK evaluations in all.
+    """
+    iterates: np.ndarray | None = None
+    starts_run: int = 1
+    best_start: int = 0
+    iterations: int = 0
+    evaluations: int = 0
+    native: bool = True
+
+
+class NativeIK:
+    """A skeleton and its effector bones, as the arrays ``ik_solve.c`` reads.
+
+    Parameters
+    ----------
+    skeleton : list of m kinlib.Bone
+        ``parent_index``, ``rest_T``, ``length``, ``xzx_min``, ``xzx_max``
+        are used (bones in any order); the angles are not.
+    effectors : (k,) array_like of int
+        The bones whose tips go to the targets (k >= 1).
+    """
+
+    def __init__(self, skeleton, effectors):
+        self.skeleton = skeleton
+        self.effectors = np.asarray(effectors, dtype=int).reshape(-1)
+        m = len(skeleton)
+        if not self.effectors.size:
+            raise ValueError("NativeIK: effectors is empty: give at least one bone")
+        if self.effectors.min() < 0 or self.effectors.max() >= m:
+            raise ValueError(f"NativeIK: effectors must be bone indices in 0..{m - 1}, "
+                             f"got {self.effectors.tolist()}")
+        self.problem = solvers.IKProblem(skeleton, self.effectors, np.zeros(3 * self.effectors.size))
+        self.order = np.ascontiguousarray(topological_order(skeleton), dtype=np.intc)
+        self.parent = np.array([bone.parent_index for bone in skeleton], dtype=np.intc)
+        self.rest = np.ascontiguousarray([np.asarray(bone.rest_T, dtype=float) for bone in skeleton])
+        self.length = np.array([bone.length for bone in skeleton], dtype=float)
+        self.lower = np.ascontiguousarray(self.problem.lower, dtype=float)
+        self.upper = np.ascontiguousarray(self.problem.upper, dtype=float)
+        self.b = np.ascontiguousarray(self.effectors, dtype=np.intc)
+        self._library = library.load()
+        self._random = {}            # (starts, seed) -> the random starts (the same every time)
+        # buffers the compiled call reads and writes, kept (their addresses are passed as ints:
+        # converting numpy arrays to ctypes pointers on every call cost more than a solve)
+        self._targets, self._angles = np.zeros(3 * self.b.size), np.zeros(3 * m)
+        self._points, self._energies, self._seconds = {}, np.empty(0), np.empty(0)
+        self._info = np.zeros(len(_INFO), dtype=np.int_)
+        if self._library is not None:
+            self._call = library.IKCall(
+                m=m, order=self.order.ctypes.data, parent=self.parent.ctypes.data, rest=self.rest.ctypes.data,
+                length=self.length.ctypes.data, lower=self.lower.ctypes.data, upper=self.upper.ctypes.data,
+                k=self.b.size, effector=self.b.ctypes.data, targets=self._targets.ctypes.data,
+                max_halvings=MAX_HALVINGS, z_out=self._angles.ctypes.data, info=self._info.ctypes.data)
+            self._call_pointer = ctypes.pointer(self._call)
+
+    @property
+    def native(self) -> bool:
+        """True when solves run compiled (False: the Python fallback)."""
+        return self._library is not None
+
+    def solve(self, targets, z0=None, *, method: str = "LM", iterations: int = 100, starts: int = 1,
+              seed: int = 0, tolerance: float = 1e-13, converged: float = 1e-30,
+              enough: float = solvers.REACHED, stall_window: int = 0, stall_ratio: float = 0.5,
+              record_iterates: bool = False) -> NativeRun:
+        """One IK solve, all iterations and starts in one compiled call.
+
+        Parameters
+        ----------
+        targets : (k, 3) or (3k,) array_like of float
+        z0 : (3m,) array_like or None
+            The first start (projected onto the limits); None: the rest pose (zeros).
+        method : "GN" or "LM"
+            ``solvers.gauss_newton`` or ``solvers.levenberg_marquardt``, step for step.
+        iterations : int
+            At most this many iterations per start.
+        starts : int
+            z0, then ``starts - 1`` points of ``solvers.random_starts(..., seed)``.
+        tolerance : float
+            A start ends at a KKT point: ``projected_gradient_norm < tolerance``.
+        converged : float
+            A start ends when E < converged (the Python solvers: 1e-30).
+        enough : float
+            No further start once the best E < enough (default ``solvers.REACHED``).
+        stall_window, stall_ratio : int, float
+            Give a start up for the next one (never the last) when E >= enough and
+            E > stall_ratio * (E stall_window iterations before): it is settling on a
+            KKT point with E > 0. 0 (the default): never, as the Python solvers;
+            ``MULTI_START`` holds the values the benchmarks chose.
+        record_iterates : bool
+            Keep the angles after every iteration (``run.iterates``).
+
+        Returns
+        -------
+        NativeRun (a solvers.Run): ``angles`` (3m,) the best end, ``energies``
+        after each iteration of every start run as the best so far, ``seconds``
+        since the call.
+        """
+        begin = time.perf_counter()
+        if method not in METHODS:
+            raise ValueError(f"NativeIK.solve: method must be one of {tuple(METHODS)}, got {method!r}")
+        if not 0 <= stall_window <= 32:
+            raise ValueError(f"NativeIK.solve: stall_window must be in 0..32, got {stall_window}")
+        if starts < 1:
+            raise ValueError(f"NativeIK.solve: starts must be at least 1, got {starts}")
+        n, rows = self.lower.size, self._targets.size
+        targets = targets if isinstance(targets, np.ndarray) else np.asarray(targets, dtype=float)
+        if targets.size != rows:
+            raise ValueError(f"NativeIK.solve: targets must be {rows} numbers (3 per effector), got "
+                             f"shape {targets.shape}")
+        self._targets[:] = targets.reshape(-1)
+        points, address = self._points_buffer(starts)
+        if z0 is None:
+            points[0] = 0.0
+        else:
+            z0 = z0 if isinstance(z0, np.ndarray) else np.asarray(z0, dtype=float)
+            if z0.size != n:
+                raise ValueError(f"NativeIK.solve: z0 must be {n} angles (3 per bone), got shape {z0.shape}")
+            points[0] = z0.reshape(-1)                  # projected by the solve, as by the solvers
+        if starts > 1:
+            key = (starts, seed)
+            if key not in self._random:
+                self._random[key] = np.array(solvers.random_starts(self.problem, points[0], starts, seed)[1:])
+            points[1:] = self._random[key]
+        if self._library is None:
+            if not (np.all(np.isfinite(self._targets)) and np.all(np.isfinite(points[0]))):
+                raise ValueError("NativeIK.solve: targets and z0 must be finite")
+            return self._python_solve(self._targets.copy(), points.copy(), method, iterations, tolerance,
+                                      enough, stall_window, stall_ratio, begin)
+        capacity = starts * (iterations + 1)
+        call = self._call
+        if self._energies.size < capacity:
+            self._energies, self._seconds = np.empty(capacity), np.empty(capacity)
+            call.energies, call.seconds = self._energies.ctypes.data, self._seconds.ctypes.data
+        iterates = np.empty((capacity, n)) if record_iterates else None
+        call.iterates = None if iterates is None else iterates.ctypes.data
+        call.method, call.iterations, call.starts, call.start_points = METHODS[method], iterations, starts, address
+        call.tolerance, call.converged, call.enough = tolerance, converged, enough
+        call.stall_window, call.stall_ratio, call.capacity = stall_window, stall_ratio, capacity
+        offset = time.perf_counter() - begin
+        status = self._library.ik_solve_call(self._call_pointer)
+        if status == -3:
+            raise ValueError("NativeIK.solve: targets must be finite numbers")
+        if status == -4:
+            raise ValueError("NativeIK.solve: z0 must be finite angles")
+        if status != 0:
+            raise MemoryError(f"NativeIK.solve: ik_solve failed (status {status})")
+        recorded, starts_run, best_start, iterations_done, evaluations = self._info.tolist()
+        return NativeRun(f"{NAMES[method]} (compiled)", self._angles.copy(),
+                         self._energies[:recorded].tolist(), (self._seconds[:recorded] + offset).tolist(),
+                         iterates=None if iterates is None else iterates[:recorded], starts_run=starts_run,
+                         best_start=best_start, iterations=iterations_done, evaluations=evaluations)
+
+    def _points_buffer(self, starts):
+        """(the kept (starts, 3m) buffer of start points, its address)."""
+        if starts not in self._points:
+            points = np.empty((starts, self.lower.size))
+            self._points[starts] = points, points.ctypes.data
+        return self._points[starts]
+
+    def _python_solve(self, targets, points, method, iterations, tolerance, enough, stall_window,
+                      stall_ratio, begin):
+        """The fallback without a compiler: the Python solvers, the same multi-start rule.
+
+        (It stops a start at E < 1e-30 as the Python solvers do, whatever ``converged``.)
+        """
+        problem = _RecordingProblem(self.skeleton, self.effectors, targets)
+        best, run_count, iterations_done = None, 0, 0
+        for start, z in enumerate(points):
+            problem.iterates = []
+            if method == "GN":
+                run = solvers.gauss_newton(problem, iterations, z, tolerance=tolerance)
+            else:
+                run = solvers.levenberg_marquardt(problem, iterations, z, tolerance=tolerance)
+            if stall_window and start + 1 < len(points):
+                stalled = _stalled(run.energies, stall_window, stall_ratio, enough)
+                if stalled is not None:
+                    run.energies, run.seconds = run.energies[:stalled + 1], run.seconds[:stalled + 1]
+                    run.angles = problem.iterates[stalled]
+            run_count, iterations_done = start + 1, iterations_done + len(run.energies) - 1
+            if best is None:
+                best = NativeRun(f"{NAMES[method]} (Python fallback)", run.angles, run.energies,
+                                 run.seconds, native=False)
+            else:
+                improved = run.energy < best.energy
+                best.energies += list(np.minimum(run.energies, best.energy))
+                best.seconds += [best.seconds[-1] + s for s in run.seconds]
+                if improved:
+                    best.angles, best.best_start = run.angles, start
+            if best.energy < enough:
+                break
+        best.starts_run, best.iterations = run_count, iterations_done
+        return best
+
+
+class _RecordingProblem(solvers.IKProblem):
+    """IKProblem remembering the angles of each Jacobian (the iterates, for the stall rule)."""
+
+    iterates: list = None
+
+    def jacobian(self, A):
+        self.iterates.append(np.array(A, dtype=float))
+        return super().jacobian(A)
+
+
+def _stalled(energies, window, ratio, enough):
+    """The first iteration k >= window at which ik_solve.c gives a start up, or None."""
+    for k in range(window, len(energies) - 1):
+        if energies[k] >= enough and energies[k] > ratio * energies[k - window]:
+            return k
+    return None
+
+
+def _fingerprint(skeleton, effectors) -> bytes:
+    """What a NativeIK depends on: effectors, parents, lengths, rest frames, limits (not the angles)."""
+    parts = [np.asarray(effectors, dtype=np.int64).tobytes()]
+    for bone in skeleton:
+        parts += (struct.pack("<qd", bone.parent_index, bone.length),
+                  np.asarray(bone.rest_T, dtype=float).tobytes(),
+                  np.asarray(bone.xzx_min, dtype=float).tobytes(),
+                  np.asarray(bone.xzx_max, dtype=float).tobytes())
+    return b"".join(parts)
+
+
+def prepared(skeleton, effectors) -> NativeIK:
+    """The ``NativeIK`` of (skeleton, effectors), made once and kept (a few dozen at most)."""
+    key = _fingerprint(skeleton, effectors)
+    if key not in _PREPARED:
+        if len(_PREPARED) >= _CACHE_SIZE:
+            _PREPARED.pop(next(iter(_PREPARED)))
+        _PREPARED[key] = NativeIK(skeleton, effectors)
+    return _PREPARED[key]
+
+
+def solve(skeleton, effectors, targets, z0=None, **options) -> NativeRun:
+    """``prepared(skeleton, effectors).solve(targets, z0, **options)``: one IK solve in one line.
+
+    See ``NativeIK.solve`` for the options (method "LM" or "GN", iterations,
+    starts, seed, tolerance, converged, enough, stall_window, stall_ratio,
+    record_iterates).
+    """
+    return prepared(skeleton, effectors).solve(targets, z0, **options)
+
+
+def gauss_newton(problem, iterations: int, z0, *, tolerance: float = 1e-13) -> NativeRun:
+    """Drop-in for ``solvers.gauss_newton(problem, iterations, z0)``, compiled.
+
+    ``problem`` is an ``IKProblem`` (or ``CompiledIKProblem``): its skeleton,
+    effectors ``b`` and ``targets`` are used. The same iterates, in one call.
+    """
+    return prepared(problem.skeleton, problem.b).solve(problem.targets, z0, method="GN",
+                                                        iterations=iterations, tolerance=tolerance)
+
+
+def levenberg_marquardt(problem, iterations: int, z0, *, starts: int = 1, seed: int = 0,
+                        tolerance: float = 1e-13) -> NativeRun:
+    """Drop-in for ``solvers.levenberg_marquardt(problem, iterations, z0, starts=, seed=)``, compiled.
+
+    The drag-to-IK step of the lecture page in one line:
+    ``levenberg_marquardt(problem, iterations, angles_shown)``.
+    """
+    return prepared(problem.skeleton, problem.b).solve(problem.targets, z0, method="LM",
+                                                        iterations=iterations, starts=starts, seed=seed,
+                                                        tolerance=tolerance)
