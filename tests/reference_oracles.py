@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from autograder import reference as R
+from autograder import reference
 from kinlib import Bone
 from kinlib.assignment.kinematics_jacobian import H as JACOBIAN_STEP
 from kinlib.random_skeleton import random_rotation
@@ -195,9 +195,9 @@ def jacobian_error_bound(r, delta, h_central):
     The two are compared against each other, so their bounds add.
     """
     H = JACOBIAN_STEP
-    reference = H / 2 * DEG**2 * r + 2 * delta / H
+    forward_error = H / 2 * DEG**2 * r + 2 * delta / H
     central = h_central**2 / 6 * DEG**3 * r + delta / h_central
-    return reference + central
+    return forward_error + central
 
 
 def central_difference(function, a, h):
@@ -233,5 +233,5 @@ class Counting:
 
 def ik_problem(case):
     b, q = effectors_and_targets(case)
-    f, grad_f, proj_z = R.end_effectors_objective_and_gradient(case.skeleton, b, q)
+    f, grad_f, proj_z = reference.end_effectors_objective_and_gradient(case.skeleton, b, q)
     return f, grad_f, proj_z, case.pose()

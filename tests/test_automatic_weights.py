@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import kinlib
-from autograder import reference as R
+from autograder import reference
 from kinlib.automatic_weights import automatic_weights, cotangent_laplacian
 
 
@@ -38,10 +38,10 @@ def test_computed_weights_are_smooth_across_edges(hand):
 
 
 def test_course_hand_posed_with_computed_weights_has_no_spikes(hand):
-    A = np.concatenate([R.catmull_rom_interpolation(keys, 1.0) if keys else np.zeros(3)
+    A = np.concatenate([reference.catmull_rom_interpolation(keys, 1.0) if keys else np.zeros(3)
                         for keys in hand.fk_anim])   # the fist of its animation
-    posed = R.copy_skeleton_at(hand.skeleton, A)
-    U = R.linear_blend_skinning(hand.V, hand.skeleton, R.forward_kinematics(posed), hand.W)
+    posed = reference.copy_skeleton_at(hand.skeleton, A)
+    U = reference.linear_blend_skinning(hand.V, hand.skeleton, reference.forward_kinematics(posed), hand.W)
     E = _edges(hand.F)
     stretch = (np.linalg.norm(U[E[:, 0]] - U[E[:, 1]], axis=1)
                / np.linalg.norm(hand.V[E[:, 0]] - hand.V[E[:, 1]], axis=1))

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import kinlib
-from autograder import reference as R
+from autograder import reference
 from autograder.lab import batched
 from autograder.lab.batched import (BoneMajorSkin, SparseSkin, forward_kinematics_batched,
                                     linear_blend_skinning_sparse)
@@ -73,7 +73,7 @@ def test_moved_targets_reuse_the_compiled_functions_and_change_the_residual():
 def test_solvers_on_the_compiled_problem_take_the_plain_problems_steps():
     rig = kinlib.bundled_rig("desk-lamp")
     b = rig.ik_constraints
-    targets = R.transformed_tips(R.copy_skeleton_at(rig.skeleton, random_pose(np.random.default_rng(0),
+    targets = reference.transformed_tips(reference.copy_skeleton_at(rig.skeleton, random_pose(np.random.default_rng(0),
                                                                                rig.skeleton)), b)
     z0 = np.zeros(3 * len(rig.skeleton))
     for solver in (gauss_newton, levenberg_marquardt):
@@ -96,7 +96,7 @@ def test_batched_forward_kinematics_agrees_with_the_reference(seed):
     rng = np.random.default_rng(seed)
     skeleton = random_skeleton(rng, 9)                  # shuffled: parents may follow children
     A = np.array([random_pose(rng, skeleton) for _ in range(5)])
-    expected = np.array([R.forward_kinematics(R.copy_skeleton_at(skeleton, a)) for a in A])
+    expected = np.array([reference.forward_kinematics(reference.copy_skeleton_at(skeleton, a)) for a in A])
     assert np.abs(forward_kinematics_batched(skeleton, A) - expected).max() <= TOLERANCE
 
 
@@ -106,9 +106,9 @@ def test_bone_major_skin_agrees_with_the_reference(seed):
     skeleton = random_skeleton(rng, 7)                  # some bones have weight_index -1
     columns = max(bone.weight_index for bone in skeleton) + 2  # and W may have unused columns
     V, W = rng.standard_normal((500, 3)), rng.random((500, columns))
-    T = R.forward_kinematics(R.copy_skeleton_at(skeleton, random_pose(rng, skeleton)))
+    T = reference.forward_kinematics(reference.copy_skeleton_at(skeleton, random_pose(rng, skeleton)))
     skin = BoneMajorSkin(V, skeleton, W, block=64)     # several blocks and a partial last one
-    assert np.abs(skin.pose(T) - R.linear_blend_skinning(V, skeleton, T, W)).max() <= TOLERANCE
+    assert np.abs(skin.pose(T) - reference.linear_blend_skinning(V, skeleton, T, W)).max() <= TOLERANCE
 
 
 def test_bone_major_skin_names_a_wrong_argument():
@@ -122,14 +122,14 @@ def test_bone_major_skin_names_a_wrong_argument():
 def test_sparse_skinning_agrees_with_the_reference_on_the_hand():
     rng = np.random.default_rng(0)
     rig = kinlib.bundled_rig("hand")
-    T = R.forward_kinematics(R.copy_skeleton_at(rig.skeleton, random_pose(rng, rig.skeleton)))
+    T = reference.forward_kinematics(reference.copy_skeleton_at(rig.skeleton, random_pose(rng, rig.skeleton)))
     indices = np.argsort(-rig.W, axis=1)[:, :4]         # the 4 largest weights of each vertex
     weights = np.take_along_axis(rig.W, indices, axis=1)
     W4 = np.zeros_like(rig.W)
     np.put_along_axis(W4, indices, weights, axis=1)
     bone_of_column = {bone.weight_index: j for j, bone in enumerate(rig.skeleton)}
     bones = np.vectorize(bone_of_column.__getitem__)(indices)
-    expected = R.linear_blend_skinning(rig.V, rig.skeleton, T, W4)
+    expected = reference.linear_blend_skinning(rig.V, rig.skeleton, T, W4)
     assert np.abs(linear_blend_skinning_sparse(rig.V, T, bones, weights) - expected).max() <= TOLERANCE
 
 
@@ -145,7 +145,7 @@ def random_sparse_rig(seed, n=300, k=4):
     while len(weighted) < k:                            # random_skeleton may weight fewer bones
         skeleton = random_skeleton(rng, 9)
         weighted = np.array([j for j, bone in enumerate(skeleton) if bone.weight_index != -1])
-    T = R.forward_kinematics(R.copy_skeleton_at(skeleton, random_pose(rng, skeleton)))
+    T = reference.forward_kinematics(reference.copy_skeleton_at(skeleton, random_pose(rng, skeleton)))
     V = rng.standard_normal((n, 3))
     indices = weighted[np.argpartition(rng.random((n, len(weighted))), k - 1, axis=1)][:, :k]
     indices = np.ascontiguousarray(indices.T).T          # non-contiguous, like the bench's
@@ -153,7 +153,7 @@ def random_sparse_rig(seed, n=300, k=4):
     W = np.zeros((n, max(bone.weight_index for bone in skeleton) + 1))
     columns = np.array([bone.weight_index for bone in skeleton])[indices]
     np.put_along_axis(W, columns, weights, axis=1)
-    return V, T, indices, weights, R.linear_blend_skinning(V, skeleton, T, W)
+    return V, T, indices, weights, reference.linear_blend_skinning(V, skeleton, T, W)
 
 
 @pytest.mark.parametrize("seed", range(4))

@@ -36,7 +36,7 @@ import numpy as np
 import pytest
 
 import autograder.grader.runner as runner
-from autograder import reference as R
+from autograder import reference
 from autograder.grader.budgets import budgets_for
 from autograder.grader.cases import DEFAULT_SEED, cases_for
 from autograder.grader.grade import grade_submission
@@ -621,7 +621,7 @@ MUTATIONS = {
             sigma = _reference(f, proj_z, z, dz, max_step)
             z += sigma * dz          # "takes the step" in place
             return sigma
-    ''', "euler_angles_to_transform", lambda args: R.line_search(*args) * np.any(args[3]) != 0),
+    ''', "euler_angles_to_transform", lambda args: reference.line_search(*args) * np.any(args[3]) != 0),
     "projected_gradient_descent": ('''
         _reference = projected_gradient_descent
         def projected_gradient_descent(f, grad_f, proj_z, max_iters, z):
@@ -629,7 +629,7 @@ MUTATIONS = {
             z[...] = result          # updates the start in place
             return result.copy()
     ''', "euler_angles_to_transform",
-        lambda args: not np.array_equal(R.projected_gradient_descent(*args), args[4])),
+        lambda args: not np.array_equal(reference.projected_gradient_descent(*args), args[4])),
     "kinematics_jacobian": ('''
         _reference = kinematics_jacobian
         def kinematics_jacobian(skeleton, b):

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import kinlib
-from autograder import reference as R
+from autograder import reference
 from kinlib.dual_quaternion_skinning import dual_quaternion_skinning, mesh_volume
 from autograder.lab.interpolation import kochanek_bartels, linear_interpolation, slerp_rotation
 from kinlib.quaternions import matrix_from_quaternion, quaternion_from_matrix
@@ -19,7 +19,7 @@ def test_tcb_with_zero_tension_continuity_bias_is_our_catmull_rom(seed):
     rng = np.random.default_rng(seed)
     keys = _random_keys(rng, int(rng.integers(2, 8)))
     for t in np.linspace(keys[0][0] - 1, keys[-1][0] + 1, 97):
-        assert np.allclose(kochanek_bartels(keys, t), R.catmull_rom_interpolation(keys, t),
+        assert np.allclose(kochanek_bartels(keys, t), reference.catmull_rom_interpolation(keys, t),
                            rtol=0, atol=1e-9)
 
 
@@ -41,7 +41,7 @@ def test_linear_interpolation_is_straight_between_keys():
 
 def test_quaternions_round_trip_rotations():
     for angles in np.random.default_rng(3).uniform(-180, 180, size=(50, 3)):
-        T = R.euler_angles_to_transform(angles)
+        T = reference.euler_angles_to_transform(angles)
         q = quaternion_from_matrix(T)
         assert abs(np.linalg.norm(q) - 1) < 1e-12
         assert np.allclose(matrix_from_quaternion(q), T, atol=1e-12)
@@ -50,7 +50,7 @@ def test_quaternions_round_trip_rotations():
 def test_slerp_keeps_unit_quaternions_hits_the_keys_and_turns_at_constant_speed():
     keys = [(0.0, np.array([10.0, 40.0, -20.0])), (1.5, np.array([-60.0, 100.0, 30.0]))]
     for t, p in keys:
-        assert np.allclose(slerp_rotation(keys, t), R.euler_angles_to_transform(p), atol=1e-12)
+        assert np.allclose(slerp_rotation(keys, t), reference.euler_angles_to_transform(p), atol=1e-12)
     samples = [slerp_rotation(keys, t) for t in np.linspace(0, 1.5, 16)]
     quaternions = [quaternion_from_matrix(T) for T in samples]
     assert all(abs(np.linalg.norm(q) - 1) < 1e-12 for q in quaternions)
@@ -62,21 +62,21 @@ def test_slerp_keeps_unit_quaternions_hits_the_keys_and_turns_at_constant_speed(
 @pytest.mark.parametrize("name", ["hand", "tentacle", "robot-arm"])
 def test_dqs_equals_lbs_for_rigid_one_bone_weights(name):
     rig = kinlib.bundled_rig(name)
-    posed = R.copy_skeleton_at(rig.skeleton, random_pose(np.random.default_rng(1), rig.skeleton))
-    T = R.forward_kinematics(posed)
+    posed = reference.copy_skeleton_at(rig.skeleton, random_pose(np.random.default_rng(1), rig.skeleton))
+    T = reference.forward_kinematics(posed)
     one_hot = np.zeros_like(rig.W)
     one_hot[np.arange(len(rig.V)), rig.W.argmax(axis=1)] = 1
     assert np.allclose(dual_quaternion_skinning(rig.V, rig.skeleton, T, one_hot),
-                       R.linear_blend_skinning(rig.V, rig.skeleton, T, one_hot), atol=1e-12)
+                       reference.linear_blend_skinning(rig.V, rig.skeleton, T, one_hot), atol=1e-12)
 
 
 def test_dqs_keeps_the_volume_of_a_tentacle_twisted_180_degrees_better_than_lbs():
     rig = kinlib.bundled_rig("tentacle")
     A = np.zeros(3 * len(rig.skeleton))
     A[3 * 12] = 180.0                        # one joint twisted half a turn
-    T = R.forward_kinematics(R.copy_skeleton_at(rig.skeleton, A))
+    T = reference.forward_kinematics(reference.copy_skeleton_at(rig.skeleton, A))
     rest = mesh_volume(rig.V, rig.F)
-    lbs = mesh_volume(R.linear_blend_skinning(rig.V, rig.skeleton, T, rig.W), rig.F) / rest
+    lbs = mesh_volume(reference.linear_blend_skinning(rig.V, rig.skeleton, T, rig.W), rig.F) / rest
     dqs = mesh_volume(dual_quaternion_skinning(rig.V, rig.skeleton, T, rig.W), rig.F) / rest
     # measured: LBS loses 1.28 % of the volume, DQS 0.05 %
     assert abs(1 - lbs) > 0.01

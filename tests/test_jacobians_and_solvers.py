@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import kinlib
-from autograder import reference as R
+from autograder import reference
 from autograder.lab.jacobians import analytic_jacobian, forward_mode_jacobian, reverse_mode_jacobian
 from autograder.lab.exact_ik import ipopt
 from autograder.lab.race import compare_solvers
@@ -21,14 +21,14 @@ def _skeletons(course_rigs):
     for name in kinlib.BUNDLED_RIGS:
         rig = kinlib.bundled_rig(name)
         b = rig.ik_constraints if rig.ik_constraints.size else np.array([len(rig.skeleton) - 1])
-        yield name, R.copy_skeleton_at(rig.skeleton, random_pose(rng, rig.skeleton)), b
+        yield name, reference.copy_skeleton_at(rig.skeleton, random_pose(rng, rig.skeleton)), b
     for name, rig in course_rigs.items():
         b = rig.ik_constraints if rig.ik_constraints.size else np.array([len(rig.skeleton) - 1])
-        yield f"course-{name}", R.copy_skeleton_at(rig.skeleton, random_pose(rng, rig.skeleton)), b
+        yield f"course-{name}", reference.copy_skeleton_at(rig.skeleton, random_pose(rng, rig.skeleton)), b
     for k in range(4):
         skeleton = random_skeleton(rng, int(rng.integers(3, 15)), shuffle=True)
         b = rng.choice(len(skeleton), size=min(3, len(skeleton)), replace=False)
-        yield f"random-{k}", R.copy_skeleton_at(skeleton, random_pose(rng, skeleton)), b
+        yield f"random-{k}", reference.copy_skeleton_at(skeleton, random_pose(rng, skeleton)), b
 
 
 @pytest.fixture(scope="module")
@@ -40,11 +40,11 @@ def course_rigs(course_data):
 def test_analytic_forward_and_reverse_jacobians_agree_and_match_finite_differences(course_rigs):
     for name, skeleton, b in _skeletons(course_rigs):
         exact = analytic_jacobian(skeleton, b)
-        scale = max(1.0, float(np.max(np.abs(R.transformed_tips(skeleton, b)))))
+        scale = max(1.0, float(np.max(np.abs(reference.transformed_tips(skeleton, b)))))
         assert np.max(np.abs(forward_mode_jacobian(skeleton, b) - exact)) < 1e-9 * scale, name
         assert np.max(np.abs(reverse_mode_jacobian(skeleton, b) - exact)) < 1e-9 * scale, name
         # forward differences: rounding eps·s/h ≈ 2e-9·s plus truncation ≈ 1.5e-11·s
-        assert np.max(np.abs(R.kinematics_jacobian(skeleton, b) - exact)) < 1e-6 * scale, name
+        assert np.max(np.abs(reference.kinematics_jacobian(skeleton, b) - exact)) < 1e-6 * scale, name
 
 
 def _scene(name):
@@ -93,7 +93,7 @@ def _reachable_problems(course_rigs, seeds=range(3)):
         b = rig.ik_constraints if rig.ik_constraints.size else np.array([len(rig.skeleton) - 1])
         for seed in seeds:
             pose = random_pose(np.random.default_rng(seed), rig.skeleton)
-            targets = R.transformed_tips(R.copy_skeleton_at(rig.skeleton, pose), b)
+            targets = reference.transformed_tips(reference.copy_skeleton_at(rig.skeleton, pose), b)
             yield f"{name} seed {seed}", rig, b, targets
 
 
@@ -115,7 +115,7 @@ def test_levenberg_marquardt_from_rest_alone_can_stop_at_a_constrained_local_min
     rig = kinlib.bundled_rig("hand")
     pose = random_pose(np.random.default_rng(1), rig.skeleton)
     problem = IKProblem(rig.skeleton, rig.ik_constraints,
-                        R.transformed_tips(R.copy_skeleton_at(rig.skeleton, pose), rig.ik_constraints))
+                        reference.transformed_tips(reference.copy_skeleton_at(rig.skeleton, pose), rig.ik_constraints))
     lm = levenberg_marquardt(problem, 200, np.zeros(3 * len(rig.skeleton)))
     assert lm.energy > 1e-6
     assert projected_gradient_norm(problem, lm.angles, problem.gradient(lm.angles)) < 1e-12
@@ -125,7 +125,7 @@ def test_levenberg_marquardt_from_rest_alone_can_stop_at_a_constrained_local_min
 def test_bounded_step_stays_within_the_limits_and_lets_the_other_angles_make_up():
     rig = kinlib.bundled_rig("desk-lamp")
     problem = IKProblem(rig.skeleton, rig.ik_constraints,
-                        R.transformed_tips(rig.skeleton, rig.ik_constraints) + [0.3, -0.2, 0.1])
+                        reference.transformed_tips(rig.skeleton, rig.ik_constraints) + [0.3, -0.2, 0.1])
     z = problem.project(np.array(problem.upper, dtype=float).clip(-50, 50))
     J, r = problem.jacobian(z), problem.residual(z)
     free = free_angles(problem, z, 2 * J.T @ r)

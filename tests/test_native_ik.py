@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 import kinlib
-from autograder import reference as R
+from autograder import reference
 from autograder.lab import native, race, solvers
 from autograder.lab.compiled_ik import CompiledIKProblem
 from autograder.lab.native import NativeIK, library
@@ -69,7 +69,7 @@ def effectors(rig):
 
 def reachable(skeleton, b, seed):
     pose = random_pose(np.random.default_rng(seed), skeleton)
-    return R.transformed_tips(R.copy_skeleton_at(skeleton, pose), b)
+    return reference.transformed_tips(reference.copy_skeleton_at(skeleton, pose), b)
 
 
 def assert_same_iterates(method, skeleton, b, targets, iterations=60, label=""):
@@ -273,7 +273,7 @@ def test_the_multi_start_policy_solves_every_reachable_target_of_the_hand(compil
     problem = solvers.IKProblem(rig.skeleton, b, np.zeros(3 * b.size))
     rng = np.random.default_rng(11)
     for _ in range(20):
-        problem.targets = R.transformed_tips(R.copy_skeleton_at(rig.skeleton, random_pose(rng, rig.skeleton)), b)
+        problem.targets = reference.transformed_tips(reference.copy_skeleton_at(rig.skeleton, random_pose(rng, rig.skeleton)), b)
         run = solver.solve(problem.targets, iterations=100, converged=1e-10, enough=1e-10, **native.MULTI_START)
         assert problem.energy(run.angles) < 1e-10
 

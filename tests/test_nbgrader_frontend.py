@@ -86,7 +86,10 @@ def test_a_missing_function_and_a_hanging_one_cost_their_cases():
                                        limits=Limits(function_seconds=0.3), budgets=budgets)
     assert not any(r.passed for r in results)
     assert "used up its CPU budget" in results[0].feedback and "budget is 0.2 s" in results[0].feedback
-    assert results[0].graded and results[0].cpu_seconds >= 0.2
+    # SIGPROF comes from the kernel's tick-sampled CPU accounting, process_time
+    # from the scheduler's exact clock: under load the timer may fire a few
+    # ticks (of 4-10 ms) before the exact clock reaches 0.2 s (seen: 0.184 s).
+    assert results[0].graded and results[0].cpu_seconds >= 0.2 - 0.05
     assert any(r.feedback.startswith("not run:") for r in results)
 
 

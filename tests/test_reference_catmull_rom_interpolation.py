@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, strategies as st
 
-from autograder import reference as R
+from autograder import reference
 from reference_oracles import EPS
 from strategies import QUICK, angle_triples, keyframe_lists
 
@@ -38,7 +38,7 @@ def documented_tangent(keys, i):
 def test_catmull_rom_passes_through_the_keys(keys):
     atol = 1e-12 * key_scale(keys)
     for t, p in keys:
-        value = R.catmull_rom_interpolation(keys, t)
+        value = reference.catmull_rom_interpolation(keys, t)
         assert value.shape == (3,)
         np.testing.assert_allclose(value, p, rtol=0, atol=atol)
 
@@ -52,7 +52,7 @@ def test_catmull_rom_is_c1_at_interior_keys_with_the_documented_tangent(keys):
     # ~16 eps S (S = key_scale: 4 Hermite terms of size <= |p| or h|m|, and
     # t rounded to eps|t| moves the curve by <= |m| eps |t|), so the error is
     # <= 40/6 · 16 eps S / δ; we allow 10x that.
-    f = lambda t: R.catmull_rom_interpolation(keys, t)  # noqa: E731
+    f = lambda t: reference.catmull_rom_interpolation(keys, t)  # noqa: E731
     times = [t for t, _ in keys]
     S = key_scale(keys)
     for i in range(1, len(keys) - 1):
@@ -77,7 +77,7 @@ def test_catmull_rom_matches_the_documented_hermite_formula(keys, fraction):
     m0, m1 = documented_tangent(keys, i), documented_tangent(keys, i + 1)
     expected = ((2 * s**3 - 3 * s**2 + 1) * p0 + (s**3 - 2 * s**2 + s) * h * m0
                 + (-2 * s**3 + 3 * s**2) * p1 + (s**3 - s**2) * h * m1)
-    np.testing.assert_allclose(R.catmull_rom_interpolation(keys, t), expected, rtol=0,
+    np.testing.assert_allclose(reference.catmull_rom_interpolation(keys, t), expected, rtol=0,
                                atol=1e-12 * key_scale(keys))
 
 
@@ -88,7 +88,7 @@ def test_catmull_rom_reproduces_a_linear_motion_exactly(keys, a, b, u):
     linear = [(t, a / 4 + b / 40 * t) for t, _ in keys]
     times = [t for t, _ in linear]
     t = times[0] + (u + 1) / 2 * (times[-1] - times[0])
-    np.testing.assert_allclose(R.catmull_rom_interpolation(linear, t), a / 4 + b / 40 * t,
+    np.testing.assert_allclose(reference.catmull_rom_interpolation(linear, t), a / 4 + b / 40 * t,
                                rtol=0, atol=1e-12 * key_scale(linear))
 
 
@@ -96,20 +96,20 @@ def test_catmull_rom_reproduces_a_linear_motion_exactly(keys, a, b, u):
 @given(keyframe_lists(1, 6), st.floats(1e-9, 100))
 def test_catmull_rom_clamps_outside_the_key_times(keys, beyond):
     first, last = keys[0], keys[-1]
-    np.testing.assert_array_equal(R.catmull_rom_interpolation(keys, first[0] - beyond), first[1])
-    np.testing.assert_array_equal(R.catmull_rom_interpolation(keys, last[0] + beyond), last[1])
-    np.testing.assert_array_equal(R.catmull_rom_interpolation(keys, last[0]), last[1])
+    np.testing.assert_array_equal(reference.catmull_rom_interpolation(keys, first[0] - beyond), first[1])
+    np.testing.assert_array_equal(reference.catmull_rom_interpolation(keys, last[0] + beyond), last[1])
+    np.testing.assert_array_equal(reference.catmull_rom_interpolation(keys, last[0]), last[1])
 
 
 @QUICK
 @given(keyframe_lists(1, 1), st.floats(-100, 100))
 def test_catmull_rom_one_key_returns_it(keys, t):
-    np.testing.assert_array_equal(R.catmull_rom_interpolation(keys, t), keys[0][1])
+    np.testing.assert_array_equal(reference.catmull_rom_interpolation(keys, t), keys[0][1])
 
 
 def test_catmull_rom_no_keys_raise_value_error():
     with pytest.raises(ValueError):
-        R.catmull_rom_interpolation([], 0.0)
+        reference.catmull_rom_interpolation([], 0.0)
 
 
 @QUICK
@@ -121,7 +121,7 @@ def test_catmull_rom_non_increasing_times_raise_value_error(keys, data):
     broken = list(keys)
     broken[i] = (new_time, keys[i][1])
     with pytest.raises(ValueError):
-        R.catmull_rom_interpolation(broken, keys[0][0] + 0.001)
+        reference.catmull_rom_interpolation(broken, keys[0][0] + 0.001)
 
 
 @QUICK
@@ -129,7 +129,7 @@ def test_catmull_rom_non_increasing_times_raise_value_error(keys, data):
 def test_catmull_rom_two_keys_interpolate_linearly(keys, s):
     (t0, p0), (t1, p1) = keys
     t = t0 + s * (t1 - t0)
-    np.testing.assert_allclose(R.catmull_rom_interpolation(keys, t),
+    np.testing.assert_allclose(reference.catmull_rom_interpolation(keys, t),
                                p0 + (t - t0) / (t1 - t0) * (p1 - p0),
                                rtol=0, atol=1e-12 * key_scale(keys))
 
@@ -138,7 +138,7 @@ def test_catmull_rom_two_keys_interpolate_linearly(keys, s):
 @given(keyframe_lists(1, 6), st.floats(-20, 30))
 def test_catmull_rom_leaves_the_keyframes_unchanged(keys, t):
     before = [(k, p.copy()) for k, p in keys]
-    R.catmull_rom_interpolation(keys, t)
+    reference.catmull_rom_interpolation(keys, t)
     for (k, p), (k0, p0) in zip(keys, before):
         assert k == k0
         np.testing.assert_array_equal(p, p0)

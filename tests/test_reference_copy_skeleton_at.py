@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, strategies as st
 
-from autograder import reference as R
+from autograder import reference
 from reference_oracles import posed, deep_copy, assert_same_skeleton
 from strategies import QUICK, skeleton_cases
 
@@ -24,7 +24,7 @@ def test_copy_skeleton_at_poses_new_bones_and_leaves_its_inputs_untouched(case, 
     skeleton = posed(case.skeleton, case.pose())
     A = case.pose(within_limits=False)
     before, A_before = deep_copy(skeleton), A.copy()
-    copy = R.copy_skeleton_at(skeleton, A.tolist() if as_list else A)
+    copy = reference.copy_skeleton_at(skeleton, A.tolist() if as_list else A)
     assert_same_skeleton(skeleton, before)
     np.testing.assert_array_equal(A, A_before)
     assert len(copy) == case.m
@@ -41,7 +41,7 @@ def test_copy_skeleton_at_poses_new_bones_and_leaves_its_inputs_untouched(case, 
 @given(skeleton_cases(1, 8))
 def test_copy_skeleton_at_shares_no_array_with_its_inputs(case):
     A = case.pose()
-    copy = R.copy_skeleton_at(case.skeleton, A)
+    copy = reference.copy_skeleton_at(case.skeleton, A)
     inputs = [A] + [getattr(bone, name) for bone in case.skeleton for name in ARRAY_FIELDS]
     outputs = [getattr(bone, name) for bone in copy for name in ARRAY_FIELDS]
     for out in outputs:
@@ -59,4 +59,4 @@ def test_copy_skeleton_at_wrong_length_raises_value_error(case, wrong):
     size = max(0, 3 * case.m + wrong)
     assume(size != 3 * case.m)
     with pytest.raises(ValueError):
-        R.copy_skeleton_at(case.skeleton, np.zeros(size))
+        reference.copy_skeleton_at(case.skeleton, np.zeros(size))

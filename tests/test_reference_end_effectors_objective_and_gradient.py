@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given, strategies as st
 
-from autograder import reference as R
+from autograder import reference
 from kinlib.assignment.kinematics_jacobian import H as JACOBIAN_STEP
 from reference_oracles import (EPS, DEG, posed, limits_of, fk_by_definition, rest_tip, apply,
                                deep_copy, assert_same_skeleton, coordinate_scale, tip_rounding,
@@ -24,7 +24,7 @@ from strategies import QUICK, SLOW, skeleton_cases
 @given(skeleton_cases(1, 8))
 def test_objective_f_is_the_sum_of_squared_tip_distances(case):
     b, q = effectors_and_targets(case)
-    f, _, _ = R.end_effectors_objective_and_gradient(case.skeleton, b, q)
+    f, _, _ = reference.end_effectors_objective_and_gradient(case.skeleton, b, q)
     for _ in range(3):
         A = case.pose(within_limits=False)
         skeleton = posed(case.skeleton, A)
@@ -41,8 +41,8 @@ def test_objective_f_is_the_sum_of_squared_tip_distances(case):
 def test_objective_ignores_the_bones_own_angles(case):
     b, q = effectors_and_targets(case)
     A = case.pose()
-    at_rest = R.end_effectors_objective_and_gradient(case.skeleton, b, q)
-    elsewhere = R.end_effectors_objective_and_gradient(
+    at_rest = reference.end_effectors_objective_and_gradient(case.skeleton, b, q)
+    elsewhere = reference.end_effectors_objective_and_gradient(
         posed(case.skeleton, case.pose(within_limits=False)), b, q)
     assert at_rest[0](A) == elsewhere[0](A)
     np.testing.assert_array_equal(at_rest[1](A), elsewhere[1](A))
@@ -52,7 +52,7 @@ def test_objective_ignores_the_bones_own_angles(case):
 @given(skeleton_cases(1, 6))
 def test_objective_grad_f_agrees_with_central_differences_of_f(case):
     b, q = effectors_and_targets(case)
-    f, grad_f, _ = R.end_effectors_objective_and_gradient(case.skeleton, b, q)
+    f, grad_f, _ = reference.end_effectors_objective_and_gradient(case.skeleton, b, q)
     A = case.pose()
     skeleton = posed(case.skeleton, A)
     gradient = grad_f(A)
@@ -75,10 +75,10 @@ def test_objective_grad_f_agrees_with_central_differences_of_f(case):
     delta = tip_rounding(skeleton, max(coordinate_scale(skeleton), np.max(np.abs(q))))
     h = CENTRAL_STEP
     eps_J = JACOBIAN_STEP / 2 * DEG**2 * rr + 2 * delta / JACOBIAN_STEP
-    reference = 2 * math.sqrt(3 * k) * (eps_J * np.linalg.norm(r_norms) + delta * DEG * rr)
+    reference_error = 2 * math.sqrt(3 * k) * (eps_J * np.linalg.norm(r_norms) + delta * DEG * rr)
     f3 = 2 * np.sum(3 * DEG**3 * rr**2 + r_norms * DEG**3 * rr)
     df = np.sum(2 * r_norms * math.sqrt(3) * delta + 3 * delta**2) + 3 * k * EPS * f(A)
-    tolerance = reference + h**2 / 6 * f3 + df / h
+    tolerance = reference_error + h**2 / 6 * f3 + df / h
     np.testing.assert_allclose(gradient, central.reshape(-1), rtol=0, atol=tolerance)
 
 
@@ -86,7 +86,7 @@ def test_objective_grad_f_agrees_with_central_differences_of_f(case):
 @given(skeleton_cases(1, 8), st.floats(0, 400))
 def test_objective_proj_z_clamps_into_the_limits_and_is_idempotent(case, spread):
     b, q = effectors_and_targets(case)
-    _, _, proj_z = R.end_effectors_objective_and_gradient(case.skeleton, b, q)
+    _, _, proj_z = reference.end_effectors_objective_and_gradient(case.skeleton, b, q)
     lower, upper = limits_of(case.skeleton)
     A = case.rng.uniform(-spread, spread, size=3 * case.m)
     A_before = A.copy()
@@ -102,7 +102,7 @@ def test_objective_proj_z_clamps_into_the_limits_and_is_idempotent(case, spread)
 @given(skeleton_cases(1, 8))
 def test_objective_proj_z_is_the_identity_on_feasible_points(case):
     b, q = effectors_and_targets(case)
-    _, _, proj_z = R.end_effectors_objective_and_gradient(case.skeleton, b, q)
+    _, _, proj_z = reference.end_effectors_objective_and_gradient(case.skeleton, b, q)
     A = case.pose()  # within the limits, some angles exactly on them
     np.testing.assert_array_equal(proj_z(A), A)
 
@@ -114,7 +114,7 @@ def test_objective_functions_leave_the_skeleton_unchanged(case):
     before = deep_copy(skeleton)
     b, q = effectors_and_targets(case)
     q_before = q.copy()
-    f, grad_f, proj_z = R.end_effectors_objective_and_gradient(skeleton, b, q)
+    f, grad_f, proj_z = reference.end_effectors_objective_and_gradient(skeleton, b, q)
     A = case.pose()
     f(A), grad_f(A), proj_z(A)
     assert_same_skeleton(skeleton, before)

@@ -5,7 +5,7 @@ Oracles, helpers and the derivation of tolerances: reference_oracles.py.
 import numpy as np
 from hypothesis import given, strategies as st
 
-from autograder import reference as R
+from autograder import reference
 from reference_oracles import (DEG, posed, angles_of, ancestors, deep_copy, assert_same_skeleton,
                                coordinate_scale, tip_rounding, reach, jacobian_error_bound,
                                central_difference, CENTRAL_STEP)
@@ -19,7 +19,7 @@ from strategies import SLOW, skeleton_cases
 @SLOW
 @given(skeleton_cases(1, 6), st.integers(1, 3))
 def test_kinematics_jacobian_has_shape_3k_by_3m(case, k):
-    J = R.kinematics_jacobian(posed(case.skeleton, case.pose()), case.bones(k))
+    J = reference.kinematics_jacobian(posed(case.skeleton, case.pose()), case.bones(k))
     assert J.shape == (3 * k, 3 * case.m)
 
 
@@ -29,8 +29,8 @@ def test_kinematics_jacobian_agrees_with_central_differences(case, k):
     skeleton = posed(case.skeleton, case.pose())
     b = case.bones(k)
     a = angles_of(skeleton)
-    J = R.kinematics_jacobian(skeleton, b)
-    central = central_difference(lambda A: R.transformed_tips(posed(skeleton, A), b), a,
+    J = reference.kinematics_jacobian(skeleton, b)
+    central = central_difference(lambda A: reference.transformed_tips(posed(skeleton, A), b), a,
                                  CENTRAL_STEP)
     delta = tip_rounding(skeleton, coordinate_scale(skeleton))
     r = reach(skeleton, b)
@@ -47,7 +47,7 @@ def test_kinematics_jacobian_agrees_with_central_differences(case, k):
 def test_kinematics_jacobian_columns_of_non_ancestors_are_zero(case, k):
     skeleton = posed(case.skeleton, case.pose())
     b = case.bones(k)
-    J = R.kinematics_jacobian(skeleton, b)
+    J = reference.kinematics_jacobian(skeleton, b)
     for row, effector in enumerate(b):
         above = ancestors(skeleton, effector)
         for j in range(case.m):
@@ -60,5 +60,5 @@ def test_kinematics_jacobian_columns_of_non_ancestors_are_zero(case, k):
 def test_kinematics_jacobian_leaves_the_skeleton_unchanged(case):
     skeleton = posed(case.skeleton, case.pose())
     before = deep_copy(skeleton)
-    R.kinematics_jacobian(skeleton, case.bones(2))
+    reference.kinematics_jacobian(skeleton, case.bones(2))
     assert_same_skeleton(skeleton, before)

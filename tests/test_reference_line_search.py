@@ -5,7 +5,7 @@ Oracles, helpers and the derivation of tolerances: reference_oracles.py.
 import numpy as np
 from hypothesis import assume, given, strategies as st
 
-from autograder import reference as R
+from autograder import reference
 from kinlib.assignment.line_search import MAX_HALVINGS
 from reference_oracles import Counting, ik_problem
 from strategies import QUICK, SLOW, skeleton_cases
@@ -41,7 +41,7 @@ def test_line_search_returns_the_first_halving_that_strictly_lowers_ik_energy(ca
           "random": case.rng.standard_normal(z.size) * 10}[kind]
     z_before, dz_before = z.copy(), dz.copy()
     counted = Counting(f)
-    sigma = R.line_search(counted, proj_z, z, dz, 10.0**log_step)
+    sigma = reference.line_search(counted, proj_z, z, dz, 10.0**log_step)
     assert counted.calls <= MAX_HALVINGS + 2          # f(z) and at most 65 tries
     np.testing.assert_array_equal(z, z_before)
     np.testing.assert_array_equal(dz, dz_before)
@@ -60,7 +60,7 @@ def test_line_search_on_a_quadratic_stops_at_the_first_step_below_the_exact_boun
     dz = -2 * d * (z - c)                          # steepest descent
     assume(np.max(np.abs(dz)) > 1e-6)
     max_step = 10.0**log_step
-    sigma = R.line_search(f, identity, z, dz, max_step)
+    sigma = reference.line_search(f, identity, z, dz, max_step)
     assert_line_search_result(f, identity, z, dz, max_step, sigma)
     # g = -dz, so f(z + σ dz) - f(z) = σ g·dz + σ² dz·D dz = σ (σ dz·D dz - |dz|²)
     # is < 0 exactly when 0 < σ < σ* = |dz|² / (dz·D dz).
@@ -81,8 +81,8 @@ def test_line_search_uphill_or_zero_direction_returns_zero(z, log_step):
     f = lambda x: float(np.sum((x - c) ** 2))  # noqa: E731
     identity = lambda x: np.array(x, dtype=float)  # noqa: E731
     # f(z + σ g) = (1 + 2σ)² f(z) >= f(z) for every σ >= 0: no step lowers f
-    assert R.line_search(f, identity, z, 2 * (z - c), 10.0**log_step) == 0.0
-    assert R.line_search(f, identity, z, np.zeros_like(z), 10.0**log_step) == 0.0
+    assert reference.line_search(f, identity, z, 2 * (z - c), 10.0**log_step) == 0.0
+    assert reference.line_search(f, identity, z, np.zeros_like(z), 10.0**log_step) == 0.0
 
 
 @QUICK
@@ -95,7 +95,7 @@ def test_line_search_with_a_box_projection_returns_the_first_strictly_lowering_s
     box = lambda x: np.clip(x, -1, 1)  # noqa: E731
     dz = -2 * (z - c)
     z_before, dz_before = z.copy(), dz.copy()
-    sigma = R.line_search(f, box, z, dz, 10.0**log_step)
+    sigma = reference.line_search(f, box, z, dz, 10.0**log_step)
     np.testing.assert_array_equal(z, z_before)
     np.testing.assert_array_equal(dz, dz_before)
     assert_line_search_result(f, box, z, dz, 10.0**log_step, sigma)
@@ -107,9 +107,9 @@ def test_line_search_tries_max_step_over_2_to_the_64_last_and_no_smaller():
     f = lambda x: float((x[0] - c) ** 2)  # noqa: E731
     identity = lambda x: np.array(x, dtype=float)  # noqa: E731
     c = 0.75 * 2.0**-64          # only the 65th try, σ = 2^-64, lowers f
-    assert R.line_search(f, identity, np.zeros(1), np.ones(1), 1.0) == 2.0**-64
+    assert reference.line_search(f, identity, np.zeros(1), np.ones(1), 1.0) == 2.0**-64
     c = 0.75 * 2.0**-65          # only a 66th try would: there is none
-    assert R.line_search(f, identity, np.zeros(1), np.ones(1), 1.0) == 0.0
+    assert reference.line_search(f, identity, np.zeros(1), np.ones(1), 1.0) == 0.0
 
 
 def test_line_search_judges_the_projected_point():
@@ -117,4 +117,4 @@ def test_line_search_judges_the_projected_point():
     # it is the nearest feasible point, which lowers f: the first try succeeds.
     f = lambda x: float(np.sum((x - 5.0) ** 2))  # noqa: E731
     box = lambda x: np.clip(x, -1, 1)  # noqa: E731
-    assert R.line_search(f, box, np.zeros(2), np.ones(2), 10000.0) == 10000.0
+    assert reference.line_search(f, box, np.zeros(2), np.ones(2), 10000.0) == 10000.0

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, strategies as st
 
-from autograder import reference as R
+from autograder import reference
 from reference_oracles import posed, limits_of, ancestors, Counting, ik_problem
 from strategies import QUICK, SLOW, SkeletonCase, skeleton_cases
 
@@ -24,14 +24,14 @@ def test_pgd_never_raises_ik_energy_and_never_leaves_the_limits(case, iterations
     energies = [f(z)]
     current = z
     for _ in range(iterations):
-        current = R.projected_gradient_descent(f, grad_f, proj_z, 1, current)
+        current = reference.projected_gradient_descent(f, grad_f, proj_z, 1, current)
         energies.append(f(current))
         assert np.all((lower <= current) & (current <= upper))
     assert all(after <= before for before, after in zip(energies, energies[1:]))
     np.testing.assert_array_equal(z, z_before)
     # iterations compose: n iterations at once equal n single iterations
     np.testing.assert_array_equal(
-        R.projected_gradient_descent(f, grad_f, proj_z, iterations, z), current)
+        reference.projected_gradient_descent(f, grad_f, proj_z, iterations, z), current)
 
 
 @SLOW
@@ -40,17 +40,17 @@ def test_pgd_returns_a_new_array_and_leaves_z_untouched(case):
     f, grad_f, proj_z, z = ik_problem(case)
     z_before = z.copy()
     for iterations in (0, 1):
-        out = R.projected_gradient_descent(f, grad_f, proj_z, iterations, z)
+        out = reference.projected_gradient_descent(f, grad_f, proj_z, iterations, z)
         assert isinstance(out, np.ndarray) and out.shape == z.shape
         assert out is not z and not np.shares_memory(out, z)
         np.testing.assert_array_equal(z, z_before)
-    np.testing.assert_array_equal(R.projected_gradient_descent(f, grad_f, proj_z, 0, z), z)
+    np.testing.assert_array_equal(reference.projected_gradient_descent(f, grad_f, proj_z, 0, z), z)
 
 
 def test_pgd_max_iters_zero_returns_z_unchanged():
     z = np.array([1.0, -2.0, 3.0])
     grad_f = Counting(lambda x: 2 * x)
-    out = R.projected_gradient_descent(lambda x: float(x @ x), grad_f, np.array, 0, z)
+    out = reference.projected_gradient_descent(lambda x: float(x @ x), grad_f, np.array, 0, z)
     np.testing.assert_array_equal(out, z)
     assert grad_f.calls == 0
 
@@ -66,7 +66,7 @@ def test_pgd_on_a_quadratic_follows_the_closed_form(rows, iterations):
     assume(np.max(np.abs(z - c)) > 1e-3)
     f = lambda x: float(np.sum((x - c) ** 2))  # noqa: E731
     grad_f = Counting(lambda x: 2 * (x - c))
-    out = R.projected_gradient_descent(f, grad_f, lambda x: np.array(x), iterations, z)
+    out = reference.projected_gradient_descent(f, grad_f, lambda x: np.array(x), iterations, z)
     expected = c + (1 - 2 * 10000 / 2**14) ** iterations * (z - c)
     np.testing.assert_allclose(out, expected, rtol=0, atol=1e-12 * (1 + np.max(np.abs(z - c))))
     assert grad_f.calls == iterations       # no early stop while f still falls
@@ -78,7 +78,7 @@ def test_pgd_on_a_quadratic_follows_the_closed_form(rows, iterations):
 def test_pgd_with_a_box_projection_never_raises_f_nor_leaves_the_box(rows, iterations):
     z, c = (np.array(column) for column in zip(*rows))
     f = lambda x: float(np.sum((x - c) ** 2))  # noqa: E731
-    out = R.projected_gradient_descent(f, lambda x: 2 * (x - c),
+    out = reference.projected_gradient_descent(f, lambda x: 2 * (x - c),
                                        lambda x: np.clip(x, -1, 1), iterations, z)
     assert f(out) <= f(z)
     assert np.all(np.abs(out) <= 1)
@@ -87,12 +87,12 @@ def test_pgd_with_a_box_projection_never_raises_f_nor_leaves_the_box(rows, itera
 def test_pgd_stops_on_a_zero_gradient_or_a_zero_step():
     z = np.array([0.5, -0.25])
     grad_f = Counting(lambda x: np.zeros_like(x))
-    out = R.projected_gradient_descent(lambda x: float(x @ x), grad_f, np.array, 50, z)
+    out = reference.projected_gradient_descent(lambda x: float(x @ x), grad_f, np.array, 50, z)
     np.testing.assert_array_equal(out, z)
     assert grad_f.calls == 1
     # f flat: no step strictly lowers it, sigma = 0, nothing can change any more
     grad_f = Counting(lambda x: np.ones_like(x))
-    out = R.projected_gradient_descent(lambda x: 1.0, grad_f, np.array, 50, z)
+    out = reference.projected_gradient_descent(lambda x: 1.0, grad_f, np.array, 50, z)
     np.testing.assert_array_equal(out, z)
     assert grad_f.calls == 1
 
@@ -117,12 +117,12 @@ def test_pgd_converges_on_a_reachable_target_for_a_small_chain(seed):
     # within a factor 4), away from the straight-arm singularity.
     for _ in range(100):
         target_pose = case.pose()
-        sv = np.linalg.svd(R.kinematics_jacobian(posed(skeleton, target_pose), [tip_bone]),
+        sv = np.linalg.svd(reference.kinematics_jacobian(posed(skeleton, target_pose), [tip_bone]),
                            compute_uv=False)
         if sv[0] < 4 * sv[2]:
             break
-    target = R.transformed_tips(posed(skeleton, target_pose), [tip_bone])
-    f, grad_f, proj_z = R.end_effectors_objective_and_gradient(skeleton, [tip_bone], target)
+    target = reference.transformed_tips(posed(skeleton, target_pose), [tip_bone])
+    f, grad_f, proj_z = reference.end_effectors_objective_and_gradient(skeleton, [tip_bone], target)
     start = target_pose + case.rng.uniform(-10, 10, size=3 * case.m)
-    out = R.projected_gradient_descent(f, grad_f, proj_z, 400, start)
+    out = reference.projected_gradient_descent(f, grad_f, proj_z, 400, start)
     assert f(out) < 1e-10, f"E = {f(out):.3g} after 400 iterations (from {f(start):.3g})"

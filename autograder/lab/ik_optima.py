@@ -20,7 +20,7 @@ from kinlib import bundled_rig
 from kinlib.ik_scenes import SCENES_FILE
 from kinlib.random_skeleton import random_pose
 
-from .. import reference as R
+from .. import reference
 from .exact_ik import solve_exact_ik
 from .solvers import REACHED
 
@@ -32,9 +32,9 @@ def scene(rig_name: str, kind: str, seed: int = 7) -> dict:
     rig = bundled_rig(rig_name)
     rng = np.random.default_rng(seed)
     b = rig.ik_constraints
-    targets = R.transformed_tips(R.copy_skeleton_at(rig.skeleton, random_pose(rng, rig.skeleton)), b)
+    targets = reference.transformed_tips(reference.copy_skeleton_at(rig.skeleton, random_pose(rng, rig.skeleton)), b)
     if kind == "unreachable":
-        centre = R.transformed_tips(rig.skeleton, [0])
+        centre = reference.transformed_tips(rig.skeleton, [0])
         centre = np.tile(centre, b.size)
         targets = centre + 3 * (targets - centre)
     exact = solve_exact_ik(rig.skeleton, b, targets, starts=8, seed=seed)

@@ -33,7 +33,7 @@ import numpy as np
 
 from kinlib.quaternions import matrix_from_quaternion, quaternion_from_matrix, slerp
 
-from .. import reference as R
+from .. import reference
 
 
 def _keys(keyframes):
@@ -100,7 +100,7 @@ def kochanek_bartels(keyframes, t, tension=0.0, continuity=0.0, bias=0.0) -> np.
 def slerp_rotation(keyframes, t) -> np.ndarray:
     """A bone's rotation at time t, interpolated between key rotations by slerp; (4, 4)."""
     times, values = _keys(keyframes)
-    quaternions = [quaternion_from_matrix(R.euler_angles_to_transform(p)) for p in values]
+    quaternions = [quaternion_from_matrix(reference.euler_angles_to_transform(p)) for p in values]
     if t <= times[0] or len(times) == 1:
         return matrix_from_quaternion(quaternions[0])
     if t >= times[-1]:

@@ -43,7 +43,7 @@ sys.path[:0] = [str(HERE), str(REPO)]
 
 import kinlib  # noqa: E402
 from autograder.lab import native  # noqa: E402
-from autograder import reference as R  # noqa: E402
+from autograder import reference  # noqa: E402
 from autograder.lab.compiled_ik import CompiledIKProblem  # noqa: E402
 from autograder.course_data import course_data_path  # noqa: E402
 from autograder.lab.exact_ik import ipopt  # noqa: E402
@@ -108,7 +108,7 @@ def best_run(solve, repeat):
 def solver_rows(label, rig, quick, seed=0):
     rng = np.random.default_rng(seed)
     skeleton, b = rig.skeleton, effectors(rig)
-    targets = R.transformed_tips(R.copy_skeleton_at(skeleton, random_pose(rng, skeleton)), b)
+    targets = reference.transformed_tips(reference.copy_skeleton_at(skeleton, random_pose(rng, skeleton)), b)
     rest = np.zeros(3 * len(skeleton))
     start = time.perf_counter()
     compiled = CompiledIKProblem(skeleton, b, targets)

@@ -31,7 +31,7 @@ sys.path[:0] = [str(HERE), str(HERE.parents[1])]
 
 import casadi as ca  # noqa: E402
 
-from autograder import reference as R  # noqa: E402
+from autograder import reference  # noqa: E402
 from autograder.lab.compiled_ik import CompiledIKProblem, compiled_tips  # noqa: E402
 from autograder.lab.symbolic_fk import symbolic_tips  # noqa: E402
 from autograder.lab.jacobians import analytic_jacobian, forward_mode_jacobian  # noqa: E402
@@ -49,7 +49,7 @@ def chain(m, seed=0):
     rng = np.random.default_rng(seed)
     skeleton = random_skeleton(rng, m, shuffle=False, root_probability=0.0, chain_probability=1.0,
                                limits=False)
-    return R.copy_skeleton_at(skeleton, random_pose(rng, skeleton)), np.array([m - 1])
+    return reference.copy_skeleton_at(skeleton, random_pose(rng, skeleton)), np.array([m - 1])
 
 
 def seconds_by_method(m, quick):
@@ -58,7 +58,7 @@ def seconds_by_method(m, quick):
     a = np.concatenate([bone.xzx for bone in skeleton])
     few = 1 if quick or m > 100 else 3
     times = {
-        "finite differences": best_seconds(lambda: R.kinematics_jacobian(skeleton, b), 1, warm_up=m <= 100),
+        "finite differences": best_seconds(lambda: reference.kinematics_jacobian(skeleton, b), 1, warm_up=m <= 100),
         "analytic": best_seconds(lambda: analytic_jacobian(skeleton, b), 3 if quick else 20),
         "forward mode (ours)": best_seconds(lambda: forward_mode_jacobian(skeleton, b), few),
     }

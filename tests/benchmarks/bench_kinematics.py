@@ -32,7 +32,7 @@ HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE), str(HERE.parents[1])]
 
 import kinlib  # noqa: E402
-from autograder import reference as R  # noqa: E402
+from autograder import reference  # noqa: E402
 from autograder.lab.batched import (BoneMajorSkin, SparseSkin, forward_kinematics_batched,  # noqa: E402
                                     linear_blend_skinning_sparse)
 from bench_rows import best_seconds, row, run_module  # noqa: E402
@@ -52,10 +52,10 @@ def fk_rows(rng, quick):
     for name in kinlib.BUNDLED_RIGS:
         skeleton = kinlib.bundled_rig(name).skeleton
         A = np.array([random_pose(rng, skeleton) for _ in range(poses)])
-        posed = [R.copy_skeleton_at(skeleton, a) for a in A]
-        reference = np.array([R.forward_kinematics(p) for p in posed])
-        assert np.abs(forward_kinematics_batched(skeleton, A) - reference).max() <= 1e-12, name
-        one = best_seconds(lambda: R.forward_kinematics(posed[0]), 20 if quick else 300)
+        posed = [reference.copy_skeleton_at(skeleton, a) for a in A]
+        expected = np.array([reference.forward_kinematics(p) for p in posed])
+        assert np.abs(forward_kinematics_batched(skeleton, A) - expected).max() <= 1e-12, name
+        one = best_seconds(lambda: reference.forward_kinematics(posed[0]), 20 if quick else 300)
         batched = best_seconds(lambda: forward_kinematics_batched(skeleton, A), 3 if quick else 10)
         rows.append(row("FK", f"{name} ({len(skeleton)} bones): reference, one pose", 1e6 * one, "us"))
         rows.append(row("FK", f"{name}: batched, {poses} poses at once, per pose", 1e6 * batched / poses,
@@ -75,7 +75,7 @@ def lbs_rows(rng, quick):
     rows = [row("LBS", "numpy copy bandwidth (np.copyto, read + written)", bandwidth / 1e9, "GB/s")]
     skeleton = kinlib.bundled_rig("hand").skeleton
     assert len(skeleton) == BONES and [b.weight_index for b in skeleton] == list(range(BONES))
-    T = R.forward_kinematics(R.copy_skeleton_at(skeleton, random_pose(rng, skeleton)))
+    T = reference.forward_kinematics(reference.copy_skeleton_at(skeleton, random_pose(rng, skeleton)))
     for n in VERTICES[:1] if quick else VERTICES:
         repeat = 2 if quick else max(15, 300_000 // n)
         V = rng.standard_normal((n, 3)) * 0.1
@@ -87,16 +87,16 @@ def lbs_rows(rng, quick):
         W4 = np.zeros((n, BONES))
         np.put_along_axis(W4, indices, weights, axis=1)
         dense_skin, limited_skin = BoneMajorSkin(V, skeleton, W), BoneMajorSkin(V, skeleton, W4)
-        U, U4 = R.linear_blend_skinning(V, skeleton, T, W), R.linear_blend_skinning(V, skeleton, T, W4)
+        U, U4 = reference.linear_blend_skinning(V, skeleton, T, W), reference.linear_blend_skinning(V, skeleton, T, W4)
         assert np.abs(dense_skin.pose(T) - U).max() <= 1e-12, n
         assert np.abs(limited_skin.pose(T) - U4).max() <= 1e-12, n
         assert np.abs(linear_blend_skinning_sparse(V, T, indices, weights) - U4).max() <= 1e-12, n
         sparse_skin = SparseSkin(V, indices, weights)
         assert np.abs(sparse_skin.pose(T) - U4).max() <= 1e-12, n
         cases = (
-            ("dense W, reference", lambda: R.linear_blend_skinning(V, skeleton, T, W), W.nbytes, False),
+            ("dense W, reference", lambda: reference.linear_blend_skinning(V, skeleton, T, W), W.nbytes, False),
             ("dense W, BoneMajorSkin", lambda: dense_skin.pose(T), W.nbytes, True),
-            ("4 influences, reference (dense W)", lambda: R.linear_blend_skinning(V, skeleton, T, W4),
+            ("4 influences, reference (dense W)", lambda: reference.linear_blend_skinning(V, skeleton, T, W4),
              W4.nbytes, False),
             ("4 influences, BoneMajorSkin (dense W)", lambda: limited_skin.pose(T), W4.nbytes, True),
             ("4 influences, sparse (indices + weights), per call",

@@ -48,7 +48,7 @@ sys.path[:0] = [str(HERE), str(HERE.parents[1])]
 
 import kinlib  # noqa: E402
 from autograder.lab import native  # noqa: E402
-from autograder import reference as R  # noqa: E402
+from autograder import reference  # noqa: E402
 from autograder.reference.forward_kinematics import rigid_inverse  # noqa: E402
 from bench_rows import row, run_module  # noqa: E402
 from kinlib.random_skeleton import random_pose  # noqa: E402
@@ -180,12 +180,12 @@ def pinocchio_solve(model, data, frames, locked, targets, q0, iterations=200, da
 def problems(rig, count, seed=0):
     rng = np.random.default_rng(seed)
     b = effectors(rig)
-    return b, [R.transformed_tips(R.copy_skeleton_at(rig.skeleton, random_pose(rng, rig.skeleton)), b)
+    return b, [reference.transformed_tips(reference.copy_skeleton_at(rig.skeleton, random_pose(rng, rig.skeleton)), b)
                for _ in range(count)]
 
 
 def our_tips(skeleton, b, z):
-    return R.transformed_tips(R.copy_skeleton_at(skeleton, z), b)
+    return reference.transformed_tips(reference.copy_skeleton_at(skeleton, z), b)
 
 
 def check_models_match_our_fk(skeleton, b, rtb=None, pinocchio=None, poses=100):

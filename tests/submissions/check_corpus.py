@@ -55,7 +55,7 @@ if str(REPO) not in sys.path:
 
 import kinlib  # noqa: E402
 from kinlib.random_skeleton import permute_bones, random_pose, random_skeleton  # noqa: E402
-from autograder import reference as R  # noqa: E402
+from autograder import reference  # noqa: E402
 
 
 def _load_build():
@@ -224,7 +224,7 @@ def skeleton_of(seed, m, **options):
 def posed(seed, m, within_limits=False, **options):
     rng = np.random.default_rng(seed)
     skeleton = random_skeleton(rng, m, **options)
-    return R.copy_skeleton_at(skeleton, random_pose(rng, skeleton, within_limits)), rng
+    return reference.copy_skeleton_at(skeleton, random_pose(rng, skeleton, within_limits)), rng
 
 
 def snapshot(skeleton):
@@ -283,7 +283,7 @@ def battery_forward_kinematics(scale):
         def case(fn):
             skeleton, _ = posed(seed, m, within_limits, **options)
             if zero:
-                skeleton = R.copy_skeleton_at(skeleton, np.zeros(3 * m))
+                skeleton = reference.copy_skeleton_at(skeleton, np.zeros(3 * m))
             snap = snapshot(skeleton)
             return {"T": fn(skeleton), "skeleton unchanged": unchanged(skeleton, snap)}
         return case
@@ -292,7 +292,7 @@ def battery_forward_kinematics(scale):
         def case(fn):
             skeleton, *_ = rig(name)
             A = random_pose(np.random.default_rng(seed), skeleton)
-            skeleton = R.copy_skeleton_at(skeleton, A)
+            skeleton = reference.copy_skeleton_at(skeleton, A)
             return {"T": fn(skeleton)}
         return case
 
@@ -303,7 +303,7 @@ def battery_forward_kinematics(scale):
 
     def chain_tip_first(fn):
         skeleton, *_ = rig("tentacle")
-        skeleton = R.copy_skeleton_at(skeleton, random_pose(np.random.default_rng(3), skeleton))
+        skeleton = reference.copy_skeleton_at(skeleton, random_pose(np.random.default_rng(3), skeleton))
         return {"T": fn(permute_bones(skeleton, np.arange(len(skeleton))[::-1]))}
 
     cases = {}
@@ -334,7 +334,7 @@ def battery_transformed_tips(scale):
     def rig_case(name):
         def case(fn):
             skeleton, _, _, r = rig(name)
-            skeleton = R.copy_skeleton_at(skeleton, random_pose(np.random.default_rng(3), skeleton))
+            skeleton = reference.copy_skeleton_at(skeleton, random_pose(np.random.default_rng(3), skeleton))
             b = r.ik_constraints if r.ik_constraints.size else np.arange(len(skeleton))
             return fn(skeleton, b)
         return case
@@ -409,7 +409,7 @@ def battery_lbs(scale):
                 if len(weighted) >= 2:
                     weighted[1].weight_index = weighted[0].weight_index
             k = max([b.weight_index for b in skeleton] + [-1]) + 1
-            T = R.forward_kinematics(R.copy_skeleton_at(skeleton, random_pose(rng, skeleton)))
+            T = reference.forward_kinematics(reference.copy_skeleton_at(skeleton, random_pose(rng, skeleton)))
             if nan:
                 for j, bone in enumerate(skeleton):
                     if bone.weight_index == -1:
@@ -425,7 +425,7 @@ def battery_lbs(scale):
     def rig_case(name):
         def case(fn):
             skeleton, V, W, _ = rig(name)
-            T = R.forward_kinematics(R.copy_skeleton_at(
+            T = reference.forward_kinematics(reference.copy_skeleton_at(
                 skeleton, random_pose(np.random.default_rng(5), skeleton)))
             return fn(V[::40], skeleton, T, W[::40])
         return case
@@ -451,7 +451,7 @@ def battery_copy_skeleton_at(scale):
         def case(fn):
             rng = np.random.default_rng(seed)
             skeleton = random_skeleton(rng, m)
-            skeleton = R.copy_skeleton_at(skeleton, random_pose(rng, skeleton))
+            skeleton = reference.copy_skeleton_at(skeleton, random_pose(rng, skeleton))
             A = rng.uniform(-180, 180, 3 * m)
             A_given = A.tolist() if as_list else A.copy()
             snap = snapshot(skeleton)
@@ -525,7 +525,7 @@ def battery_objective(scale):
         skeleton, _, _, r = rig("hand")
         rng = np.random.default_rng(9)
         b = r.ik_constraints
-        target = R.transformed_tips(R.copy_skeleton_at(skeleton, random_pose(rng, skeleton)), b)
+        target = reference.transformed_tips(reference.copy_skeleton_at(skeleton, random_pose(rng, skeleton)), b)
         f, grad_f, proj_z = fn(skeleton, b, target)
         A = random_pose(rng, skeleton)
         return {"f": f(A), "grad": grad_f(A), "proj": proj_z(rng.uniform(-400, 400, A.size))}
@@ -552,7 +552,7 @@ def battery_jacobian(scale):
     def rig_case(name):
         def case(fn):
             skeleton, _, _, r = rig(name)
-            skeleton = R.copy_skeleton_at(skeleton, random_pose(np.random.default_rng(4), skeleton))
+            skeleton = reference.copy_skeleton_at(skeleton, random_pose(np.random.default_rng(4), skeleton))
             b = r.ik_constraints if r.ik_constraints.size else np.array([len(skeleton) - 1])
             return fn(skeleton, b)
         return case
@@ -602,9 +602,9 @@ def battery_line_search(scale):
         def make():
             skeleton, _, _, r = rig("desk-lamp")
             rng = np.random.default_rng(11)
-            target = R.transformed_tips(R.copy_skeleton_at(skeleton, random_pose(rng, skeleton)),
+            target = reference.transformed_tips(reference.copy_skeleton_at(skeleton, random_pose(rng, skeleton)),
                                         r.ik_constraints)
-            f, grad_f, proj_z = R.end_effectors_objective_and_gradient(
+            f, grad_f, proj_z = reference.end_effectors_objective_and_gradient(
                 skeleton, r.ik_constraints, target)
             z = np.zeros(3 * len(skeleton))
             g = grad_f(z)
@@ -661,8 +661,8 @@ def battery_pgd(scale):
             rng = np.random.default_rng(name_or_seed)
             skeleton = random_skeleton(rng, 5)
             b = rng.integers(0, 5, size=2)
-        target = R.transformed_tips(R.copy_skeleton_at(skeleton, random_pose(rng, skeleton)), b)
-        f, grad_f, proj_z = R.end_effectors_objective_and_gradient(skeleton, b, target)
+        target = reference.transformed_tips(reference.copy_skeleton_at(skeleton, random_pose(rng, skeleton)), b)
+        f, grad_f, proj_z = reference.end_effectors_objective_and_gradient(skeleton, b, target)
         return f, grad_f, proj_z, random_pose(rng, skeleton)
 
     def descent(make, iters):
@@ -720,7 +720,7 @@ def isolate(namespace, name):
     """The submission's ``name`` with the other nine global names the reference's."""
     for other in NAMES:
         if other != name:
-            namespace[other] = getattr(R, other)
+            namespace[other] = getattr(reference, other)
     return namespace[name]
 
 
@@ -736,7 +736,7 @@ class Checker:
 
     def reference(self, name):
         if name not in self._reference:
-            self._reference[name] = {label: run_case(case, getattr(R, name))
+            self._reference[name] = {label: run_case(case, getattr(reference, name))
                                      for label, case in self.battery(name).items()}
         return self._reference[name]
 

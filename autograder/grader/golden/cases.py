@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 import kinlib
-from autograder import reference as R
+from autograder import reference
 
 REPO = Path(__file__).resolve().parents[3]
 GOLDEN_FILE = Path(__file__).with_name("reference_outputs.npz")
@@ -56,7 +56,7 @@ def _random_pose(rng, skeleton) -> np.ndarray:
 
 
 def _keyframe_pose(rig, t) -> np.ndarray:
-    return np.concatenate([R.catmull_rom_interpolation(keys, t) if keys else bone.xzx
+    return np.concatenate([reference.catmull_rom_interpolation(keys, t) if keys else bone.xzx
                            for bone, keys in zip(rig.skeleton, rig.fk_anim)])
 
 
@@ -77,31 +77,31 @@ def rig_cases(name: str, rig, vertex_stride: int = 1) -> dict[str, np.ndarray]:
     b = _effectors(rig)
     for pose_name, A in poses.items():
         key = f"{name}/{pose_name}"
-        posed = R.copy_skeleton_at(skeleton, A)
+        posed = reference.copy_skeleton_at(skeleton, A)
         out[f"{key}/pose"] = A
-        T = R.forward_kinematics(posed)
+        T = reference.forward_kinematics(posed)
         out[f"{key}/forward_kinematics"] = T
-        out[f"{key}/transformed_tips"] = R.transformed_tips(posed, np.arange(m))
-        out[f"{key}/kinematics_jacobian"] = R.kinematics_jacobian(posed, b)
+        out[f"{key}/transformed_tips"] = reference.transformed_tips(posed, np.arange(m))
+        out[f"{key}/kinematics_jacobian"] = reference.kinematics_jacobian(posed, b)
         if rig.W is not None:
             keep = slice(None, None, vertex_stride)
-            out[f"{key}/linear_blend_skinning"] = R.linear_blend_skinning(
+            out[f"{key}/linear_blend_skinning"] = reference.linear_blend_skinning(
                 rig.V[keep], skeleton, T, rig.W[keep])
 
     # IK from rest towards the random pose's effectors (reachable) and
     # towards points pushed far outward (unreachable).
-    reachable = R.transformed_tips(R.copy_skeleton_at(skeleton, poses["random"]), b)
+    reachable = reference.transformed_tips(reference.copy_skeleton_at(skeleton, poses["random"]), b)
     unreachable = reachable + 10 * np.tile(rng.normal(size=3), b.size)
     for target_name, target in (("reachable", reachable), ("unreachable", unreachable)):
         key = f"{name}/ik-{target_name}"
-        f, grad_f, proj_z = R.end_effectors_objective_and_gradient(skeleton, b, target)
+        f, grad_f, proj_z = reference.end_effectors_objective_and_gradient(skeleton, b, target)
         z0 = np.zeros(3 * m)
         out[f"{key}/target"] = target
         out[f"{key}/objective"] = np.array([f(z0), f(poses["random"])])
         out[f"{key}/gradient"] = grad_f(z0)
         out[f"{key}/projection"] = proj_z(rng.uniform(-400, 400, size=3 * m))
-        out[f"{key}/line_search"] = np.array([R.line_search(f, proj_z, z0, -grad_f(z0), 10000)])
-        z = R.projected_gradient_descent(f, grad_f, proj_z, PGD_ITERATIONS, z0)
+        out[f"{key}/line_search"] = np.array([reference.line_search(f, proj_z, z0, -grad_f(z0), 10000)])
+        z = reference.projected_gradient_descent(f, grad_f, proj_z, PGD_ITERATIONS, z0)
         out[f"{key}/projected_gradient_descent"] = z
         out[f"{key}/projected_gradient_descent_energy"] = np.array([f(z)])
 
@@ -111,7 +111,7 @@ def rig_cases(name: str, rig, vertex_stride: int = 1) -> dict[str, np.ndarray]:
                                     [t for t, _ in keys],
                                     np.linspace(keys[0][0], keys[-1][0], 11)])
             out[f"{name}/bone{bone}/catmull_rom_interpolation"] = np.array(
-                [R.catmull_rom_interpolation(keys, t) for t in times])
+                [reference.catmull_rom_interpolation(keys, t) for t in times])
             out[f"{name}/bone{bone}/catmull_rom_times"] = times
     return out
 
@@ -119,7 +119,7 @@ def rig_cases(name: str, rig, vertex_stride: int = 1) -> dict[str, np.ndarray]:
 def euler_cases() -> dict[str, np.ndarray]:
     return {"euler/angles": EULER_CASES,
             "euler/euler_angles_to_transform": np.array(
-                [R.euler_angles_to_transform(a) for a in EULER_CASES])}
+                [reference.euler_angles_to_transform(a) for a in EULER_CASES])}
 
 
 def project_rigs() -> dict[str, "kinlib.Rig"]:
