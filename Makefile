@@ -19,9 +19,13 @@ lab: $(STAMP)
 	$(LAB) --ServerApp.root_dir=notebooks/source
 
 ## test: the whole test suite (CI=true makes optional-resource tests mandatory)
+# Two workers, each taking whole test files (their module fixtures are built once):
+# much of the suite waits on servers, browsers and sandboxed children, so two
+# files at a time keep both cores busy. TEST_WORKERS=0 runs everything in one process.
+TEST_WORKERS ?= 2
 test: $(STAMP)
 	bash .ci/system-packages.sh
-	$(BIN)/python -m pytest --durations=25
+	$(BIN)/python -m pytest --durations=25 $(if $(filter-out 0,$(TEST_WORKERS)),-n $(TEST_WORKERS) --dist loadfile)
 
 ## demo: the lecturer's page, Voila (no code shown) on http://127.0.0.1:8866 (PORT=... to change);
 ##       a preheated kernel (the page is ready when opened), idle kernels culled

@@ -19,6 +19,7 @@ dependencies:
   - scipy>=1.11,<2
   # test extra
   - pytest>=8,<10
+  - pytest-xdist>=3.5,<4
   - hypothesis>=6.100,<7
   - nbclient>=0.10,<0.12
   - nbformat>=5.10,<6
