@@ -70,7 +70,6 @@ import inspect
 import json
 import signal
 import sys
-import threading
 import time
 import traceback
 
@@ -82,7 +81,7 @@ from kinlib.assignment import ALL_FUNCTION_NAMES
 from .. import reference
 from .cases import DEFAULT_SEED, cases_for
 from .grade import CaseResult, judge
-from .runner import BUSY, Callables, Limits
+from .runner import BUSY, Callables, Limits, interval_timer
 from .sandbox.child import TRACEBACK_LIMIT, CappedWriter, Link, Remote, _one_line, run_case
 from .sandbox.protocol import decode, encode
 
@@ -205,34 +204,14 @@ def _time_limits(cpu_seconds: float, wall_seconds: float):
     """Raise _OutOfBudget after ``cpu_seconds`` of this process's CPU time
     (ITIMER_PROF) and _CaseTimeout after ``wall_seconds`` of wall time.
 
-    By signals, so only in the main thread (where a kernel runs its cells),
-    and each only when no other timer of its kind runs (pytest-timeout, say);
-    elsewhere the budget is checked after the call (``run_cases``) and
-    nbgrader's cell timeout is the only stop.
+    With the runner's ``interval_timer``: by signals, so only in the main
+    thread (where a kernel runs its cells), and each only when no one else
+    uses its timer (pytest-timeout, say); elsewhere the budget is checked
+    after the call (``run_cases``) and nbgrader's cell timeout is the only stop.
     """
-    timers = []
-    if hasattr(signal, "setitimer") and threading.current_thread() is threading.main_thread():
-        for which, number, seconds, error in (
-                (signal.ITIMER_PROF, signal.SIGPROF, cpu_seconds, _OutOfBudget),
-                (signal.ITIMER_REAL, signal.SIGALRM, wall_seconds, _CaseTimeout)):
-            if signal.getitimer(which) == (0.0, 0.0):
-                timers.append((which, number, seconds, error))
-
-    def raiser(error):
-        def expire(signum, frame):
-            raise error()
-        return expire
-
-    previous = []
-    try:
-        for which, number, seconds, error in timers:
-            previous.append((which, number, signal.signal(number, raiser(error))))
-            signal.setitimer(which, max(seconds, 0.001))
+    with interval_timer(signal.ITIMER_PROF, signal.SIGPROF, cpu_seconds, _OutOfBudget), \
+            interval_timer(signal.ITIMER_REAL, signal.SIGALRM, wall_seconds, _CaseTimeout):
         yield
-    finally:
-        for which, number, handler in previous:
-            signal.setitimer(which, 0)
-            signal.signal(number, handler)
 
 
 def _run_one(function, case, link, references, budget: float, wall_seconds: float):

@@ -795,7 +795,7 @@ def _time_limit(deadline: float):
     It needs SIGALRM, so it works in the main thread only, and only when no
     one else uses the timer; elsewhere the grader's own work is not timed.
     """
-    return _interval_timer(signal.ITIMER_REAL, signal.SIGALRM, deadline - time.monotonic(),
+    return interval_timer(signal.ITIMER_REAL, signal.SIGALRM, deadline - time.monotonic(),
                            CaseTimeout)
 
 
@@ -803,13 +803,14 @@ def _cpu_limit(seconds: float):
     """Raise CpuExhausted when the grader itself has computed ``seconds`` of CPU
     (ITIMER_PROF), e.g. a reference the child called on a huge input. As
     _time_limit: main thread only, and only when no one else uses the timer."""
-    return _interval_timer(signal.ITIMER_PROF, signal.SIGPROF, seconds, CpuExhausted)
+    return interval_timer(signal.ITIMER_PROF, signal.SIGPROF, seconds, CpuExhausted)
 
 
 @contextlib.contextmanager
-def _interval_timer(timer: int, signum: int, seconds: float, stop: type[Exception]):
+def interval_timer(timer: int, signum: int, seconds: float, stop: type[Exception]):
     """Raise ``stop()`` when ``timer`` (an ITIMER_*, delivering ``signum``) has run
-    ``seconds`` (at least 1 ms); nothing where it cannot be used (see _time_limit)."""
+    ``seconds`` (at least 1 ms); nothing where it cannot be used (see _time_limit).
+    The one timer of the grader: the runner's limits and nbgrader's cells use it."""
     usable = (threading.current_thread() is threading.main_thread()
               and signal.getsignal(signum) == signal.SIG_DFL
               and signal.getitimer(timer) == (0.0, 0.0))
