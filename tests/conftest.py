@@ -4,6 +4,8 @@ Tests that need something optional (the course rigs in ../shared) skip with a
 reason on a user's machine, and fail instead when CI=true.
 """
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -41,3 +43,15 @@ def with_reference():
     workbook.use(reference)
     yield
     workbook.forget()
+
+
+@pytest.fixture(scope="module")
+def gradescope_zip(tmp_path_factory) -> Path:
+    """build/autograder.zip as a TA builds it, without the course rigs (so that
+    it grades the same cases wherever the tests run)."""
+    out = tmp_path_factory.mktemp("gradescope-build")
+    done = subprocess.run([sys.executable, "-m", "autograder.grader.gradescope.build", "--out", str(out),
+                           "--without-course-data"], cwd=REPO, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert "autograder.zip" in done.stdout and "course rigs: not bundled" in done.stdout
+    return out / "autograder.zip"

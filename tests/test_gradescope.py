@@ -37,13 +37,8 @@ def reference_py() -> str:
 
 
 @pytest.fixture(scope="module")
-def zip_path(tmp_path_factory):
-    out = tmp_path_factory.mktemp("gradescope-build")
-    done = subprocess.run([sys.executable, "-m", "autograder.grader.gradescope.build", "--out", str(out),
-                           "--without-course-data"], cwd=REPO, capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0, done.stderr
-    assert "autograder.zip" in done.stdout and "course rigs: not bundled" in done.stdout
-    return out / "autograder.zip"
+def zip_path(gradescope_zip):
+    return gradescope_zip
 
 
 def test_by_default_the_zip_grades_the_cases_the_cli_grades_here(tmp_path):

@@ -225,12 +225,8 @@ def python_tar(minbase_tar, release, zip_path, tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def zip_path(tmp_path_factory):
-    out = tmp_path_factory.mktemp("clean-root-zip")
-    done = subprocess.run([sys.executable, "-m", "autograder.grader.gradescope.build", "--out", str(out),
-                           "--without-course-data"], cwd=REPO, capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0, done.stderr
-    return out / "autograder.zip"
+def zip_path(gradescope_zip):
+    return gradescope_zip
 
 
 def gradescope(tar: Path, zip_path: Path, work: Path, submissions: dict[str, dict[str, str]],
