@@ -4,14 +4,18 @@
 
 makes DIR a course folder nbgrader can run from:
 
-* ``nbgrader_config.py``: the course id, the gradebook, the exchange in
-  ``DIR/exchange`` (open to every user, as nbgrader's exchange must be), and
-  an autograde cell timeout derived from the grader's own CPU budgets
+* ``nbgrader_config.py``: the course id, the gradebook, the exchange
+  (``DIR/exchange``, or ``--exchange PATH``, e.g. /srv/nbgrader/exchange on a
+  shared server) and an autograde cell timeout derived from the grader's own CPU budgets
   (``autograde_timeout``), so a slow but correct submission is never dropped
   by nbgrader's default 30 s;
 * the two assignments, ``workbook`` (notebooks 01–07, 100 points) and
   ``bonus`` (notebook 08), in the gradebook and in ``source/``, generated
   (``release/``) and ready for ``nbgrader release_assignment``;
+* the exchange set up for a machine where every student has a Unix account
+  of their own, with the modes nbgrader's default exchange makes and checks
+  (``EXCHANGE_MODES``), and ``student_nbgrader_config.py`` telling students'
+  nbgrader where it is;
 * ``DIR/README.md``: a term's commands, from release to export.
 
 The workbook's demo cells are quick (the hand's IK scenes are left to the
@@ -23,6 +27,7 @@ import argparse
 import math
 import os
 import shutil
+import stat
 import sys
 from pathlib import Path
 
@@ -48,8 +53,35 @@ Everything below runs in this folder (`cd {root}`), as the instructor.
 6. Feedback:   `nbgrader generate_feedback {workbook}`, then `nbgrader release_feedback {workbook}`.
 7. Export:     `nbgrader export` (grades.csv), and `python -m autograder summary grades` for the class.
 
-The exchange is `{exchange}`: it must be readable and writable by every student's account.
+Run these as the account that ran `course init`: nbgrader refuses an exchange folder of the
+course that it does not own.
+
+## The exchange on a shared server
+
+Each student works in their own Unix account; nbgrader names a submission by the account that
+ran `submit` (no student id is given anywhere), and `collect` warns ("cheating attempt?") when a
+submission is not owned by the student it names. The exchange is `{exchange}`, set up as
+nbgrader 0.9 makes and checks it:
+
+{modes}
+
+Every folder above it must be open to students (`o+x`){reach}. Students' nbgrader must know
+where it is: copy `student_nbgrader_config.py` (`c.Exchange.root = ...`) to
+`/etc/jupyter/nbgrader_config.py` (every account) or to each student's `~/.jupyter/`.
+Students need the Python that has nbgrader (and the workbook's `kinlib`) readable by them.
 """
+
+# The exchange's folders and modes, as nbgrader 0.9's default exchange makes and
+# checks them (nbgrader/exchange/default/release_assignment.py: ensure_root and
+# init_dest; submit.py checks that inbound is writable, collect.py that it is readable).
+EXCHANGE_MODES = {
+    ".": (0o1777, "anyone may create in it (nbgrader requires rwx for all: `chmod ugo+rwx`); "
+                  "sticky, so no student can rename or remove the course's folder"),
+    "{course}": (0o755, "yours; students read it"),
+    "{course}/outbound": (0o755, "the released assignments: students read and fetch them"),
+    "{course}/inbound": (0o2733, "the submissions: a student creates theirs but can neither list "
+                                 "nor read the others'; setgid, so they carry your group"),
+}
 
 
 def autograde_timeout(seed: int | None = None) -> int:
@@ -66,28 +98,76 @@ def autograde_timeout(seed: int | None = None) -> int:
     return 60 * math.ceil((120 + 5 * max(per_function.values())) / 60)
 
 
-def init_course(root, course_id: str = "kinematics-workbook", timeout: int | None = None) -> Path:
-    """Make ``root`` an nbgrader course for the workbook (see the module's docstring)."""
-    root = Path(root)
+def closed_folders(path) -> list[Path]:
+    """The folders above ``path`` that other users cannot pass through (no ``o+x``)."""
+    return [folder for folder in Path(path).resolve().parents if not folder.stat().st_mode & 0o001]
+
+
+def setup_exchange(exchange, course_id: str) -> Path:
+    """Make ``exchange`` (and the course's folders in it) with EXCHANGE_MODES; returns it.
+
+    An exchange root made by someone else (``/srv/nbgrader/exchange`` by an
+    admin) is kept if it is open to all (rwx for everyone, the sticky bit
+    optional); otherwise RuntimeError says what to run.
+    """
+    exchange = Path(exchange).resolve()
+    exchange.mkdir(parents=True, exist_ok=True)
+    for relative, (mode, why) in EXCHANGE_MODES.items():
+        path = exchange / relative.format(course=course_id)
+        path.mkdir(exist_ok=True)
+        have = stat.S_IMODE(path.stat().st_mode)
+        if have == mode or (relative == "." and have & 0o777 == 0o777):
+            continue
+        try:
+            os.chmod(path, mode)   # mkdir's mode is cut by the umask, chmod's is not
+        except PermissionError as error:
+            raise RuntimeError(f"{path}: nbgrader's exchange needs mode {mode:o} here ({why}), "
+                               f"it has {have:o}; its owner can run: chmod {mode:o} {path}") from error
+    return exchange
+
+
+def init_course(root, course_id: str = "kinematics-workbook", timeout: int | None = None,
+                exchange=None) -> Path:
+    """Make ``root`` an nbgrader course for the workbook, its exchange in ``exchange``
+    (default ``root/exchange``); see the module's docstring."""
+    root = Path(root).resolve()
     if (root / "nbgrader_config.py").exists():
         raise FileExistsError(f"{root}: already a course (nbgrader_config.py is there)")
     root.mkdir(parents=True, exist_ok=True)
     timeout = autograde_timeout() if timeout is None else int(timeout)
-    write_course_config(root, course_id, timeout=timeout)
-    exchange = root / "exchange"
-    os.chmod(exchange, 0o777 | 0o1000)   # every student writes their submissions there (sticky)
+    exchange = setup_exchange(root / "exchange" if exchange is None else exchange, course_id)
+    write_course_config(root, course_id, timeout=timeout, exchange=exchange)
+    (root / "student_nbgrader_config.py").write_text(
+        "# Students' nbgrader: where the course's exchange is (see README.md).\n"
+        f"c = get_config()\nc.Exchange.root = {str(exchange)!r}\n")
     env = course_environment(root)
     for assignment, folder in ((ASSIGNMENT, "source"), (BONUS_ASSIGNMENT, "bonus")):
         target = root / "source" / assignment
         target.mkdir(parents=True)
         for notebook in sorted((REPO / "notebooks" / folder).glob("*.ipynb")):
             shutil.copy(notebook, target / notebook.name)
-        run_nbgrader(["db", "assignment", "add", assignment], root, env)
-        run_nbgrader(["generate_assignment", assignment, "--force"], root, env)
-    (root / "README.md").write_text(TERM.format(course_id=course_id, root=root, workbook=ASSIGNMENT,
-                                                bonus=BONUS_ASSIGNMENT, timeout=timeout,
-                                                exchange=exchange))
+    # One command for both (the assignment id is a glob; source/ holds just these two),
+    # which also adds them to the gradebook (GenerateAssignment.create_assignment):
+    # each nbgrader command costs about 3 s of CPU to start.
+    run_nbgrader(["generate_assignment", "*", "--force"], root, env)
+    made = sorted(path.name for path in (root / "release").iterdir())
+    if made != sorted((ASSIGNMENT, BONUS_ASSIGNMENT)):
+        raise RuntimeError(f"{root / 'release'}: nbgrader generated {made}, "
+                           f"not {ASSIGNMENT} and {BONUS_ASSIGNMENT}")
+    (root / "README.md").write_text(term_readme(root, course_id, timeout, exchange))
     return root
+
+
+def term_readme(root: Path, course_id: str, timeout: int, exchange: Path) -> str:
+    """The course's README.md: TERM with this course's names, modes and paths."""
+    modes = "\n".join(f"- `{exchange / relative.format(course=course_id)}` mode {mode:o}: {why}"
+                      for relative, (mode, why) in EXCHANGE_MODES.items())
+    closed = closed_folders(exchange)
+    reach = (f"; here {', '.join(map(str, closed))} {'is' if len(closed) == 1 else 'are'} not, so only "
+             "this account can use it (`--exchange /srv/nbgrader/exchange` for a shared one)"
+             if closed else "")
+    return TERM.format(course_id=course_id, root=root, workbook=ASSIGNMENT, bonus=BONUS_ASSIGNMENT,
+                       timeout=timeout, exchange=exchange, modes=modes, reach=reach)
 
 
 def main(argv=None) -> int:
@@ -99,11 +179,18 @@ def main(argv=None) -> int:
     init.add_argument("--course-id", default="kinematics-workbook")
     init.add_argument("--timeout", type=int, default=None,
                       help="autograde cell timeout in seconds (default: from the grader's budgets)")
+    init.add_argument("--exchange", type=Path, default=None,
+                      help="nbgrader's exchange (default DIR/exchange; on a shared server e.g. "
+                           "/srv/nbgrader/exchange, see the course's README)")
     args = parser.parse_args(argv)
     try:
-        root = init_course(args.dir, args.course_id, args.timeout)
+        root = init_course(args.dir, args.course_id, args.timeout, args.exchange)
     except (FileExistsError, RuntimeError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
+    exchange = (root / "exchange") if args.exchange is None else args.exchange.resolve()
+    for folder in closed_folders(exchange):
+        print(f"warning: other users cannot pass through {folder}, so students cannot reach the "
+              f"exchange {exchange} (chmod o+x {folder}, or --exchange elsewhere)", file=sys.stderr)
     print(f"course ready in {root}; see {root / 'README.md'} for the term's commands")
     return 0

@@ -39,15 +39,18 @@ def course_environment(root: Path) -> dict:
     return env
 
 
-def write_course_config(root: Path, course_id: str, timeout: int = 120):
-    """nbgrader_config.py for a course living entirely in ``root``."""
-    (root / "exchange").mkdir(parents=True, exist_ok=True)
+def write_course_config(root: Path, course_id: str, timeout: int = 120, exchange: Path | None = None):
+    """nbgrader_config.py for a course in ``root``, its exchange in ``exchange``
+    (default ``root/exchange``, made here)."""
+    if exchange is None:
+        exchange = root / "exchange"
+        exchange.mkdir(parents=True, exist_ok=True)
     (root / "nbgrader_config.py").write_text(
         "c = get_config()\n"
         f"c.CourseDirectory.course_id = {course_id!r}\n"
         f"c.CourseDirectory.root = {str(root)!r}\n"
         f"c.CourseDirectory.db_url = {'sqlite:///' + str(root / 'gradebook.db')!r}\n"
-        f"c.Exchange.root = {str(root / 'exchange')!r}\n"
+        f"c.Exchange.root = {str(exchange)!r}\n"
         f"c.Execute.timeout = {int(timeout)}\n")
 
 
