@@ -9,12 +9,19 @@ bundle's own ``notebooks/`` folder, so ``my-answers/`` is written by the
 notebooks themselves, and saved the way Jupyter saves them (outputs,
 execution counts, a ``.ipynb_checkpoints/`` copy). Untidy but ordinary
 extras: a scratch cell that uses a demo variable, and one that raises.
+
+For nbgrader's exchange each student also gets a Unix account of their own
+(``make_accounts``, ``as_student``, ``remove_accounts``; root only).
 """
 from __future__ import annotations
 
 import ast
 import os
+import pwd
+import secrets
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import nbformat
@@ -89,19 +96,13 @@ def run_in_kernel(path: Path, bundle: Path, timeout: int = 600) -> list[tuple[st
     stop it, as "Run All" with a scratch error would not stop a student who reruns the
     rest) and save it with its outputs. Returns ``(source, error)`` of each cell that raised."""
     notebook = nbformat.read(path, as_version=4)
-    saved = {name: os.environ.get(name) for name in ("PYTHONPATH", "MPLBACKEND", "KINLIB_ANSWERS")}
-    os.environ["PYTHONPATH"] = str(bundle)      # the bundle's kinlib, not the repo's
-    os.environ["MPLBACKEND"] = "Agg"
-    os.environ.pop("KINLIB_ANSWERS", None)      # answers go to notebooks/my-answers, as for a student
-    try:
-        NotebookClient(notebook, timeout=timeout, kernel_name="python3", allow_errors=True,
-                       resources={"metadata": {"path": str(path.parent)}}).execute()
-    finally:
-        for name, value in saved.items():
-            if value is None:
-                os.environ.pop(name, None)
-            else:
-                os.environ[name] = value
+    env = dict(os.environ, PYTHONPATH=str(bundle),   # the bundle's kinlib, not the repo's
+               MPLBACKEND="Agg")
+    env.pop("KINLIB_ANSWERS", None)      # answers go to notebooks/my-answers, as for a student
+    # The kernel's environment is passed to it, not set in os.environ: other threads
+    # of the robot start processes meanwhile.
+    NotebookClient(notebook, timeout=timeout, kernel_name="python3", allow_errors=True,
+                   resources={"metadata": {"path": str(path.parent)}}).execute(env=env)
     nbformat.write(notebook, path)
     return [(cell.source, f"{output.ename}: {output.evalue}")
             for cell in notebook.cells if cell.cell_type == "code"
@@ -115,3 +116,87 @@ def work_through(bundle: Path, answers: dict[str, str]) -> dict[str, list[tuple[
         fill_in(path, answers)
         errors[path.stem] = run_in_kernel(path, bundle)
     return errors
+
+
+# ---- students with Unix accounts of their own (nbgrader's exchange) ---------------
+
+def closed_python_folders() -> list[tuple[Path, Path]]:
+    """``(closed folder, what to show inside it)`` for each folder on the way to this
+    Python (its installation and its virtualenv) that other users cannot pass
+    through, e.g. ``(/root, /root/.pyenv)`` for pyenv's default install. Empty on a
+    server whose Python is installed for everyone."""
+    from autograder.course import closed_folders
+    views = []
+    for prefix in {Path(sys.base_prefix).resolve(), Path(sys.prefix).resolve()}:
+        for folder in closed_folders(prefix):
+            inside = folder / prefix.relative_to(folder).parts[0]
+            if (folder, inside) not in views:
+                views.append((folder, inside))
+    return views
+
+
+def python_view() -> list[str]:
+    """A command prefix giving a student's account this Python: a private mount
+    namespace (bubblewrap, run as root and keeping root's capabilities so the
+    account switch inside works) where each closed folder is an empty tmpfs with
+    only the Python installation bound in at its own path. ``[]`` when none is closed."""
+    views = closed_python_folders()
+    if not views:
+        return []
+    command = ["bwrap", "--cap-add", "ALL", "--dev-bind", "/", "/"]
+    for folder, inside in views:
+        command += ["--tmpfs", str(folder), "--ro-bind", str(inside), str(inside)]
+    return command + ["--"]
+
+
+def make_accounts(roles, home_root: Path) -> dict[str, str]:
+    """``{role: user}``: a Unix account per role (``useradd``, as root), named
+    ``ROLE-TOKEN`` so that parallel runs do not collide, home in ``home_root``.
+    On failure the accounts made so far are removed and the error raised."""
+    token = secrets.token_hex(3)
+    users = {}
+    try:
+        for role in roles:
+            user = f"{role}-{token}"
+            subprocess.run(["useradd", "--create-home", "--home-dir", str(home_root / user),
+                            "--user-group", "--shell", "/bin/sh", user],
+                           check=True, capture_output=True, text=True, timeout=60)
+            users[role] = user
+    except BaseException:
+        remove_accounts(users.values())
+        raise
+    return users
+
+
+def remove_accounts(users) -> list[str]:
+    """``userdel --remove`` each user (home and group too); returns those still there."""
+    left = []
+    for user in users:
+        subprocess.run(["userdel", "--remove", user], capture_output=True, text=True, timeout=60)
+        try:
+            pwd.getpwnam(user)
+            left.append(user)
+        except KeyError:
+            pass
+    return left
+
+
+def as_student(user: str, command: list[str], cwd: Path, timeout: int = 600) -> subprocess.CompletedProcess:
+    """Run ``command`` as ``user`` (setpriv: their uid, gid and groups) with a login's
+    environment: their HOME, USER and LOGNAME, and PATH with this Python's scripts first."""
+    from autograder.nbgrader_course import scripts_path
+    account = pwd.getpwnam(user)
+    env = {"HOME": account.pw_dir, "USER": user, "LOGNAME": user, "SHELL": account.pw_shell,
+           "PATH": scripts_path(), "LANG": "C.UTF-8"}
+    switch = ["setpriv", f"--reuid={account.pw_uid}", f"--regid={account.pw_gid}", "--init-groups", "--"]
+    return subprocess.run(python_view() + switch + command, cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def give_to(path: Path, user: str):
+    """Make ``user`` own ``path`` and everything in it (what they saved is theirs)."""
+    account = pwd.getpwnam(user)
+    for folder, _, files in os.walk(path):
+        os.chown(folder, account.pw_uid, account.pw_gid)
+        for name in files:
+            os.chown(os.path.join(folder, name), account.pw_uid, account.pw_gid)

@@ -11,20 +11,29 @@ From a fresh student release (``build_release``, what ``make release`` makes):
   cell, notebook 03 run again;
 * **blank** hands in the release untouched.
 
-Each is graded three ways — the CLI, a real nbgrader course (generate,
-release, fetch, submit, collect, autograde; the exchange in a temp folder)
-and Gradescope's ``run_autograder`` on a fake ``/autograder`` — and the
-scores must agree function by function: alice 100 everywhere, bob loses
+Each is graded by the CLI and by a real nbgrader course in which every
+student has a Unix account of their own (made with ``useradd`` as root,
+removed afterwards): the course and its exchange are what ``course init``
+makes, the instructor (root) releases, each student fetches and submits as
+themselves with no student id given (nbgrader takes it from the account),
+the instructor collects and autogrades. Gradescope's ``run_autograder`` on a
+fake ``/autograder`` grades alice (its own path: the zip, the layout;
+bob and blank add nothing there that the CLI and nbgrader do not check).
+The scores agree function by function: alice 100 everywhere, bob loses
 points on forward_kinematics only, blank 0 with one "not written yet" line
-per function.
+per function. Without root the nbgrader tests skip (under CI=true they fail).
 """
 import csv
 import json
 import os
+import pwd
 import shutil
+import stat
 import subprocess
 import sys
+import tempfile
 import zipfile
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import nbformat
@@ -32,8 +41,8 @@ import pytest
 
 import student_robot
 from autograder.cases import POINTS
-from autograder.course import init_course
-from autograder.nbgrader_course import course_environment, run_nbgrader
+from autograder.course import EXCHANGE_MODES, closed_folders, init_course
+from autograder.nbgrader_course import course_environment, nbgrader_command, run_nbgrader
 from autograder.release import ASSIGNMENT, build_release
 from conftest import REPO, require
 
@@ -81,7 +90,7 @@ def students(tmp_path_factory, course_data):
     return bundles
 
 
-# ---- the three front ends ---------------------------------------------------------
+# ---- the three front ends: the CLI, Gradescope, nbgrader with three Unix accounts --
 
 def _cli(students, out: Path) -> dict:
     """``{student: results.json}`` from ``python -m autograder grade`` on each notebooks/ folder."""
@@ -124,90 +133,195 @@ def _gradescope(students, root: Path, course_data: Path) -> dict:
     return results
 
 
-def _as_student(root: Path, student: str, arguments: list[str], cwd: Path):
-    """An nbgrader command run by ``student``, in their own home. They share this
-    machine's one Unix user, so the exchange is told who submits (``student_id``)."""
-    env = course_environment(root / "homes" / student)
-    return run_nbgrader(arguments + ["--course", COURSE, f"--Exchange.root={root / 'exchange'}",
-                                     f"--CourseDirectory.student_id={student}"], cwd, env)
+@pytest.fixture(scope="module")
+def accounts():
+    """``(shared folder, {student: Unix user})``: three accounts of their own, homes in
+    a folder under the temp dir that other users can reach (the exchange goes there
+    too, as /srv/nbgrader/exchange would on a server). Removed afterwards, pass or fail."""
+    require(os.geteuid() == 0 and all(shutil.which(tool) for tool in ("useradd", "userdel", "setpriv")),
+            "students with Unix accounts of their own need root (useradd, userdel, setpriv)")
+    shared = Path(tempfile.mkdtemp(prefix="kinlib-robot-"))
+    try:
+        os.chmod(shared, 0o755)
+        closed = closed_folders(shared)
+        require(not closed, f"students cannot reach {shared}: {closed} closed to other users")
+        require(not student_robot.closed_python_folders() or shutil.which("bwrap"),
+                f"this Python is under {student_robot.closed_python_folders()}, closed to other "
+                "users; showing it to the students needs bubblewrap")
+        (shared / "home").mkdir(mode=0o755)
+        users = student_robot.make_accounts(STUDENTS, shared / "home")
+        try:
+            yield shared, users
+        finally:
+            left = student_robot.remove_accounts(users.values())
+            assert not left, f"userdel left these accounts: {left}"
+    finally:
+        shutil.rmtree(shared, ignore_errors=True)
 
 
-def _nbgrader(students, root: Path) -> dict:
-    """``{student: {function: score}}`` from a real nbgrader course."""
+def _student_nbgrader(user: str, arguments: list[str]) -> subprocess.CompletedProcess:
+    """``nbgrader ARGUMENTS --course COURSE`` run by ``user`` in their home; no student
+    id is given: nbgrader takes it from the Unix account."""
+    home = Path(pwd.getpwnam(user).pw_dir)
+    done = student_robot.as_student(user, nbgrader_command() + arguments + ["--course", COURSE], home)
+    assert done.returncode == 0, (user, arguments, done.stdout, done.stderr)
+    return done
+
+
+def _hand_in(user: str, bundle: Path, config: Path):
+    """``user`` fetches the workbook, works in the fetched folder (it then holds the
+    notebooks and my-answers/ they saved, theirs) and submits it."""
+    home = Path(pwd.getpwnam(user).pw_dir)
+    jupyter = home / ".jupyter"   # where the course's student config goes on a server without /etc/jupyter
+    jupyter.mkdir()
+    shutil.copy(config, jupyter / "nbgrader_config.py")
+    student_robot.give_to(jupyter, user)
+    _student_nbgrader(user, ["fetch_assignment", ASSIGNMENT])
+    fetched = home / ASSIGNMENT
+    assert sorted(p.name for p in fetched.glob("*.ipynb")) == sorted(
+        p.name for p in (bundle / "notebooks").glob("*.ipynb"))
+    for path in (bundle / "notebooks").iterdir():
+        if path.name == "bonus":
+            continue   # the bonus is nbgrader's second assignment
+        target = fetched / path.name
+        shutil.rmtree(target, ignore_errors=True) if target.is_dir() else None
+        (shutil.copytree if path.is_dir() else shutil.copy)(path, target)
+    student_robot.give_to(fetched, user)
+    _student_nbgrader(user, ["submit", ASSIGNMENT])
+
+
+def _nbgrader(students, course, accounts) -> dict:
+    """A real nbgrader course, each student in their own Unix account:
+    ``{"scores": {student: {function: score}}, ...}`` with what the exchange and
+    the instructor's commands showed on the way."""
     from nbgrader.api import Gradebook
 
-    init_course(root, COURSE)   # what `make course` makes
+    shared, users = accounts
+    exchange = shared / "exchange"
+    root, made = course
+    made.result()
     env = course_environment(root)
     run_nbgrader(["release_assignment", ASSIGNMENT, "--force"], root, env)
+    # The class list, by login names, as a TA imports it (one command, not one per student).
+    (root / "students.csv").write_text("id,first_name,last_name\n" + "".join(
+        f"{users[student]},{student.title()},Robot\n" for student in students))
+    run_nbgrader(["db", "student", "import", "students.csv"], root, env)
     for student, bundle in students.items():
-        run_nbgrader(["db", "student", "add", student], root, env)
-        work = root / "homes" / student / "work"
-        work.mkdir(parents=True)
-        _as_student(root, student, ["fetch_assignment", ASSIGNMENT], work)
-        fetched = work / ASSIGNMENT
-        assert sorted(p.name for p in fetched.glob("*.ipynb")) == sorted(
-            p.name for p in (bundle / "notebooks").glob("*.ipynb"))
-        # The student worked in the fetched folder: it holds what they saved.
-        for path in (bundle / "notebooks").iterdir():
-            if path.name == "bonus":
-                continue   # the bonus is nbgrader's second assignment
-            target = fetched / path.name
-            shutil.rmtree(target, ignore_errors=True) if target.is_dir() else None
-            (shutil.copytree if path.is_dir() else shutil.copy)(path, target)
-        _as_student(root, student, ["submit", ASSIGNMENT], work)
-    run_nbgrader(["collect", ASSIGNMENT], root, env)
+        _hand_in(users[student], bundle, root / "student_nbgrader_config.py")
+    inbound = exchange / COURSE / "inbound"
+    submissions = {path.name: pwd.getpwuid(path.stat().st_uid).pw_name for path in inbound.iterdir()}
+    peek = student_robot.as_student(users["bob"], ["ls", str(inbound)], shared)
+    collected = run_nbgrader(["collect", ASSIGNMENT], root, env)
     run_nbgrader(["autograde", ASSIGNMENT], root, env, timeout=1800)
     scores = {}
     with Gradebook("sqlite:///" + str(root / "gradebook.db"), course_id=COURSE) as book:
         for student in students:
-            grades = [g for notebook in book.find_submission(ASSIGNMENT, student).notebooks
+            grades = [g for notebook in book.find_submission(ASSIGNMENT, users[student]).notebooks
                       for g in notebook.grades if g.name.startswith("tests-")]
             scores[student] = {g.name[len("tests-"):]: g.score for g in grades}
-    return scores
+    modes = {relative: stat.S_IMODE((exchange / relative.format(course=COURSE)).stat().st_mode)
+             for relative in EXCHANGE_MODES}
+    return {"scores": scores, "submissions": submissions, "peek": peek, "modes": modes,
+            "collect_log": collected.stdout + collected.stderr, "users": users,
+            "submitted": {student: root / "submitted" / users[student] / ASSIGNMENT for student in students}}
 
 
 @pytest.fixture(scope="module")
-def graded(students, tmp_path_factory, course_data):
+def launched(students, tmp_path_factory, course_data):
+    """The CLI and Gradescope grading, started in the background (they are child
+    processes, independent of each other and of the nbgrader course, so on two
+    cores they overlap): ``(folder, {front end: future of its results})``."""
     root = tmp_path_factory.mktemp("graded")
-    cli = _cli(students, root / "cli")
-    gradescope = _gradescope(students, root / "gradescope", course_data)
-    nbgrader = _nbgrader({s: students[s] for s in ("alice", "bob")}, root / "nbgrader")
-    return {"cli": cli, "gradescope": gradescope, "nbgrader": nbgrader, "out": root / "cli"}
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        yield root, {
+            "cli": pool.submit(_cli, students, root / "cli"),
+            # Gradescope's own path (zip, run_autograder, /autograder layout) for one
+            # student: bob and blank are graded the same by the CLI and nbgrader.
+            "gradescope": pool.submit(_gradescope, {"alice": students["alice"]}, root / "gradescope",
+                                      course_data)}
+
+
+@pytest.fixture(scope="module")
+def graded(launched):
+    root, futures = launched
+    return {**{name: future.result() for name, future in futures.items()}, "out": root / "cli"}
+
+
+@pytest.fixture(scope="module")
+def course(accounts, tmp_path_factory):
+    """``(folder, future)``: the nbgrader course as ``course init DIR --exchange
+    SHARED/exchange`` makes it, made in the background while the students work."""
+    shared, _ = accounts
+    root = tmp_path_factory.mktemp("nbgrader") / "course"
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        yield root, pool.submit(init_course, root, COURSE, exchange=shared / "exchange")
+
+
+@pytest.fixture(scope="module")
+def nbgrader(accounts, course, students, launched):
+    # In this order: the course is made while the students work, and the CLI and
+    # Gradescope grade while nbgrader does.
+    return _nbgrader(students, course, accounts)
 
 
 def _by_function(results: dict) -> dict:
     return {name: part["score"] for name, part in results["extra_data"]["by_function"].items()}
 
 
-# ---- what they get ----------------------------------------------------------------
+# ---- nbgrader, each student in a Unix account of their own -------------------------
+# (first: nbgrader runs while the CLI and Gradescope grade in the background)
 
-def test_a_correct_release_filled_in_by_hand_scores_100_in_every_front_end(graded):
+def test_nbgrader_gives_each_student_the_clis_grades_function_by_function(nbgrader, graded):
+    scores = nbgrader["scores"]
+    assert scores["alice"] == {name: float(points) for name, points in POINTS.items()}
+    assert scores["bob"] == _by_function(graded["cli"]["bob"])   # forward_kinematics only (above)
+    assert scores["blank"] == {name: 0.0 for name in POINTS}
+
+
+def test_each_submission_is_named_by_and_owned_by_the_account_that_submitted_it(nbgrader):
+    users = nbgrader["users"]
+    # No student id was given: nbgrader named each submission by the submitting account.
+    assert sorted(owner for owner in nbgrader["submissions"].values()) == sorted(users.values())
+    for name, owner in nbgrader["submissions"].items():
+        assert name.startswith(f"{owner}+{ASSIGNMENT}+"), (name, owner)
+    assert "cheating attempt" not in nbgrader["collect_log"]   # collect's owner check
+    for student, folder in nbgrader["submitted"].items():
+        notebooks = sorted(p.name for p in folder.glob("*.ipynb"))
+        assert len(notebooks) == 7, (student, notebooks)
+    assert (nbgrader["submitted"]["alice"] / "my-answers" / "forward_kinematics.py").is_file()
+
+
+def test_the_exchange_has_nbgraders_modes_and_hides_submissions_from_other_students(nbgrader):
+    assert nbgrader["modes"] == {relative: mode for relative, (mode, _) in EXCHANGE_MODES.items()}
+    peek = nbgrader["peek"]   # bob lists the inbound folder
+    assert peek.returncode != 0 and "Permission denied" in peek.stderr, (peek.stdout, peek.stderr)
+
+
+# ---- the CLI and Gradescope --------------------------------------------------------
+
+def test_a_correct_release_filled_in_by_hand_scores_100_in_the_cli_and_gradescope(graded):
     full = {name: float(points) for name, points in POINTS.items()}
     assert _by_function(graded["cli"]["alice"]) == full
     assert graded["cli"]["alice"]["score"] == 100
     assert _by_function(graded["gradescope"]["alice"]) == full
     assert graded["gradescope"]["alice"]["score"] == 100
-    assert graded["nbgrader"]["alice"] == full
 
 
-def test_a_bug_in_forward_kinematics_costs_forward_kinematics_only_and_the_same_everywhere(graded):
+def test_a_bug_in_forward_kinematics_costs_forward_kinematics_only(graded):
     cli = _by_function(graded["cli"]["bob"])
     assert 0 <= cli["forward_kinematics"] < POINTS["forward_kinematics"]
     assert {n: s for n, s in cli.items() if n != "forward_kinematics"} == {
         n: float(p) for n, p in POINTS.items() if n != "forward_kinematics"}
-    assert _by_function(graded["gradescope"]["bob"]) == cli
-    assert graded["nbgrader"]["bob"] == cli
 
 
 def test_the_untouched_release_scores_0_with_one_line_per_function_saying_it_is_not_written(graded):
-    for front_end in ("cli", "gradescope"):
-        results = graded[front_end]["blank"]
-        assert results["score"] == 0
-        lines = results["output"].splitlines()
-        for name in POINTS:
-            said = [line for line in lines if line.startswith(f"{name}: ")]
-            assert len(said) == 1 and "not written yet" in said[0], (front_end, name, said)
-        assert "Traceback" not in results["output"]
+    results = graded["cli"]["blank"]
+    assert results["score"] == 0
+    lines = results["output"].splitlines()
+    for name in POINTS:
+        said = [line for line in lines if line.startswith(f"{name}: ")]
+        assert len(said) == 1 and "not written yet" in said[0], (name, said)
+    assert "Traceback" not in results["output"]
 
 
 def test_loading_problems_are_said_once_not_once_per_case(graded):
