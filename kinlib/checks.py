@@ -27,7 +27,7 @@ from .bone import Bone
 from .checked_array import checked_array
 from .serialize import BONE_FIELDS, arrays_in, decode
 from .toy_energies import rebuild
-from .workbook import not_written_message, solution
+from .workbook import AUTOGRADING_MESSAGE, autograding, not_written_message, solution
 
 CASES_FILE = Path(__file__).with_name("visible_cases.json")
 WARN_WITHIN = 3.0   # warn when a case's CPU time is more than 1/3 of the smallest budget
@@ -116,6 +116,9 @@ def check(name: str, verbose: bool = True) -> int:
     written yet, and AssertionError if any case fails.
     """
     cases = _all_cases()[name]
+    if autograding():
+        print(f"check({name!r}): {AUTOGRADING_MESSAGE}")
+        return 0
     function = solution(name)
     failures = []
     slowest = (0.0, None)

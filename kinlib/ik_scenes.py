@@ -11,7 +11,7 @@ import time
 import numpy as np
 
 from .bundled_rigs import DATA_DIR, bundled_rig
-from .workbook import try_call
+from .workbook import AUTOGRADING_MESSAGE, autograding, try_call
 
 SCENES_FILE = DATA_DIR / "ik-optima.json"
 
@@ -36,8 +36,12 @@ def ik_scene_report(iterations: int = 100, rigs=None) -> list[dict]:
     -------
     list of dict
         One row per scene: ``scene``, ``energy``, ``optimum``, ``seconds``, or
-        ``scene`` and ``message`` when your functions could not run.
+        ``scene`` and ``message`` when your functions could not run; none
+        while nbgrader autogrades (``kinlib.workbook.autograding``).
     """
+    if autograding():
+        print(f"ik_scene_report: {AUTOGRADING_MESSAGE}")
+        return []
     scenes = [s for s in ik_scenes() if rigs is None or s["rig"] in rigs]
     width = max([len("scene")] + [len(s["name"]) for s in scenes])
     print(f"{'scene':{width}s}  {'your energy':>12s}  {'exact optimum':>13s}  {'seconds':>7s}"

@@ -185,9 +185,27 @@ def not_written_message(name: str) -> str:
     return message(name)
 
 
+AUTOGRADING_MESSAGE = ("not run while nbgrader autogrades: the hidden test cells grade "
+                       "each function within its CPU budget, and a slow demo must not "
+                       "time out the whole notebook")
+
+
+def autograding() -> bool:
+    """True while nbgrader autogrades the notebook (it sets NBGRADER_EXECUTION).
+
+    Then the workbook's demos and visible checks do not call the student's
+    functions: only the hidden test cells do, each under the grader's CPU
+    budget, so no demo can time out the notebook and lose the student's grade.
+    """
+    return os.environ.get("NBGRADER_EXECUTION") == "autograde"
+
+
 def try_call(name: str, *args):
     """``(value, None)``, or ``(None, message)`` when the function is not
-    written yet or fails: for widgets, which show the message and go on."""
+    written yet or fails, or while nbgrader autogrades (``autograding``):
+    for widgets, which show the message and go on."""
+    if autograding():
+        return None, f"{name}: {AUTOGRADING_MESSAGE}"
     try:
         return solution(name)(*args), None
     except NotImplementedError as error:

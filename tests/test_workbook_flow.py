@@ -113,3 +113,41 @@ def test_saved_answer_carries_its_helpers_modules_and_constants(tmp_path):
     assert np.allclose(loaded["euler_angles_to_transform"]([0, 0, 90])[:3, :3],
                        [[1, 0, 0], [0, 0, -1], [0, 1, 0]])
     assert math.isclose(loaded["euler_angles_to_transform"]([0, 0, 90])[0, 0], 1.0)
+
+
+def test_while_nbgrader_autogrades_demos_and_visible_checks_never_call_the_students_code(
+        monkeypatch, capsys):
+    """A slow or hanging demo would time out the whole notebook in nbgrader and
+    drop the student's grade: during autograding only the hidden test cells
+    (with their CPU budgets) call the student's functions."""
+    from kinlib import checks, ik_scene_report
+    from kinlib.views import rig_demo
+
+    calls = []
+
+    def spy(name):
+        def function(*args):
+            calls.append(name)
+            return getattr(reference, name)(*args)
+        function.__name__ = name
+        return function
+
+    workbook.use({name: spy(name) for name in kinlib.assignment.FUNCTION_NAMES})
+    rig = kinlib.bundled_rig("desk-lamp")
+
+    monkeypatch.setenv("NBGRADER_EXECUTION", "autograde")
+    value, message = workbook.try_call("forward_kinematics", rig.skeleton)
+    assert value is None and "nbgrader autogrades" in message
+    assert checks.check("forward_kinematics") == 0
+    assert ik_scene_report(iterations=5, rigs=["desk-lamp"]) == []
+    rig_demo(rig)
+    assert calls == []
+    assert capsys.readouterr().out.count("not run while nbgrader autogrades") == 2
+
+    monkeypatch.setenv("NBGRADER_EXECUTION", "validate")   # nbgrader's validate runs everything
+    assert checks.check("forward_kinematics", verbose=False) > 0
+    assert ik_scene_report(iterations=5, rigs=["desk-lamp"])[0]["energy"] >= 0
+    assert "forward_kinematics" in calls and "projected_gradient_descent" in calls
+    calls.clear()
+    rig_demo(rig)
+    assert "forward_kinematics" in calls   # so the view above was kept from calling it

@@ -18,8 +18,12 @@ makes DIR a course folder nbgrader can run from:
   nbgrader where it is;
 * ``DIR/README.md``: a term's commands, from release to export.
 
-The workbook's demo cells are quick (the hand's IK scenes are left to the
-student's own cell), so autograding runs whole notebooks within the timeout.
+While nbgrader autogrades (it sets ``NBGRADER_EXECUTION=autograde``) the
+workbook's demos, views and visible checks do not call the student's
+functions (``kinlib.workbook.autograding``): only the hidden test cells do,
+each within its CPU budget, so a slow demo cannot time out a notebook and
+drop a student's grade. Only code a student adds to scratch cells runs
+unguarded, under the cell timeout above.
 """
 from __future__ import annotations
 
