@@ -63,9 +63,10 @@ release: $(STAMP)
 	$(BIN)/python -m autograder.grader.release --out build/release
 
 ## course: an nbgrader course folder for the workbook, e.g. make course DIR=~/course
+##         (EXCHANGE=/srv/nbgrader/exchange on a server where each student has an account)
 .PHONY: course
 course: $(STAMP)
-	$(BIN)/python -m autograder course init $(or $(DIR),course)
+	$(BIN)/python -m autograder course init $(or $(DIR),course) $(if $(EXCHANGE),--exchange $(EXCHANGE))
 
 ## grade: grade submissions, e.g. make grade SUBMISSIONS="subs/*.ipynb" OUT=grades
 grade: $(STAMP)
