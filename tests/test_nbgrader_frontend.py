@@ -104,3 +104,24 @@ def test_test_cell_source_is_a_hidden_call_of_points():
     with pytest.raises(ValueError):
         workbook_cells.test_cell_source("no_such_function")
 
+
+
+def test_an_untouched_answer_cell_is_not_written_yet_and_costs_no_calibration(monkeypatch, tmp_path):
+    """A blank student's stub gets the CLI's "not written yet" at once: no
+    reference is timed for it (that cost seconds of CPU per function)."""
+    def defined(body: str):
+        cell = tmp_path / f"cell-{len(list(tmp_path.iterdir()))}.py"   # a kernel keeps cell sources too
+        cell.write_text(f"def line_search(f, proj_z, z, dz, max_step):\n    {body}\n")
+        namespace = {}
+        exec(compile(cell.read_text(), str(cell), "exec"), namespace)
+        return namespace["line_search"]
+
+    def no_calibration(*args, **kwargs):
+        raise AssertionError("calibrated the reference")
+
+    monkeypatch.setattr(nbgrader_checks, "budgets_in_process", no_calibration)
+    results = nbgrader_checks.run_cases("line_search", defined("raise NotImplementedError()"))
+    assert results and not any(r.passed for r in results)
+    assert all("line_search is not written yet" in r.feedback for r in results)
+    with pytest.raises(AssertionError, match="calibrated"):   # a written answer is timed as before
+        nbgrader_checks.run_cases("line_search", defined("return 0.0"))

@@ -65,11 +65,13 @@ authority where the two differ.
 """
 from __future__ import annotations
 
+import ast
 import contextlib
 import inspect
 import json
 import signal
 import sys
+import textwrap
 import time
 import traceback
 
@@ -84,6 +86,7 @@ from .grade import CaseResult, judge
 from .runner import BUSY, Callables, Limits, interval_timer
 from .sandbox.child import TRACEBACK_LIMIT, CappedWriter, Link, Remote, _one_line, run_case
 from .sandbox.protocol import decode, encode
+from .submission import is_stub
 
 __all__ = ["check", "points", "run_cases", "score_of", "table"]
 
@@ -266,6 +269,16 @@ def budgets_in_process(function_name: str, seed: int = DEFAULT_SEED) -> dict:
     return _BUDGETS[key]
 
 
+def _still_the_stub(function) -> bool:
+    """True if ``function`` is the released answer cell, untouched (its body
+    only raises NotImplementedError; ``submission.is_stub``)."""
+    try:
+        tree = ast.parse(textwrap.dedent(inspect.getsource(function)))
+    except (OSError, TypeError, SyntaxError):
+        return False
+    return bool(tree.body) and is_stub(tree.body[0])
+
+
 def run_cases(function_name: str, function, seed: int = DEFAULT_SEED,
               limits: Limits = Limits(), budgets: dict | None = None) -> list[CaseResult]:
     """Run and judge every case of ``function_name`` on ``function``, in this process.
@@ -293,6 +306,11 @@ def run_cases(function_name: str, function, seed: int = DEFAULT_SEED,
     if not callable(function):
         for case in cases:
             record(case, False, f"the submission does not define {function_name}()")
+        return results
+    if _still_the_stub(function):   # as the CLI: nothing to run, nothing to calibrate
+        for case in cases:
+            record(case, False, f"{function_name} is not written yet: its answer cell still "
+                                "raises NotImplementedError")
         return results
     if budgets is None:
         budgets = budgets_in_process(function_name, seed)

@@ -127,7 +127,7 @@ def _bound_names(node) -> list[str]:
     return names
 
 
-def _is_stub(node) -> bool:
+def is_stub(node) -> bool:
     """A definition whose body only raises NotImplementedError (the released answer cell)."""
     if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
         return False
@@ -177,7 +177,7 @@ def _take(code: str, where: str, answer: bool, source: Source, written: dict, sc
     answer = answer or _has_student_definition(tree)
     lines = code.splitlines()
     for node in tree.body:
-        if _is_stub(node):
+        if is_stub(node):
             if node.name in ALL_FUNCTION_NAMES:
                 source.not_written.setdefault(node.name, where)
             continue
