@@ -126,12 +126,14 @@ def report(numbers: dict) -> str:
 
 def draw_histogram(numbers: dict, path: Path):
     import matplotlib
+    import matplotlib.ticker
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     figure, axes = plt.subplots(figsize=(7, 3.5))
     axes.hist(numbers["totals"], bins=BINS, range=(0, 100), color="#4878a8", edgecolor="white")
     axes.set_xlabel("total score (of 100)")
     axes.set_ylabel("submissions")
+    axes.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))   # no 2.5 students
     axes.set_title(f"{numbers['graded']} submissions graded")
     figure.tight_layout()
     figure.savefig(path, dpi=100)
