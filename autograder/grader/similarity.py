@@ -228,7 +228,7 @@ def report_lines(hints: list[Hint], compared: int, unread: list[str], threshold:
     """The summary report's section on similarity (a human reads both answers)."""
     lines = ["similar answers (for a human to read; not a verdict, never scored):",
              f"  {compared} submissions compared function by function (winnowed token "
-             f"fingerprints, variable names ignored; see autograder/similarity.py); pairs with "
+             f"fingerprints, variable names ignored; see autograder/grader/similarity.py); pairs with "
              f"a function at Jaccard index >= {threshold:g}:"]
     pairs = {}
     for h in hints:

@@ -25,7 +25,7 @@ Similar answers (``OUT/similarity.csv`` and a section of the report) are
 hints for a human to read, never a verdict and never scored: each pair of
 submissions whose answer to some function is much alike after variable
 names, literals, comments and the released stub are taken out
-(autograder/similarity.py says how). The answers are read again from the
+(autograder/grader/similarity.py says how). The answers are read again from the
 submission each results.json names (``extra_data.source``); one whose source
 is gone is listed as not compared.
 

@@ -35,7 +35,7 @@ MAX_CASE_BYTES = 150_000   # keep the file small: big meshes stay in the hidden 
 
 def relative_tolerance(name: str) -> float:
     """The case module's ``RELATIVE_TOLERANCE`` of function ``name`` (the rule:
-    autograder/cases/common.py, "tolerances"); a case's tolerance here is it
+    autograder/grader/cases/common.py, "tolerances"); a case's tolerance here is it
     times max(1, the largest |expected|).
 
     A visible case carries one tolerance: where the module has one per quantity

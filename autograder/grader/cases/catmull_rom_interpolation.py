@@ -35,7 +35,7 @@ from autograder import reference
 from .common import Case, bundled, close_to, raises, scale_of
 
 POINTS = 12
-# The rule: autograder/cases/common.py, "tolerances"; s is the largest angle
+# The rule: autograder/grader/cases/common.py, "tolerances"; s is the largest angle
 # returned. Angles up to a few hundred degrees through a cubic: rounding ~1e-13 s;
 # 1e-9 s accepts any arrangement of the Hermite basis and fails wrong tangents.
 RELATIVE_TOLERANCE = 1e-9

@@ -211,7 +211,7 @@ def raises(exception_name: str):
 
 # ---- tolerances ----------------------------------------------------------------
 # The rule, stated once for every case module (and the visible checks,
-# autograder/visible.py, which read the same values):
+# autograder/grader/visible.py, which read the same values):
 #
 #   Each case module defines RELATIVE_TOLERANCE, argued where it is defined.
 #   A case's tolerance is absolute: RELATIVE_TOLERANCE x scale, where the

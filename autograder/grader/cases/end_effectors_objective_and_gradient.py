@@ -26,7 +26,7 @@ from .common import (Case, Reply, angle_label, bundled, course, course_rng,
                      first_difference, posed, random_pose)
 
 POINTS = 10
-# The rule: autograder/cases/common.py, "tolerances"; one value for each of the
+# The rule: autograder/grader/cases/common.py, "tolerances"; one value for each of the
 # three callables. s is the largest tip or target coordinate.
 # f: a sum of squares of positions of size s, computed from the reference
 # tips: 1e-12 * s² (relative rounding). grad_f: both sides use forward

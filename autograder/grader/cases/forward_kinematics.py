@@ -24,7 +24,7 @@ from .common import (Case, bone_label, bundled, close_to, course, course_rng, fi
 from .mistakes import forward_kinematics_mistakes
 
 POINTS = 12
-# The rule: autograder/cases/common.py, "tolerances"; the scale s is that of
+# The rule: autograder/grader/cases/common.py, "tolerances"; the scale s is that of
 # the translations. T holds rotations (entries <= 1) and translations up to s:
 # products of ~depth 4x4 matrices round to about depth * 1e-16 * s, so an
 # absolute 1e-9 * s accepts any correct evaluation order and rejects bugs,

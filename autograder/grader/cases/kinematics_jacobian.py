@@ -22,7 +22,7 @@ from .common import (Case, bundled, close_to, course, course_rng, first_wrong_co
 from .mistakes import kinematics_jacobian_mistakes
 
 POINTS = 10
-# The rule: autograder/cases/common.py, "tolerances"; s is the effectors' tips'.
+# The rule: autograder/grader/cases/common.py, "tolerances"; s is the effectors' tips'.
 # The reference uses forward differences with h = 1e-7°. Against the exact
 # derivative it is off by truncation (h/2 · |x''| ≤ 1e-7/2 · (π/180)² · s ≈
 # 1.5e-11 s) plus rounding (≈ eps · s / h ≈ 2e-9 s). An absolute 1e-6 · s

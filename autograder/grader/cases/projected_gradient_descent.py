@@ -22,7 +22,7 @@ from kinlib.toy_energies import Box, Quadratic
 from .common import Case, Reply, angle_label, bundled, first_difference, posed, random_pose, scale_of
 
 POINTS = 12
-# The rule: autograder/cases/common.py, "tolerances"; s is the largest angle of
+# The rule: autograder/grader/cases/common.py, "tolerances"; s is the largest angle of
 # the expected z. Both sides take the same steps (the line search and the
 # gradient are the grader's), so the path agrees to rounding; 1e-9 · s degrees.
 RELATIVE_TOLERANCE = 1e-9

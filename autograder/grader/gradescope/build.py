@@ -63,7 +63,7 @@ def requirements(repo: Path = REPO) -> list[str]:
                if name not in {_name(spec) for spec in everything}]
     if missing:
         raise ValueError(f"pyproject.toml: no dependency named {', '.join(missing)} "
-                         "(autograder/gradescope/build.py expects it)")
+                         "(autograder/grader/gradescope/build.py expects it)")
     return kept + reader[:1]
 
 
