@@ -86,8 +86,17 @@ class IKTargets(QuietChanges):
         self._targets = self._initial.copy()
 
         centre, radius = view.centre, view.scale
+        self._make_sliders(centre, radius)
+        self._make_buttons()
+        self._make_pickers(radius)
+        self.widget = widgets.VBox(self._show_in_view())
+
+    # --- building the widgets ---------------------------------------------------
+
+    def _make_sliders(self, centre, radius):
+        """``sliders`` (x, y, z per target, ±2 radii round the rig's centre) and their boxes."""
         self.sliders = []
-        for j in range(k):
+        for j in range(len(self._bones)):
             row = []
             for axis, name in enumerate("xyz"):
                 slider = widgets.FloatSlider(
@@ -100,6 +109,8 @@ class IKTargets(QuietChanges):
             self.sliders.append(row)
         self._boxes = [widgets.VBox(row) for row in self.sliders]
 
+    def _make_buttons(self):
+        """``effector_selector``, ``drag_button`` and ``reset_button``, observed."""
         self.effector_selector = widgets.Dropdown(
             options=[(f"target {j} (tip of bone {b})", j) for j, b in enumerate(self._bones)],
             description="target", layout=widgets.Layout(width="20em"))
@@ -112,6 +123,8 @@ class IKTargets(QuietChanges):
         self.reset_button = widgets.Button(description="Reset targets", icon="undo")
         self.reset_button.on_click(lambda _button: self.set_targets(self._initial))
 
+    def _make_pickers(self, radius):
+        """The drag ``plane``, its ``picker``; with ``press_to_drag``, ``handles`` and pickers."""
         # A big plane through the chosen target facing the camera: where the mouse points.
         self.plane = three.Mesh(
             three.PlaneBufferGeometry(width=PLANE_SIZE * radius, height=PLANE_SIZE * radius),
@@ -120,10 +133,10 @@ class IKTargets(QuietChanges):
             visible=False)       # three.js does not pick invisible objects: off until dragging
         self.picker = three.Picker(controlling=self.plane, event="mousemove")
         self.picker.observe(self._picked, names="point")
-        view.camera.observe(self._camera_moved, names="quaternion")
+        self.view.camera.observe(self._camera_moved, names="quaternion")
         self.handles, self.press_picker, self.release_picker = [], None, None
-        if k and self.press_to_drag:
-            size = 1.4 * view.target_dots[0].geometry.radius
+        if len(self._bones) and self.press_to_drag:
+            size = 1.4 * self.view.target_dots[0].geometry.radius
             self.handles = [three.Mesh(three.SphereBufferGeometry(radius=size, widthSegments=12,
                                                                   heightSegments=8),
                                        three.MeshBasicMaterial(transparent=True, opacity=0.0,
@@ -135,7 +148,11 @@ class IKTargets(QuietChanges):
             self.press_picker.observe(self._pressed, names=["point", "object"])
             self.release_picker = three.Picker(controlling=self.plane, event="mouseup")
             self.release_picker.observe(self._released, names="point")
-        if k:
+
+    def _show_in_view(self):
+        """Put the plane, pickers and targets into the view; return the controls to show."""
+        view = self.view
+        if len(self._bones):
             view.add_object(self.plane)
             view.add_control(self.picker)
             if self.press_to_drag:
@@ -149,7 +166,7 @@ class IKTargets(QuietChanges):
         else:
             controls = [widgets.HTML("this rig has no IK effectors (rig.ik_constraints is empty)")]
         self._slider_box = controls[-1]
-        self.widget = widgets.VBox(controls)
+        return controls
 
     # --- reacting to the widgets ------------------------------------------------
 
