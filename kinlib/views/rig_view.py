@@ -137,6 +137,18 @@ class RigView(MessageLabel):
         self._V = np.asarray(rig.V, dtype=float)
         self._F = np.asarray(rig.F, dtype=np.int64).reshape(-1, 3)
 
+        everything, centre, radius = self._bounds(skeleton)
+        self._make_objects(skeleton, show_mesh, colour, mesh_opacity, everything, radius)
+        self._make_stage(centre, radius, width, height, everything)
+
+        self._message = ""
+        self._targets = None
+        self.show_rest()
+
+    # --- building the scene -------------------------------------------------
+
+    def _bounds(self, skeleton):
+        """``(everything, centre, radius)``: rest skin, tails, tips and their bounding sphere."""
         tails, tips = rest_tails_and_tips(skeleton) if skeleton else (np.zeros((0, 3)),) * 2
         everything = np.vstack([self._V.reshape(-1, 3), tails, tips])
         if not len(everything):            # no mesh and no bones: frame the origin
@@ -144,9 +156,13 @@ class RigView(MessageLabel):
         centre, radius = bounding_sphere(everything)
         self.scale = radius
         self._rest_tips = tips[self._effector_bones] if self._k else np.zeros((0, 3))
+        return everything, centre, radius
 
+    def _make_objects(self, skeleton, show_mesh, colour, mesh_opacity, everything, radius):
+        """The rig's objects: ``mesh``, ``bone_meshes``, dots, lines, links, ``grid``, ``axes``."""
+        projector = self.projector
         self.mesh = self._make_mesh(colour, mesh_opacity) if show_mesh and len(self._F) else None
-        self._vertex_bone = strongest_bone(skeleton, rig.W)
+        self._vertex_bone = strongest_bone(skeleton, self.rig.W)
         self.bone_meshes = [self._make_bone(bone) for bone in skeleton]
         effector_size, target_size = ((PROJECTOR["effector"], PROJECTOR["target"]) if projector
                                       else (0.028, 0.036))
@@ -164,13 +180,15 @@ class RigView(MessageLabel):
                                          visible=False)
             self.axes = three.AxesHelper(size=0.5 * radius, visible=False)
 
+    def _make_stage(self, centre, radius, width, height, everything):
+        """``rig_group``, ``camera``, ``scene``, ``orbit``, ``renderer``, ``label`` and ``widget``."""
         # Everything of the rig goes into one group, shifted so that the rig's
         # centre is the world's origin: three.js's orbit controls start by
         # looking at the origin, whatever target they are given.
         objects = ([self.mesh] if self.mesh is not None else []) + self.bone_meshes
         objects += self.effector_dots + self.target_dots
         objects += [self.target_lines] if self.target_lines is not None else []
-        objects += self.target_links + ([self.grid, self.axes] if projector else [])
+        objects += self.target_links + ([self.grid, self.axes] if self.projector else [])
         self.centre = centre
         self.rig_group = three.Group(children=objects, position=tuple(-centre))
         self.camera = self._make_camera(radius, width / height, everything)
@@ -184,12 +202,6 @@ class RigView(MessageLabel):
         self.label = widgets.HTML()
         self.widget = widgets.VBox([self.renderer, self.label])
         self.widget.add_class("kin-view")      # a hook for the browser tests
-
-        self._message = ""
-        self._targets = None
-        self.show_rest()
-
-    # --- building the scene -------------------------------------------------
 
     def _make_mesh(self, colour, opacity):
         W = self.rig.W if colour == "weights" else None
