@@ -89,6 +89,36 @@ def solve_move(problem, solver: str, iterations: int, angles):
     return SOLVERS[solver](problem, iterations, angles)
 
 
+def _controls(solver: str, iterations: int, note_text: str):
+    """The tab's ``(solver menu, iterations slider, status line, note)`` widgets, in that order."""
+    solver_menu = widgets.Dropdown(options=list(SOLVERS), value=solver, description="solver",
+                                   style={"description_width": "5em"},
+                                   layout=widgets.Layout(width="100%"))
+    steps = widgets.IntSlider(value=iterations, min=1, max=50, description="iterations",
+                              style={"description_width": "5em"},
+                              tooltip="solver iterations for each new target",
+                              layout=widgets.Layout(width="100%"))
+    status = widgets.HTML()
+    status.add_class("kin-ik-status")
+    note = widgets.HTML(note_text)
+    return solver_menu, steps, status, note
+
+
+def _solve_and_catch_up(problem, solver_menu, steps, angles, start: float, resting):
+    """``(run, rounds)``: one ``solve_move`` from ``angles``, more while ``resting()`` and it helps."""
+    run = solve_move(problem, solver_menu.value, steps.value, angles)
+    rounds = 1
+    while (resting() and run.energy > REACHED
+           and time.perf_counter() - start < FOLLOW_UP_S):   # the mouse rests: catch up
+        more = solve_move(problem, solver_menu.value, steps.value, run.angles)
+        if not more.energy < run.energy:
+            break
+        improved, run, rounds = more.energy < 0.99 * run.energy, more, rounds + 1
+        if not improved:
+            break
+    return run, rounds
+
+
 def ik_tab(rig, *, solver: str = DEFAULT_SOLVER, iterations: int = DEFAULT_ITERATIONS,
            background: bool = True, **view_options):
     """A RigView with IK targets to press on and drag, the pose solved for the newest one.
@@ -127,16 +157,7 @@ def ik_tab(rig, *, solver: str = DEFAULT_SOLVER, iterations: int = DEFAULT_ITERA
     view.widget.add_class("kin-view")
     m, effectors = len(rig.skeleton), np.asarray(rig.ik_constraints, dtype=int).reshape(-1)
     rest = IKProblem(rig.skeleton, effectors, np.zeros(3 * len(effectors))).project(np.zeros(3 * m))
-    solver_menu = widgets.Dropdown(options=list(SOLVERS), value=solver, description="solver",
-                                   style={"description_width": "5em"},
-                                   layout=widgets.Layout(width="100%"))
-    steps = widgets.IntSlider(value=iterations, min=1, max=50, description="iterations",
-                              style={"description_width": "5em"},
-                              tooltip="solver iterations for each new target",
-                              layout=widgets.Layout(width="100%"))
-    status = widgets.HTML()
-    status.add_class("kin-ik-status")
-    note = widgets.HTML(note_text)
+    solver_menu, steps, status, note = _controls(solver, iterations, note_text)
     drawing = threading.Lock()        # one solve-and-draw at a time (worker or slider)
     last_draw = [0.0]
 
@@ -144,16 +165,8 @@ def ik_tab(rig, *, solver: str = DEFAULT_SOLVER, iterations: int = DEFAULT_ITERA
         with drawing:
             problem = CompiledIKProblem(rig.skeleton, effectors, targets)
             start = time.perf_counter()
-            run = solve_move(problem, solver_menu.value, steps.value, tab.angles)
-            rounds = 1
-            while (background and not worker.pending and run.energy > REACHED
-                   and time.perf_counter() - start < FOLLOW_UP_S):   # the mouse rests: catch up
-                more = solve_move(problem, solver_menu.value, steps.value, run.angles)
-                if not more.energy < run.energy:
-                    break
-                improved, run, rounds = more.energy < 0.99 * run.energy, more, rounds + 1
-                if not improved:
-                    break
+            run, rounds = _solve_and_catch_up(problem, solver_menu, steps, tab.angles, start,
+                                              lambda: background and not worker.pending)
             ms = 1e3 * (time.perf_counter() - start)
             tab.angles = run.angles
             if background:                  # no faster than the browser can draw
