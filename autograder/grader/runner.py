@@ -1033,6 +1033,18 @@ def _run_in_child(child, function, cases, references, callbacks_for, limits, res
                   budgets=None, wall_scale=1):
     """Run cases until done or the child dies; return the cases not yet run."""
     budgets = budgets or {}
+    message = _load_in_child(child, function, cases, references, limits, result, wall_scale)
+    if message is None or not _loaded(message, function, result):
+        return []
+    for index, case in enumerate(cases):
+        if not _run_case_in_child(child, case, references, callbacks_for, limits, result,
+                                  budgets, wall_scale):
+            return cases[index + 1:]
+    return []
+
+
+def _load_in_child(child, function, cases, references, limits, result, wall_scale):
+    """Send the job, return the child's reply; None if loading hit a limit or lost the child."""
     proxies = sorted(references)
     load_deadline = time.monotonic() + limits.load_seconds * wall_scale
     load = CaseMeter(child.clock, limits.load_cpu_seconds)
@@ -1041,82 +1053,96 @@ def _run_in_child(child, function, cases, references, callbacks_for, limits, res
         child.send({"type": "job", "source": child.source, "function": function,
                     "proxies": proxies, "cases": [{k: v for k, v in c.items() if k != "grader"}
                                                   for c in cases]}, load_deadline)
-        message = child.receive(load_deadline)
+        return child.receive(load_deadline)
     except CpuExhausted:
         result.problem = f"loading the submission used more than {limits.load_cpu_seconds:g} s of CPU time"
-        return []
+        return None
     except CaseTimeout:
         if load.idle_seconds() > IDLE_SHARE * limits.load_seconds * wall_scale:
             result.problem = (f"loading the submission took longer than {limits.load_seconds * wall_scale:g} s"
                               " (it waited without computing: sleep or input?)")
         else:
             result.problem, result.busy = BUSY, True
-        return []
+        return None
     except ChildGone as gone:
         result.problem = f"loading the submission failed: {gone}"
-        return []
+        return None
     finally:
         child.watch = None
+
+
+def _loaded(message: dict, function: str, result: FunctionRun) -> bool:
+    """True if the reply says ``function`` loaded (failures kept); else ``result.problem`` why not."""
     if message["type"] == "load_error":
         where = _cut(message.get("where") or "the submission", 200)
         result.problem = (f"loading {where} raised {_cut(message.get('message'), MESSAGE_CHARACTERS)}\n"
                           f"{str(message.get('traceback', ''))[-1500:]}")
-        return []
+        return False
     if message["type"] == "missing":
         result.problem = f"the submission does not define {function}()"
-        return []
+        return False
     failures = message.get("failures")
     if isinstance(failures, list):   # statements that raised while loading (they cost nothing here)
         result.load_failures = [_cut(f"{f.get('where')}, line {f.get('line')}: {f.get('message')}", 300)
                                 for f in failures[:20] if isinstance(f, dict)]
-    for index, case in enumerate(cases):
-        run = CaseRun(case["id"])
-        result.runs[case["id"]] = run
-        run.budget = budgets.get(case["id"], limits.case_cpu_seconds)
-        guard = limits.wall_guard(run.budget) * wall_scale
-        start = time.monotonic()
-        deadline = start + guard
-        callables = Callables(references, callbacks_for(case))
-        meter = CaseMeter(child.clock, run.budget)
-        child.watch = meter.check
-        try:
-            # SIGALRM and SIGPROF also end the grader's own work for the child
-            with _time_limit(deadline), _cpu_limit(run.budget):
-                while True:
-                    message = child.receive(deadline)
-                    kind = message["type"]
-                    if kind == "call":
-                        _serve_call(child, message, callables, deadline)
-                    elif kind == "start":
-                        continue
-                    elif kind in ("result", "error"):
-                        if message.get("case") != case["id"]:
-                            raise ChildGone("answered for another case")
-                        meter.check()   # an answer after the budget does not count
-                        run.output = _cut(message.get("output", ""), OUTPUT_CHARACTERS)
-                        if kind == "result":
-                            run.message = message
-                        else:
-                            run.error = (f"raised {_cut(message.get('message'), MESSAGE_CHARACTERS)}\n"
-                                         f"{str(message.get('traceback', ''))[-1200:]}")
-                        break
-                    else:
-                        raise ChildGone(f"sent {_cut(kind, 100)!r} in the middle of a case")
-        except CaseTimeout as stop:   # CpuExhausted too
-            _stopped(run, meter, stop, guard, result, start)
-            return cases[index + 1:]
-        except ChildGone as gone:
-            run.error = f"the grader lost the submission: {gone}"
-            if "SIGXCPU" in str(gone):   # RLIMIT_CPU: the kernel's count, past every budget
-                _stopped(run, meter, CpuExhausted(), guard, result, start)
-            run.seconds = time.monotonic() - start
-            run.cpu_seconds = meter.cpu_seconds()
-            return cases[index + 1:]
-        finally:
-            child.watch = None
+    return True
+
+
+def _run_case_in_child(child, case, references, callbacks_for, limits, result, budgets,
+                       wall_scale) -> bool:
+    """Run ``case`` into ``result.runs``; False if a limit stopped it or the child is lost."""
+    run = CaseRun(case["id"])
+    result.runs[case["id"]] = run
+    run.budget = budgets.get(case["id"], limits.case_cpu_seconds)
+    guard = limits.wall_guard(run.budget) * wall_scale
+    start = time.monotonic()
+    deadline = start + guard
+    callables = Callables(references, callbacks_for(case))
+    meter = CaseMeter(child.clock, run.budget)
+    child.watch = meter.check
+    try:
+        # SIGALRM and SIGPROF also end the grader's own work for the child
+        with _time_limit(deadline), _cpu_limit(run.budget):
+            _receive_answer(child, case, run, callables, meter, deadline)
+    except CaseTimeout as stop:   # CpuExhausted too
+        _stopped(run, meter, stop, guard, result, start)
+        return False
+    except ChildGone as gone:
+        run.error = f"the grader lost the submission: {gone}"
+        if "SIGXCPU" in str(gone):   # RLIMIT_CPU: the kernel's count, past every budget
+            _stopped(run, meter, CpuExhausted(), guard, result, start)
         run.seconds = time.monotonic() - start
         run.cpu_seconds = meter.cpu_seconds()
-    return []
+        return False
+    finally:
+        child.watch = None
+    run.seconds = time.monotonic() - start
+    run.cpu_seconds = meter.cpu_seconds()
+    return True
+
+
+def _receive_answer(child, case, run: CaseRun, callables, meter: CaseMeter, deadline: float):
+    """Serve the child's calls until it answers ``case``; its result or error into ``run``."""
+    while True:
+        message = child.receive(deadline)
+        kind = message["type"]
+        if kind == "call":
+            _serve_call(child, message, callables, deadline)
+        elif kind == "start":
+            continue
+        elif kind in ("result", "error"):
+            if message.get("case") != case["id"]:
+                raise ChildGone("answered for another case")
+            meter.check()   # an answer after the budget does not count
+            run.output = _cut(message.get("output", ""), OUTPUT_CHARACTERS)
+            if kind == "result":
+                run.message = message
+            else:
+                run.error = (f"raised {_cut(message.get('message'), MESSAGE_CHARACTERS)}\n"
+                             f"{str(message.get('traceback', ''))[-1200:]}")
+            return
+        else:
+            raise ChildGone(f"sent {_cut(kind, 100)!r} in the middle of a case")
 
 
 def _stopped(run: CaseRun, meter: CaseMeter, stop: CaseTimeout, guard: float,
