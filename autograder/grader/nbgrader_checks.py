@@ -292,66 +292,75 @@ def run_cases(function_name: str, function, seed: int = DEFAULT_SEED,
     if function_name not in ALL_FUNCTION_NAMES:
         raise ValueError(f"run_cases: function_name must be one of {ALL_FUNCTION_NAMES}, "
                          f"got {function_name!r}")
-    from .grade import time_feedback
-    from .runner import CaseRun
     cases = cases_for(function_name, seed)
-    results = []
-
-    def record(case, passed, feedback, output="", seconds=0.0, **timing):
-        results.append(CaseResult(
-            id=case.id, function=function_name, points=case.points if passed else 0.0,
-            max_points=case.points, passed=passed, feedback=feedback, visible=case.visible,
-            note=case.note, output=output, seconds=seconds, **timing))
-
     if not callable(function):
-        for case in cases:
-            record(case, False, f"the submission does not define {function_name}()")
-        return results
+        return [_case_result(function_name, case, False,
+                             f"the submission does not define {function_name}()") for case in cases]
     if _still_the_stub(function):   # as the CLI: nothing to run, nothing to calibrate
-        for case in cases:
-            record(case, False, f"{function_name} is not written yet: its answer cell still "
-                                "raises NotImplementedError")
-        return results
+        return [_case_result(function_name, case, False,
+                             f"{function_name} is not written yet: its answer cell still "
+                             "raises NotImplementedError") for case in cases]
     if budgets is None:
         budgets = budgets_in_process(function_name, seed)
     references = {other: getattr(reference, other) for other in ALL_FUNCTION_NAMES
                   if other != function_name}
     link = _InProcessLink()
+    results = []
     charged = 0.0   # CPU time of cases that ran out of budget (as the runner's FunctionRun.charged)
     stopped = None
     with _references_in(function, function_name, link):
         for case in cases:
             if stopped:
-                record(case, False, stopped)
+                results.append(_case_result(function_name, case, False, stopped))
                 continue
-            budget = budgets.get(case.id)
-            seconds_allowed = budget.seconds if budget else limits.case_cpu_seconds
-            writer = CappedWriter()
-            case_start = time.monotonic()
-            for attempt in (1, 2):   # the wall guard with CPU left: once more, twice as long
-                with _captured(writer):
-                    message, error, cpu, stop = _run_one(
-                        function, case, link, references, seconds_allowed,
-                        limits.wall_guard(seconds_allowed) * attempt)
-                if stop != "wall":
-                    break
-            seconds = time.monotonic() - case_start
-            timing = dict(cpu_seconds=cpu, budget=seconds_allowed, graded=stop != "wall",
-                          reference_seconds=budget.reference_seconds if budget else 0.0)
+            result, stop = _run_and_judge(function_name, function, case, link, references,
+                                          budgets.get(case.id), limits)
+            results.append(result)
             if stop == "cpu":
-                passed = False
-                feedback = time_feedback(CaseRun(case.id, cpu_seconds=cpu, budget=seconds_allowed),
-                                         budget)
-                charged += cpu
+                charged += result.cpu_seconds
                 if charged > limits.function_seconds:
                     stopped = (f"not run: {function_name} used up {limits.function_seconds:g} s "
                                "of CPU on earlier cases")
-            elif stop == "wall":
-                passed, feedback = False, BUSY
-            else:
-                passed, feedback = judge(case, message, error)
-            record(case, passed, feedback, writer.take(), seconds, **timing)
     return results
+
+
+def _case_result(function_name: str, case, passed: bool, feedback: str, output: str = "",
+                 seconds: float = 0.0, **timing) -> CaseResult:
+    """The CaseResult of ``case``: its points if ``passed``, else none."""
+    return CaseResult(
+        id=case.id, function=function_name, points=case.points if passed else 0.0,
+        max_points=case.points, passed=passed, feedback=feedback, visible=case.visible,
+        note=case.note, output=output, seconds=seconds, **timing)
+
+
+def _run_and_judge(function_name: str, function, case, link, references, budget,
+                   limits: Limits):
+    """``(CaseResult, stop)``: ``case`` run within ``budget`` (a wall stop once more) and judged."""
+    from .grade import time_feedback
+    from .runner import CaseRun
+    seconds_allowed = budget.seconds if budget else limits.case_cpu_seconds
+    writer = CappedWriter()
+    case_start = time.monotonic()
+    for attempt in (1, 2):   # the wall guard with CPU left: once more, twice as long
+        with _captured(writer):
+            message, error, cpu, stop = _run_one(
+                function, case, link, references, seconds_allowed,
+                limits.wall_guard(seconds_allowed) * attempt)
+        if stop != "wall":
+            break
+    seconds = time.monotonic() - case_start
+    timing = dict(cpu_seconds=cpu, budget=seconds_allowed, graded=stop != "wall",
+                  reference_seconds=budget.reference_seconds if budget else 0.0)
+    if stop == "cpu":
+        passed = False
+        feedback = time_feedback(CaseRun(case.id, cpu_seconds=cpu, budget=seconds_allowed),
+                                 budget)
+    elif stop == "wall":
+        passed, feedback = False, BUSY
+    else:
+        passed, feedback = judge(case, message, error)
+    return _case_result(function_name, case, passed, feedback, writer.take(), seconds,
+                        **timing), stop
 
 
 def score_of(results: list[CaseResult]) -> float:
