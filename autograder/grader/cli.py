@@ -201,15 +201,7 @@ def grade(args) -> int:
 
 
 def _grade_batch(args, out: Path, names: list[str], paths: list[Path]) -> int:
-    results, todo = {}, []
-    for name, path in zip(names, paths):
-        kept = _already_graded(out / name, path, args.seed) if args.resume else None
-        if kept is not None:
-            results[name] = kept
-        else:
-            todo.append((name, path))
-    if args.resume and not args.quiet:
-        print(f"--resume: {len(results)} already graded, {len(todo)} to grade", file=sys.stderr)
+    results, todo = _resumed(args, out, names, paths)
     from .budgets import CalibrationError, budgets_for
     from kinlib.assignment import ALL_FUNCTION_NAMES
     budgets = None
@@ -219,6 +211,31 @@ def _grade_batch(args, out: Path, names: list[str], paths: list[Path]) -> int:
         except CalibrationError as error:
             print(f"error: not graded, the CPU budgets could not be measured: {error}", file=sys.stderr)
             return NOT_GRADED
+    _grade_all(args, out, todo, results, budgets)
+    for name, path in todo:   # after the batch, one at a time: the machine is quieter
+        if _not_graded(results[name]):
+            results[name] = _stamp(_grade_one(str(path), args.seed, budgets), name, path, args.seed)
+            _save(out, name, results[name])
+    _write_csv(out)
+    return _summarise(args, out, names, paths, results)
+
+
+def _resumed(args, out: Path, names: list[str], paths: list[Path]):
+    """``(results, todo)``: results kept by --resume, and the (name, path) pairs still to grade."""
+    results, todo = {}, []
+    for name, path in zip(names, paths):
+        kept = _already_graded(out / name, path, args.seed) if args.resume else None
+        if kept is not None:
+            results[name] = kept
+        else:
+            todo.append((name, path))
+    if args.resume and not args.quiet:
+        print(f"--resume: {len(results)} already graded, {len(todo)} to grade", file=sys.stderr)
+    return results, todo
+
+
+def _grade_all(args, out: Path, todo: list, results: dict, budgets):
+    """Grade ``todo`` (``args.workers`` at once), saving each result and grades.csv as it comes."""
     started = time.monotonic()
 
     def finished(done: int, name: str, path: Path, result: dict):
@@ -237,11 +254,10 @@ def _grade_batch(args, out: Path, names: list[str], paths: list[Path]) -> int:
     else:
         for done, (name, path) in enumerate(todo, 1):
             finished(done, name, path, _grade_one(str(path), args.seed, budgets))
-    for name, path in todo:   # after the batch, one at a time: the machine is quieter
-        if _not_graded(results[name]):
-            results[name] = _stamp(_grade_one(str(path), args.seed, budgets), name, path, args.seed)
-            _save(out, name, results[name])
-    _write_csv(out)
+
+
+def _summarise(args, out: Path, names: list[str], paths: list[Path], results: dict) -> int:
+    """Write (or remove) regrade.txt, print the table and the failures; return the exit code."""
     not_graded = [(name, path) for name, path in zip(names, paths) if _not_graded(results[name])]
     failed = [name for name in names if results[name]["extra_data"].get("grader_failed")]
     regrade_file = out / "regrade.txt"
