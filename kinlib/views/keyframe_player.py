@@ -104,7 +104,6 @@ class KeyframePlayer(MessageLabel):
             value=0.0, min=0.0, max=max(self.duration, 1e-9), step=1 / self.fps,
             description="time (s)", continuous_update=True, readout_format=".2f",
             disabled=not animated, layout=widgets.Layout(width="30em"))
-        self.time_slider.add_class("kin-time")        # the browser tests read its readout
         pretty = "Catmull-Rom (yours)" if interpolate == "catmull_rom_interpolation" \
             else f"{interpolate} (yours)"
         self.method = widgets.Dropdown(options=[(pretty, interpolate), ("linear", LINEAR)],

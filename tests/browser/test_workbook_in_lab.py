@@ -162,11 +162,6 @@ def choose_enabled_slider(lab, output):
 
 @pytest.mark.parametrize("opened", notebooks_with("play"), indirect=True)
 def test_play_animates_the_picture(opened, screenshot):
-    """Play moves the time on and the picture with it, frame after frame.
-
-    Each picture is taken paused: under heavy load (1-minute load 14 on two
-    cores) Chromium's screenshot of a canvas that re-renders all the time
-    never returned, and the test hung for half an hour past its timeouts."""
     with_play = [v for v in opened.views if opened.output(v["index"]).locator(".kin-play").count()]
     assert with_play, "a notebook calling animation_demo shows a Play widget"
     for view in with_play:
@@ -174,26 +169,17 @@ def test_play_animates_the_picture(opened, screenshot):
         first = wait_for_picture(canvas, lambda im: not_background(im).sum() >= MIN_RIG_PIXELS,
                                  "the view stays blank")
         buttons = output.locator(".kin-play button")
-        later = play_a_while(opened, output, buttons, canvas, first,
-                             f"view {view['index']}: Play did not change the picture")
-        third = play_a_while(opened, output, buttons, canvas, later,   # and on from that frame
-                             f"view {view['index']}: the animation stopped after one frame")
-        screenshot(canvas, f"view{view['index']}-played")
+        buttons.nth(0).click()                                  # play
+        try:
+            later = wait_for_picture(canvas, lambda im: changed(first, im) >= MIN_CHANGED_PIXELS,
+                                     f"view {view['index']}: Play did not change the picture")
+            # ... and again from that frame: still moving
+            third = wait_for_picture(canvas, lambda im: changed(later, im) >= MIN_CHANGED_PIXELS,
+                                     f"view {view['index']}: the animation stopped after one frame")
+            screenshot(canvas, f"view{view['index']}-playing")
+        finally:
+            buttons.nth(1).click()                              # pause
         print(f"view {view['index']}: {changed(first, later)} then {changed(later, third)} pixels changed")
-
-
-def play_a_while(opened, output, buttons, canvas, before, what: str):
-    """Press play until the time readout moves on, pause, and wait (paused)
-    for the picture to differ from ``before``; returns the new picture."""
-    readout = output.locator(".kin-time .widget-readout")
-    start = readout.inner_text()
-    buttons.nth(0).click()                                      # play
-    try:
-        wait_until(lambda: readout.inner_text() != start, f"{what} (the time stayed at {start})")
-    finally:
-        buttons.nth(1).click()                                  # pause
-    opened.lab.execute("pass")          # the kernel has drawn the frames it was sent
-    return wait_for_picture(canvas, lambda im: changed(before, im) >= MIN_CHANGED_PIXELS, what)
 
 
 @pytest.mark.parametrize("opened", notebooks_with("ik"), indirect=True)
