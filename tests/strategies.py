@@ -70,8 +70,8 @@ def skeleton_cases(min_bones: int = 1, max_bones: int = 8, **options):
 
     @st.composite
     def case(draw):
-        seed = draw(seeds, label="seed")
-        m = draw(st.integers(min_bones, max_bones), label="m")
+        seed = draw(seeds)
+        m = draw(st.integers(min_bones, max_bones))
         return SkeletonCase(seed, m, options)
 
     return case()
@@ -86,11 +86,10 @@ angle_triples = st.tuples(angles, angles, angles).map(np.array)
 def keyframe_lists(draw, min_keys: int = 1, max_keys: int = 6):
     """Strategy: keyframes ``[(t_i, p_i), ...]`` at strictly increasing,
     non-uniformly spaced times; ``p_i`` are (3,) arrays of degrees."""
-    k = draw(st.integers(min_keys, max_keys), label="number of keys")
-    start = draw(st.floats(-10, 10), label="t0")
+    k = draw(st.integers(min_keys, max_keys))
+    start = draw(st.floats(-10, 10))
     gaps = draw(st.lists(st.floats(0.05, 3.0), min_size=max(k - 1, 0),
-                         max_size=max(k - 1, 0)), label="gaps")
+                         max_size=max(k - 1, 0)))
     times = start + np.concatenate([[0.0], np.cumsum(gaps)])[:k]
-    values = draw(st.lists(angle_triples.map(lambda p: p / 4), min_size=k, max_size=k),
-                  label="values")
+    values = draw(st.lists(angle_triples.map(lambda p: p / 4), min_size=k, max_size=k))
     return [(float(t), p) for t, p in zip(times, values)]
