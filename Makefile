@@ -1,17 +1,26 @@
-# Every target bootstraps .venv first (a no-op when pyproject.toml is unchanged).
+# Every target bootstraps .venv first from the lock (a no-op while the lock is unchanged).
+# Any Python >= 3.11 (python3.11 if there is one): make test PYTHON=python3.13 builds
+# .venv-3.13 beside .venv, so two Pythons never share a venv.
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
-VENV   := .venv
+PY_VERSION := $(shell $(PYTHON) -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null)
+VENV   ?= $(if $(filter command line,$(origin PYTHON)),.venv-$(PY_VERSION),.venv)
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
+# The exact versions installed (docs/dependencies.md): exported from uv.lock by `make lock`.
+LOCK   := requirements/test.txt
 # JupyterLab bound to localhost; as root (a container) it needs --allow-root.
 LAB    := $(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 $(if $(filter 0,$(shell id -u)),--allow-root)
 
-.PHONY: lab demo notebooks test data golden optima visible release grade bench clean-venv
+.PHONY: lab demo notebooks test data golden optima visible release grade bench clean-venv lock
 
-$(STAMP): pyproject.toml
+# pip installs exactly the lock (--require-hashes: each file checked; --no-deps: nothing
+# resolved on the day), then this project from the folder with the locked setuptools.
+$(STAMP): pyproject.toml $(LOCK)
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "$(PYTHON) is Python %d.%d; the workbook needs Python 3.11 or newer (make ... PYTHON=python3.11)" % sys.version_info[:2])'
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet --require-hashes --no-deps -r $(LOCK)
+	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
+	$(BIN)/python -m pip check
 	touch $(STAMP)
 
 ## lab: JupyterLab on the workbook, bound to localhost
@@ -73,8 +82,9 @@ grade: $(STAMP)
 	$(BIN)/python -m autograder grade $(SUBMISSIONS) --out $(or $(OUT),grades) --workers 2
 
 BENCH_STAMP := $(VENV)/.bench-stamp
-$(BENCH_STAMP): pyproject.toml $(STAMP)
-	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
+$(BENCH_STAMP): requirements/bench.txt $(STAMP)
+	$(BIN)/python -m pip install --quiet --require-hashes --no-deps -r requirements/bench.txt
+	$(BIN)/python -m pip check
 	touch $(BENCH_STAMP)
 
 ## bench: every benchmark with its target in one run (one table, build/bench/bench.json; ~10 min);
@@ -95,3 +105,21 @@ gifs: $(STAMP)
 .PHONY: gradescope
 gradescope: $(STAMP)
 	$(BIN)/python -m autograder.grader.gradescope.build --out build/
+
+## lock: resolve every dependency anew (newest allowed by pyproject.toml, for Python 3.11 and
+##       newer on every platform) into uv.lock, and export the files installs read:
+##       requirements/test.txt, requirements/bench.txt, release_files/requirements.txt
+UV_VERSION := 0.13.15
+UV         := build/uv-$(UV_VERSION)/bin/uv
+lock: $(UV)
+	$(UV) lock --upgrade
+	$(MAKE) lock-export
+## lock-export: the exported files again from uv.lock as it is (tests/test_lock.py checks they agree)
+.PHONY: lock-export
+lock-export: $(UV)
+	$(UV) export --quiet --frozen --no-emit-project --no-dev --extra test --group build -o requirements/test.txt
+	$(UV) export --quiet --frozen --no-emit-project --no-dev --extra test --extra bench --group build -o requirements/bench.txt
+	$(UV) export --quiet --frozen --no-emit-project --no-default-groups --only-group workbook --only-group build -o autograder/grader/release_files/requirements.txt
+$(UV):
+	$(PYTHON) -m venv build/uv-$(UV_VERSION)
+	build/uv-$(UV_VERSION)/bin/python -m pip install --quiet uv==$(UV_VERSION)

@@ -166,7 +166,7 @@ def build_release(out: Path) -> Path:
                         ignore=IGNORED)
     shutil.copytree(REPO / "kinlib", out / "kinlib", ignore=IGNORED)
     shutil.copytree(REPO / "data", out / "data", ignore=IGNORED)
-    for name in ("README.md", "pyproject.toml", "environment.yml", "Makefile"):
+    for name in ("README.md", "pyproject.toml", "requirements.txt", "environment.yml", "Makefile"):
         shutil.copy(STUDENT_FILES / name, out / name)
     problems = find_solutions(out) + find_answers_by_behaviour(out)
     if problems:
