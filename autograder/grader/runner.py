@@ -449,19 +449,23 @@ def _bwrap_command(submission: Path, fds, limits: Limits) -> list[str]:
         command[first_bind:first_bind] = [option for folder in _mount_point_folders(targets)
                                           for option in ("--perms", "0755", "--dir", folder)]
     command += ["--remount-ro", "/"]   # last: the binds above need their mount points made first
-    confined = [sys.executable, "-s", "-m", "grader_child.confine", str(uid), str(uid),
+    # abspath: "venv/../venv/bin/python" (a relative or dotted path the grader was started
+    # by) names folders the sandbox does not have; the venv's own path must stay (not realpath)
+    python = os.path.abspath(sys.executable)
+    confined = [python, "-s", "-m", "grader_child.confine", str(uid), str(uid),
                 program.hex() if program else "-", "--"]
-    return command + confined + [sys.executable, "-s", "-m", "grader_child.child", *map(str, fds)]
+    return command + confined + [python, "-s", "-m", "grader_child.child", *map(str, fds)]
 
 
 def _mount_point_folders(targets) -> list[str]:
     """The folders bwrap would make for bind ``targets`` (e.g. /root and /root/.pyenv
-    for /root/.pyenv/versions/3.11): ancestors not in /usr and not themselves bound."""
+    for /root/.pyenv/versions/3.11, or /tmp/x for a venv in /tmp/x/.venv): ancestors
+    not in /usr, /dev or /proc, not /tmp itself and not themselves bound."""
     folders = []
     for target in targets:
         for folder in reversed(Path(target).parents):
-            if str(folder) == "/" or str(folder) in folders or folder.parts[1] in ("usr", "tmp", "dev", "proc"):
-                continue
+            if str(folder) in ("/", "/tmp") or str(folder) in folders or folder.parts[1] in ("usr", "dev", "proc"):
+                continue   # /tmp itself is the sandbox's own tmpfs (1777); folders below it are made
             if any(folder == Path(t) or Path(t) in folder.parents for t in targets):
                 continue
             folders.append(str(folder))
