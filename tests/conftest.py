@@ -17,6 +17,26 @@ COURSE_DATA = course_data_path()
 IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 
 
+# The grader refuses to grade without a working bubblewrap unless asked for
+# limits-only grading (autograder/grader/sandbox_check.py). On a user's machine
+# without it, the tests that grade ask, as a TA would have to, and the header
+# says so; in CI bubblewrap is mandatory and nothing is asked. Tests of the
+# refusal itself clear KIN_SANDBOX.
+SANDBOX_OPT_IN = None
+if not IN_CI and "KIN_SANDBOX" not in os.environ:
+    from autograder.grader import sandbox_check
+
+    if not sandbox_check.probe().works:
+        os.environ["KIN_SANDBOX"] = SANDBOX_OPT_IN = sandbox_check.LIMITS_ONLY
+
+
+def pytest_report_header(config):
+    if SANDBOX_OPT_IN:
+        return ("grading: bubblewrap does not work here, so these tests grade with KIN_SANDBOX="
+                "limits-only (resource limits only); the bubblewrap tests skip")
+    return f"grading: KIN_SANDBOX={os.environ.get('KIN_SANDBOX', '(unset: bubblewrap)')}"
+
+
 def require(condition: bool, reason: str):
     """Skip (on a user's machine) or fail (in CI) when ``condition`` is false."""
     if not condition:

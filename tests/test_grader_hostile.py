@@ -200,7 +200,7 @@ def nothing_leaks(tmp_path, monkeypatch):
 
 @pytest.fixture
 def bubblewrap():
-    require(runner.sandbox_mode() == "bubblewrap",
+    require(runner.bubblewrap_works() and runner.sandbox_mode() == "bubblewrap",
             "bubblewrap (bwrap) is not installed or does not work here")
 
 
@@ -213,7 +213,7 @@ def limits_only(monkeypatch):
 
 
 def test_bubblewrap_is_present_in_ci():
-    require(runner.sandbox_mode() == "bubblewrap",
+    require(runner.bubblewrap_works(),
             "bubblewrap is not available, so submissions are only resource-limited here; "
             "install bubblewrap (mandatory in CI)")
     assert "bubblewrap" in runner.sandbox_description()

@@ -166,7 +166,8 @@ def test_the_base_solution_still_scores_100(tmp_path, monkeypatch, mode):
         monkeypatch.setenv("KIN_SANDBOX", "limits-only")
         monkeypatch.setattr(runner, "_BWRAP", "unknown")
     else:
-        require(runner.sandbox_mode() == "bubblewrap", "bubblewrap is not available")
+        require(runner.bubblewrap_works() and runner.sandbox_mode() == "bubblewrap",
+                "bubblewrap is not available")
     assert runner.sandbox_mode() == mode
     report = grade_submission(REPO / "tests" / "submissions" / "base_solution.py")
     assert [(c.id, c.feedback[:300]) for c in report.cases if not c.passed] == []

@@ -31,7 +31,12 @@ ATTEMPTS = 3       # a reference case the machine was too busy to time is measur
 
 
 class CalibrationError(RuntimeError):
-    """The reference could not be timed (it failed a case, or the machine was too busy)."""
+    """The reference could not be timed: it did not load or failed a case (the grader
+    is broken here), or, with ``busy`` True, the machine was too busy to time it."""
+
+    def __init__(self, message: str, busy: bool = False):
+        super().__init__(message)
+        self.busy = busy
 
 
 @dataclass(frozen=True)
@@ -121,5 +126,5 @@ def calibrate(functions, seed: int, limits=None) -> dict[str, Budget]:
                     break
             if todo:
                 raise CalibrationError("the machine was too busy to time the reference on "
-                                       + ", ".join(case.id for case in todo))
+                                       + ", ".join(case.id for case in todo), busy=True)
     return measured

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from kinlib.assignment import FUNCTION_NAMES
 
-from . import course, summary
+from . import course, runner, sandbox_check, summary
 from .batch import BatchLock, die_with_parent, grader_version, output_names, write_atomically
 from .cases import BONUS_POINTS, DEFAULT_SEED, POINTS, all_cases, bonus_cases
 
@@ -23,7 +23,10 @@ Grade kinematics-workbook submissions with the reference cases.
 A SUBMISSION is a .py file, a notebook (.ipynb) or a folder of them; the ten
 functions are found by their names. Each function is graded on its own, with
 the reference standing in for the other nine, in a sandboxed child process
-(bubblewrap when installed, resource limits always).
+(bubblewrap, plus resource limits). Where bubblewrap is missing or cannot
+make its sandbox here, nothing is graded (exit 5, with the reason and the
+fix) unless you ask for --unsandboxed (or KIN_SANDBOX=limits-only): resource
+limits only, and the table, each results.json and Gradescope's output say so.
 
 The two bonus functions of notebook 08 are graded too and scored apart:
 the "bonus" column (out of the bonus points), never part of the 100.
@@ -45,14 +48,21 @@ graded and --resume goes on from there; grading some submissions again
 updates their rows and keeps the others. One grader at a time per DIR.
 Whatever goes wrong with one submission stays in its results.json.
 
-Exits 0 whenever every submission was graded, whatever the scores; 3 when
-some were not (the machine was too busy: regrade them with --regrade
-DIR/regrade.txt); 4 when the grader itself failed on some (score 0, the error
-in their results.json); 2 for bad arguments or a DIR another grader holds.
+Exit status:
+  0  every submission was graded, whatever the scores
+  2  bad arguments, or a DIR another grader holds
+  3  some were not graded: the machine was too busy (regrade them with
+     --regrade DIR/regrade.txt)
+  4  the grader itself failed: on some submissions (score 0, the error in
+     their results.json), or before grading any (the reference would not
+     run in the sandbox: the message gives the child's error)
+  5  no sandbox: bubblewrap is missing or refused here and --unsandboxed
+     was not given; nothing was graded
 """
 
 NOT_GRADED = 3   # exit status: some submissions could not be graded (the machine was too busy)
-FAILED = 4       # exit status: the grader itself failed on some submissions (see their results.json)
+FAILED = 4       # exit status: the grader itself failed (on some submissions, or on the reference)
+NO_SANDBOX = 5   # exit status: no working sandbox and no --unsandboxed: nothing graded
 RESULTS, NOT_GRADED_FILE = "results.json", "not-graded.json"
 
 
@@ -171,7 +181,8 @@ def _already_graded(folder: Path, path: Path, seed: int) -> dict | None:
     except (OSError, ValueError, KeyError, TypeError):
         return None
     same = (extra.get("source") == str(path.resolve()) and extra.get("seed") == seed
-            and extra.get("grader_version") == grader_version() and not extra.get("grader_failed"))
+            and extra.get("grader_version") == grader_version() and not extra.get("grader_failed")
+            and extra.get("limits_only", False) == (runner.sandbox_mode() == "limits-only"))
     return results if same else None
 
 
@@ -189,6 +200,27 @@ def grade(args) -> int:
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
+    previous = os.environ.get(sandbox_check.VARIABLE)
+    if args.unsandboxed:   # in the environment: the pool's workers grade the same way
+        os.environ[sandbox_check.VARIABLE] = sandbox_check.LIMITS_ONLY
+    try:
+        return _grade_in_sandbox(args, names, paths)
+    finally:   # main() may be called in-process (tests): leave the environment as it was
+        if args.unsandboxed and previous is None:
+            del os.environ[sandbox_check.VARIABLE]
+        elif args.unsandboxed:
+            os.environ[sandbox_check.VARIABLE] = previous
+
+
+def _grade_in_sandbox(args, names: list[str], paths: list[Path]) -> int:
+    """Refuse (NO_SANDBOX) without a working sandbox or the opt-in; else grade into --out."""
+    try:
+        mode = runner.sandbox_mode()
+    except runner.SandboxUnavailable as error:
+        print(f"error: nothing graded: {error}", file=sys.stderr)
+        return NO_SANDBOX
+    if mode == "limits-only":
+        print(f"warning: {runner.sandbox_description()}", file=sys.stderr)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     try:
@@ -209,8 +241,12 @@ def _grade_batch(args, out: Path, names: list[str], paths: list[Path]) -> int:
         try:   # measured once, here, and shared by the workers
             budgets = budgets_for(ALL_FUNCTION_NAMES, args.seed)
         except CalibrationError as error:
-            print(f"error: not graded, the CPU budgets could not be measured: {error}", file=sys.stderr)
-            return NOT_GRADED
+            if error.busy:
+                print(f"error: not graded, the machine was too busy to measure the CPU budgets: "
+                      f"{error}", file=sys.stderr)
+                return NOT_GRADED
+            print(f"error: the grader failed before grading anything: {error}", file=sys.stderr)
+            return FAILED
     _grade_all(args, out, todo, results, budgets)
     for name, path in todo:   # after the batch, one at a time: the machine is quieter
         if _not_graded(results[name]):
@@ -266,6 +302,10 @@ def _summarise(args, out: Path, names: list[str], paths: list[Path], results: di
     else:
         regrade_file.unlink(missing_ok=True)
     if not args.quiet:
+        limits_only = [n for n in names if results[n]["extra_data"].get("limits_only")]
+        if limits_only:
+            print(f"{sandbox_check.LIMITS_ONLY_NOTICE}: {len(limits_only)} of {len(names)} "
+                  "submission(s) below ran with resource limits only, not in the sandbox")
         print(_table([(name, results[name]) for name in names]))
         print(f"wrote {out / 'grades.csv'} and {len(names) - len(not_graded)} results.json")
     if failed:
@@ -345,6 +385,9 @@ def main(argv=None) -> int:
     grade_parser.add_argument("--seed", type=int, default=DEFAULT_SEED,
                               help=f"seed of the randomized cases (default {DEFAULT_SEED})")
     grade_parser.add_argument("--quiet", action="store_true", help="no progress bar or table")
+    grade_parser.add_argument("--unsandboxed", action="store_true",
+                              help="grade even without a working bubblewrap, with resource limits "
+                                   "only (as KIN_SANDBOX=limits-only; every output says so)")
     grade_parser.set_defaults(run=grade)
     summary_parser = commands.add_parser("summary", help="a class at a glance: means, "
                                          "most failed cases, a histogram (OUT/summary.png), OUT/lms.csv, "

@@ -23,7 +23,8 @@ from kinlib.assignment import ALL_FUNCTION_NAMES, BONUS_FUNCTION_NAMES, FUNCTION
 from .. import reference
 from .cases import DEFAULT_SEED, Case, cases_for, decode_reply
 from .budgets import FACTOR, FLOOR, Budget, budgets_for
-from .runner import BUSY, FunctionRun, Limits, run_function, sandbox_description
+from .runner import (BUSY, LIMITS_ONLY_NOTICE, FunctionRun, Limits, run_function, sandbox_description,
+                     sandbox_mode)
 from .submission import Source, SubmissionError, read_submission
 
 
@@ -145,6 +146,10 @@ class Report:
         ignored while loading, an unreadable notebook, ...
     sandbox : str
         How submissions were confined (``runner.sandbox_description()``).
+    limits_only : bool
+        Graded without the sandbox, with resource limits only, as the TA
+        asked (``--unsandboxed``, KIN_SANDBOX=limits-only): the output's first
+        line says so, and results.json's ``extra_data["limits_only"]``.
     seconds : float
         Wall time of the whole grading.
     """
@@ -154,6 +159,7 @@ class Report:
     bonus: Part = field(default_factory=Part)
     warnings: list[str] = field(default_factory=list)
     sandbox: str = ""
+    limits_only: bool = False
     seconds: float = 0.0
 
     def part_of(self, function: str) -> Part:
@@ -199,11 +205,15 @@ class Report:
             f"{name}: {why}" for name, why in self.problems.items()]
         extra = {"seed": self.seed,
                  "by_function": _scores_json(self.by_function()),
-                 "seconds": round(self.seconds, 3)}
+                 "seconds": round(self.seconds, 3),
+                 "sandbox": self.sandbox, "limits_only": self.limits_only}
         if self.not_graded:
             summary.insert(0, f"{BUSY}: {len(self.not_graded)} case(s) could not be graded "
                               f"({', '.join(self.not_graded)}); this is not a score")
             extra["not_graded"] = self.not_graded
+        if self.limits_only:   # first, for the student and the TA alike
+            summary.insert(0, f"{LIMITS_ONLY_NOTICE}: this submission ran with resource limits "
+                              "only, not in the grader's sandbox")
         if self.bonus_cases:
             summary += self._bonus_summary()
             extra["bonus"] = {"score": self.bonus_score, "max_score": self.bonus_max_score,
@@ -335,7 +345,9 @@ def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
     if bonus is None:
         bonus = BONUS_FUNCTION_NAMES if tuple(functions) == FUNCTION_NAMES else ()
     start = time.monotonic()
-    report = Report(submission=str(path), seed=seed, sandbox=sandbox_description())
+    mode = sandbox_mode()   # raises SandboxUnavailable: no sandbox and no opt-in, no grade
+    report = Report(submission=str(path), seed=seed, sandbox=sandbox_description(),
+                    limits_only=mode == "limits-only")
     all_cases = {name: _cases_of(name, seed) for name in (*functions, *bonus)}
     if budgets is None:
         budgets = budgets_for((*functions, *bonus), seed)

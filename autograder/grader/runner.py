@@ -5,8 +5,11 @@ installation, numpy, ``kinlib``, its own two modules and the submission.
 Where Debian's ``bubblewrap`` is installed the child runs in it: no network,
 no capabilities, a read-only system (and /proc), its own small /tmp, its own
 process tree, an empty environment, and none of the reference, golden
-files, other submissions or grader state in view. Elsewhere it runs with the
-resource limits alone, and ``sandbox_description()`` says so.
+files, other submissions or grader state in view. Where bubblewrap does not
+work, nothing is graded (``sandbox_mode`` raises SandboxUnavailable with the
+reason, ``sandbox_check``) unless the TA asked for the resource limits alone
+(KIN_SANDBOX=limits-only, the CLI's --unsandboxed); ``sandbox_description()``
+then says so.
 
 Limits, in every mode: a CPU budget per case (``autograder.grader.budgets``; the
 child's processes as /proc shows them to the grader, plus the grader's own
@@ -58,7 +61,9 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import sandbox_check
 from .sandbox.confine import confine
+from .sandbox_check import LIMITS_ONLY_NOTICE, SandboxUnavailable  # noqa: F401 - callers catch it here
 from .sandbox.protocol import MAX_MESSAGE_BYTES, decode, encode
 
 PACKAGE = Path(__file__).resolve().parent
@@ -103,15 +108,9 @@ class Limits:
 
 
 def bubblewrap() -> str | None:
-    """Path of bwrap if it is installed and works here, else None."""
-    path = shutil.which("bwrap")
-    if path is None:
-        return None
-    # With the options _bwrap_command needs (all in bubblewrap >= 0.2).
-    probe = subprocess.run([path, "--ro-bind", "/", "/", "--unshare-all", "--cap-drop", "ALL",
-                            "--proc", "/proc", "--remount-ro", "/proc", "true"],
-                           capture_output=True, timeout=20)
-    return path if probe.returncode == 0 else None
+    """Path of bwrap if it is installed and works here, else None (``sandbox_check.probe``)."""
+    found = sandbox_check.probe()
+    return found.path if found.works else None
 
 
 @functools.lru_cache(maxsize=None)
@@ -305,15 +304,31 @@ def _usable_by_others() -> bool:
     return True
 
 
-_BWRAP = "unknown"
+_BWRAP = "unknown"   # bwrap's path once probed, None if it does not work here
+_PROBE = None        # the sandbox_check.Probe behind _BWRAP
+
+
+def bubblewrap_works() -> bool:
+    """Does bubblewrap work here (probed once per process)?"""
+    global _BWRAP, _PROBE
+    if _BWRAP == "unknown":
+        _PROBE = sandbox_check.probe()
+        _BWRAP = _PROBE.path if _PROBE.works else None
+    return _BWRAP is not None
 
 
 def sandbox_mode() -> str:
-    """'bubblewrap' or 'limits-only'."""
-    global _BWRAP
-    if _BWRAP == "unknown":
-        _BWRAP = bubblewrap() if os.environ.get("KIN_SANDBOX", "auto") != "limits-only" else None
-    return "bubblewrap" if _BWRAP else "limits-only"
+    """'limits-only' where the TA asked for it (KIN_SANDBOX=limits-only, the CLI's
+    --unsandboxed), else 'bubblewrap'.
+
+    Raises SandboxUnavailable (its message: why, and what to do) when
+    bubblewrap does not work here and limits-only was not asked for.
+    """
+    if sandbox_check.limits_only_requested():
+        return "limits-only"
+    if not bubblewrap_works():
+        raise SandboxUnavailable(sandbox_check.explain(_PROBE))
+    return "bubblewrap"
 
 
 def sandbox_description() -> str:
@@ -337,35 +352,36 @@ def sandbox_description() -> str:
                 f"no view of the reference or other files, {who}, {seccomp}, "
                 "plus resource limits")
     if uid is None and os.geteuid() == 0:
-        return ("bubblewrap not available: submissions run with resource limits only, as root "
+        return (f"{LIMITS_ONLY_NOTICE}: submissions run with resource limits only, as root "
                 "(this Python is not readable by other users, so they cannot run as a uid of "
                 f"their own) with {seccomp}: they could read and write any file, signal "
                 "other processes and use the network; " +
                 ("the filter keeps signals from the grader and its parents" if seccomp_works()
-                 else "they could signal the grader") + " (install bubblewrap)")
+                 else "they could signal the grader"))
     if uid is not None:
-        return ("bubblewrap not available: submissions run with resource limits only, as a "
+        return (f"{LIMITS_ONLY_NOTICE}: submissions run with resource limits only, as a "
                 f"uid of their own (not root; as root where the grader's temporary folder "
                 f"is closed to other users) with {seccomp}: they cannot write the grader's "
                 "files or signal it, but could read any file every user may read and use "
-                "the network (install bubblewrap)")
-    return ("bubblewrap not available: submissions run with resource limits only, as this "
+                "the network")
+    return (f"{LIMITS_ONLY_NOTICE}: submissions run with resource limits only, as this "
             f"user with {seccomp}: they could read and write files this user can and signal "
             "this user's other processes (" + ("the filter keeps signals from the grader "
                                                "itself" if seccomp_works() else
                                                "the grader included") +
-            "), and use the network (install bubblewrap)")
+            "), and use the network")
 
 
 def _open_to_sandbox_uid(staging: Path, submission: Path) -> bool:
     """Limits-only mode as root: let the child's uid reach the staging folder
-    and the submission, the grader's own temporary copies: they get search
-    (o+x, not listing) and read (o+r). True if the child can then reach them,
-    i.e. every folder above them lets other users through too (a pytest
-    tmp_path does not: then the child stays root)."""
-    for path in (staging, submission.parent, submission):
-        mode = path.stat().st_mode
-        os.chmod(path, mode | (0o001 if path.is_dir() else 0o004))
+    and the submission, the grader's own temporary copies: the submission's
+    folder gets search (o+x, not listing), the submission read (o+r), the
+    staging folder both (o+rx: Python lists a folder on sys.path to import
+    from it; it holds only the two links). True if the child can then reach
+    them, i.e. every folder above them lets other users through too (a
+    pytest tmp_path does not: then the child stays root)."""
+    for path, bits in ((staging, 0o005), (submission.parent, 0o001), (submission, 0o004)):
+        os.chmod(path, path.stat().st_mode | bits)
     return all(folder.stat().st_mode & 0o001
                for path in (staging.resolve(), submission.resolve()) for folder in path.parents)
 
@@ -1023,7 +1039,11 @@ def _run_cases(submission, function, cases, references, callbacks_for, limits, b
                                              for c in remaining)
         child_limits = dataclasses.replace(limits, cpu_seconds=max(limits.cpu_seconds,
                                                                    math.ceil(need) + 5))
-        child = Child(submission, child_limits, staging)
+        try:
+            child = Child(submission, child_limits, staging)
+        except OSError as error:   # limits-only: this Python cannot be run as the child's uid
+            result.problem = f"the grading child could not start: {error}"
+            break
         try:
             remaining = _run_in_child(child, function, remaining, references, callbacks_for,
                                       limits, result, budgets, wall_scale)
@@ -1068,8 +1088,11 @@ def _load_in_child(child, function, cases, references, limits, result, wall_scal
         else:
             result.problem, result.busy = BUSY, True
         return None
-    except ChildGone as gone:
-        result.problem = f"loading the submission failed: {gone}"
+    except ChildGone as gone:   # with the child's last words: a broken sandbox is not load
+        tail = child.stderr_tail(1500).strip()
+        cause = sandbox_check.cause_of(tail)
+        result.problem = (f"loading the submission failed: {gone}" + (f"; cause: {cause}" if cause else "")
+                          + (f"\n--- the child's stderr, last lines ---\n{tail}" if tail else ""))
         return None
     finally:
         child.watch = None

@@ -51,7 +51,10 @@ def main(argv):
     if argv[3] != "--":
         raise SystemExit("usage: confine UID GID FILTER -- COMMAND...")
     confine(uid, gid, b"" if program == "-" else bytes.fromhex(program))
-    os.execv(argv[4], argv[4:])
+    try:
+        os.execv(argv[4], argv[4:])
+    except OSError as error:   # one line the grader can read back from stderr
+        raise SystemExit(f"confine: as uid {os.getuid()}: {argv[4]}: {error.strerror}")
 
 
 if __name__ == "__main__":
