@@ -24,6 +24,14 @@ does not, they are not. ``--course-data DIR`` names another folder;
 grade locally with ``KINLIB_COURSE_DATA=none`` to get the same cases. The zip
 goes to a third party: bundle the course's rigs only where the course allows
 it (the build says which it did).
+
+The sandbox: by default the zip grades only where bubblewrap works in
+Gradescope's container, and refuses each submission elsewhere (no score,
+the reason in the autograder's output for the staff). ``--unsandboxed``
+adds ``sandbox.txt`` ("limits-only"): ``run_autograder`` then grades with
+resource limits only (``KIN_SANDBOX=limits-only``) and every results.json
+says so to the student. A submission can then read the zip's files, the
+reference included, and print them in its feedback: choose it knowingly.
 """
 from __future__ import annotations
 
@@ -43,6 +51,7 @@ TIMESTAMP = (1980, 1, 1, 0, 0, 0)
 SKIPPED_DIRS = {"__pycache__", ".ipynb_checkpoints", ".pytest_cache", ".hypothesis"}
 SKIPPED_SUFFIXES = (".pyc", ".pyo", ".egg-info")
 REQUIREMENTS = "requirements.txt"
+SANDBOX_FILE = "sandbox.txt"     # only in a zip built with --unsandboxed: "limits-only"
 SERVER_PACKAGES = ("jupyterlab", "voila", "nbgrader")   # servers: grading imports none of them
 NOTEBOOK_READER = "nbformat"                            # from the test extra: nbgrader brought it
 
@@ -94,8 +103,9 @@ def entries(repo: Path = REPO, course_data: Path | None = None) -> dict[str, tup
     return dict(sorted(found.items()))
 
 
-def build(out, repo: Path = REPO, course_data: Path | None = None) -> Path:
-    """Write ``out/autograder.zip`` (``entries`` and ``REQUIREMENTS``) and return its path."""
+def build(out, repo: Path = REPO, course_data: Path | None = None, unsandboxed: bool = False) -> Path:
+    """Write ``out/autograder.zip`` (``entries``, ``REQUIREMENTS`` and, ``unsandboxed``,
+    ``SANDBOX_FILE``) and return its path."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     target = out / "autograder.zip"
@@ -103,6 +113,8 @@ def build(out, repo: Path = REPO, course_data: Path | None = None) -> Path:
     contents = {name: (path.read_bytes(), mode)
                 for name, (path, mode) in entries(repo, course_data).items()}
     contents[REQUIREMENTS] = ("\n".join(requirements(repo)).encode() + b"\n", 0o644)
+    if unsandboxed:
+        contents[SANDBOX_FILE] = (b"limits-only\n", 0o644)
     with zipfile.ZipFile(partial, "w") as archive:
         for name, (data, mode) in sorted(contents.items()):
             info = zipfile.ZipInfo(name, date_time=TIMESTAMP)
@@ -125,6 +137,10 @@ def main(argv=None) -> int:
     which.add_argument("--without-course-data", action="store_true",
                        help="leave the course rigs out (grade locally with KINLIB_COURSE_DATA=none "
                             "to compare)")
+    parser.add_argument("--unsandboxed", action="store_true",
+                        help="grade with resource limits only where bubblewrap cannot work in "
+                             "Gradescope's container (default: refuse those submissions); "
+                             "every results.json says so")
     args = parser.parse_args(argv)
     if args.course_data is not None and not args.course_data.is_dir():
         parser.error(f"--course-data: no such folder {args.course_data}")
@@ -132,11 +148,13 @@ def main(argv=None) -> int:
     if course_data is None and not args.without_course_data:
         from autograder.grader.cases import common
         course_data = common.COURSE_DATA if common.COURSE_DATA.is_dir() else None
-    target = build(args.out, course_data=course_data)
+    target = build(args.out, course_data=course_data, unsandboxed=args.unsandboxed)
     with zipfile.ZipFile(target) as archive:
         count = len(archive.infolist())
     print(f"wrote {target} ({count} files, {target.stat().st_size / 1e6:.1f} MB); course rigs: "
-          + (f"bundled from {course_data}" if course_data else "not bundled (nor graded)"))
+          + (f"bundled from {course_data}" if course_data else "not bundled (nor graded)")
+          + "; sandbox: " + ("LIMITS-ONLY where bubblewrap cannot work (--unsandboxed)"
+                             if args.unsandboxed else "bubblewrap, or the submission is not graded"))
     return 0
 
 

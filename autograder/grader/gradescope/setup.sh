@@ -3,8 +3,10 @@
 # the zip is unpacked in /autograder/source (this script's folder).
 #
 # 1. apt: bubblewrap (the grader's sandbox; where it is missing or does not
-#    work, the grader runs with resource limits only and says so in every
-#    results.json) and, unless the image has a Python 3.11 with venv,
+#    work in the container, every submission is refused, not graded, unless
+#    the zip was built with --unsandboxed: then it is graded with resource
+#    limits only and results.json says so to the student; the last step
+#    below says which it will be) and, unless the image has a Python 3.11 with venv,
 #    python3.11 + python3.11-venv from the image's archive (Debian bookworm,
 #    Ubuntu 22.04), else from the deadsnakes PPA on Ubuntu (24.04 has no
 #    3.11; this branch needs Launchpad and is the one not tested here).
@@ -84,8 +86,15 @@ python3.11 -m venv "$VENV"
 took "venv and pip install -r requirements.txt"
 
 cd "$SOURCE"
+# sandbox.txt: written by build.py --unsandboxed (run_autograder reads it too)
+if [ "$(cat "$SOURCE/sandbox.txt" 2>/dev/null)" = "limits-only" ]; then export KIN_SANDBOX=limits-only; fi
+# Not fatal when bubblewrap is refused here: the image may be built with other
+# privileges than it runs with; run_autograder refuses each submission then.
 PYTHONPATH="$SOURCE" "$VENV/bin/python" -c "import autograder.grader.grade, kinlib
-from autograder.grader.runner import sandbox_description
+from autograder.grader import runner
 print('setup: autograder ready:', kinlib.__file__)
-print('setup:', sandbox_description())"
+try:
+    print('setup:', runner.sandbox_description())
+except runner.SandboxUnavailable as error:
+    print('setup: WARNING: submissions will NOT be graded in this image:', error)"
 took "check"
