@@ -40,7 +40,9 @@ What is not the sandbox
 -----------------------
 There is no sandbox here: the function runs in the kernel nbgrader started,
 which already ran the whole notebook (nbgrader runs untrusted code in its
-kernel in any case; run ``nbgrader autograde`` itself in a container). The
+kernel in any case; run ``nbgrader autograde`` itself in a container), so the
+CLI's refusal to grade without a working bubblewrap (``sandbox_check``) does
+not apply to these cells: nothing here starts the runner's child. The
 limits the sandbox enforces are imitated only in part: each case gets a CPU
 budget by the CLI's rule (``autograder.grader.budgets``: FLOOR + FACTOR x the
 reference's CPU time for the case, the reference timed in this kernel, the
