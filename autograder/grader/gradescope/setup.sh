@@ -68,7 +68,7 @@ fi
 if in_archive bubblewrap; then
   packages+=(bubblewrap)
 else
-  echo "setup: bubblewrap is not in this image's archive: the grader will run with resource limits only"
+  echo "setup: bubblewrap is not in this image's archive: submissions will not be graded unless the zip was built with --unsandboxed (resource limits only)"
 fi
 if $plan_only; then
   echo "setup: would apt-get install ${packages[*]:-(nothing)}, then pip install -r requirements.txt in $VENV"
