@@ -1,24 +1,23 @@
-"""Where the course's own rigs are: the one definition of the course-data folder.
+"""Where the course's own rigs are, for the TA's side: kinlib's rule, not a second one.
 
 The course gives three rigs (robot-arm, ikea-lamp, chimpanzee-hand) that may
-not be copied into the repository or into what students get. They are read
-from ``$KINLIB_COURSE_DATA`` when it is set, else from ``../shared/course-data``
-beside the repository. The grader's cases (``cases.common.COURSE_DATA``), the
-golden outputs, the Gradescope bundle, the lecture's rig menu and the tests
-all take the folder from here; where it does not exist, the course rigs are
-left out (the grader's cases, the Gradescope bundle) or their tests skip.
+not be copied into the repository. The rule that finds them is defined once,
+in ``kinlib.course_data`` (students' notebooks use it too; kinlib never imports
+autograder): ``$KINLIB_COURSE_DATA`` when it is set, else ``course-data/``
+beside ``kinlib/`` (a release built with ``make release COURSE_DATA=DIR``),
+else ``../shared/course-data`` beside the repository. The grader's cases
+(``cases.common.COURSE_DATA``), the golden outputs, the Gradescope bundle,
+the lecture's rig menu and the tests all take the folder from here; where it
+does not exist, the course rigs are left out (the grader's cases, the
+Gradescope bundle) or their tests skip.
 """
 from __future__ import annotations
 
-import os
-from pathlib import Path
+from kinlib.course_data import (COURSE_RIGS, ENVIRONMENT_VARIABLE, SHARED_COURSE_DATA,
+                                course_data_candidates, course_data_path)
 
-REPO = Path(__file__).resolve().parents[1]
-ENVIRONMENT_VARIABLE = "KINLIB_COURSE_DATA"
-DEFAULT_COURSE_DATA = REPO.parent / "shared" / "course-data"
-"""The folder used when ``$KINLIB_COURSE_DATA`` is not set (it may not exist)."""
+DEFAULT_COURSE_DATA = SHARED_COURSE_DATA
+"""The shared folder beside the repository (it may not exist)."""
 
-
-def course_data_path() -> Path:
-    """``$KINLIB_COURSE_DATA`` if set, else ``DEFAULT_COURSE_DATA``; the folder may not exist."""
-    return Path(os.environ.get(ENVIRONMENT_VARIABLE, DEFAULT_COURSE_DATA))
+__all__ = ["COURSE_RIGS", "ENVIRONMENT_VARIABLE", "DEFAULT_COURSE_DATA", "course_data_candidates",
+           "course_data_path"]

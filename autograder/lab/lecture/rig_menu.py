@@ -17,7 +17,7 @@ import numpy as np
 
 import kinlib
 
-from ...course_data import DEFAULT_COURSE_DATA, ENVIRONMENT_VARIABLE
+from ...course_data import ENVIRONMENT_VARIABLE, course_data_path
 
 CACHE_VARIABLE = "KINLIB_CACHE"
 
@@ -83,8 +83,9 @@ def course_data_folder(course_data=None) -> tuple[Path | None, str]:
     Parameters
     ----------
     course_data : str or Path or None
-        A folder given by the user. Without it: ``$KINLIB_COURSE_DATA``, else
-        ``../shared/course-data`` beside the repository if that exists.
+        A folder given by the user. Without it, ``kinlib.course_data``'s rule:
+        ``$KINLIB_COURSE_DATA``, else ``course-data/`` beside ``kinlib/``, else
+        ``../shared/course-data`` beside the repository, if that exists.
 
     Returns
     -------
@@ -110,9 +111,8 @@ def course_data_folder(course_data=None) -> tuple[Path | None, str]:
             return None, (f"${ENVIRONMENT_VARIABLE} is {named!r}, which is not a folder: "
                           f"only our own rigs are offered")
         return folder, ""
-    if DEFAULT_COURSE_DATA.is_dir():
-        return DEFAULT_COURSE_DATA, ""
-    return None, ""
+    folder = course_data_path()
+    return (folder, "") if folder.is_dir() else (None, "")
 
 
 def rig_menu(course_data=None) -> tuple[list[RigEntry], str]:
