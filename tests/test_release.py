@@ -1,10 +1,12 @@
 """make release: a student bundle without solutions that works up to the first blank."""
 import json
 import os
+import shlex
 import shutil
 import subprocess
 import sys
 import tomllib
+from pathlib import Path
 
 import nbformat
 import pytest
@@ -13,16 +15,23 @@ from nbclient.exceptions import CellExecutionError
 
 from autograder.grader.cases import POINTS
 from autograder.grader.nbgrader_course import course_environment, run_nbgrader, write_course_config
-from autograder.grader.release import build_release, find_solutions
-from conftest import REPO
+from autograder.grader.release import build_release, find_solutions, main, validated_course_data
+from conftest import COURSE_DATA, REPO, require
+from kinlib.course_data import COURSE_RIGS, course_rig_missing
 
 RELEASED = ["01-welcome", "02-bones-and-euler-angles", "03-forward-kinematics", "04-keyframes",
             "05-skinning", "06-ik-energy-and-jacobian", "07-ik-solver"]
 
 
+HAVE_COURSE_DATA = all((COURSE_DATA / f"{name}.json").is_file() for name in COURSE_RIGS)
+
+
 @pytest.fixture(scope="module")
 def bundle(tmp_path_factory):
-    return build_release(tmp_path_factory.mktemp("release") / "bundle")
+    """The release as ``make release COURSE_DATA=...`` makes it where the course rigs are here
+    (so every scan below also runs over them), else as ``make release``."""
+    return build_release(tmp_path_factory.mktemp("release") / "bundle",
+                         course_data=COURSE_DATA if HAVE_COURSE_DATA else None)
 
 
 def test_bundle_has_the_notebooks_kinlib_data_and_student_files_but_no_autograder(bundle):
@@ -177,3 +186,179 @@ def test_the_behaviour_scan_finds_an_answer_whatever_its_name(bundle, tmp_path):
         "    return posed\n")
     assert find_answers_by_behaviour(copy) == [
         "kinlib.handy.pose_bones passes every visible case of copy_skeleton_at"]
+
+
+# ---- the course's rigs in the release (make release COURSE_DATA=DIR) ---------------
+
+def _without_course_data(bundle, env=None):
+    """os.environ for a child without $KINLIB_COURSE_DATA or $COURSE_DATA (and ``env`` added)."""
+    kept = {k: v for k, v in os.environ.items() if k not in ("KINLIB_COURSE_DATA", "COURSE_DATA")}
+    return {**kept, "PYTHONPATH": str(bundle), "MPLBACKEND": "Agg", **(env or {})}
+
+
+def test_the_release_bundles_the_course_rigs_where_its_kinlib_finds_them(bundle):
+    require(HAVE_COURSE_DATA, f"course rigs not found in {COURSE_DATA}")
+    bundled = sorted(p.name for p in (bundle / "course-data").iterdir())
+    assert bundled == sorted(p.name for p in COURSE_DATA.iterdir() if p.is_file())
+    assert all(stat_mode == 0o644 for stat_mode in
+               (os.stat(bundle / "course-data" / name).st_mode & 0o777 for name in bundled))
+    done = subprocess.run([sys.executable, "-c", "from kinlib.course_data import course_rig_file\n"
+                           "for name in ('robot-arm', 'ikea-lamp', 'chimpanzee-hand'):\n"
+                           "    print(course_rig_file(name))"],
+                          cwd=bundle, env=_without_course_data(bundle), capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == [str(bundle / "course-data" / f"{name}.json") for name in COURSE_RIGS]
+
+
+def _bad_course_data(tmp_path, kind):
+    """A folder of the course rigs' names holding our own rigs (which read_rig accepts), spoilt by ``kind``."""
+    from kinlib import bundled_rig, write_rig
+    folder = tmp_path / "rigs"
+    if kind == "not a folder":
+        return folder
+    folder.mkdir()
+    for name in COURSE_RIGS:
+        write_rig(folder / f"{name}.json", bundled_rig("robot-arm"))
+    if kind == "a rig missing":
+        (folder / "ikea-lamp.json").unlink()
+    elif kind == "a rig broken":
+        (folder / "chimpanzee-hand.json").write_text('{"bones": 3}')
+    return folder
+
+
+@pytest.mark.parametrize("kind, said", [
+    ("not a folder", "is not a folder: give the folder that holds the course's rigs"),
+    ("a rig missing", "has no ikea-lamp.json: it must hold every course rig"),
+    ("a rig broken", "chimpanzee-hand.json"),
+])
+def test_bad_course_data_is_refused_before_building_naming_the_folder(kind, said, tmp_path, capsys, monkeypatch):
+    folder = _bad_course_data(tmp_path, kind)
+    with pytest.raises(ValueError, match="course data") as raised:
+        validated_course_data(folder)
+    assert str(folder) in str(raised.value) and said in str(raised.value)
+    # The command line, as `make release COURSE_DATA=DIR` runs it (make puts COURSE_DATA in
+    # the recipe's environment), stops with status 2 and that message, and builds nothing.
+    monkeypatch.setenv("COURSE_DATA", str(folder))
+    assert main(["--out", str(tmp_path / "out")]) == 2
+    assert said in capsys.readouterr().err and not (tmp_path / "out").exists()
+
+
+def test_a_folder_with_every_rig_is_accepted(tmp_path):
+    folder = _bad_course_data(tmp_path, "good")
+    assert validated_course_data(folder) == folder.resolve()
+
+
+def _chimpanzee_cell(bundle):
+    return next(c.source for c in nbformat.read(bundle / "notebooks" / "05-skinning.ipynb", as_version=4).cells
+                if c.cell_type == "code" and "course_rig_file(" in c.source)
+
+
+STAND_INS = "import numpy as np\nfrom kinlib import bundled_rig\nrig_demo = lambda rig: None\n"
+
+
+def test_notebook_05_without_the_rigs_says_in_one_line_where_it_looked_and_what_to_set(bundle, tmp_path):
+    """The release unpacked with no course-data/ and no ../shared/course-data beside it."""
+    unpacked = shutil.copytree(bundle, tmp_path / "unpacked" / "release",
+                               ignore=shutil.ignore_patterns("course-data"))
+    done = subprocess.run([sys.executable, "-c", STAND_INS + _chimpanzee_cell(unpacked)],
+                          cwd=unpacked / "notebooks", env=_without_course_data(unpacked),
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0 and "Traceback" not in done.stderr, done.stderr[-2000:]
+    first, *rest = done.stdout.splitlines()
+    assert first.startswith(course_rig_missing("chimpanzee-hand", environ={}).split(" nor in ")[0][:30])
+    for looked in (unpacked / "course-data", tmp_path / "unpacked" / "shared" / "course-data"):
+        assert str(looked) in first
+    assert "set KINLIB_COURSE_DATA" in first
+    assert rest and rest[0].startswith("hand-without-weights.json:")   # and it went on with our hand
+
+
+def test_notebook_05_uses_the_bundled_chimpanzee_hand(bundle):
+    require(HAVE_COURSE_DATA, f"course rigs not found in {COURSE_DATA}")
+    done = subprocess.run([sys.executable, "-c", STAND_INS + _chimpanzee_cell(bundle)],
+                          cwd=bundle / "notebooks", env=_without_course_data(bundle),
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.startswith("chimpanzee-hand.json:") and "rows sum to 1: True" in done.stdout
+
+
+# ---- the release's README: the plain commands for a machine without make ----------
+
+def _plain_commands(readme_text: str, language: str) -> list[str]:
+    """The lines of the ``language`` code block in the README's "Without make" section."""
+    section = readme_text.split("\n## Without make", 1)[1].split("\n## ", 1)[0]
+    block = section.split(f"```{language}\n", 1)[1].split("```", 1)[0]
+    return [line.strip() for line in block.splitlines() if line.strip()]
+
+
+README_TEXT = (REPO / "autograder" / "grader" / "release_files" / "README.md").read_text()
+
+
+def test_the_windows_commands_are_the_linux_ones_with_windows_paths():
+    linux, windows = _plain_commands(README_TEXT, "sh"), _plain_commands(README_TEXT, "bat")
+    assert linux[0] == "python3 -m venv .venv" and windows[0] == "python -m venv .venv"
+    assert [line.replace(".venv\\Scripts\\", ".venv/bin/") for line in windows[1:]] == linux[1:]
+    assert linux[-1] == ".venv/bin/python -m jupyterlab notebooks"
+    assert any("--require-hashes --no-deps -r requirements.txt" in line for line in linux)
+    assert any("--no-deps --no-build-isolation -e ." in line for line in linux)
+
+
+RUN_WELCOME = """
+import json, sys
+import nbformat
+from nbclient import NotebookClient
+notebook = nbformat.read("01-welcome.ipynb", as_version=4)
+NotebookClient(notebook, timeout=300, kernel_name="python3", resources={"metadata": {"path": "."}}).execute()
+print(json.dumps([[o.get("text", "") if o.output_type == "stream" else o.output_type
+                   for o in cell.get("outputs", [])] for cell in notebook.cells if cell.cell_type == "code"]))
+"""
+
+
+def test_the_readmes_plain_commands_install_a_working_workbook_with_make_off_the_path(bundle, tmp_path):
+    """Follows the Linux/macOS block of the release's README, taken from the README's own text,
+    in a copy of the built release, with a PATH that has no ``make`` on it.
+
+    To keep it fast, the new venv sees this test venv's packages: right after the README's
+    ``python3 -m venv .venv`` a ``.pth`` file in the new venv adds this venv's site-packages
+    (``--system-site-packages`` would show the *base* Python's, not this venv's). So the
+    ``pip install -r requirements.txt`` line finds the pinned packages already there (its
+    hashes are checked only for what it downloads); the editable install of the release's
+    ``kinlib`` is done for real. JupyterLab's line is run with ``--version`` for ``notebooks``
+    (it would serve until stopped); then kinlib is imported from that venv and notebook 01
+    runs headless in a kernel of that venv.
+    """
+    import sysconfig
+    require((bundle / "requirements.txt").is_file(),
+            f"{bundle / 'requirements.txt'}: the release has no locked requirements yet")
+    release = shutil.copytree(bundle, tmp_path / "release", ignore=shutil.ignore_patterns("course-data"))
+    commands = _plain_commands((release / "README.md").read_text(), "sh")
+    tools = tmp_path / "bin"
+    tools.mkdir()
+    (tools / "python3").symlink_to(sys.executable)
+    path = os.pathsep.join([str(tools)] + [folder for folder in os.environ["PATH"].split(os.pathsep)
+                                           if folder and not os.path.exists(os.path.join(folder, "make"))])
+    assert shutil.which("make", path=path) is None and shutil.which("python3", path=path)
+    (tmp_path / "home").mkdir()
+    env = {"PATH": path, "HOME": str(tmp_path / "home"), "LANG": "C.UTF-8", "MPLBACKEND": "Agg",
+           "KINLIB_ANSWERS": str(tmp_path / "my-answers")}
+
+    def run(arguments, cwd=release):
+        done = subprocess.run(arguments, cwd=cwd, env=env, capture_output=True, text=True, timeout=900)
+        assert done.returncode == 0, (arguments, done.stdout[-2000:], done.stderr[-3000:])
+        return done.stdout
+
+    *install, lab = [shlex.split(command) for command in commands]
+    run(install[0])
+    python = str(release / ".venv" / "bin" / "python")
+    purelib = run([python, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"]).strip()
+    Path(purelib, "test-venv.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    for arguments in install[1:]:
+        run(arguments)
+    assert lab[-1] == "notebooks"
+    assert run(lab[:-1] + ["--version"]).strip()[0].isdigit()
+    imported = run([python, "-c", "import kinlib; print(kinlib.__file__)"], cwd=tmp_path).strip()
+    assert imported == str(release / "kinlib" / "__init__.py")
+    outputs = json.loads(run([python, "-c", RUN_WELCOME], cwd=release / "notebooks").splitlines()[-1])
+    assert not any("error" in cell for cell in outputs), outputs
+    printed = "".join(text for cell in outputs for text in cell)
+    assert str(release / "kinlib") in printed and "numpy" in printed   # the set-up cell, in that venv

@@ -8,14 +8,22 @@
    released into ``notebooks/bonus/`` so the workbook's own 100 points and
    notebooks stay as they are.
 2. The bundle gets the released notebooks, ``kinlib``, ``data/``, and the
-   student's own README, pyproject.toml, environment.yml and Makefile
-   (``autograder/grader/release_files/``). ``autograder`` is never copied.
+   student's own files: every file of ``autograder/grader/release_files/``
+   (README, pyproject.toml, environment.yml, Makefile, and any lock file put there). ``autograder`` is never copied.
 3. ``find_solutions`` scans every file of the bundle for lines of the
    reference solutions and for nbgrader's solution and hidden-test markers,
    and ``find_answers_by_behaviour`` calls every public function of the
    bundle's ``kinlib`` on the students' visible cases: one that passes all
    of an assignment function's cases is an answer handed out, whatever its
    name or spelling. The build fails if either finds anything.
+4. With ``--course-data DIR`` (``make release COURSE_DATA=DIR``; the default is
+   ``$COURSE_DATA``, which that make command sets) the course's rigs in DIR are
+   copied into the bundle's ``course-data/``, where ``kinlib.course_data``
+   finds them wherever the bundle is unpacked. Only where the course allows
+   handing them to students: the build prints whether it bundled them. DIR
+   must hold every rig of ``kinlib.course_data.COURSE_RIGS``, readable by
+   ``read_rig``; otherwise the build stops before it starts, naming DIR and
+   what is missing.
 """
 from __future__ import annotations
 
@@ -29,7 +37,9 @@ import sys
 import tempfile
 from pathlib import Path
 
+from kinlib import RigError, read_rig
 from kinlib.assignment import ALL_FUNCTION_NAMES
+from kinlib.course_data import COURSE_RIGS, RELEASE_COURSE_DATA
 
 from .nbgrader_course import run_nbgrader, write_course_config
 
@@ -147,9 +157,74 @@ def find_answers_by_behaviour(bundle: Path) -> list[str]:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def build_release(out: Path) -> Path:
-    """Write the student bundle to ``out`` (replacing it); returns ``out``."""
+def validated_course_data(folder) -> Path:
+    """``folder`` if it holds every course rig (``COURSE_RIGS``) as ``read_rig`` reads them.
+
+    Parameters
+    ----------
+    folder : str or Path
+        The folder given as ``--course-data`` (``make release COURSE_DATA=...``).
+
+    Returns
+    -------
+    Path
+        The folder, resolved.
+
+    Raises
+    ------
+    ValueError
+        Naming the folder and what is wrong: not a folder, a rig's ``.json``
+        missing, or a rig file ``read_rig`` refuses (its own message).
+    """
+    given = Path(folder).expanduser()
+    what = f"course data {str(given)!r} (--course-data / COURSE_DATA)"
+    if not given.is_dir():
+        raise ValueError(f"{what} is not a folder: give the folder that holds the course's rigs "
+                         f"({', '.join(name + '.json' for name in COURSE_RIGS)} and their meshes)")
+    missing = [f"{name}.json" for name in COURSE_RIGS if not (given / f"{name}.json").is_file()]
+    if missing:
+        raise ValueError(f"{what} has no {', '.join(missing)}: it must hold every course rig "
+                         f"({', '.join(COURSE_RIGS)})")
+    for name in COURSE_RIGS:
+        try:   # the hand has no weights file in the course's snapshot: optional
+            read_rig(given / f"{name}.json", weights="optional")
+        except RigError as error:
+            raise ValueError(f"{what}: {error}") from error
+    return given.resolve()
+
+
+def bundle_course_data(folder: Path, out: Path) -> list[str]:
+    """Copy the regular, non-hidden files of ``folder`` into ``out/course-data`` (mode 644);
+    returns their names."""
+    target = out / RELEASE_COURSE_DATA.name
+    target.mkdir()
+    names = []
+    for path in sorted(folder.iterdir()):
+        if path.is_file() and not path.name.startswith("."):
+            shutil.copyfile(path, target / path.name)   # not the source's mode (read-only there)
+            os.chmod(target / path.name, 0o644)
+            names.append(path.name)
+    return names
+
+
+def build_release(out: Path, course_data=None) -> Path:
+    """Write the student bundle to ``out`` (replacing it); returns ``out``.
+
+    Parameters
+    ----------
+    out : Path
+        The bundle's folder (removed first if it exists).
+    course_data : str or Path or None
+        A folder with the course's rigs to bundle as ``out/course-data``
+        (``validated_course_data``); None bundles none.
+
+    Returns
+    -------
+    Path
+        ``out``.
+    """
     out = Path(out)
+    course_data = None if course_data is None else validated_course_data(course_data)
     with tempfile.TemporaryDirectory(prefix="kin-release-") as folder:
         root = Path(folder)
         write_course_config(root, "kinematics-workbook")
@@ -166,8 +241,11 @@ def build_release(out: Path) -> Path:
                         ignore=IGNORED)
     shutil.copytree(REPO / "kinlib", out / "kinlib", ignore=IGNORED)
     shutil.copytree(REPO / "data", out / "data", ignore=IGNORED)
-    for name in ("README.md", "pyproject.toml", "environment.yml", "Makefile"):
-        shutil.copy(STUDENT_FILES / name, out / name)
+    for path in sorted(STUDENT_FILES.iterdir()):   # README, pyproject, environment, Makefile, lock
+        if path.is_file() and not path.name.startswith("."):
+            shutil.copy(path, out / path.name)
+    if course_data is not None:
+        bundle_course_data(course_data, out)
     problems = find_solutions(out) + find_answers_by_behaviour(out)
     if problems:
         raise RuntimeError("the release contains solution material:\n" + "\n".join(problems))
@@ -178,9 +256,20 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m autograder.grader.release", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=REPO / "build" / "release")
+    parser.add_argument("--course-data", metavar="DIR", default=os.environ.get("COURSE_DATA") or None,
+                        help="bundle the course's rigs in DIR as course-data/ (default: $COURSE_DATA, "
+                             "set by `make release COURSE_DATA=DIR`; none when unset). Only where the "
+                             "course allows handing them to students")
     args = parser.parse_args(argv)
-    out = build_release(args.out)
-    print(f"wrote the student release to {out}")
+    try:
+        course_data = None if args.course_data is None else validated_course_data(args.course_data)
+    except ValueError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    out = build_release(args.out, course_data)
+    print(f"wrote the student release to {out}; course rigs: "
+          + (f"bundled from {course_data} into {out / RELEASE_COURSE_DATA.name}" if course_data
+             else "not bundled (make release COURSE_DATA=DIR bundles them)"))
     return 0
 
 
