@@ -1,16 +1,20 @@
 """make course: an nbgrader course folder in one command (the robot uses it for real)."""
+import os
 import stat
 import subprocess
 import sys
 
-from autograder.grader.course import autograde_timeout
+import pytest
+
+from autograder.grader.course import autograde_timeout, make_student_python, open_python, student_packages
 from conftest import REPO
 
 
 def test_course_init_makes_a_course_nbgrader_can_run_from(tmp_path):
     root = tmp_path / "course"
     done = subprocess.run([sys.executable, "-m", "autograder", "course", "init", str(root)], cwd=REPO,
-                          capture_output=True, text=True, timeout=900)
+                          capture_output=True, text=True, timeout=900,
+                          env={**os.environ, "STUDENT_PYTHON": ""})
     assert done.returncode == 0, done.stderr
     config = (root / "nbgrader_config.py").read_text()
     timeout = int(config.split("c.Execute.timeout = ")[1].split()[0])
@@ -22,6 +26,9 @@ def test_course_init_makes_a_course_nbgrader_can_run_from(tmp_path):
     for step in ("release_assignment workbook", "collect workbook", "autograde workbook",
                  "generate_feedback workbook", "nbgrader export", "--by-student submitted"):
         assert step in readme
+    # No --student-python: the README and the output give the one command that makes one.
+    assert "course student-python /opt/kinematics-workbook/python" in readme
+    assert "make one with:" in done.stdout and "course student-python" in done.stdout
     again = subprocess.run([sys.executable, "-m", "autograder", "course", "init", str(root)], cwd=REPO,
                            capture_output=True, text=True, timeout=300)
     assert again.returncode == 2 and "already a course" in again.stderr
@@ -35,3 +42,45 @@ def test_the_timeout_covers_the_slowest_functions_budgets_five_times():
     for case_id, budget in budgets_for(ALL_FUNCTION_NAMES, DEFAULT_SEED).items():
         totals[case_id.split("/")[0]] = totals.get(case_id.split("/")[0], 0) + budget.seconds
     assert autograde_timeout() >= 5 * max(totals.values()) + 120
+
+
+def test_a_python_under_a_folder_closed_to_others_is_refused_naming_the_folder(tmp_path):
+    closed = tmp_path / "closed"
+    (closed / "bin").mkdir(parents=True)
+    python = closed / "bin" / "python3"
+    python.write_text(f"#!/bin/sh\nexec {sys.executable} \"$@\"\n")
+    python.chmod(0o755)
+    closed.chmod(0o700)
+    with pytest.raises(RuntimeError, match="no Python that every student account can run") as raised:
+        open_python(python)
+    assert f"{python}: under " in str(raised.value) and str(closed) in str(raised.value)
+    assert "--base-python" in str(raised.value)
+
+
+def test_a_missing_base_python_is_refused_naming_it(tmp_path):
+    with pytest.raises(RuntimeError, match=f"{tmp_path / 'nowhere'}: not found"):
+        open_python(tmp_path / "nowhere")
+
+
+def test_the_student_python_goes_only_into_an_empty_folder_or_an_earlier_venv(tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(RuntimeError, match=f"--student-python {tmp_path}: the folder exists and is not a venv"):
+        make_student_python(tmp_path)
+    assert (tmp_path / "notes.txt").read_text() == "mine"
+
+
+def test_the_students_get_nbgrader_and_the_release_packages_but_not_the_graders():
+    names = {spec.split(">")[0].split("<")[0].split("=")[0].strip() for spec in student_packages()}
+    assert {"nbgrader", "numpy", "jupyterlab", "pythreejs"} <= names
+    assert not names & {"casadi", "voila"}   # the lab's and the lecturer's, not the students'
+
+
+def test_a_bad_base_python_stops_course_init_before_it_makes_anything(tmp_path):
+    root = tmp_path / "course"
+    done = subprocess.run([sys.executable, "-m", "autograder", "course", "init", str(root),
+                           "--student-python", str(tmp_path / "python"),
+                           "--base-python", str(tmp_path / "nowhere")],
+                          cwd=REPO, capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "STUDENT_PYTHON": ""})
+    assert done.returncode == 2 and f"{tmp_path / 'nowhere'}: not found" in done.stderr
+    assert not root.exists() and not (tmp_path / "python").exists()

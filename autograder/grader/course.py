@@ -16,7 +16,14 @@ makes DIR a course folder nbgrader can run from:
   of their own, with the modes nbgrader's default exchange makes and checks
   (``EXCHANGE_MODES``), and ``student_nbgrader_config.py`` telling students'
   nbgrader where it is;
-* ``DIR/README.md``: a term's commands, from release to export.
+* ``DIR/README.md``: a term's commands, from release to export;
+* with ``--student-python PYDIR`` (or ``$STUDENT_PYTHON``, which ``make course
+  STUDENT_PYTHON=PYDIR`` sets), a Python every student account can run: a venv
+  in PYDIR with nbgrader, the workbook's packages and its ``kinlib`` (never
+  ``autograder``), built on a Python outside closed folders such as ``/root``,
+  every folder of it mode 755 (``make_student_python``). Without it, ``course
+  init`` prints the one command that makes it later:
+  ``python -m autograder course student-python PYDIR``.
 
 While nbgrader autogrades (it sets ``NBGRADER_EXECUTION=autograde``) the
 workbook's demos, views and visible checks do not call the student's
@@ -32,13 +39,16 @@ import math
 import os
 import shutil
 import stat
+import subprocess
 import sys
+import tempfile
+import tomllib
 from pathlib import Path
 
 from kinlib.assignment import ALL_FUNCTION_NAMES
 
 from .nbgrader_course import course_environment, run_nbgrader, write_course_config
-from .release import ASSIGNMENT, BONUS_ASSIGNMENT, REPO
+from .release import ASSIGNMENT, BONUS_ASSIGNMENT, REPO, STUDENT_FILES
 
 TERM = """# {course_id}: a term with nbgrader
 
@@ -72,8 +82,21 @@ nbgrader 0.9 makes and checks it:
 Every folder above it must be open to students (`o+x`){reach}. Students' nbgrader must know
 where it is: copy `student_nbgrader_config.py` (`c.Exchange.root = ...`) to
 `/etc/jupyter/nbgrader_config.py` (every account) or to each student's `~/.jupyter/`.
-Students need the Python that has nbgrader (and the workbook's `kinlib`) readable by them.
+{student_python}
 """
+
+STUDENT_PYTHON_MADE = """Students' Python: `{python}` (nbgrader, the workbook's packages and `kinlib`; every account
+can run it). Put `{bin}` first on each student's PATH (e.g. `export PATH={bin}:$PATH` in
+`/etc/profile.d/kinematics-workbook.sh`); they then run `jupyter lab`, `nbgrader fetch_assignment` and
+`nbgrader submit` from it."""
+
+STUDENT_PYTHON_TO_MAKE = """Students need a Python their accounts can run, with nbgrader and the workbook's `kinlib` (not one
+under `/root`, as pyenv's default is). Make one (as root, a folder every account can reach):
+`{command}`"""
+
+# The Python every student account gets (make_student_python): nbgrader, for fetch and submit.
+STUDENT_EXTRA = ("nbgrader",)
+SUGGESTED_STUDENT_PYTHON = Path("/opt/kinematics-workbook/python")
 
 # The exchange's folders and modes, as nbgrader 0.9's default exchange makes and
 # checks them (nbgrader/exchange/default/release_assignment.py: ensure_root and
@@ -130,13 +153,133 @@ def setup_exchange(exchange, course_id: str) -> Path:
     return exchange
 
 
+def student_packages() -> list[str]:
+    """What the students' Python gets besides kinlib: the release's dependencies
+    (``release_files/pyproject.toml``) and nbgrader, in the project's own range."""
+    release = tomllib.loads((STUDENT_FILES / "pyproject.toml").read_text())["project"]["dependencies"]
+    ours = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["dependencies"]
+    extra = [spec for spec in ours
+             if spec.split(">")[0].split("<")[0].split("=")[0].strip().lower() in STUDENT_EXTRA]
+    return release + extra
+
+
+def _python_prefixes(python: Path) -> tuple[tuple[int, int], list[Path]]:
+    """``((major, minor), [real executable, sys.prefix, sys.base_prefix])`` of the Python ``python``."""
+    done = subprocess.run([str(python), "-c", "import os, sys; print(*sys.version_info[:2]); "
+                           "print(os.path.realpath(sys.executable)); print(sys.prefix); print(sys.base_prefix)"],
+                          capture_output=True, text=True, timeout=60)
+    if done.returncode != 0:
+        raise RuntimeError(f"{python}: could not run it ({done.stderr.strip()[-300:]})")
+    version, *paths = done.stdout.splitlines()
+    major, minor = map(int, version.split())
+    return (major, minor), [Path(path) for path in paths]
+
+
+def open_python(base_python=None) -> Path:
+    """A Python >= 3.11 that every account can run: ``base_python``, else this one's base,
+    else ``python3`` on PATH, else ``/usr/bin/python3``: the first with no closed folder
+    (no ``o+x``) above its executable or its installation.
+
+    Raises
+    ------
+    RuntimeError
+        Naming each Python tried and the folder that closed it, and what to do.
+    """
+    candidates = ([Path(base_python)] if base_python is not None else
+                  [Path(getattr(sys, "_base_executable", sys.executable)),
+                   *(Path(found) for found in [shutil.which("python3")] if found),
+                   Path("/usr/bin/python3")])
+    why = []
+    for python in dict.fromkeys(candidates):
+        if not python.exists():
+            why.append(f"{python}: not found")
+            continue
+        version, paths = _python_prefixes(python)
+        closed = sorted({str(folder) for path in [python, *paths] for folder in closed_folders(path)})
+        if version < (3, 11):
+            why.append(f"{python}: Python {version[0]}.{version[1]}, the workbook needs 3.11 or newer")
+        elif closed:
+            why.append(f"{python}: under {', '.join(closed)}, which other accounts cannot enter")
+        else:
+            return python
+    raise RuntimeError("no Python that every student account can run: " + "; ".join(why) +
+                       ". Install one for everyone (e.g. apt-get install python3 python3-venv) "
+                       "or name one with --base-python")
+
+
+def make_student_python(target, base_python=None) -> Path:
+    """A venv in ``target`` that every student account can run; returns its ``bin/python``.
+
+    It is made from ``open_python(base_python)`` (a venv's ``bin/python`` is a link to its
+    base Python, so the base must be reachable too), gets ``student_packages()`` and the
+    workbook's ``kinlib`` (a copy of ``kinlib/`` installed with the release's pyproject,
+    so no ``autograder``), and is then opened to all: folders 755, files readable by all.
+
+    Parameters
+    ----------
+    target : str or Path
+        The venv's folder (e.g. /opt/kinematics-workbook/python); made if missing, must
+        not hold anything else than a previous student Python.
+    base_python : str or Path or None
+        The Python to build it on (default: see ``open_python``).
+
+    Raises
+    ------
+    RuntimeError
+        If no suitable base Python exists, a folder above ``target`` is closed to other
+        accounts, ``target`` holds something else, or pip fails (its output's tail).
+    """
+    target = Path(target).expanduser().resolve()
+    if target.exists() and any(target.iterdir()) and not (target / "pyvenv.cfg").is_file():
+        raise RuntimeError(f"--student-python {target}: the folder exists and is not a venv; "
+                           "give an empty or new folder")
+    python = open_python(base_python)
+    subprocess.run([str(python), "-m", "venv", "--clear", str(target)], check=True,
+                   capture_output=True, text=True, timeout=600)
+    venv_python = target / "bin" / "python"
+
+    def pip(*arguments):
+        done = subprocess.run([str(venv_python), "-m", "pip", "install", "--quiet", *arguments],
+                              capture_output=True, text=True, timeout=1800)
+        if done.returncode != 0:
+            raise RuntimeError(f"--student-python {target}: pip install {' '.join(arguments)} failed:\n"
+                               f"{done.stderr[-3000:]}")
+
+    pip(*student_packages())
+    with tempfile.TemporaryDirectory(prefix="kinlib-student-") as stage:
+        shutil.copytree(REPO / "kinlib", Path(stage) / "kinlib",
+                        ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+        shutil.copy(STUDENT_FILES / "pyproject.toml", Path(stage) / "pyproject.toml")
+        pip("--no-deps", stage)
+    open_to_all(target)
+    closed = closed_folders(target)
+    if closed:
+        raise RuntimeError(f"--student-python {target}: made, but other accounts cannot pass through "
+                           f"{', '.join(map(str, closed))} (chmod o+x them, or choose another folder)")
+    return venv_python
+
+
+def open_to_all(folder: Path):
+    """Folders 755 and files readable by all (executable by all where their owner may run them)."""
+    for path in [folder, *folder.rglob("*")]:
+        if path.is_symlink():
+            continue
+        mode = stat.S_IMODE(path.stat().st_mode)
+        wanted = (mode | 0o755) if path.is_dir() else (mode | 0o444 | (0o111 if mode & 0o100 else 0))
+        if wanted != mode:
+            os.chmod(path, wanted)
+
+
 def init_course(root, course_id: str = "kinematics-workbook", timeout: int | None = None,
-                exchange=None) -> Path:
+                exchange=None, student_python=None, base_python=None) -> Path:
     """Make ``root`` an nbgrader course for the workbook, its exchange in ``exchange``
-    (default ``root/exchange``); see the module's docstring."""
+    (default ``root/exchange``), and, when ``student_python`` is given, a Python for the
+    students' accounts there (``make_student_python``); see the module's docstring."""
     root = Path(root).resolve()
     if (root / "nbgrader_config.py").exists():
         raise FileExistsError(f"{root}: already a course (nbgrader_config.py is there)")
+    if student_python is not None:
+        open_python(base_python)   # a missing base Python stops it before anything is made
     root.mkdir(parents=True, exist_ok=True)
     timeout = autograde_timeout() if timeout is None else int(timeout)
     exchange = setup_exchange(root / "exchange" if exchange is None else exchange, course_id)
@@ -158,20 +301,32 @@ def init_course(root, course_id: str = "kinematics-workbook", timeout: int | Non
     if made != sorted((ASSIGNMENT, BONUS_ASSIGNMENT)):
         raise RuntimeError(f"{root / 'release'}: nbgrader generated {made}, "
                            f"not {ASSIGNMENT} and {BONUS_ASSIGNMENT}")
-    (root / "README.md").write_text(term_readme(root, course_id, timeout, exchange))
+    if student_python is not None:
+        student_python = make_student_python(student_python, base_python)
+    (root / "README.md").write_text(term_readme(root, course_id, timeout, exchange, student_python))
     return root
 
 
-def term_readme(root: Path, course_id: str, timeout: int, exchange: Path) -> str:
-    """The course's README.md: TERM with this course's names, modes and paths."""
+def term_readme(root: Path, course_id: str, timeout: int, exchange: Path,
+                student_python: Path | None = None) -> str:
+    """The course's README.md: TERM with this course's names, modes, paths and students' Python."""
     modes = "\n".join(f"- `{exchange / relative.format(course=course_id)}` mode {mode:o}: {why}"
                       for relative, (mode, why) in EXCHANGE_MODES.items())
     closed = closed_folders(exchange)
     reach = (f"; here {', '.join(map(str, closed))} {'is' if len(closed) == 1 else 'are'} not, so only "
              "this account can use it (`--exchange /srv/nbgrader/exchange` for a shared one)"
              if closed else "")
+    python = (STUDENT_PYTHON_MADE.format(python=student_python, bin=student_python.parent)
+              if student_python is not None else
+              STUDENT_PYTHON_TO_MAKE.format(command=student_python_command()))
     return TERM.format(course_id=course_id, root=root, workbook=ASSIGNMENT, bonus=BONUS_ASSIGNMENT,
-                       timeout=timeout, exchange=exchange, modes=modes, reach=reach)
+                       timeout=timeout, exchange=exchange, modes=modes, reach=reach,
+                       student_python=python)
+
+
+def student_python_command(target: Path = SUGGESTED_STUDENT_PYTHON) -> str:
+    """The one command that makes the students' Python in ``target``."""
+    return f"{sys.executable} -m autograder course student-python {target}"
 
 
 def main(argv=None) -> int:
@@ -186,9 +341,32 @@ def main(argv=None) -> int:
     init.add_argument("--exchange", type=Path, default=None,
                       help="nbgrader's exchange (default DIR/exchange; on a shared server e.g. "
                            "/srv/nbgrader/exchange, see the course's README)")
+    init.add_argument("--student-python", metavar="PYDIR", type=Path,
+                      default=os.environ.get("STUDENT_PYTHON") or None,
+                      help="also make a Python every student account can run, a venv in PYDIR "
+                           "(default: $STUDENT_PYTHON, set by `make course STUDENT_PYTHON=PYDIR`; "
+                           "none when unset: the command that makes one is printed)")
+    init.add_argument("--base-python", metavar="PYTHON", type=Path, default=None,
+                      help="the Python the students' venv is built on (default: the first of this "
+                           "Python, python3, /usr/bin/python3 that every account can run)")
+    made = commands.add_parser("student-python",
+                               help="make PYDIR a Python every student account can run (a venv with "
+                                    "nbgrader, the workbook's packages and kinlib, mode 755)")
+    made.add_argument("pydir", metavar="PYDIR", type=Path)
+    made.add_argument("--base-python", metavar="PYTHON", type=Path, default=None,
+                      help="the Python to build it on (default: as for course init)")
     args = parser.parse_args(argv)
+    if args.command == "student-python":
+        try:
+            python = make_student_python(args.pydir, args.base_python)
+        except RuntimeError as error:
+            print(f"error: {error}", file=sys.stderr)
+            return 2
+        print(f"students' Python ready: {python} (put {python.parent} first on their PATH)")
+        return 0
     try:
-        root = init_course(args.dir, args.course_id, args.timeout, args.exchange)
+        root = init_course(args.dir, args.course_id, args.timeout, args.exchange,
+                           args.student_python, args.base_python)
     except (FileExistsError, RuntimeError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
@@ -196,5 +374,9 @@ def main(argv=None) -> int:
     for folder in closed_folders(exchange):
         print(f"warning: other users cannot pass through {folder}, so students cannot reach the "
               f"exchange {exchange} (chmod o+x {folder}, or --exchange elsewhere)", file=sys.stderr)
+    if args.student_python is None:
+        print(f"students' accounts need a Python they can run; make one with: {student_python_command()}")
+    else:
+        print(f"students' Python: {args.student_python.resolve() / 'bin' / 'python'}")
     print(f"course ready in {root}; see {root / 'README.md'} for the term's commands")
     return 0
