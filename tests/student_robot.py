@@ -11,7 +11,8 @@ execution counts, a ``.ipynb_checkpoints/`` copy). Untidy but ordinary
 extras: a scratch cell that uses a demo variable, and one that raises.
 
 For nbgrader's exchange each student also gets a Unix account of their own
-(``make_accounts``, ``as_student``, ``remove_accounts``; root only).
+(``make_accounts``, ``as_student``, ``remove_accounts``; root only), running the
+students' Python that ``course init --student-python`` makes.
 """
 from __future__ import annotations
 
@@ -21,7 +22,6 @@ import pwd
 import secrets
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import nbformat
@@ -120,35 +120,6 @@ def work_through(bundle: Path, answers: dict[str, str]) -> dict[str, list[tuple[
 
 # ---- students with Unix accounts of their own (nbgrader's exchange) ---------------
 
-def closed_python_folders() -> list[tuple[Path, Path]]:
-    """``(closed folder, what to show inside it)`` for each folder on the way to this
-    Python (its installation and its virtualenv) that other users cannot pass
-    through, e.g. ``(/root, /root/.pyenv)`` for pyenv's default install. Empty on a
-    server whose Python is installed for everyone."""
-    from autograder.grader.course import closed_folders
-    views = []
-    for prefix in {Path(sys.base_prefix).resolve(), Path(sys.prefix).resolve()}:
-        for folder in closed_folders(prefix):
-            inside = folder / prefix.relative_to(folder).parts[0]
-            if (folder, inside) not in views:
-                views.append((folder, inside))
-    return views
-
-
-def python_view() -> list[str]:
-    """A command prefix giving a student's account this Python: a private mount
-    namespace (bubblewrap, run as root and keeping root's capabilities so the
-    account switch inside works) where each closed folder is an empty tmpfs with
-    only the Python installation bound in at its own path. ``[]`` when none is closed."""
-    views = closed_python_folders()
-    if not views:
-        return []
-    command = ["bwrap", "--cap-add", "ALL", "--dev-bind", "/", "/"]
-    for folder, inside in views:
-        command += ["--tmpfs", str(folder), "--ro-bind", str(inside), str(inside)]
-    return command + ["--"]
-
-
 def make_accounts(roles, home_root: Path) -> dict[str, str]:
     """``{role: user}``: a Unix account per role (``useradd``, as root), named
     ``ROLE-TOKEN`` so that parallel runs do not collide, home in ``home_root``.
@@ -181,15 +152,18 @@ def remove_accounts(users) -> list[str]:
     return left
 
 
-def as_student(user: str, command: list[str], cwd: Path, timeout: int = 600) -> subprocess.CompletedProcess:
+def as_student(user: str, command: list[str], cwd: Path, python_bin: Path,
+               timeout: int = 600) -> subprocess.CompletedProcess:
     """Run ``command`` as ``user`` (setpriv: their uid, gid and groups) with a login's
-    environment: their HOME, USER and LOGNAME, and PATH with this Python's scripts first."""
-    from autograder.grader.nbgrader_course import scripts_path
+    environment: their HOME, USER and LOGNAME, and PATH with ``python_bin`` (the ``bin/`` of
+    the students' Python that ``course init --student-python`` made) before the system's.
+    Nothing of the grader's own Python is on it: a student account could not run that one."""
     account = pwd.getpwnam(user)
     env = {"HOME": account.pw_dir, "USER": user, "LOGNAME": user, "SHELL": account.pw_shell,
-           "PATH": scripts_path(), "LANG": "C.UTF-8"}
+           "PATH": os.pathsep.join([str(python_bin), "/usr/local/bin", "/usr/bin", "/bin"]),
+           "LANG": "C.UTF-8"}
     switch = ["setpriv", f"--reuid={account.pw_uid}", f"--regid={account.pw_gid}", "--init-groups", "--"]
-    return subprocess.run(python_view() + switch + command, cwd=cwd, env=env,
+    return subprocess.run(switch + command, cwd=cwd, env=env,
                           capture_output=True, text=True, timeout=timeout)
 
 

@@ -42,7 +42,7 @@ import pytest
 import student_robot
 from autograder.grader.cases import POINTS
 from autograder.grader.course import EXCHANGE_MODES, closed_folders, init_course
-from autograder.grader.nbgrader_course import course_environment, nbgrader_command, run_nbgrader
+from autograder.grader.nbgrader_course import course_environment, run_nbgrader
 from autograder.grader.release import ASSIGNMENT, build_release
 from conftest import REPO, require
 
@@ -145,9 +145,6 @@ def accounts():
         os.chmod(shared, 0o755)
         closed = closed_folders(shared)
         require(not closed, f"students cannot reach {shared}: {closed} closed to other users")
-        require(not student_robot.closed_python_folders() or shutil.which("bwrap"),
-                f"this Python is under {student_robot.closed_python_folders()}, closed to other "
-                "users; showing it to the students needs bubblewrap")
         (shared / "home").mkdir(mode=0o755)
         users = student_robot.make_accounts(STUDENTS, shared / "home")
         try:
@@ -159,16 +156,22 @@ def accounts():
         shutil.rmtree(shared, ignore_errors=True)
 
 
-def _student_nbgrader(user: str, arguments: list[str]) -> subprocess.CompletedProcess:
-    """``nbgrader ARGUMENTS --course COURSE`` run by ``user`` in their home; no student
-    id is given: nbgrader takes it from the Unix account."""
+def _students_bin(shared: Path) -> Path:
+    """``bin/`` of the students' Python, made by ``course init --student-python SHARED/python``."""
+    return shared / "python" / "bin"
+
+
+def _student_nbgrader(user: str, arguments: list[str], shared: Path) -> subprocess.CompletedProcess:
+    """``nbgrader ARGUMENTS --course COURSE`` run by ``user`` in their home, from the students'
+    Python; no student id is given: nbgrader takes it from the Unix account."""
     home = Path(pwd.getpwnam(user).pw_dir)
-    done = student_robot.as_student(user, nbgrader_command() + arguments + ["--course", COURSE], home)
+    done = student_robot.as_student(user, ["nbgrader", *arguments, "--course", COURSE], home,
+                                    _students_bin(shared))
     assert done.returncode == 0, (user, arguments, done.stdout, done.stderr)
     return done
 
 
-def _hand_in(user: str, bundle: Path, config: Path):
+def _hand_in(user: str, bundle: Path, config: Path, shared: Path):
     """``user`` fetches the workbook, works in the fetched folder (it then holds the
     notebooks and my-answers/ they saved, theirs) and submits it."""
     home = Path(pwd.getpwnam(user).pw_dir)
@@ -176,7 +179,7 @@ def _hand_in(user: str, bundle: Path, config: Path):
     jupyter.mkdir()
     shutil.copy(config, jupyter / "nbgrader_config.py")
     student_robot.give_to(jupyter, user)
-    _student_nbgrader(user, ["fetch_assignment", ASSIGNMENT])
+    _student_nbgrader(user, ["fetch_assignment", ASSIGNMENT], shared)
     fetched = home / ASSIGNMENT
     assert sorted(p.name for p in fetched.glob("*.ipynb")) == sorted(
         p.name for p in (bundle / "notebooks").glob("*.ipynb"))
@@ -187,7 +190,7 @@ def _hand_in(user: str, bundle: Path, config: Path):
         shutil.rmtree(target, ignore_errors=True) if target.is_dir() else None
         (shutil.copytree if path.is_dir() else shutil.copy)(path, target)
     student_robot.give_to(fetched, user)
-    _student_nbgrader(user, ["submit", ASSIGNMENT])
+    _student_nbgrader(user, ["submit", ASSIGNMENT], shared)
 
 
 def _nbgrader(students, course, accounts) -> dict:
@@ -207,10 +210,10 @@ def _nbgrader(students, course, accounts) -> dict:
         f"{users[student]},{student.title()},Robot\n" for student in students))
     run_nbgrader(["db", "student", "import", "students.csv"], root, env)
     for student, bundle in students.items():
-        _hand_in(users[student], bundle, root / "student_nbgrader_config.py")
+        _hand_in(users[student], bundle, root / "student_nbgrader_config.py", shared)
     inbound = exchange / COURSE / "inbound"
     submissions = {path.name: pwd.getpwuid(path.stat().st_uid).pw_name for path in inbound.iterdir()}
-    peek = student_robot.as_student(users["bob"], ["ls", str(inbound)], shared)
+    peek = student_robot.as_student(users["bob"], ["ls", str(inbound)], shared, _students_bin(shared))
     collected = run_nbgrader(["collect", ASSIGNMENT], root, env)
     run_nbgrader(["autograde", ASSIGNMENT], root, env, timeout=1800)
     scores = {}
@@ -250,11 +253,13 @@ def graded(launched):
 @pytest.fixture(scope="module")
 def course(accounts, tmp_path_factory):
     """``(folder, future)``: the nbgrader course as ``course init DIR --exchange
-    SHARED/exchange`` makes it, made in the background while the students work."""
+    SHARED/exchange --student-python SHARED/python`` makes it (the students' Python is
+    a venv there, not the grader's), made in the background while the students work."""
     shared, _ = accounts
     root = tmp_path_factory.mktemp("nbgrader") / "course"
     with ThreadPoolExecutor(max_workers=1) as pool:
-        yield root, pool.submit(init_course, root, COURSE, exchange=shared / "exchange")
+        yield root, pool.submit(init_course, root, COURSE, exchange=shared / "exchange",
+                                student_python=shared / "python")
 
 
 @pytest.fixture(scope="module")
@@ -295,6 +300,24 @@ def test_the_exchange_has_nbgraders_modes_and_hides_submissions_from_other_stude
     assert nbgrader["modes"] == {relative: mode for relative, (mode, _) in EXCHANGE_MODES.items()}
     peek = nbgrader["peek"]   # bob lists the inbound folder
     assert peek.returncode != 0 and "Permission denied" in peek.stderr, (peek.stdout, peek.stderr)
+
+
+def test_students_run_the_courses_python_with_kinlib_and_nbgrader_but_no_autograder(nbgrader, accounts):
+    """What course init --student-python made, run by a student account: the venv's own
+    Python (not the grader's), with the workbook's kinlib and nbgrader, no autograder."""
+    shared, users = accounts
+    probe = ("import importlib.util, sys, kinlib, nbgrader, pythreejs\n"
+             "print(sys.prefix)\nprint(kinlib.__file__)\n"
+             "print(importlib.util.find_spec('autograder'))")
+    done = student_robot.as_student(users["alice"], ["python", "-c", probe], shared, _students_bin(shared))
+    assert done.returncode == 0, done.stderr
+    prefix, kinlib_file, autograder = done.stdout.split()
+    assert Path(prefix) == shared / "python" and Path(kinlib_file).is_relative_to(shared / "python")
+    assert autograder == "None"
+    assert stat.S_IMODE((shared / "python").stat().st_mode) == 0o755
+    assert stat.S_IMODE((shared / "python" / "bin").stat().st_mode) == 0o755
+    readme = (nbgrader["submitted"]["alice"].parents[2] / "README.md").read_text()
+    assert str(shared / "python" / "bin") in readme   # the course's README tells the TA
 
 
 # ---- the CLI and Gradescope --------------------------------------------------------
