@@ -67,15 +67,17 @@ optima: $(STAMP)
 visible: $(STAMP)
 	$(BIN)/python -m autograder.grader.visible write
 
-## release: the student bundle in build/release (nbgrader strips the solutions; no autograder)
+## release: the student bundle in build/release (nbgrader strips the solutions; no autograder);
+##          COURSE_DATA=DIR bundles the course's rigs from DIR as course-data/ (where allowed)
 release: $(STAMP)
-	$(BIN)/python -m autograder.grader.release --out build/release
+	$(BIN)/python -m autograder.grader.release --out build/release $(if $(COURSE_DATA),--course-data "$(COURSE_DATA)")
 
 ## course: an nbgrader course folder for the workbook, e.g. make course DIR=~/course
-##         (EXCHANGE=/srv/nbgrader/exchange on a server where each student has an account)
+##         (EXCHANGE=/srv/nbgrader/exchange on a server where each student has an account;
+##         STUDENT_PYTHON=/opt/kinematics-workbook/python: a venv every student account can run)
 .PHONY: course
 course: $(STAMP)
-	$(BIN)/python -m autograder course init $(or $(DIR),course) $(if $(EXCHANGE),--exchange $(EXCHANGE))
+	$(BIN)/python -m autograder course init $(or $(DIR),course) $(if $(EXCHANGE),--exchange $(EXCHANGE)) $(if $(STUDENT_PYTHON),--student-python "$(STUDENT_PYTHON)")
 
 ## grade: grade submissions, e.g. make grade SUBMISSIONS="subs/*.ipynb" OUT=grades
 grade: $(STAMP)
@@ -108,7 +110,8 @@ gradescope: $(STAMP)
 
 ## lock: resolve every dependency anew (newest allowed by pyproject.toml, for Python 3.11 and
 ##       newer on every platform) into uv.lock, and export the files installs read:
-##       requirements/test.txt, requirements/bench.txt, release_files/requirements.txt
+##       requirements/test.txt, requirements/bench.txt, requirements/student-accounts.txt,
+##       release_files/requirements.txt
 UV_VERSION := 0.13.15
 UV         := build/uv-$(UV_VERSION)/bin/uv
 lock: $(UV)
@@ -120,6 +123,7 @@ lock-export: $(UV)
 	$(UV) export --quiet --frozen --no-emit-project --no-dev --extra test --group build -o requirements/test.txt
 	$(UV) export --quiet --frozen --no-emit-project --no-dev --extra test --extra bench --group build -o requirements/bench.txt
 	$(UV) export --quiet --frozen --no-emit-project --no-default-groups --only-group workbook --only-group build -o autograder/grader/release_files/requirements.txt
+	$(UV) export --quiet --frozen --no-emit-project --no-default-groups --only-group student-accounts --only-group build -o requirements/student-accounts.txt
 $(UV):
 	$(PYTHON) -m venv build/uv-$(UV_VERSION)
 	build/uv-$(UV_VERSION)/bin/python -m pip install --quiet uv==$(UV_VERSION)

@@ -17,6 +17,7 @@ course's "no limit", see kinlib.conventions) are read as they are.
 from __future__ import annotations
 
 import json
+import re
 import math
 from pathlib import Path
 
@@ -163,9 +164,29 @@ def _read_ik_constraints(doc: dict, name: str, m: int) -> np.ndarray:
 
 # ---- small checked readers; each names the field it reads -------------------
 
+MAX_JSON_DEPTH = 990
+"""Deepest nesting of lists and objects read_rig parses. A rig needs a handful of
+levels; Python's parser stops near its recursion limit (about 1000 on 3.11) or far
+deeper (3.12 and newer), so the limit is ours, the same on every Python."""
+_JSON_STRING_OR_BRACKET = re.compile(r'"(?:[^"\\]|\\.)*"|[\[\]{}]')
+
+
+def _json_depth(text: str) -> int:
+    """How deep lists and objects nest in ``text`` (brackets inside strings do not count)."""
+    depth = deepest = 0
+    for match in _JSON_STRING_OR_BRACKET.finditer(text):
+        bracket = match.group()
+        if bracket in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif bracket in "]}":
+            depth -= 1
+    return deepest
+
+
 def _parse_json(text: str, name: str):
     """The JSON document in ``text``; RigError for bad JSON, duplicate keys,
-    nesting too deep for Python's parser (its recursion limit)."""
+    nesting deeper than MAX_JSON_DEPTH."""
     def pairs(items):
         keys = set()
         for key, _ in items:
@@ -178,14 +199,17 @@ def _parse_json(text: str, name: str):
     def integer(literal):
         return int(literal) if len(literal) <= MAX_INTEGER_DIGITS else float(literal)
 
+    too_deep = RigError(f"{name}: JSON nested too deep (lists or objects inside each other "
+                        f"more than {MAX_JSON_DEPTH} levels deep)")
+    if _json_depth(text) > MAX_JSON_DEPTH:
+        raise too_deep
     try:
         return json.loads(text, object_pairs_hook=pairs, parse_int=integer)
     except json.JSONDecodeError as error:
         raise RigError(f"{name}: invalid JSON at line {error.lineno} column "
                        f"{error.colno}: {error.msg}") from None
-    except RecursionError:
-        raise RigError(f"{name}: JSON nested too deep (lists or objects inside "
-                       "each other about a thousand levels deep or more)") from None
+    except RecursionError:   # a Python whose parser stops sooner than MAX_JSON_DEPTH
+        raise too_deep from None
 
 
 def _describe(value, limit: int = 60) -> str:

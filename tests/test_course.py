@@ -70,9 +70,16 @@ def test_the_student_python_goes_only_into_an_empty_folder_or_an_earlier_venv(tm
 
 
 def test_the_students_get_nbgrader_and_the_release_packages_but_not_the_graders():
-    names = {spec.split(">")[0].split("<")[0].split("=")[0].strip() for spec in student_packages()}
-    assert {"nbgrader", "numpy", "jupyterlab", "pythreejs"} <= names
-    assert not names & {"casadi", "voila"}   # the lab's and the lecturer's, not the students'
+    packages = student_packages()
+    assert {"nbgrader", "numpy", "jupyterlab", "pythreejs", "setuptools"} <= set(packages)
+    assert not set(packages) & {"casadi", "voila"}   # the lab's and the lecturer's, not the students'
+
+
+def test_the_students_python_gets_the_very_versions_the_tests_run_with():
+    from importlib import metadata
+
+    for name in ("nbgrader", "numpy", "jupyterlab", "pythreejs", "ipywidgets"):
+        assert student_packages()[name] == metadata.version(name), name
 
 
 def test_a_bad_base_python_stops_course_init_before_it_makes_anything(tmp_path):

@@ -27,6 +27,7 @@ EXPORTS = {
     "requirements/test.txt": (["project", "test", "build"]),
     "requirements/bench.txt": (["project", "test", "bench", "build"]),
     "autograder/grader/release_files/requirements.txt": (["workbook", "build"]),
+    "requirements/student-accounts.txt": (["student-accounts", "build"]),
 }
 
 
@@ -66,6 +67,10 @@ def _requirements(groups: list[str]) -> list[Requirement]:
             listed += pyproject["project"]["optional-dependencies"][group]
         else:
             listed += pyproject["dependency-groups"][group]
+    while any(isinstance(item, dict) for item in listed):   # PEP 735 {include-group = ...}
+        listed = [text for item in listed for text in
+                  (pyproject["dependency-groups"][item["include-group"]] if isinstance(item, dict)
+                   else [item])]
     return [Requirement(text) for text in listed]
 
 

@@ -80,3 +80,4 @@ def test_the_lock_installs_on_the_newest_python_and_grades_the_reference_100(new
     assert results["score"] == results["max_score"] == 100, results["score"]
     if IN_CI:   # CI installs bubblewrap: the grade must come back from inside it
         assert "submissions run in bubblewrap" in results["output"], results["output"]
+        assert "a seccomp filter (no new namespaces" in results["output"], results["output"]

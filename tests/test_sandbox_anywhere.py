@@ -10,7 +10,8 @@ ordinary user (bubblewrap's unprivileged user namespace) rather than root
 (the child's own uid). They need bubblewrap (skip without it, fail in CI).
 
 The venvs: one per session fixture, built with only what grading one
-function imports (numpy, nbformat), at the versions this test run has.
+function imports (numpy, nbformat), at the versions the lock gives the venv's
+Python (requirements/test.txt as constraints: numpy differs between 3.11 and 3.12+).
 """
 from __future__ import annotations
 
@@ -63,14 +64,14 @@ def _copy_checkout(folder: Path) -> Path:
 
 
 def _venv(python: Path, target: Path) -> Path:
-    """A venv at ``target`` on ``python`` with this run's numpy and nbformat; its python."""
-    import nbformat
-    import numpy
-
+    """A venv at ``target`` on ``python`` with the lock's numpy and nbformat; its python."""
+    pins = [line.rstrip(" \\") for line in (REPO / "requirements" / "test.txt").read_text().splitlines()
+            if line and line[0] not in " #\t-"]
     subprocess.run([str(python), "-m", "venv", str(target)], check=True, timeout=300)
-    subprocess.run([str(target / "bin" / "python"), "-m", "pip", "install", "-q",
-                    f"numpy=={numpy.__version__}", f"nbformat=={nbformat.__version__}"],
-                   check=True, timeout=600, capture_output=True)
+    constraints = target / "lock-constraints.txt"
+    constraints.write_text("\n".join(pins) + "\n")
+    subprocess.run([str(target / "bin" / "python"), "-m", "pip", "install", "-q", "-c", str(constraints),
+                    "numpy", "nbformat"], check=True, timeout=600, capture_output=True)
     return target / "bin" / "python"
 
 

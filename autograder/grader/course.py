@@ -42,7 +42,6 @@ import stat
 import subprocess
 import sys
 import tempfile
-import tomllib
 from pathlib import Path
 
 from kinlib.assignment import ALL_FUNCTION_NAMES
@@ -94,8 +93,9 @@ STUDENT_PYTHON_TO_MAKE = """Students need a Python their accounts can run, with 
 under `/root`, as pyenv's default is). Make one (as root, a folder every account can reach):
 `{command}`"""
 
-# The Python every student account gets (make_student_python): nbgrader, for fetch and submit.
-STUDENT_EXTRA = ("nbgrader",)
+# The Python every student account gets (make_student_python): the workbook's packages and
+# nbgrader, for fetch and submit, exactly as locked (the student-accounts group of uv.lock).
+STUDENT_LOCK = REPO / "requirements" / "student-accounts.txt"
 SUGGESTED_STUDENT_PYTHON = Path("/opt/kinematics-workbook/python")
 
 # The exchange's folders and modes, as nbgrader 0.9's default exchange makes and
@@ -153,14 +153,21 @@ def setup_exchange(exchange, course_id: str) -> Path:
     return exchange
 
 
-def student_packages() -> list[str]:
-    """What the students' Python gets besides kinlib: the release's dependencies
-    (``release_files/pyproject.toml``) and nbgrader, in the project's own range."""
-    release = tomllib.loads((STUDENT_FILES / "pyproject.toml").read_text())["project"]["dependencies"]
-    ours = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["dependencies"]
-    extra = [spec for spec in ours
-             if spec.split(">")[0].split("<")[0].split("=")[0].strip().lower() in STUDENT_EXTRA]
-    return release + extra
+def student_packages() -> dict[str, str]:
+    """``{name: version}`` the students' Python gets besides kinlib on this Python
+    (``STUDENT_LOCK``: the release's packages and nbgrader, pinned by the lock)."""
+    from packaging.markers import Marker
+
+    packages = {}
+    for line in STUDENT_LOCK.read_text().splitlines():
+        if not line or line[0] in " #\t-":
+            continue
+        requirement, _, marker = line.rstrip(" \\").partition(";")
+        if marker.strip() and not Marker(marker.strip()).evaluate():
+            continue
+        name, _, version = requirement.strip().partition("==")
+        packages[name] = version
+    return packages
 
 
 def _python_prefixes(python: Path) -> tuple[tuple[int, int], list[Path]]:
@@ -211,7 +218,7 @@ def make_student_python(target, base_python=None) -> Path:
     """A venv in ``target`` that every student account can run; returns its ``bin/python``.
 
     It is made from ``open_python(base_python)`` (a venv's ``bin/python`` is a link to its
-    base Python, so the base must be reachable too), gets ``student_packages()`` and the
+    base Python, so the base must be reachable too), gets ``STUDENT_LOCK`` and the
     workbook's ``kinlib`` (a copy of ``kinlib/`` installed with the release's pyproject,
     so no ``autograder``), and is then opened to all: folders 755, files readable by all.
 
@@ -245,12 +252,12 @@ def make_student_python(target, base_python=None) -> Path:
             raise RuntimeError(f"--student-python {target}: pip install {' '.join(arguments)} failed:\n"
                                f"{done.stderr[-3000:]}")
 
-    pip(*student_packages())
+    pip("--require-hashes", "--no-deps", "-r", str(STUDENT_LOCK))   # the lock, nothing resolved
     with tempfile.TemporaryDirectory(prefix="kinlib-student-") as stage:
         shutil.copytree(REPO / "kinlib", Path(stage) / "kinlib",
                         ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
         shutil.copy(STUDENT_FILES / "pyproject.toml", Path(stage) / "pyproject.toml")
-        pip("--no-deps", stage)
+        pip("--no-deps", "--no-build-isolation", stage)   # with the lock's setuptools
     open_to_all(target)
     closed = closed_folders(target)
     if closed:

@@ -257,17 +257,28 @@ def grader_pids() -> list[int]:
     return pids + [-group for group in sorted(groups) if group > 0] + [-1]
 
 
+# The probe loads the filter in a fresh Python, then asks for unshare(0) (a no-op
+# that the filter refuses with EPERM) through the C library, on every Python
+# version: os.unshare exists only from 3.12, and there a refused call raises.
+_SECCOMP_PROBE = """
+import ctypes, errno, sys
+sys.path.insert(0, sys.argv[1])
+from confine import confine
+confine(-1, -1, bytes.fromhex(sys.argv[2]))
+libc = ctypes.CDLL(None, use_errno=True)
+if libc.unshare(0) == 0 or ctypes.get_errno() != errno.EPERM:
+    sys.exit("the filter loaded but did not refuse unshare")
+"""
+
+
 @functools.lru_cache(maxsize=None)
 def seccomp_works() -> bool:
-    """Does this kernel load the filter (seccomp may be off in a container)?"""
+    """Does this kernel load the filter, and does it then refuse what it should
+    (seccomp may be off in a container)?"""
     program = seccomp_filter()
     if program is None:
         return False
-    probe = subprocess.run([sys.executable, "-s", "-c",
-                            "import sys; sys.path.insert(0, sys.argv[1]); "
-                            "from confine import confine; confine(-1, -1, bytes.fromhex(sys.argv[2])); "
-                            "import os; os.unshare(0) if hasattr(os, 'unshare') else None",
-                            str(CHILD_PACKAGE), program.hex()],
+    probe = subprocess.run([sys.executable, "-s", "-c", _SECCOMP_PROBE, str(CHILD_PACKAGE), program.hex()],
                            capture_output=True, timeout=20)
     return probe.returncode == 0
 
