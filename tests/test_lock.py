@@ -178,3 +178,16 @@ def test_make_installs_from_the_lock_with_hashes_and_no_resolution():
     assert "--require-hashes --no-deps -r requirements.txt" in release
     for text in (makefile, release):
         assert "install --quiet --upgrade pip" not in text   # no tool from the day either
+
+
+def test_the_release_readme_gives_the_same_installs_as_its_makefile():
+    # a student without make types the README's lines; with make, the Makefile's run
+    makefile = [line.strip().replace(" --quiet", "").replace(".venv/bin/python ", "")
+                for line in (RELEASE_FILES / "Makefile").read_text().splitlines() if "pip install" in line]
+    readme = [line.strip().replace(".venv/bin/python ", "")
+              for line in (RELEASE_FILES / "README.md").read_text().splitlines()
+              if line.startswith(".venv/bin/python -m pip install")]
+    assert makefile and makefile == readme
+    conda = (RELEASE_FILES / "environment.yml").read_text()
+    assert "pip install --no-deps --no-build-isolation -e ." in conda
+    assert yaml.safe_load(conda)["dependencies"][-1] == {"pip": ["-r requirements.txt"]}
