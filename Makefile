@@ -80,8 +80,9 @@ course: $(STAMP)
 	$(BIN)/python -m autograder course init $(or $(DIR),course) $(if $(EXCHANGE),--exchange $(EXCHANGE)) $(if $(STUDENT_PYTHON),--student-python "$(STUDENT_PYTHON)")
 
 ## grade: grade submissions, e.g. make grade SUBMISSIONS="subs/*.ipynb" OUT=grades
+# UNSANDBOXED=1: grade with resource limits only where bubblewrap cannot work (every output says so)
 grade: $(STAMP)
-	$(BIN)/python -m autograder grade $(SUBMISSIONS) --out $(or $(OUT),grades) --workers 2
+	$(BIN)/python -m autograder grade $(SUBMISSIONS) --out $(or $(OUT),grades) --workers 2 $(if $(UNSANDBOXED),--unsandboxed)
 
 BENCH_STAMP := $(VENV)/.bench-stamp
 $(BENCH_STAMP): requirements/bench.txt $(STAMP)
@@ -106,7 +107,7 @@ gifs: $(STAMP)
 ## gradescope: the Gradescope autograder, build/autograder.zip (setup.sh, run_autograder, the source)
 .PHONY: gradescope
 gradescope: $(STAMP)
-	$(BIN)/python -m autograder.grader.gradescope.build --out build/
+	$(BIN)/python -m autograder.grader.gradescope.build --out build/ $(if $(UNSANDBOXED),--unsandboxed)
 
 ## lock: resolve every dependency anew (newest allowed by pyproject.toml, for Python 3.11 and
 ##       newer on every platform) into uv.lock, and export the files installs read:
