@@ -1,5 +1,6 @@
 """make course: an nbgrader course folder in one command (the robot uses it for real)."""
 import os
+import shlex
 import stat
 import subprocess
 import sys
@@ -48,7 +49,7 @@ def test_a_python_under_a_folder_closed_to_others_is_refused_naming_the_folder(t
     closed = tmp_path / "closed"
     (closed / "bin").mkdir(parents=True)
     python = closed / "bin" / "python3"
-    python.write_text(f"#!/bin/sh\nexec {sys.executable} \"$@\"\n")
+    python.write_text(f"#!/bin/sh\nexec {shlex.quote(sys.executable)} \"$@\"\n")   # a checkout path may hold spaces
     python.chmod(0o755)
     closed.chmod(0o700)
     with pytest.raises(RuntimeError, match="no Python that every student account can run") as raised:
