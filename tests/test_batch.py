@@ -132,6 +132,34 @@ def test_a_killed_batch_resumes_and_grades_each_submission_exactly_once(tmp_path
     assert sorted(_rows(out)) == [f"student{k}" for k in range(5)]
 
 
+def test_resume_grades_again_a_submission_whose_content_changed_and_keeps_the_others(tmp_path):
+    # issue 24, D6: a result is kept by what was graded (content, seed, grader), not by name
+    subs = tmp_path / "subs"
+    subs.mkdir()
+    (subs / "same.py").write_text(ONE_FUNCTION)
+    (subs / "edited.py").write_text(ONE_FUNCTION)
+    out = tmp_path / "out"
+    first = _cli(*sorted(subs.iterdir()), "--out", out, "--quiet")
+    assert first.wait(timeout=1800) == 0, first.communicate()
+    kept = (out / "same" / "results.json").stat().st_mtime_ns
+    before = json.loads((out / "edited" / "results.json").read_text())
+    assert before["extra_data"]["by_function"]["euler_angles_to_transform"]["score"] == 0
+    edited = subs / "edited.py"
+    stat = edited.stat()
+    wrong = "raise ValueError('wrong on purpose')"
+    edited.write_text(ONE_FUNCTION.replace(wrong, "return np.eye(4)".ljust(len(wrong))))
+    os.utime(edited, ns=(stat.st_atime_ns, stat.st_mtime_ns))   # same size, same time: only the bytes
+    assert edited.stat().st_size == stat.st_size
+    again = _cli(*sorted(subs.iterdir()), "--out", out, "--resume")
+    stdout, stderr = again.communicate(timeout=1800)
+    assert again.returncode == 0, stderr
+    assert "--resume: 1 already graded, 1 to grade" in stderr
+    assert (out / "same" / "results.json").stat().st_mtime_ns == kept
+    after = json.loads((out / "edited" / "results.json").read_text())
+    assert after["extra_data"]["submission_sha256"] != before["extra_data"]["submission_sha256"]
+    assert after["extra_data"]["by_function"]["euler_angles_to_transform"]["score"] > 0   # zero-angle case
+
+
 def _processes_in_group(group: int) -> list[int]:
     found = []
     for entry in os.listdir("/proc"):

@@ -130,6 +130,25 @@ def grader_version() -> str:
     return digest.hexdigest()[:12]
 
 
+def submission_digest(path: Path) -> str:
+    """sha256 of what was handed in: a file's bytes, or every file under a folder
+    (relative path and bytes, in sorted order; caches left out). --resume keeps a
+    result only while this is unchanged, so a file edited since it was graded is
+    graded again even where its name, size and time stayed the same."""
+    digest = hashlib.sha256()
+    path = Path(path)
+    files = [path] if path.is_file() else sorted(
+        p for p in path.rglob("*") if p.is_file() and "__pycache__" not in p.parts)
+    for file in files:
+        digest.update(str(file.relative_to(path) if file != path else file.name).encode() + b"\0")
+        try:
+            digest.update(file.read_bytes())
+        except OSError as error:   # unreadable: its error is part of what was graded
+            digest.update(f"unreadable: {error.strerror}".encode())
+        digest.update(b"\0")
+    return digest.hexdigest()
+
+
 PR_SET_PDEATHSIG = 1
 
 

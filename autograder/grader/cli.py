@@ -14,7 +14,8 @@ from pathlib import Path
 from kinlib.assignment import FUNCTION_NAMES
 
 from . import course, runner, sandbox_check, summary
-from .batch import BatchLock, die_with_parent, grader_version, output_names, write_atomically
+from .batch import (BatchLock, die_with_parent, grader_version, output_names, submission_digest,
+                    write_atomically)
 from .cases import BONUS_POINTS, DEFAULT_SEED, POINTS, all_cases, bonus_cases
 
 DESCRIPTION = """\
@@ -67,10 +68,14 @@ RESULTS, NOT_GRADED_FILE = "results.json", "not-graded.json"
 
 
 def _grade_one(path: str, seed: int, budgets: dict | None = None) -> dict:
-    """results.json of one submission; whatever goes wrong stays in it (score 0, why)."""
+    """results.json of one submission; whatever goes wrong stays in it (score 0, why).
+    Its content's digest is taken first, so that it names what was graded."""
+    digest = submission_digest(Path(path))
     try:
         from .grade import grade_submission
-        return grade_submission(path, seed=seed, budgets=budgets).gradescope()
+        results = grade_submission(path, seed=seed, budgets=budgets).gradescope()
+        results["extra_data"]["submission_sha256"] = digest
+        return results
     except Exception as error:  # noqa: BLE001 - one submission must not end the batch
         return {"score": 0.0, "max_score": float(sum(POINTS.values())), "tests": [],
                 "visibility": "visible",
@@ -78,7 +83,8 @@ def _grade_one(path: str, seed: int, budgets: dict | None = None) -> dict:
                           f"{str(error)[:500]}); tell the course staff",
                 "extra_data": {"by_function": {n: {"score": 0.0, "max_score": float(POINTS[n])}
                                                for n in FUNCTION_NAMES},
-                               "grader_failed": f"{type(error).__name__}: {str(error)[:500]}"}}
+                               "grader_failed": f"{type(error).__name__}: {str(error)[:500]}",
+                               "submission_sha256": digest}}
 
 
 def _not_graded(results: dict) -> list[str]:
@@ -168,9 +174,11 @@ def _batch(args) -> tuple[list[str], list[Path]]:
 
 
 def _stamp(results: dict, name: str, path: Path, seed: int) -> dict:
-    """What --resume compares: the grader's version, the seed and the source."""
+    """What --resume compares: the grader's version (its cases with it), the seed, the
+    source and the submission's content."""
     results["extra_data"].update(name=name, source=str(path.resolve()), seed=seed,
                                  grader_version=grader_version())
+    results["extra_data"].setdefault("submission_sha256", submission_digest(path))
     return results
 
 
@@ -182,6 +190,7 @@ def _already_graded(folder: Path, path: Path, seed: int) -> dict | None:
         return None
     same = (extra.get("source") == str(path.resolve()) and extra.get("seed") == seed
             and extra.get("grader_version") == grader_version() and not extra.get("grader_failed")
+            and extra.get("submission_sha256") == submission_digest(path)
             and extra.get("limits_only", False) == (runner.sandbox_mode() == "limits-only"))
     return results if same else None
 
@@ -377,7 +386,8 @@ def main(argv=None) -> int:
                                    "submitted/ folder: DIR/<student>/<assignment>/...)")
     grade_parser.add_argument("--resume", action="store_true",
                               help="skip submissions DIR already holds results of, graded by this "
-                                   "grader version with this seed (a killed run goes on)")
+                                   "grader version with this seed from the same content (a killed "
+                                   "run goes on; an edited submission is graded again)")
     grade_parser.add_argument("--out", required=True, metavar="DIR",
                               help="folder for <name>/results.json and grades.csv")
     grade_parser.add_argument("--workers", type=int, default=1, metavar="N",
