@@ -4,9 +4,9 @@
 
 Imports each bench module's ``measure(quick)`` in turn (kinematics,
 jacobians, ik, native_limits, peers, lecture, grading, sandbox_memory,
-protocol, workbook; ``bench_lecture`` only when it exists, with a note when
-not), prints one table of their rows (group, case, value, unit, target, met,
-note) and writes build/bench/bench.json with the machine's CPU
+protocol, workbook, blank_autograde; ``bench_lecture`` only when it exists, with a
+note when not), prints one table of their rows (group, case, value, unit, target,
+met, note) and writes build/bench/bench.json with the machine's CPU
 count, load average (before and after), numpy version and BLAS threads.
 ``--quick`` is a smoke run of a few seconds per module; its numbers mean
 nothing. The timings are only as good as the machine is quiet: compare the
@@ -33,7 +33,7 @@ sys.path[:0] = [str(HERE), str(HERE.parents[1])]
 from bench_rows import KEYS, REPO, machine_info, row, table, write_json  # noqa: E402
 
 MODULES = ("kinematics", "jacobians", "ik", "native_limits", "peers", "lecture", "grading",
-           "sandbox_memory", "protocol", "workbook")
+           "sandbox_memory", "protocol", "workbook", "blank_autograde")
 
 
 def run_one(name: str, quick: bool) -> tuple[list[dict], float, str | None]:
