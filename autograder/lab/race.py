@@ -66,30 +66,73 @@ def compare_solvers(rig, targets, iterations: int = 100, z0=None, plot: bool = T
     return runs
 
 
-def race_figure(runs, title: str, figure=None):
-    """Energy against iteration and against wall time (log scale), one line per Run.
+def race_figure(runs, title: str, figure=None, font_px: float | None = None,
+                budget_s: float | None = None):
+    """Energy against iteration and against wall time, one line per Run.
 
-    IPOPT is drawn against its own iterations (``ipopt_energies``) on the
-    left and as its start and end on the right (its iterations are not timed
-    one by one). Energies of 0 are drawn at 1e-30. Returns the matplotlib
-    Figure (a new ``matplotlib.figure.Figure`` unless ``figure`` is given).
+    Both axes of the wall-time plot are logarithmic, so a solver done in a
+    millisecond and one that takes seconds are both readable; points at time
+    0 (a start) are left out there. IPOPT is drawn against its own
+    iterations (``ipopt_energies``) on the left and, on the right, at the
+    times its iterations ended (its energies there: the best so far). Energies
+    of 0 are drawn at 1e-30.
+
+    Parameters
+    ----------
+    runs : list of solvers.Run
+    title : str
+    figure : matplotlib Figure or None
+        Drawn into; None: a new ``matplotlib.figure.Figure`` (10 x 3.6 in).
+    font_px : float or None
+        Height of every text in pixels at the figure's dpi (``figure.dpi``):
+        draw the figure at the size and dpi it is shown at, and this is the
+        text height as shown. None: matplotlib's default sizes.
+    budget_s : float or None
+        Draw the time budget as a vertical line on the wall-time plot.
+
+    Returns
+    -------
+    The matplotlib Figure.
     """
     if figure is None:
         from matplotlib.figure import Figure
 
         figure = Figure(figsize=(10, 3.6))
+    size = None if font_px is None else font_px * 72.0 / figure.dpi     # points
     by_iteration, by_time = figure.subplots(1, 2)
     for run in runs:
         name = run.solver.split(" (")[0]
-        if run.ipopt_energies:
-            by_iteration.semilogy(np.maximum(run.ipopt_energies, 1e-30), "o--", markersize=3, label=name)
-            by_time.semilogy(1e3 * np.asarray(run.seconds), np.maximum(run.energies, 1e-30), "o--", label=name)
-        else:
-            by_iteration.semilogy(np.maximum(run.energies, 1e-30), "-", label=name)
-            by_time.semilogy(1e3 * np.asarray(run.seconds), np.maximum(run.energies, 1e-30), "-", label=name)
-    by_iteration.set(xlabel="iteration", ylabel="energy E")
-    by_time.set(xlabel="wall time (ms)")
-    by_iteration.legend(fontsize="small")
-    figure.suptitle(title)
+        energies = np.maximum(run.energies, 1e-30)
+        times = 1e3 * np.asarray(run.seconds)
+        timed = times > 0
+        style = "o--" if run.ipopt_energies else "-"
+        iterates = np.maximum(run.ipopt_energies, 1e-30) if run.ipopt_energies else energies
+        line, = by_iteration.semilogy(iterates, style, markersize=3, label=name)
+        by_time.loglog(times[timed], energies[timed], style, markersize=3, color=line.get_color())
+    if budget_s is not None:
+        by_time.axvline(1e3 * budget_s, color="0.4", linestyle=":", linewidth=1.5)
+        by_time.annotate("budget", (1e3 * budget_s, 1), xycoords=("data", "axes fraction"),
+                         ha="right", va="top", rotation=90, color="0.4", fontsize=size)
+    by_iteration.set_xlabel("iteration", fontsize=size)
+    by_iteration.set_ylabel("energy E", fontsize=size)
+    by_time.set_xlabel("wall time (ms)", fontsize=size)
+    for axes in (by_iteration, by_time):
+        axes.tick_params(which="both", labelsize=size)
+        _plain_labels_within_a_decade(axes)
+    figure.legend(*by_iteration.get_legend_handles_labels(), loc="outside lower center", ncols=4,
+                  fontsize=size if size is not None else "small", frameon=False)
+    figure.suptitle(title, fontsize=size)
     figure.set_layout_engine("constrained")
     return figure
+
+
+def _plain_labels_within_a_decade(axes):
+    """Energies within one decade (out of reach: E stays near its start) get plain
+    numbers such as 1191 on the y axis instead of logarithmic minor labels (1.19 x 10^3)."""
+    from matplotlib import ticker
+
+    low, high = axes.get_ylim()
+    if high < 10 * low:
+        axes.yaxis.set_major_locator(ticker.MaxNLocator(5))
+        axes.yaxis.set_major_formatter(ticker.FuncFormatter(lambda value, _: f"{value:.5g}"))
+        axes.yaxis.set_minor_formatter(ticker.NullFormatter())

@@ -4,29 +4,53 @@ and IPOPT raced from the rest pose to the current IK targets, in seconds.
 The race is ``race(rig, targets, iterations, budget_s)``: each solver gets at
 most ``iterations`` iterations in all (Levenberg-Marquardt's and IPOPT's
 restarts included: the slider means what it says) and ``budget_s`` seconds
-of wall time, checked between chunks of iterations (a chunk of projected
-gradient descent or Gauss-Newton continues exactly where the last stopped:
-both carry no state from one iteration to the next; a Levenberg-Marquardt
-start or an IPOPT start is never cut). The iterative solvers run on
-``CompiledIKProblem`` (CasADi-compiled residual and Jacobian, same values to
-rounding); ``run_solver`` is the one call of the solvers here, so another
-solver can be put in at one place.
+of wall time, and stops at that budget, IPOPT too (``stopped_by`` "time
+budget"). How each is stopped (``run_solver``):
+
+* projected gradient descent (and Gauss-Newton without a C compiler) runs
+  in chunks that continue exactly where the last stopped (both carry no
+  state from one iteration to the next), each chunk sized from the time per
+  iteration so far to fit into what is left: it overruns by at most about
+  one iteration;
+* Gauss-Newton and Levenberg-Marquardt, compiled (``autograder.lab.native``),
+  get what is left of the budget as their ``time_limit``, checked about every
+  millisecond of work; a Levenberg-Marquardt start (a Python one, without a
+  compiler) is never cut, but none begins after the budget;
+* IPOPT gets the deadline through its iteration callback
+  (``exact_ik.solve_exact_ik(max_seconds=...)``): it stops after the
+  iteration running then, and no start begins after the deadline.
+
+Building IPOPT's problem (``exact_ik.ipopt_solver``: the symbolic FK, its
+derivatives, the nlpsol) took 35-280 ms per rig here, up to 0.9 s on the
+tentacle with both cores busy: more than a 0.2 s budget. So ``race`` builds
+it ahead, once per rig (kept for the next race), before the solvers start,
+as it builds the compiled residual and Jacobian (``CompiledIKProblem``) the
+others run on; the progress line says so while it runs and the page's table
+note gives its time. No solver's budget pays for a build.
+
+The iterative solvers run on ``CompiledIKProblem`` (CasADi-compiled
+residual and Jacobian, same values to rounding); ``run_solver`` is the one
+call of the solvers here, so another solver can be put in at one place.
+While a solver runs, ``progress`` shows its name and its elapsed seconds.
 
 When no solver brings the energy below ``CONVERGED`` the tab says "out of
 reach: best E = …". The curves (energy against iteration and against wall
-time) are an SVG, so they are sharp at whatever size the page gives them.
+time, both logarithmic) are an SVG drawn at the size it is shown
+(``PLOT_SIZE`` pixels at ``PLOT_DPI``; its text ``PLOT_FONT_PX`` high).
 """
 from __future__ import annotations
 
 import html
 import io
 import time
+import warnings
 
 import ipywidgets as widgets
 import numpy as np
 
+from .. import native
 from ..compiled_ik import CompiledIKProblem
-from ..exact_ik import solve_exact_ik
+from ..exact_ik import ipopt_solver, run_of, solve_exact_ik
 from ..race import race_figure
 from ..solvers import CONVERGED, REACHED, Run, gradient_descent, iterations_to, random_starts
 from .ik_tab import SOLVERS
@@ -40,16 +64,47 @@ BUDGET_S = 2.0
 STARTS = 8
 """Starts of Levenberg-Marquardt and IPOPT (the rest pose first, then ``random_starts``)."""
 CHUNK = 10
-"""Iterations of projected gradient descent and Gauss-Newton between looks at the clock."""
+"""Most iterations of projected gradient descent and Gauss-Newton between looks at the clock."""
+TICK_S = 0.1
+"""The progress line's elapsed seconds change at most this often."""
 SOLVER_NAMES = ("projected gradient descent", "Gauss-Newton", "Levenberg-Marquardt", "IPOPT")
+PLOT_DPI = 96
+"""CSS pixels per inch: an SVG of w inches is shown w * 96 pixels wide."""
+PLOT_SIZE = (1100, 470)
+"""Width and height of the curves as shown, CSS pixels (the SVG says so in its style)."""
+PLOT_FONT_PX = 20
+"""Height of the plot's text as shown, pixels (readable on a projector)."""
 
 
-def _append(total: Run | None, part: Run, best_so_far: bool = False) -> Run:
-    """``part`` continued after ``total`` (its start dropped, its times shifted); with
-    ``best_so_far`` the energies are the best reached so far (several starts)."""
+class _Budget:
+    """The clock of one solver: ``left()`` seconds of ``budget_s``, ``tick()`` reports
+    the elapsed seconds to ``report(elapsed)`` at most every ``TICK_S``."""
+
+    def __init__(self, budget_s: float, report=None):
+        self.begin = time.perf_counter()
+        self.deadline = self.begin + budget_s
+        self.report, self._last = report, -np.inf
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.begin
+
+    def left(self) -> float:
+        return self.deadline - time.perf_counter()
+
+    def tick(self):
+        now = time.perf_counter()
+        if self.report is not None and now - self._last >= TICK_S:
+            self._last = now
+            self.report(now - self.begin)
+
+
+def _append(total: Run | None, part: Run, offset: float, best_so_far: bool = False) -> Run:
+    """``part`` (its times since ``offset`` seconds into the run) continued after ``total``
+    (its start dropped); with ``best_so_far`` the energies are the best reached so far
+    (several starts)."""
+    seconds = [offset + s for s in part.seconds]
     if total is None:
-        return part
-    offset = total.seconds[-1]
+        return Run(part.solver, part.angles, list(part.energies), seconds)
     energies = part.energies[1:]
     if best_so_far:
         energies = list(np.minimum(energies, total.energy))
@@ -58,89 +113,147 @@ def _append(total: Run | None, part: Run, best_so_far: bool = False) -> Run:
     else:
         total.angles = part.angles
     total.energies += list(energies)
-    total.seconds += [offset + s for s in part.seconds[1:]]
+    total.seconds += seconds[1:]
     return total
 
 
-def run_solver(name: str, problem, iterations: int, z0, budget_s: float, seed: int = 0) -> Run:
-    """One solver of the race on ``problem`` from ``z0``: at most ``iterations``
-    iterations in all and about ``budget_s`` seconds (see the module docstring).
+def _compiled(problem, method: str, iterations: int, z, seconds: float) -> Run:
+    """One compiled solve (``native``) of at most ``iterations`` and ``seconds``;
+    ``run.stopped_by`` "time limit" when the seconds ended it."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)     # the time limit is what we asked for
+        return native.prepared(problem.skeleton, problem.b).solve(
+            problem.targets, z, method=method, iterations=iterations, time_limit=max(seconds, 1e-3))
 
-    Returns a ``solvers.Run``; ``run.stopped_by`` is "" or "time budget".
+
+def _chunked(method, problem, iterations: int, z0, budget: _Budget):
+    """``method`` (gradient_descent or gauss_newton) for ``iterations`` in chunks that fit
+    into what is left of ``budget``; ``(Run, stopped_by)``."""
+    total, z, left, per_iteration = None, np.asarray(z0, dtype=float), iterations, None
+    while left > 0:
+        size = min(CHUNK, left)
+        if per_iteration:
+            size = max(1, min(size, int(budget.left() / per_iteration)))
+        offset = budget.elapsed()
+        part = method(problem, size, z)
+        total = _append(total, part, offset)
+        done = len(part.energies) - 1
+        per_iteration = (budget.elapsed() - offset) / max(done, 1)
+        left -= done
+        z = part.angles
+        budget.tick()
+        if done < size:                 # stopped early: converged or stalled
+            return total, ""
+        if left > 0 and budget.left() <= 0:
+            return total, "time budget"
+    return total, ""
+
+
+def run_solver(name: str, problem, iterations: int, z0, budget_s: float, seed: int = 0,
+               progress=None) -> Run:
+    """One solver of the race on ``problem`` from ``z0``: at most ``iterations``
+    iterations in all and ``budget_s`` seconds (see the module docstring).
+
+    ``progress(elapsed_seconds)`` (optional) is called while it runs, at most
+    every ``TICK_S``. Returns a ``solvers.Run``; ``run.stopped_by`` is "" or
+    "time budget", ``run.wall_seconds`` the wall time of the whole call.
     """
-    deadline = time.perf_counter() + budget_s
-    total, stopped_by = None, ""
-    if name in ("projected gradient descent", "Gauss-Newton"):
+    budget = _Budget(budget_s, progress)
+    stopped_by = ""
+    if name == "projected gradient descent" or (name == "Gauss-Newton" and not native.available()):
         method = gradient_descent if name == "projected gradient descent" else gauss_newton
-        z, left = np.asarray(z0, dtype=float), iterations
-        while left > 0:
-            part = method(problem, min(CHUNK, left), z)
-            total = _append(total, part)
-            done = len(part.energies) - 1
-            left -= done
-            z = part.angles
-            if done < min(CHUNK, left + done):      # stopped early: converged or stalled
-                break
-            if left > 0 and time.perf_counter() > deadline:
+        total, stopped_by = _chunked(method, problem, iterations, z0, budget)
+    elif name == "Gauss-Newton":
+        part = _compiled(problem, "GN", iterations, z0, budget.left())
+        total = _append(None, part, 0.0)
+        stopped_by = "time budget" if part.stopped_by else ""
+    elif name == "Levenberg-Marquardt":
+        total, left = None, iterations
+        for z_start in random_starts(problem, z0, STARTS, seed):
+            offset = budget.elapsed()
+            if native.available():
+                part = _compiled(problem, "LM", left, z_start, budget.left())
+            else:
+                part = levenberg_marquardt(problem, left, z_start)
+            total = _append(total, part, offset, best_so_far=True)
+            left -= len(part.energies) - 1
+            budget.tick()
+            if getattr(part, "stopped_by", ""):
                 stopped_by = "time budget"
                 break
-    elif name == "Levenberg-Marquardt":
-        left = iterations
-        for z_start in random_starts(problem, z0, STARTS, seed):
-            part = levenberg_marquardt(problem, left, z_start)
-            total = _append(total, part, best_so_far=True)
-            left -= len(part.energies) - 1
             if total.energy < REACHED or left <= 0:
                 break
-            if time.perf_counter() > deadline:
+            if budget.left() <= 0:
                 stopped_by = "time budget"
                 break
-        total.solver = name
     elif name == "IPOPT":
-        total = _ipopt(problem, z0, iterations, deadline, seed)
+        total = _ipopt(problem, z0, iterations, budget, seed)
         stopped_by = total.stopped_by
     else:
         raise ValueError(f"run_solver: name must be one of {SOLVER_NAMES}, got {name!r}")
+    total.solver = total.solver if name == "IPOPT" else name
     total.stopped_by = stopped_by
+    total.wall_seconds = budget.elapsed()
     return total
 
 
-def _ipopt(problem, z0, iterations, deadline, seed) -> Run:
-    """IPOPT from the same starts as Levenberg-Marquardt, one start at a time, best kept."""
-    begin = time.perf_counter()
-    best, used, count, stopped_by = None, 0, 0, ""
+def _ipopt(problem, z0, iterations, budget: _Budget, seed) -> Run:
+    """IPOPT from the same starts as Levenberg-Marquardt, one start at a time, best kept,
+    each given what is left of the budget (``solve_exact_ik(max_seconds=...)``)."""
+    best, used, count, stopped_by, trace, build = None, 0, 0, "", [], 0.0
     for guess in random_starts(problem, z0, STARTS, seed):
-        result = solve_exact_ik(problem.skeleton, problem.b, problem.targets, z0=guess)
+        offset = budget.elapsed()
+        result = solve_exact_ik(problem.skeleton, problem.b, problem.targets, z0=guess,
+                                max_seconds=max(budget.left(), 1e-3), tick=budget.tick)
+        build += result.build_seconds
+        so_far = np.inf if best is None else best.energy
+        trace += [(offset + t, min(e, so_far)) for t, e in result.trace]
         used, count = used + result.iterations, count + 1
         if best is None or result.energy < best.energy:
             best = result
-        if best.energy < REACHED or used >= iterations:
-            break
-        if time.perf_counter() > deadline:
+        if result.stopped_by:
             stopped_by = "time budget"
             break
-    run = Run(f"IPOPT ({best.iterations} iterations, {best.status}; best of {count} "
-              f"start{'s' * (count != 1)})", best.angles)
-    run.energies = [problem.energy(problem.project(z0)), best.energy]
-    run.seconds = [0.0, time.perf_counter() - begin]
-    run.ipopt_energies = best.objective
-    run.stopped_by = stopped_by
+        if best.energy < REACHED or used >= iterations:
+            break
+        if budget.left() <= 0:
+            stopped_by = "time budget"
+            break
+    best.trace, best.seconds, best.stopped_by = trace, budget.elapsed(), stopped_by
+    name = (f"IPOPT ({best.iterations} iterations, {best.status}; best of {count} "
+            f"start{'s' * (count != 1)}{f'; build {1e3 * build:.0f} ms' if build else ''})")
+    run = run_of(best, problem, z0, name)
+    run.build_seconds = build
     return run
 
 
 def race(rig, targets, iterations: int = 100, budget_s: float = BUDGET_S, progress=None):
     """The four solvers from the rest pose to ``targets`` (k, 3), in turn.
 
-    ``progress(text)`` (optional) is told which solver runs. Returns the list
-    of four Runs, in ``SOLVER_NAMES`` order.
+    ``progress(text)`` (optional) is told which solver runs and for how many
+    seconds so far. Returns the list of four Runs, in ``SOLVER_NAMES`` order;
+    each has ``prepared_seconds``, the time spent building the problems
+    ahead (0.0x s when kept from an earlier race on the rig).
     """
+    if progress is not None:
+        progress(f"preparing the solvers for {html.escape(rig.name)} (once per rig) …")
+    began = time.perf_counter()
     problem = CompiledIKProblem(rig.skeleton, rig.ik_constraints, targets)
+    ipopt_solver(problem.skeleton, problem.b)          # built ahead: see the module docstring
+    prepared_s = time.perf_counter() - began
     z0 = np.zeros(3 * len(rig.skeleton))
     runs = []
     for number, name in enumerate(SOLVER_NAMES, start=1):
+        said = f"racing: {name} ({number} of {len(SOLVER_NAMES)})"
+        report = None
         if progress is not None:
-            progress(f"racing: {name} ({number} of {len(SOLVER_NAMES)}) …")
-        runs.append(run_solver(name, problem, iterations, z0, budget_s))
+            progress(f"{said}: 0.0 s of {budget_s:.1f} s …")
+
+            def report(elapsed, said=said):
+                progress(f"{said}: {elapsed:.1f} s of {budget_s:.1f} s …")
+        runs.append(run_solver(name, problem, iterations, z0, budget_s, progress=report))
+    for run in runs:
+        run.prepared_seconds = prepared_s
     return runs
 
 
@@ -154,7 +267,8 @@ def race_table(runs) -> str:
         why = getattr(run, "stopped_by", "")
         rows.append(f"<tr><td>{html.escape(run.solver)}</td><td>{run.energy:.4g}</td>"
                     f"<td>{'-' if reached is None else reached}</td><td>{ran}</td>"
-                    f"<td>{1e3 * run.seconds[-1]:.1f}</td><td>{html.escape(why)}</td></tr>")
+                    f"<td>{1e3 * getattr(run, 'wall_seconds', run.seconds[-1]):.1f}</td>"
+                    f"<td>{html.escape(why)}</td></tr>")
     return ("<table><tr><th>solver</th><th>energy E</th>"
             f"<th>iterations to E &lt; {CONVERGED:g}</th><th>iterations</th><th>ms</th>"
             "<th>stopped by</th></tr>" + "".join(rows) + "</table>")
@@ -171,15 +285,23 @@ def verdict(runs) -> str:
             "squared distances still left.</p>")
 
 
-def race_svg(runs, title: str) -> str:
-    """The two energy curves as an SVG document (text)."""
+def race_svg(runs, title: str, budget_s: float | None = None) -> str:
+    """The two energy curves as an SVG element (text), ``PLOT_SIZE`` pixels as shown.
+
+    The figure is drawn at that size and ``PLOT_DPI`` with text ``PLOT_FONT_PX``
+    high, and the SVG's own style fixes its shown width to it (narrower only
+    where the page is: ``max-width: 100%``), so the text is that high on screen.
+    """
     from matplotlib.figure import Figure
 
-    figure = race_figure(runs, title, figure=Figure(figsize=(10, 3.6)))
+    width, height = PLOT_SIZE
+    figure = Figure(figsize=(width / PLOT_DPI, height / PLOT_DPI), dpi=PLOT_DPI)
+    race_figure(runs, title, figure=figure, font_px=PLOT_FONT_PX, budget_s=budget_s)
     svg = io.StringIO()
     figure.savefig(svg, format="svg")
     text = svg.getvalue()
-    return text[text.index("<svg"):]         # no XML prolog inside HTML
+    text = text[text.index("<svg"):]         # no XML prolog inside HTML
+    return text.replace("<svg ", f'<svg style="width: {width}px; max-width: 100%; height: auto" ', 1)
 
 
 def race_tab(rig, current_targets, iterations: int = 100, budget_s: float = BUDGET_S):
@@ -244,7 +366,10 @@ def race_tab(rig, current_targets, iterations: int = 100, budget_s: float = BUDG
         if runs[0].energies[0] < CONVERGED:
             table.value += ("<p>The targets are where the rest pose already puts the effectors:"
                             " move them in the IK tab for a real race.</p>")
-        plot.value = race_svg(runs, f"{rig.name}: from the rest pose to the targets")
+        table.value += (f"<p class='kin-race-prepared'>Built before the race, once per rig: the "
+                        f"compiled problems ({runs[0].prepared_seconds:.2f} s, in no solver's "
+                        "budget).</p>")
+        plot.value = race_svg(runs, f"{rig.name}: from the rest pose to the targets", budget.value)
         result.layout.display = None
         progress.value = f"race done in {time.perf_counter() - started:.1f} s"
         return runs
