@@ -8,15 +8,28 @@
 Voila runs with a preheated kernel (``VOILA_OPTIONS``): at start it already
 runs the lecture page in a kernel from a pool of one, so opening the page
 only attaches to it (the rigs read, the IK problems compiled), and a new
-kernel heats up for the next visitor. Idle kernels are culled (a reload
-leaves none behind): ``CULL_IDLE_S`` without activity and no page
-connected.
+kernel heats up for the next visitor. One kernel per open page: when a
+page goes (reload, tab closed), its kernel is shut down a few seconds after
+its websocket closed (``autograder.lab.voila_kernels.PageKernelConnection``;
+Voila's own ``beforeunload`` shutdown is refused for want of an XSRF
+cookie), so at most the open page's kernel and the heated one run. Kernels
+no page ever connected to (a page closed while loading) are culled after
+``CULL_IDLE_S`` without activity (``CULL_INTERVAL_S`` between looks); a
+connected page is never culled (``cull_connected=False``), however long the
+lecturer talks.
 
-The lecturer's Lab shows none of nbgrader's menus and panels: it gets a
-private, temporary Jupyter config folder (``lab_config_dir``) that disables
-nbgrader's lab extension (``labconfig/page_config.json``) and its server
-extension (``jupyter_server_config.json``). Everything else of the
-environment's config still applies (it lives in ``sys.prefix/etc/jupyter``).
+The lecturer's Lab shows none of nbgrader's menus and panels and no news
+pop-up ("Would you like to get notified about official Jupyter news?"): it
+gets a private, temporary Jupyter config folder (``lab_config_dir``) that
+disables nbgrader's lab extension (``labconfig/page_config.json``) and its
+server extension (``jupyter_server_config.json``), and points JupyterLab's
+settings defaults (``LabApp.app_settings_dir``) at a folder whose
+``overrides.json`` turns news and update checks off (``LAB_OVERRIDES``; the
+environment's own overrides.json, if it has one, is merged in first). The
+lecturer's own settings still win over these defaults, and everything else
+of the environment's config still applies (``sys.prefix/etc/jupyter``).
+demo.ipynb builds the lecture page's app (``lecture_app``), so the Lab shows
+the page's views and drag.
 """
 from __future__ import annotations
 
@@ -30,14 +43,16 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[3]
 LECTURE = REPO / "notebooks" / "demo" / "lecture.ipynb"
 DEMO = REPO / "notebooks" / "demo" / "demo.ipynb"
-CULL_IDLE_S = 600
+CULL_IDLE_S = 120
+CULL_INTERVAL_S = 30
 VOILA_DENYLIST = ["@jupyter/nbgrader", "@jupyter-notebook/lab-extension"]
 """Lab extensions that throw in Voila (they expect JupyterLab's shell)."""
 VOILA_OPTIONS = [
     "--VoilaConfiguration.preheat_kernel=True",
     "--VoilaConfiguration.default_pool_size=1",
+    "--Voila.kernel_websocket_connection_class=autograder.lab.voila_kernels.PageKernelConnection",
     f"--MappingKernelManager.cull_idle_timeout={CULL_IDLE_S}",
-    "--MappingKernelManager.cull_interval=60",
+    f"--MappingKernelManager.cull_interval={CULL_INTERVAL_S}",
     "--MappingKernelManager.cull_connected=False",
     # After a cell's reply, wait this long for its outputs (nbclient's default is 4 s; on a
     # busy machine the widgets' display messages came later and the page stayed empty).
@@ -48,6 +63,9 @@ NBGRADER_LAB_EXTENSIONS = ["@jupyter/nbgrader"]
 NBGRADER_SERVER_EXTENSIONS = [f"nbgrader.server_extensions.{name}" for name in
                               ("formgrader", "validate_assignment", "assignment_list", "course_list")]
 """As nbgrader enables them (sys.prefix/etc/jupyter/jupyter_server_config.d/nbgrader.json)."""
+LAB_OVERRIDES = {"@jupyterlab/apputils-extension:notification": {"fetchNews": "false",
+                                                                  "checkForUpdates": False}}
+"""JupyterLab settings defaults of the lecturer's Lab: no news pop-up, no update check."""
 
 
 def voila_command(notebook: Path = LECTURE, port: int = 8866) -> list[str]:
@@ -56,14 +74,37 @@ def voila_command(notebook: Path = LECTURE, port: int = 8866) -> list[str]:
             "--Voila.ip=127.0.0.1", f"--Voila.port={port}", *VOILA_OPTIONS]
 
 
+def _environment_overrides() -> dict:
+    """The overrides.json of the environment's JupyterLab (``<app dir>/settings``), or {}."""
+    try:
+        from jupyterlab.commands import get_app_dir
+    except ImportError:
+        return {}
+    path = Path(get_app_dir()) / "settings" / "overrides.json"
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+
+
 def lab_config_dir(folder: Path) -> Path:
-    """Write a Jupyter config folder that hides nbgrader from JupyterLab; returns it."""
+    """Write a Jupyter config folder that hides nbgrader and the news pop-up from
+    JupyterLab (see the module docstring); returns it.
+
+    Files: ``labconfig/page_config.json``, ``jupyter_server_config.json`` and
+    ``labconfig/overrides.json`` (JupyterLab's ``app_settings_dir``).
+    """
     folder = Path(folder)
     (folder / "labconfig").mkdir(parents=True, exist_ok=True)
     (folder / "labconfig" / "page_config.json").write_text(json.dumps(
         {"disabledExtensions": {name: True for name in NBGRADER_LAB_EXTENSIONS}}, indent=1))
+    overrides = _environment_overrides()
+    for plugin, values in LAB_OVERRIDES.items():
+        overrides.setdefault(plugin, {}).update(values)
+    (folder / "labconfig" / "overrides.json").write_text(json.dumps(overrides, indent=1))
     (folder / "jupyter_server_config.json").write_text(json.dumps(
-        {"ServerApp": {"jpserver_extensions": {name: False for name in NBGRADER_SERVER_EXTENSIONS}}},
+        {"ServerApp": {"jpserver_extensions": {name: False for name in NBGRADER_SERVER_EXTENSIONS}},
+         "LabApp": {"app_settings_dir": str(folder / "labconfig")}},
         indent=1))
     return folder
 
