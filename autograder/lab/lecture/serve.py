@@ -109,10 +109,14 @@ def lab_config_dir(folder: Path) -> Path:
     return folder
 
 
-def lab_command(port: int = 8888, notebook: Path = DEMO) -> list[str]:
-    """The ``jupyter lab`` command line of ``make demo-lab`` (root: notebooks/)."""
+def lab_command(port: int = 8888, notebook: Path = DEMO, root: Path = REPO / "notebooks") -> list[str]:
+    """The ``jupyter lab`` command line of ``make demo-lab``.
+
+    ``root`` is Lab's root folder (a copy of notebooks/ in the tests); ``notebook``
+    is opened at its place relative to notebooks/ (``demo/demo.ipynb``).
+    """
     command = [str(Path(sys.executable).parent / "jupyter"), "lab", "--ServerApp.ip=127.0.0.1",
-               f"--ServerApp.port={port}", f"--ServerApp.root_dir={REPO / 'notebooks'}",
+               f"--ServerApp.port={port}", f"--ServerApp.root_dir={root}",
                str(Path(notebook).relative_to(REPO / "notebooks"))]
     if os.getuid() == 0:
         command.append("--allow-root")
