@@ -5,7 +5,15 @@ Rows (``measure()``, imported by bench_lecture.measure):
 
 * race per rig: ``race_tab(rig, targets).race()`` in this process, to the
   effectors of a random pose within the limits (seed 0, reachable) — wall and
-  CPU seconds;
+  CPU seconds, the time spent building the problems ahead (once per rig) and
+  the largest overrun of a solver beyond its budget;
+* race budgets: the tentacle (24 bones) to a target out of reach, 500
+  iterations, budgets of 0.2 and 2 s: each solver's wall time against its
+  budget (target: within ``BUDGET_SLACK_S`` of it) and why it stopped;
+* kernels (Voila, ``make demo``'s options): the page opened and reloaded 6
+  times — kernels alive after each reload (target <= 2: the page's and the
+  heated one), their memory, and the seconds from closing the page until its
+  kernel is gone (target <= 60 s);
 * page ready: from ``page.goto`` to the first canvas showing a rig, with
   ``make demo``'s options (``autograder.lab.lecture.serve.VOILA_OPTIONS``: the
   page opened once the preheated kernel has run the notebook);
@@ -35,6 +43,9 @@ from bench_rows import row  # noqa: E402
 
 VIEWPORT = {"width": 1920, "height": 1080}
 RACE_TARGET_S = 10.0
+BUDGET_SLACK_S = 0.1
+"""How far beyond its budget a solver of the race may stop (one iteration, the clock's look)."""
+RELOADS = 6
 PAGE_TARGET_S = 10.0
 SLIDER_TARGET_MS = 500.0
 
@@ -84,11 +95,108 @@ def race_rows() -> list[dict]:
             tab = race_tab(rig, lambda: targets)
             wall, cpu = time.perf_counter(), time.process_time()
             with contextlib.redirect_stdout(io.StringIO()):
-                tab.race()
+                runs = tab.race()
             wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+            budget = tab.budget.value
+            overrun = max(getattr(run, "wall_seconds", run.seconds[-1]) for run in runs) - budget
+            prepared = getattr(runs[0], "prepared_seconds", None)
             rows.append(row("lecture", f"race: {entry.label}, to {what}", wall, "s",
                             target=f"<= {RACE_TARGET_S:g} s", met=wall <= RACE_TARGET_S,
-                            note=f"CPU {cpu:.2f} s; iterations slider {tab.iterations.value}"))
+                            note=f"CPU {cpu:.2f} s; iterations slider {tab.iterations.value}; "
+                                 f"budget {budget:g} s, largest overrun {1e3 * max(overrun, 0):.0f} ms"
+                                 + ("" if prepared is None else
+                                    f"; problems built ahead in {prepared:.2f} s")))
+    return rows
+
+
+def race_budget_rows() -> list[dict]:
+    """Each solver's wall time against its budget on a problem that needs far more."""
+    import contextlib
+    import importlib
+    import io
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import numpy as np
+
+    import autograder.reference
+    import kinlib
+    from autograder.lab.lecture.ik_tab import effectors_for
+    from kinlib.workbook import use
+
+    race_tab = importlib.import_module("autograder.lab.lecture.race_tab")   # the package exports a function
+    use(autograder.reference)
+    rig = effectors_for(kinlib.bundled_rig("tentacle"))[0]
+    far = np.full((len(rig.ik_constraints), 3), 9.0)
+    rows = []
+    for budget in (0.2, 2.0):
+        with contextlib.redirect_stdout(io.StringIO()):
+            runs = race_tab.race(rig, far, iterations=500, budget_s=budget)
+        for run in runs:
+            wall = getattr(run, "wall_seconds", run.seconds[-1])
+            name = run.solver.split(" (")[0]
+            rows.append(row("lecture", f"race budget {budget:g} s, tentacle out of reach: {name}", wall, "s",
+                            target=f"<= {budget + BUDGET_SLACK_S:g} s", met=wall <= budget + BUDGET_SLACK_S,
+                            note=f"stopped by {getattr(run, 'stopped_by', '') or 'its end'}; "
+                                 f"{len(run.ipopt_energies or run.energies) - 1} iterations"))
+    return rows
+
+
+def kernel_rows() -> list[dict]:
+    """Voila's kernels while the page is reloaded RELOADS times and then closed."""
+    chromium = Path(os.environ.get("KINLIB_CHROMIUM", "/usr/bin/chromium"))
+    try:
+        import psutil
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        return [row("lecture", "kernels after reloads (Voila)", None, "kernels",
+                    note="playwright or psutil not installed")]
+    if not chromium.is_file():
+        return [row("lecture", "kernels after reloads (Voila)", None, "kernels", note=f"no Chromium at {chromium}")]
+    from autograder.lab.lecture.serve import VOILA_OPTIONS
+    from browser.conftest import launch_chromium
+    from browser.lab_server import JupyterServer
+    from browser.test_lecture_kernels import kernels
+
+    def settle(done, ceiling=120.0):
+        deadline = time.monotonic() + ceiling
+        while not done(len(kernels(server))) and time.monotonic() < deadline:
+            time.sleep(0.25)
+        return len(kernels(server))
+
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="bench-kernels-") as tmp:
+        tmp = Path(tmp)
+        (tmp / "demo").mkdir()
+        shutil.copy(REPO / "notebooks" / "demo" / "lecture.ipynb", tmp / "demo" / "lecture.ipynb")
+        server = JupyterServer.voila_app(tmp / "demo" / "lecture.ipynb", tmp / "voila-state", options=VOILA_OPTIONS)
+        try:
+            server.wait_for_log("is filled with")
+            with sync_playwright() as playwright:
+                context = launch_chromium(playwright, chromium, tmp / "profile", tmp / "chromium-home", VIEWPORT)
+                context.set_default_timeout(300_000)
+                page = context.new_page()
+                page.goto(server.url(""))
+                page.locator(".kin-tabs").wait_for(state="visible")
+                counts = []
+                for _ in range(RELOADS):
+                    page.reload()
+                    page.locator(".kin-tabs").wait_for(state="visible")
+                    counts.append(settle(lambda n: n <= 2, ceiling=60.0))
+                megabytes = [p.memory_info().rss / 2**20 for p in kernels(server)]
+                rows.append(row("lecture", f"kernels alive after each of {RELOADS} reloads (Voila)", max(counts),
+                                "kernels", target="<= 2", met=max(counts) <= 2,
+                                note=f"counts {counts}; RSS {', '.join(f'{mb:.0f}' for mb in megabytes)} MB"))
+                page.close()
+                closed = time.monotonic()
+                left = settle(lambda n: n <= 1)
+                gone = time.monotonic() - closed
+                rows.append(row("lecture", "page closed -> its kernel gone (Voila)", gone if left <= 1 else None, "s",
+                                target="<= 60 s", met=left <= 1 and gone <= 60,
+                                note=f"{left} kernel(s) left: the heated one for the next visitor"))
+                context.close()
+        finally:
+            server.stop()
     return rows
 
 
@@ -238,9 +346,9 @@ def drag_rows(page, grab) -> list[dict]:
 
 
 def measure(quick: bool = False) -> list[dict]:
-    rows = race_rows()
+    rows = race_rows() + race_budget_rows()
     if not quick:
-        rows += browser_rows()
+        rows += browser_rows() + kernel_rows()
     return rows
 
 
