@@ -9,8 +9,9 @@ the limits, which is right, but so it does when stuck.
 Time budgets: building IPOPT's problem (the symbolic FK, its derivatives and
 the ``nlpsol``) costs 35-280 ms per skeleton on the bundled rigs, more than
 most solves, so it is built once per (skeleton, effectors), with the targets
-as a parameter, and kept (``ipopt_solver``; a race's first solve on a rig pays
-for it, inside its budget, and says how much: ``ExactIK.build_seconds``).
+as a parameter, and kept (``ipopt_solver``; the lecture's race builds it
+before its solvers start; a first ``solve_exact_ik`` on a skeleton pays for
+it and says how much: ``ExactIK.build_seconds``).
 ``solve_exact_ik(..., max_seconds=s)`` stops IPOPT once ``s`` seconds have
 passed since the call began (build included), after the iteration running
 then: IPOPT's own ``max_wall_time`` and ``max_cpu_time`` are fixed when the
@@ -21,8 +22,9 @@ begins after the deadline.
 """
 from __future__ import annotations
 
+import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -96,6 +98,7 @@ class IpoptSolver:
     gradient: ca.Function     # gradient(A, q) of the energy
     deadline: Deadline
     build_seconds: float
+    lock: threading.Lock = field(default_factory=threading.Lock)   # one solve at a time (one Deadline)
 
 
 def ipopt_solver(skeleton, b) -> tuple[IpoptSolver, bool]:
@@ -163,6 +166,12 @@ def solve_exact_ik(skeleton, b, targets, z0=None, starts: int = 1, seed: int = 0
     if max_seconds is not None and not max_seconds > 0:
         raise ValueError(f"solve_exact_ik: max_seconds must be > 0 or None, got {max_seconds!r}")
     built, built_now = ipopt_solver(skeleton, b)
+    with built.lock:
+        return _solve(built, built_now, skeleton, b, targets, z0, starts, seed, max_seconds, tick, begin)
+
+
+def _solve(built, built_now, skeleton, b, targets, z0, starts, seed, max_seconds, tick, begin) -> ExactIK:
+    """``solve_exact_ik`` with its IPOPT problem ``built`` (and its lock held)."""
     watch = built.deadline
     watch.deadline = float("inf") if max_seconds is None else begin + max_seconds
     watch.log, watch.tick = [], tick
