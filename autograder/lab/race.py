@@ -118,12 +118,26 @@ def race_figure(runs, title: str, figure=None, font_px: float | None = None,
     by_time.set_xlabel("wall time (ms)", fontsize=size)
     for axes in (by_iteration, by_time):
         axes.tick_params(which="both", labelsize=size)
+        _plain_log_labels(axes.yaxis, "{:.0e}")
         _plain_labels_within_a_decade(axes)
+    _plain_log_labels(by_time.xaxis, "{:g}")
     figure.legend(*by_iteration.get_legend_handles_labels(), loc="outside lower center", ncols=4,
                   fontsize=size if size is not None else "small", frameon=False)
     figure.suptitle(title, fontsize=size)
     figure.set_layout_engine("constrained")
     return figure
+
+
+def _plain_log_labels(axis, form: str):
+    """At most 7 labelled decades on a logarithmic axis, in plain text (``form``, e.g.
+    "{:.0e}": 1e-10), and no minor ticks. Matplotlib's defaults (mathtext labels, 8
+    minor ticks a decade over up to 30 decades of energy) made the SVG take 2-3.5 s
+    here, most of the wait after a fast race."""
+    from matplotlib import ticker
+
+    axis.set_major_locator(ticker.LogLocator(numticks=7))
+    axis.set_major_formatter(ticker.FuncFormatter(lambda value, _: form.format(value)))
+    axis.set_minor_locator(ticker.NullLocator())
 
 
 def _plain_labels_within_a_decade(axes):
