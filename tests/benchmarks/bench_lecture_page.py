@@ -152,7 +152,8 @@ def kernel_rows() -> list[dict]:
         return [row("lecture", "kernels after reloads (Voila)", None, "kernels",
                     note="playwright or psutil not installed")]
     if not chromium.is_file():
-        return [row("lecture", "kernels after reloads (Voila)", None, "kernels", note=f"no Chromium at {chromium}")]
+        return [row("lecture", "kernels after reloads (Voila)", None, "kernels",
+                    note=f"no Chromium at {chromium}")]
     from autograder.lab.lecture.serve import VOILA_OPTIONS
     from browser.conftest import launch_chromium
     from browser.lab_server import JupyterServer
@@ -169,11 +170,13 @@ def kernel_rows() -> list[dict]:
         tmp = Path(tmp)
         (tmp / "demo").mkdir()
         shutil.copy(REPO / "notebooks" / "demo" / "lecture.ipynb", tmp / "demo" / "lecture.ipynb")
-        server = JupyterServer.voila_app(tmp / "demo" / "lecture.ipynb", tmp / "voila-state", options=VOILA_OPTIONS)
+        server = JupyterServer.voila_app(tmp / "demo" / "lecture.ipynb", tmp / "voila-state",
+                                         options=VOILA_OPTIONS)
         try:
             server.wait_for_log("is filled with")
             with sync_playwright() as playwright:
-                context = launch_chromium(playwright, chromium, tmp / "profile", tmp / "chromium-home", VIEWPORT)
+                context = launch_chromium(playwright, chromium, tmp / "profile", tmp / "chromium-home",
+                                          VIEWPORT)
                 context.set_default_timeout(300_000)
                 page = context.new_page()
                 page.goto(server.url(""))
@@ -184,14 +187,15 @@ def kernel_rows() -> list[dict]:
                     page.locator(".kin-tabs").wait_for(state="visible")
                     counts.append(settle(lambda n: n <= 2, ceiling=60.0))
                 megabytes = [p.memory_info().rss / 2**20 for p in kernels(server)]
-                rows.append(row("lecture", f"kernels alive after each of {RELOADS} reloads (Voila)", max(counts),
-                                "kernels", target="<= 2", met=max(counts) <= 2,
+                rows.append(row("lecture", f"kernels alive after each of {RELOADS} reloads (Voila)",
+                                max(counts), "kernels", target="<= 2", met=max(counts) <= 2,
                                 note=f"counts {counts}; RSS {', '.join(f'{mb:.0f}' for mb in megabytes)} MB"))
                 page.close()
                 closed = time.monotonic()
                 left = settle(lambda n: n <= 1)
                 gone = time.monotonic() - closed
-                rows.append(row("lecture", "page closed -> its kernel gone (Voila)", gone if left <= 1 else None, "s",
+                rows.append(row("lecture", "page closed -> its kernel gone (Voila)",
+                                gone if left <= 1 else None, "s",
                                 target="<= 60 s", met=left <= 1 and gone <= 60,
                                 note=f"{left} kernel(s) left: the heated one for the next visitor"))
                 context.close()

@@ -61,8 +61,8 @@ def demo(browser, demo_lab):
     lab.open()
     app_cell = page.evaluate(f"""() => {{
         const panel = {PANEL};
-        return panel.content.widgets.findIndex(c => c.model.type === 'code'
-                                                  && c.model.sharedModel.getSource().includes('lecture_app()'));
+        return panel.content.widgets.findIndex(
+            c => c.model.type === 'code' && c.model.sharedModel.getSource().includes('lecture_app()'));
     }}""")
     assert app_cell > 0, "demo.ipynb has no cell calling lecture_app()"
     for index in range(app_cell + 1):
@@ -93,6 +93,7 @@ PANEL = (f"Array.from(window.jupyterapp.shell.widgets('main'))"
 
 def test_demo_lab_asks_no_news_question(demo, screenshot):
     page, lab = demo
+    screenshot(page, "demo-lab")
     # The app is up (fixture), so Lab has long since asked, if it were going to.
     assert lab.error_outputs() == []
     fetch_news = page.evaluate("""async () => {
@@ -100,7 +101,6 @@ def test_demo_lab_asks_no_news_question(demo, screenshot):
             '@jupyterlab/apputils-extension:notification');
         return settings.schema.properties.fetchNews.default; }""")
     assert fetch_news == "false", "Lab did not take serve's notification defaults (overrides.json)"
-    screenshot(page, "demo-lab")
     assert page.get_by_text(NEWS_QUESTION).count() == 0, "Lab shows the news pop-up"
 
 
