@@ -1,6 +1,6 @@
 """An nbgrader course for the workbook, ready in one command.
 
-    python -m autograder course init DIR [--course-id ID] [--exchange PATH] [--unsandboxed]
+    python -m autograder course init DIR [--course-id ID] [--exchange PATH] [--unsandboxed] [--jupyterhub]
                                                               (make course DIR=...)
     python -m autograder course preflight [--assignment ID]   (before nbgrader autograde)
 
@@ -34,7 +34,9 @@ makes DIR a course folder nbgrader can run from:
   ``autograder``), built on a Python outside closed folders such as ``/root``,
   every folder of it mode 755 (``make_student_python``). Without it, ``course
   init`` prints the one command that makes it later:
-  ``python -m autograder course student-python PYDIR``.
+  ``python -m autograder course student-python PYDIR``;
+* with ``--jupyterhub``, ``DIR/jupyterhub/`` (a JupyterHub for one server, the formgrader as
+  its service) and ``DIR/kubernetes/`` (Zero to JupyterHub): ``jupyterhub_course``.
 
 While nbgrader autogrades (it sets ``NBGRADER_EXECUTION=autograde``) the
 workbook's demos, views and visible checks do not call the student's
@@ -65,7 +67,7 @@ from pathlib import Path
 
 from kinlib.assignment import ALL_FUNCTION_NAMES
 
-from . import preflight, sandbox_check, sandbox_kernel
+from . import jupyterhub_course, preflight, sandbox_check, sandbox_kernel
 from .nbgrader_course import course_environment, jupyter_data_dir, run_nbgrader, write_course_config
 from .release import ASSIGNMENT, BONUS_ASSIGNMENT, REPO, STUDENT_FILES
 
@@ -414,7 +416,7 @@ def open_to_all(folder: Path):
 
 def init_course(root, course_id: str = "kinematics-workbook", timeout: int | None = None,
                 exchange=None, student_python=None, base_python=None,
-                unsandboxed: bool = False) -> Path:
+                unsandboxed: bool = False, jupyterhub: bool = False) -> Path:
     """Make ``root`` an nbgrader course for the workbook, its exchange in ``exchange``
     (default ``root/exchange``), its autograde kernel sandboxed (``sandbox_kernel``;
     ``unsandboxed`` or KIN_SANDBOX=limits-only: resource limits only) and, when
@@ -465,13 +467,17 @@ def init_course(root, course_id: str = "kinematics-workbook", timeout: int | Non
                            f"not {ASSIGNMENT} and {BONUS_ASSIGNMENT}")
     if student_python is not None:
         student_python = make_student_python(student_python, base_python)
+    if jupyterhub:   # DIR/jupyterhub/ and DIR/kubernetes/ (jupyterhub_course)
+        jupyterhub_course.write_hub_files(root, course_id, exchange, student_python or
+                                          SUGGESTED_STUDENT_PYTHON / "bin" / "python")
     (root / "README.md").write_text(term_readme(root, course_id, timeout, exchange, student_python,
-                                                 mode))
+                                                 mode, jupyterhub))
     return root
 
 
 def term_readme(root: Path, course_id: str, timeout: int, exchange: Path,
-                student_python: Path | None = None, mode: str = "bubblewrap") -> str:
+                student_python: Path | None = None, mode: str = "bubblewrap",
+                jupyterhub: bool = False) -> str:
     """The course's README.md: TERM with this course's names, modes, paths, students' Python
     and its autograde kernel's ``mode`` (``sandbox_kernel.MODES``)."""
     modes = "\n".join(f"- `{exchange / relative.format(course=course_id)}` mode {mode:o}: {why}"
@@ -490,7 +496,9 @@ def term_readme(root: Path, course_id: str, timeout: int, exchange: Path,
     return TERM.format(course_id=course_id, root=root, workbook=ASSIGNMENT, bonus=BONUS_ASSIGNMENT,
                        python=sys.executable,
                        timeout=timeout, exchange=exchange, modes=modes, reach=reach,
-                       student_python=python, kernel=kernel)
+                       student_python=python, kernel=kernel) + ("\n" + jupyterhub_course.readme_section(
+                           root, course_id, student_python or SUGGESTED_STUDENT_PYTHON / "bin" / "python")
+                           if jupyterhub else "")
 
 
 def student_python_command(target: Path = SUGGESTED_STUDENT_PYTHON) -> str:
@@ -523,6 +531,9 @@ def main(argv=None) -> int:
     init.add_argument("--unsandboxed", action="store_true",
                       help="where bubblewrap does not work: autograde with resource limits only "
                            "(as KIN_SANDBOX=limits-only; the course's README says so)")
+    init.add_argument("--jupyterhub", action="store_true",
+                      help="also write DIR/jupyterhub/ (a JupyterHub for this server, the formgrader "
+                           "as its service) and DIR/kubernetes/ (Zero to JupyterHub values, image)")
     made = commands.add_parser("student-python",
                                help="make PYDIR a Python every student account can run (a venv with "
                                     "nbgrader, the workbook's packages and kinlib, mode 755)")
@@ -546,7 +557,7 @@ def main(argv=None) -> int:
         return 0
     try:
         root = init_course(args.dir, args.course_id, args.timeout, args.exchange,
-                           args.student_python, args.base_python, args.unsandboxed)
+                           args.student_python, args.base_python, args.unsandboxed, args.jupyterhub)
     except sandbox_check.SandboxUnavailable as error:   # as the CLI's grade: fail closed
         print(f"error: no course made: nbgrader's autograde kernel needs the sandbox: {error}",
               file=sys.stderr)
