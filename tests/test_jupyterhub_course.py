@@ -338,7 +338,11 @@ def test_the_kubernetes_values_are_yaml_with_what_zero_to_jupyterhub_needs(tmp_p
     values = yaml.safe_load(files["values"].read_text())
     assert jupyterhub_course.check_z2jh_values(values, COURSE) == []
     assert "UNTESTED ON A CLUSTER" in files["values"].read_text()
-    # a role without the service's name is caught, so the check can fail
+    # what the chart's schema refuses is caught, so the check can fail: a key it does not
+    # know under hub (it allows no other), a role without the service's name
+    assert jupyterhub_course.check_z2jh_values({**values, "hub": {**values["hub"], "loadGroups": {}}},
+                                               COURSE) == ["z2jh-values.yaml: hub.loadGroups is not a key "
+                                                           "of the chart's hub"]
     del values["hub"]["loadRoles"][jupyterhub_course.formgrader_service(COURSE)]
     assert any("names the service" in p for p in jupyterhub_course.check_z2jh_values(values, COURSE))
 

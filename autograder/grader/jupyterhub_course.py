@@ -160,6 +160,14 @@ def write_kubernetes_files(root: Path, course_id: str) -> dict[str, Path]:
     return {"values": values, "image": image}
 
 
+# The keys of the Zero to JupyterHub chart's values.schema.yaml (jupyterhub/values.schema.yaml)
+# under hub and singleuser that a course may use; the schema refuses any other.
+Z2JH_HUB_KEYS = {"config", "services", "loadRoles", "extraConfig", "extraFiles", "extraEnv", "image",
+                 "db", "baseUrl", "resources", "extraVolumes", "extraVolumeMounts"}
+Z2JH_SINGLEUSER_KEYS = {"image", "cmd", "defaultUrl", "storage", "extraFiles", "extraEnv", "uid",
+                        "fsGid", "cpu", "memory", "lifecycleHooks", "networkPolicy", "profileList"}
+
+
 def check_z2jh_values(values: dict, course_id: str) -> list[str]:
     """What ``values`` (z2jh-values.yaml, loaded) lacks of what the Zero to JupyterHub
     chart needs for this course; ``[]`` when nothing. Checks the keys the chart's schema
@@ -168,6 +176,10 @@ def check_z2jh_values(values: dict, course_id: str) -> list[str]:
     token and its group's access (``scopes``, ``services``/``groups`` lists)."""
     problems = []
     service = formgrader_service(course_id)
+    # the chart's schema allows no other keys there (additionalProperties: false)
+    for section, allowed in (("hub", Z2JH_HUB_KEYS), ("singleuser", Z2JH_SINGLEUSER_KEYS)):
+        for key in sorted(set(values.get(section) or {}) - allowed):
+            problems.append(f"z2jh-values.yaml: {section}.{key} is not a key of the chart's {section}")
 
     def at(path: str):
         node = values
