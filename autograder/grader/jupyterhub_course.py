@@ -17,7 +17,7 @@ One server (``DIR/jupyterhub/``, ``write_hub_files``):
 * ``student-config/nbgrader_config.py``: where the exchange is, for every student's
   server (the spawner sets ``JUPYTER_CONFIG_PATH`` to it);
 * ``proxy/``: ``package.json`` and ``package-lock.json`` pinning configurable-http-proxy
-  (``PROXY_VERSION``); ``npm ci --prefix DIR/jupyterhub/proxy`` installs exactly that
+  (``PROXY_VERSION``); ``npm ci`` there installs exactly that
   (``install_proxy``), never globally.
 
 Kubernetes (``DIR/kubernetes/``, untested on a cluster): ``z2jh-values.yaml`` for the
@@ -42,12 +42,12 @@ HUB_PORT, HUB_API_PORT, PROXY_API_PORT, FORMGRADER_PORT = 8000, 8081, 8001, 9999
 
 README = """## On JupyterHub (`jupyterhub/`)
 
-As root: `npm ci --prefix {hub}/proxy` (configurable-http-proxy {proxy}, once), then
-`{python} -m jupyterhub -f {hub}/jupyterhub_config.py` (cwd `{hub}`): http://127.0.0.1:{port}/,
-students log in with their Unix password (`groupadd students-{course_id}`, `usermod -aG`), each
-server runs as the student from `{student_bin}`; `formgrade-{course_id}` (you) opens
-`/services/{service}/formgrader`. Kubernetes: `kubernetes/` (Zero to JupyterHub values and a
-repo2docker image), untested on a cluster.
+Once: `cd {hub}/proxy && npm ci` (configurable-http-proxy {proxy}, pinned by its package-lock.json).
+Start, as root: `{python} -m jupyterhub -f {hub}/jupyterhub_config.py`, then open http://127.0.0.1:{port}/.
+Students in the Unix group `students-{course_id}` (`groupadd`, `usermod -aG`) log in with their password;
+each server runs as the student, from `{student_bin}`. You (group `formgrade-{course_id}`) grade at
+`/services/{service}/formgrader`.
+`kubernetes/`: Zero to JupyterHub values and a repo2docker image for Kubernetes, untested on a cluster.
 """
 
 
@@ -84,7 +84,8 @@ def hub_config(root: Path, course_id: str, student_python: Path, ip: str = "127.
     return Template((HUB_FILES / "jupyterhub_config.py.template").read_text()).substitute(
         course_id=course_id, course_root=repr(str(root)), student_bin=repr(str(student_bin)),
         hub_python=student_python, config=root / "jupyterhub" / "jupyterhub_config.py",
-        ip=repr(ip), port=int(port), hub_port=int(hub_port), proxy_api_port=int(proxy_api_port),
+        ip=repr(ip), ip_text=ip, port=int(port), hub_port=int(hub_port),
+        proxy_api_port=int(proxy_api_port),
         formgrader_port=int(formgrader_port), instructor=repr(instructor),
         service=formgrader_service(course_id),
         # the hub runs services as itself unless told; a root formgrader needs --allow-root
