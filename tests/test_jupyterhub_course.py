@@ -32,6 +32,7 @@ import tempfile
 import time
 import urllib.error
 import urllib.request
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import nbformat
@@ -236,12 +237,15 @@ def hub():
         shutil.rmtree(shared, ignore_errors=True)
 
 
-def _spawn(hub, user: str, token: str):
-    """Start ``user``'s server through the REST API and wait until the hub says it is ready."""
-    status, answer = hub.call("POST", f"/hub/api/users/{user}/server", token)
-    assert status in (201, 202), (status, answer, hub.tail())
-    hub.wait_for(f"{user}'s server", lambda: hub.ok("GET", f"/hub/api/users/{user}", token)
-                 ["servers"].get("", {}).get("ready"))
+def _spawn(hub, tokens: dict[str, str]):
+    """Start each user's server through the REST API (all at once: they start side by
+    side), then wait until the hub says each is ready."""
+    for user, token in tokens.items():
+        status, answer = hub.call("POST", f"/hub/api/users/{user}/server", token)
+        assert status in (201, 202), (status, answer, hub.tail())
+    for user, token in tokens.items():
+        hub.wait_for(f"{user}'s server", lambda: hub.ok("GET", f"/hub/api/users/{user}", token)
+                     ["servers"].get("", {}).get("ready"))
 
 
 @pytest.fixture(scope="module")
@@ -257,8 +261,7 @@ def term(hub):
                                                                 "last_name": "Robot", "email": None})
     released = running.ok("POST", f"{formgrader}/assignment/{BONUS_ASSIGNMENT}/release", ta)
     assert released["success"], released
-    for user in users.values():
-        _spawn(running, user, tokens[user])
+    _spawn(running, {user: tokens[user] for user in users.values()})
     owners = {}
     for student, user in users.items():
         server = f"/user/{user}"
@@ -280,15 +283,17 @@ def term(hub):
         assert not isinstance(submitted, dict) or submitted.get("success", True), submitted
     collected = running.ok("POST", f"{formgrader}/assignment/{BONUS_ASSIGNMENT}/collect", ta)
     assert collected["success"], collected
-    for user in users.values():
-        graded = running.ok("POST", f"{formgrader}/submission/{BONUS_ASSIGNMENT}/{user}/autograde", ta)
-        assert graded["success"], graded
-    listed = running.ok("GET", f"{formgrader}/submissions/{BONUS_ASSIGNMENT}", ta)
-    scores = {student: next(s["score"] for s in listed if s["student"] == user)
-              for student, user in users.items()}
     submitted = {student: root / "submitted" / user / BONUS_ASSIGNMENT for student, user in users.items()}
-    return {"formgrader": scores, "cli": _cli_bonus(submitted, root.parent / "cli"),
-            "submitted": submitted, "owners": owners, "users": users}
+    with ThreadPoolExecutor(max_workers=1) as pool:   # the CLI grades while the formgrader does
+        cli = pool.submit(_cli_bonus, submitted, root.parent / "cli")
+        for user in users.values():
+            graded = running.ok("POST", f"{formgrader}/submission/{BONUS_ASSIGNMENT}/{user}/autograde", ta)
+            assert graded["success"], graded
+        listed = running.ok("GET", f"{formgrader}/submissions/{BONUS_ASSIGNMENT}", ta)
+        scores = {student: next(s["score"] for s in listed if s["student"] == user)
+                  for student, user in users.items()}
+        return {"formgrader": scores, "cli": cli.result(), "submitted": submitted, "owners": owners,
+                "users": users}
 
 
 def _cli_bonus(submitted: dict, out: Path) -> dict:
@@ -365,3 +370,9 @@ def test_the_hub_config_is_python_and_pins_the_proxy(tmp_path):
     lock = json.loads((files["proxy"] / "package-lock.json").read_text())
     assert lock["packages"]["node_modules/configurable-http-proxy"]["version"] == jupyterhub_course.PROXY_VERSION
     assert "integrity" in lock["packages"]["node_modules/configurable-http-proxy"]
+
+
+def test_course_init_offers_jupyterhub():
+    done = subprocess.run([sys.executable, "-m", "autograder", "course", "init", "--help"], cwd=REPO,
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and "--jupyterhub" in done.stdout, done.stderr
