@@ -190,7 +190,9 @@ def hub():
         (shared / "home").mkdir(mode=0o755)
         python, proxy = _students_python(), _proxy()
         root, exchange = shared / "course", shared / "exchange"
-        init_course(root, COURSE, exchange=exchange, jupyterhub=True)
+        # timeout given: the one from the grader's budgets costs a minute here and is
+        # tested in test_course.py
+        init_course(root, COURSE, timeout=600, exchange=exchange, jupyterhub=True)
         generated = (root / "jupyterhub" / "jupyterhub_config.py").read_text()
         # The same files for the cached students' Python (course init would build it anew).
         files = jupyterhub_course.write_hub_files(root, COURSE, exchange, python)
@@ -223,6 +225,8 @@ def hub():
                 running.ok("POST", f"/hub/api/users/{who}", admin)
             tokens[who] = running.ok("POST", f"/hub/api/users/{who}/tokens", admin,
                                      {"note": "test", "expires_in": 3600})["token"]
+        # the students' servers start while the formgrader service does
+        _start_servers(running, {user: tokens[user] for user in users.values()})
         service = f"/services/{jupyterhub_course.formgrader_service(COURSE)}"
         running.wait_for("the formgrader service", lambda: running.call(
             "GET", f"{service}/formgrader/api/status", tokens[instructor], timeout=5)[0] == 200)
@@ -237,12 +241,15 @@ def hub():
         shutil.rmtree(shared, ignore_errors=True)
 
 
-def _spawn(hub, tokens: dict[str, str]):
-    """Start each user's server through the REST API (all at once: they start side by
-    side), then wait until the hub says each is ready."""
+def _start_servers(hub, tokens: dict[str, str]):
+    """Ask the hub to start each user's server through the REST API (side by side)."""
     for user, token in tokens.items():
         status, answer = hub.call("POST", f"/hub/api/users/{user}/server", token)
         assert status in (201, 202), (status, answer, hub.tail())
+
+
+def _wait_for_servers(hub, tokens: dict[str, str]):
+    """Wait until the hub says each user's server is ready."""
     for user, token in tokens.items():
         hub.wait_for(f"{user}'s server", lambda: hub.ok("GET", f"/hub/api/users/{user}", token)
                      ["servers"].get("", {}).get("ready"))
@@ -261,7 +268,7 @@ def term(hub):
                                                                 "last_name": "Robot", "email": None})
     released = running.ok("POST", f"{formgrader}/assignment/{BONUS_ASSIGNMENT}/release", ta)
     assert released["success"], released
-    _spawn(running, {user: tokens[user] for user in users.values()})
+    _wait_for_servers(running, {user: tokens[user] for user in users.values()})
     owners = {}
     for student, user in users.items():
         server = f"/user/{user}"

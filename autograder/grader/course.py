@@ -479,7 +479,8 @@ def term_readme(root: Path, course_id: str, timeout: int, exchange: Path,
                 student_python: Path | None = None, mode: str = "bubblewrap",
                 jupyterhub: bool = False) -> str:
     """The course's README.md: TERM with this course's names, modes, paths, students' Python
-    and its autograde kernel's ``mode`` (``sandbox_kernel.MODES``)."""
+    and its autograde kernel's ``mode`` (``sandbox_kernel.MODES``); with ``jupyterhub``, the
+    section on starting the hub (``jupyterhub_course.readme_section``)."""
     modes = "\n".join(f"- `{exchange / relative.format(course=course_id)}` mode {mode:o}: {why}"
                       for relative, (mode, why) in EXCHANGE_MODES.items())
     closed = closed_folders(exchange)
@@ -493,12 +494,13 @@ def term_readme(root: Path, course_id: str, timeout: int, exchange: Path,
         name=sandbox_kernel.KERNEL_NAME,
         uid=" and, as root, as a uid of its own" if os.geteuid() == 0 else "",
         kernelspec=jupyter_data_dir(root) / "kernels" / sandbox_kernel.KERNEL_NAME / "kernel.json")
+    hub = ("\n" + jupyterhub_course.readme_section(root, course_id, student_python or
+                                                   SUGGESTED_STUDENT_PYTHON / "bin" / "python")
+           if jupyterhub else "")
     return TERM.format(course_id=course_id, root=root, workbook=ASSIGNMENT, bonus=BONUS_ASSIGNMENT,
                        python=sys.executable,
                        timeout=timeout, exchange=exchange, modes=modes, reach=reach,
-                       student_python=python, kernel=kernel) + ("\n" + jupyterhub_course.readme_section(
-                           root, course_id, student_python or SUGGESTED_STUDENT_PYTHON / "bin" / "python")
-                           if jupyterhub else "")
+                       student_python=python, kernel=kernel) + hub
 
 
 def student_python_command(target: Path = SUGGESTED_STUDENT_PYTHON) -> str:
