@@ -207,6 +207,8 @@ def hub():
             f"c.JupyterHub.port = {port}\nc.JupyterHub.hub_port = {hub_port}\n"
             f"c.ConfigurableHTTPProxy.api_url = 'http://127.0.0.1:{proxy_port}'\n"
             f"c.JupyterHub.services[0]['url'] = 'http://127.0.0.1:{formgrader_port}'\n"
+            # a spawn request answers at once (202) instead of after 10 s; the test waits for 'ready'
+            "c.JupyterHub.tornado_settings = {'slow_spawn_timeout': 0}\n"
             f"c.JupyterHub.services.append({{'name': 'test-admin', 'api_token': {admin!r}}})\n"
             "c.JupyterHub.load_roles.append({'name': 'test-admin', 'services': ['test-admin'], "
             "'scopes': ['admin:users', 'admin:servers', 'tokens', 'list:users', 'read:users']})\n")
