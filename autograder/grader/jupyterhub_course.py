@@ -91,7 +91,8 @@ def hub_config(root: Path, course_id: str, student_python: Path, ip: str = "127.
         # the hub runs services as itself unless told; a root formgrader needs --allow-root
         allow_root=', "--allow-root"' if as_root else "",
         service_user="" if as_root else f"\n    \"user\": {instructor!r},",
-        service_environment=repr(service_environment(root, student_bin)))
+        service_environment="{" + "".join(f"\n        {name!r}: {value!r}," for name, value in
+                                          service_environment(root, student_bin).items()) + "\n    }")
 
 
 def write_hub_files(root, course_id: str, exchange, student_python) -> dict[str, Path]:
