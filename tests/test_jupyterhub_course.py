@@ -62,10 +62,12 @@ def _digest(*paths: Path) -> str:
 
 def _cached(name: str, key: str, build) -> Path:
     """``CACHE/NAME-KEY``, made by ``build(folder)`` the first time (a ``.complete`` mark
-    says it finished; an unfinished one is made again)."""
+    says it finished; an unfinished one is made again). Older keys' folders are removed
+    then (a students' Python takes about 800 MB)."""
     folder = CACHE / f"{name}-{key}"
     if not (folder / ".complete").exists():
-        shutil.rmtree(folder, ignore_errors=True)
+        for old in CACHE.glob(f"{name}-*"):
+            shutil.rmtree(old, ignore_errors=True)
         CACHE.mkdir(parents=True, exist_ok=True)
         os.chmod(CACHE, 0o755)
         build(folder)
