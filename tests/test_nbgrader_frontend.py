@@ -93,17 +93,17 @@ def test_a_missing_function_and_a_hanging_one_cost_their_cases():
     assert any(r.feedback.startswith("not run:") for r in results)
 
 
-def test_test_cell_source_is_a_hidden_call_of_points():
+def test_test_cell_source_is_a_visible_call_of_the_hook_with_no_hidden_part():
     text = workbook_cells.test_cell_source("forward_kinematics")
-    assert text.splitlines()[1:] == [
-        "### BEGIN HIDDEN TESTS", "import importlib",
-        'importlib.import_module("autograder.grader.nbgrader_checks").points("forward_kinematics", '
-        'forward_kinematics)',
-        "### END HIDDEN TESTS"]
-    assert "seed=7" in workbook_cells.test_cell_source("line_search", seed=7, hidden=False)
+    assert text.splitlines() == [
+        "# forward_kinematics: the grader's cases (12 points)",
+        "from kinlib.hidden_checks import hidden_checks",
+        'hidden_checks("forward_kinematics", forward_kinematics)']
+    assert "HIDDEN" not in text and "nbgrader_checks" not in text
+    assert workbook_cells.test_cell_source("line_search", seed=7).endswith(
+        'hidden_checks("line_search", line_search, seed=7)')
     with pytest.raises(ValueError):
         workbook_cells.test_cell_source("no_such_function")
-
 
 
 def test_an_untouched_answer_cell_is_not_written_yet_and_costs_no_calibration(monkeypatch, tmp_path):

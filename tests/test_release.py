@@ -15,7 +15,8 @@ from nbclient.exceptions import CellExecutionError
 
 from autograder.grader.cases import POINTS
 from autograder.grader.nbgrader_course import course_environment, run_nbgrader, write_course_config
-from autograder.grader.release import build_release, find_solutions, main, validated_course_data
+from autograder.grader.release import (GRADER_HOOK, build_release, changed_test_cells, find_solutions, main,
+                                       validated_course_data)
 from conftest import COURSE_DATA, REPO, require
 from kinlib.course_data import COURSE_RIGS, course_rig_missing
 
@@ -66,6 +67,75 @@ def test_released_answer_cells_are_blank_and_tests_hidden(bundle):
                 assert "YOUR CODE HERE" in cell.source and "@student" in cell.source
             if grade_id.startswith("tests-"):
                 assert "points(" not in cell.source
+
+
+def _test_cells(path):
+    notebook = nbformat.read(path, as_version=4)
+    return {cell.metadata.nbgrader["grade_id"]: cell for cell in notebook.cells
+            if cell.metadata.get("nbgrader", {}).get("grade") and cell.cell_type == "code"}
+
+
+def test_released_test_cells_are_the_source_cells_so_nbgraders_checksums_match(bundle):
+    """nbgrader stores a test cell's checksum from the source; the released cell must have
+    the same one, or every autograde warns "checksum has changed" for untouched cells."""
+    from nbgrader.utils import compute_checksum
+
+    assert changed_test_cells(bundle / "notebooks", REPO / "notebooks" / "source") == []
+    assert changed_test_cells(bundle / "notebooks" / "bonus", REPO / "notebooks" / "bonus") == []
+    compared = 0
+    for folder, source in ((bundle / "notebooks", "source"), (bundle / "notebooks" / "bonus", "bonus")):
+        for path in sorted(folder.glob("*.ipynb")):
+            for grade_id, cell in _test_cells(REPO / "notebooks" / source / path.name).items():
+                released = _test_cells(path)[grade_id]
+                assert compute_checksum(cell) == released.metadata.nbgrader["checksum"] \
+                    == compute_checksum(released), (path.name, grade_id)
+                assert "hidden_checks(" in released.source and "HIDDEN" not in released.source
+                compared += 1
+    assert compared == len(POINTS) + 2   # the ten and the two bonus functions
+
+
+def test_a_hidden_part_stripped_from_a_test_cell_is_found(bundle, tmp_path):
+    copy = shutil.copytree(REPO / "notebooks" / "source", tmp_path / "source")
+    path = copy / "03-forward-kinematics.ipynb"
+    notebook = nbformat.read(path, as_version=4)
+    cell = _test_cells(path)["tests-forward_kinematics"]
+    for original in notebook.cells:
+        if original.metadata.get("nbgrader", {}).get("grade_id") == "tests-forward_kinematics":
+            original.source = cell.source + "\n### BEGIN HIDDEN TESTS\nassert True\n### END HIDDEN TESTS"
+    nbformat.write(notebook, path)
+    assert changed_test_cells(bundle / "notebooks", copy) == [
+        "03-forward-kinematics.ipynb: tests-forward_kinematics"]
+
+
+def test_only_the_hook_may_name_the_graders_module_in_the_release(bundle, tmp_path):
+    assert "nbgrader_checks" in (bundle / GRADER_HOOK).read_text()
+    assert find_solutions(bundle) == []
+    copy = shutil.copytree(bundle, tmp_path / "copy", ignore=shutil.ignore_patterns("data", "course-data"))
+    (copy / "kinlib" / "shortcut.py").write_text(
+        'import importlib\npoints = importlib.import_module("autograder.grader.nbgrader_checks").points\n')
+    assert find_solutions(copy) == ["kinlib/shortcut.py: contains 'nbgrader_checks'"]
+
+
+def test_the_released_hook_grades_nothing_without_autograder(bundle, tmp_path):
+    """The release's test cell, run where only the release is installed (``autograder``
+    cannot be imported): one line and no score; under nbgrader's autograde, an error."""
+    cell = _test_cells(bundle / "notebooks" / "03-forward-kinematics.ipynb")["tests-forward_kinematics"]
+    program = ("import sys\nsys.modules['autograder'] = None   # a Python without the grader\n"
+               "forward_kinematics = lambda skeleton: None\n"
+               + cell.source.replace("hidden_checks(", "print('score', hidden_checks(", 1) + ")\n"
+               "import kinlib.hidden_checks\nprint(kinlib.hidden_checks.__file__)\n")
+    env = {**os.environ, "PYTHONPATH": str(bundle), "MPLBACKEND": "Agg"}
+    env.pop("NBGRADER_EXECUTION", None)
+    done = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, timeout=120,
+                          cwd=tmp_path, env=env)
+    assert done.returncode == 0, done.stderr[-2000:]
+    lines = done.stdout.splitlines()
+    assert lines[0].startswith("forward_kinematics: the grader's cases run when your TA grades")
+    assert lines[1:] == ["score None", str(bundle / GRADER_HOOK)]
+    done = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, timeout=120,
+                          cwd=tmp_path, env={**env, "NBGRADER_EXECUTION": "autograde"})
+    assert done.returncode != 0 and "not graded" in done.stderr
+    assert "score" not in done.stdout
 
 
 def _run(path, bundle, tmp_path, monkeypatch):

@@ -3,13 +3,17 @@
 An autograded test cell of the workbook is, for each assignment function::
 
     # forward_kinematics: the grader's cases (12 points)
-    ### BEGIN HIDDEN TESTS
-    import importlib
-    importlib.import_module("autograder.grader.nbgrader_checks").points("forward_kinematics", forward_kinematics)
-    ### END HIDDEN TESTS
+    from kinlib.hidden_checks import hidden_checks
+    hidden_checks("forward_kinematics", forward_kinematics)
 
 (``autograder.grader.workbook_cells`` builds it, with every other cell of the
-workbook's notebooks: ``grade=True``, ``points=POINTS[name]``.)
+workbook's notebooks: ``grade=True``, ``points=POINTS[name]``.) The call is
+visible and the same in the source, the release and the submission, so
+nbgrader's stored checksum matches an untouched cell (a ``### BEGIN HIDDEN
+TESTS`` part would be stripped after nbgrader took the checksum, and every
+autograde would warn "checksum has changed"). ``kinlib.hidden_checks`` calls
+``points`` below where ``autograder`` is installed (the autograde kernel)
+and only prints a line on a student's machine, where it is not.
 
 Partial credit
 --------------

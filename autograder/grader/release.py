@@ -3,7 +3,11 @@
     python -m autograder.grader.release --out build/release
 
 1. ``nbgrader generate_assignment`` on the workbook's source notebooks (in a
-   throw-away course folder) strips the solutions and the hidden tests; the
+   throw-away course folder) strips the solutions. The test cells have no
+   hidden part (they call ``kinlib.hidden_checks``, which grades only where
+   ``autograder`` is installed) and are released as they are:
+   ``changed_test_cells`` stops the build if nbgrader changed one, since
+   its stored checksum would then never match a student's copy; the
    bonus notebook (``notebooks/bonus/``) is a second assignment, ``bonus``,
    released into ``notebooks/bonus/`` so the workbook's own 100 points and
    notebooks stay as they are.
@@ -11,7 +15,9 @@
    student's own files: every file of ``autograder/grader/release_files/``
    (README, pyproject.toml, environment.yml, Makefile, and any lock file put there). ``autograder`` is never copied.
 3. ``find_solutions`` scans every file of the bundle for lines of the
-   reference solutions and for nbgrader's solution and hidden-test markers,
+   reference solutions and for nbgrader's solution and hidden-test markers
+   and the grader's module name (``MARKERS``; the name only in the test
+   cells' hook, ``GRADER_HOOK``),
    and ``find_answers_by_behaviour`` calls every public function of the
    bundle's ``kinlib`` on the students' visible cases: one that passes all
    of an assignment function's cases is an answer handed out, whatever its
@@ -48,6 +54,12 @@ ASSIGNMENT = "workbook"
 BONUS_ASSIGNMENT = "bonus"
 STUDENT_FILES = Path(__file__).with_name("release_files")
 MARKERS = ("BEGIN SOLUTION", "END SOLUTION", "BEGIN HIDDEN TESTS", "nbgrader_checks")
+# The one file of the release that may name the grader's module: the test cells'
+# hook, which imports it where ``autograder`` is installed (the TA's autograde
+# kernel) and only prints a line elsewhere. Naming the module gives a student
+# nothing: ``autograder`` is never in the release.
+GRADER_HOOK = Path("kinlib", "hidden_checks.py")
+HOOK_MARKERS = ("nbgrader_checks",)
 WINDOW = 3   # consecutive lines of a reference solution that count as a leak
 IGNORED = shutil.ignore_patterns("__pycache__", "*.pyc", ".ipynb_checkpoints", "my-answers")
 
@@ -100,13 +112,43 @@ def find_solutions(folder: Path) -> list[str]:
             continue
         for text in texts:
             for marker in MARKERS:
-                if marker in text:
+                if marker in text and not (relative == GRADER_HOOK and marker in HOOK_MARKERS):
                     found.append(f"{relative}: contains {marker!r}")
             lines = _statement_lines(text)
             for k in range(len(lines) - WINDOW + 1):
                 if tuple(lines[k:k + WINDOW]) in fingerprints:
                     found.append(f"{relative}: contains the solution lines {lines[k:k + WINDOW]}")
     return found
+
+
+def _code_grade_cells(path: Path) -> dict[str, str]:
+    """``{grade id: source}`` of the autograded code cells (the test cells) of a notebook."""
+    cells = {}
+    for cell in json.loads(path.read_text(encoding="utf-8")).get("cells", []):
+        nbgrader = cell.get("metadata", {}).get("nbgrader", {})
+        if cell.get("cell_type") == "code" and nbgrader.get("grade") and "grade_id" in nbgrader:
+            source = cell["source"]
+            cells[nbgrader["grade_id"]] = source if isinstance(source, str) else "".join(source)
+    return cells
+
+
+def changed_test_cells(released: Path, source: Path) -> list[str]:
+    """``notebook: grade id`` for every test cell of ``released`` that differs from ``source``.
+
+    nbgrader stores a test cell's checksum at ``generate_assignment`` before it
+    strips a ``### BEGIN HIDDEN TESTS`` part; a released cell that is not its
+    source cell exactly can then never match, and ``nbgrader autograde`` warns
+    "checksum has changed" for every student, untouched notebooks too. The
+    workbook's test cells carry no hidden part (``kinlib.hidden_checks``), so
+    the release keeps them as they are.
+    """
+    changed = []
+    for path in sorted(Path(released).glob("*.ipynb")):
+        theirs = _code_grade_cells(Path(source) / path.name)
+        for grade_id, text in _code_grade_cells(path).items():
+            if theirs.get(grade_id) != text:
+                changed.append(f"{path.name}: {grade_id}")
+    return changed
 
 
 BEHAVIOUR_SCAN = r"""
@@ -234,6 +276,11 @@ def build_release(out: Path, course_data=None) -> Path:
             for notebook in sorted((REPO / "notebooks" / notebooks).glob("*.ipynb")):
                 shutil.copy(notebook, source / notebook.name)
             run_nbgrader(["generate_assignment", assignment, "--force"], root)
+            changed = changed_test_cells(root / "release" / assignment, source)
+            if changed:
+                raise RuntimeError("nbgrader changed these test cells in the release (a hidden "
+                                   "part?), so every autograde would warn that their checksum "
+                                   "changed:\n" + "\n".join(changed))
         if out.exists():
             shutil.rmtree(out)
         shutil.copytree(root / "release" / ASSIGNMENT, out / "notebooks", ignore=IGNORED)

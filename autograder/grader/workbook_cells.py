@@ -119,24 +119,25 @@ def check_source(name: str) -> str:
     return f"check({name!r});  # the visible cases; the grader has more"
 
 
-def test_cell_source(name: str, seed: int | None = None, hidden: bool = True) -> str:
-    """Source of the autograded test cell of ``name``.
+def test_cell_source(name: str, seed: int | None = None) -> str:
+    """Source of the autograded test cell of ``name``: a comment and a visible call.
 
-    The call sits between ``### BEGIN/END HIDDEN TESTS`` (unless ``hidden``
-    is false): students, who do not have ``autograder``, see only the comment;
-    ``nbgrader autograde`` puts the call back. There is no ``from autograder
-    import ...``: the grader keeps a notebook's imports, and the sandboxed
-    child cannot import ``autograder``; an expression is dropped instead.
+    ``kinlib.hidden_checks.hidden_checks`` runs the grader's cases where
+    ``autograder`` is installed (nbgrader's autograde kernel) and only says so
+    on a student's machine. The cell has no ``### BEGIN HIDDEN TESTS`` part,
+    so nbgrader's release leaves it as it is: the checksum nbgrader stores at
+    ``generate_assignment`` is that of the student's copy, and an untouched
+    cell autogrades without a "checksum has changed" warning (a hidden part
+    is stripped after the checksum is taken, so no released cell would ever
+    match). The cell imports the hook itself, so a name defined in another
+    cell cannot stand in for it; the CLI keeps the import (the sandboxed
+    child has ``kinlib``) and drops the call, an expression.
     """
     _known(name, "test_cell_source")
     seed_argument = "" if seed is None else f", seed={int(seed)}"
-    body = ("import importlib\n"
-            f'importlib.import_module("autograder.grader.nbgrader_checks").points('
-            f'"{name}", {name}{seed_argument})')
-    header = f"# {name}: the grader's cases ({points_of(name)} points)"
-    if hidden:
-        body = f"### BEGIN HIDDEN TESTS\n{body}\n### END HIDDEN TESTS"
-    return f"{header}\n{body}"
+    return (f"# {name}: the grader's cases ({points_of(name)} points)\n"
+            "from kinlib.hidden_checks import hidden_checks\n"
+            f'hidden_checks("{name}", {name}{seed_argument})')
 
 
 def answer_cell(name: str):
