@@ -13,9 +13,9 @@ to review), made of cells that start with a line ``%% KIND [ARGS]``:
                               spec, and the reference's body as the solution
                               (between nbgrader's solution markers)
 ``%% check NAME``             the visible check of NAME (kinlib.checks)
-``%% tests NAME``             the autograded cell of NAME: the grader's cases
-                              (``kinlib.hidden_checks``, which runs them where
-                              the grader is), worth the function's points
+``%% tests NAME``             the autograded cell of NAME, worth the function's
+                              points: the grader's cases, put in at autograde
+                              (``autograder.grader.nbgrader_test_cells``)
 ``%% question ID POINTS``     a question answered in markdown (graded by hand):
                               ``**the question** the model answer``; it becomes a
                               read-only cell with the question and the answer cell.

@@ -1,65 +1,81 @@
-"""kinlib.hidden_checks: the test cells' visible call, graded only where the grader is.
+"""The test cells' call (``kinlib.hidden_checks``) and autograde's ``GraderCases``.
 
-The student release has no ``autograder``; these tests take it away by
-putting None in ``sys.modules`` for the grader's module (as Python does for a
-module it must not import), so they need no second Python.
+The released test cell grades nothing; ``nbgrader autograde`` puts the
+grader's call into it (``autograder.grader.nbgrader_test_cells``). The real
+nbgrader runs are in tests/test_student_robot.py (an untouched release logs no
+checksum warning, an edited test cell is put back) and tests/test_release.py
+(the source scores full marks, the release 0).
 """
-import sys
-
+import nbformat
 import pytest
+from nbgrader.converters.autograde import Autograde
+from traitlets.config import Config
 
-from autograder.grader import nbgrader_checks
-from kinlib import hidden_checks as hook
-from kinlib.hidden_checks import GRADER_MODULE, hidden_checks
+from autograder.grader import nbgrader_checks, nbgrader_test_cells, workbook_cells
+from autograder.grader.cases import BONUS_POINTS, POINTS
+from autograder.grader.nbgrader_test_cells import GraderCases, autograde_source, function_of
+from kinlib.hidden_checks import hidden_checks
 
 
-@pytest.fixture
-def without_grader(monkeypatch):
-    """A Python where ``autograder.grader.nbgrader_checks`` cannot be imported."""
-    monkeypatch.setitem(sys.modules, GRADER_MODULE, None)
+def test_on_a_students_machine_the_call_prints_one_line_and_gives_no_score(monkeypatch, capsys):
     monkeypatch.delenv("NBGRADER_EXECUTION", raising=False)
-    return monkeypatch
-
-
-def test_on_a_students_machine_the_call_prints_one_line_and_gives_no_score(without_grader, capsys):
     assert hidden_checks("forward_kinematics", lambda skeleton: None) is None
-    printed = capsys.readouterr().out.splitlines()
-    assert printed == ["forward_kinematics: the grader's cases run when your TA grades the workbook; "
-                       "the check above runs the visible ones"]
+    assert capsys.readouterr().out.splitlines() == [
+        "forward_kinematics: the grader's cases run when your TA grades the workbook; "
+        "the check above runs the visible ones"]
 
 
-def test_autograding_without_the_grader_fails_the_cell_rather_than_give_full_points(without_grader):
-    # nbgrader gives full points to a test cell with no output: a kernel set up
-    # without autograder must not turn every test cell into full marks.
-    without_grader.setenv("NBGRADER_EXECUTION", "autograde")
-    with pytest.raises(RuntimeError, match="not graded: nbgrader autogrades in a kernel without the grader"):
+def test_autograding_without_the_graders_call_fails_the_cell_rather_than_give_full_points(monkeypatch):
+    # nbgrader gives full points to a test cell that prints nothing: a course whose
+    # nbgrader did not put the grader's call in must not turn every cell into full marks.
+    monkeypatch.setenv("NBGRADER_EXECUTION", "autograde")
+    with pytest.raises(RuntimeError, match="not graded: .* nbgrader_config.py lacks it"):
         hidden_checks("forward_kinematics", lambda skeleton: None)
 
 
-def test_where_the_grader_is_the_call_returns_its_points(monkeypatch):
-    calls = []
-    monkeypatch.setattr(nbgrader_checks, "points",
-                        lambda *args, **kwargs: calls.append((args, kwargs)) or 7.5)
-    function = object()
-    assert hidden_checks("line_search", function) == 7.5
-    assert hidden_checks("line_search", function, seed=3) == 7.5
-    assert calls == [(("line_search", function), {}), (("line_search", function), {"seed": 3})]
+def _test_cell(name):
+    return nbformat.from_dict(workbook_cells.tests_cell(name))
 
 
-def test_a_broken_grader_is_not_mistaken_for_a_students_machine(monkeypatch):
-    # autograder is there but one of its own imports fails: say so, do not print
-    # "your TA grades it" and score nothing.
-    def broken(name):
-        error = ModuleNotFoundError("No module named 'casadi'")
-        error.name = "casadi"
-        raise error
-    monkeypatch.setattr(hook.importlib, "import_module", broken)
-    with pytest.raises(ModuleNotFoundError, match="casadi"):
-        hidden_checks("forward_kinematics", None)
+@pytest.mark.parametrize("name", sorted(POINTS) + sorted(BONUS_POINTS))
+def test_grader_cases_gives_each_test_cell_the_graders_call(name):
+    cell = _test_cell(name)
+    released = cell.source
+    assert function_of(cell) == name and "nbgrader_checks" not in released
+    cell, _ = GraderCases().preprocess_cell(cell, {}, 0)
+    assert cell.source == autograde_source(name, released.splitlines()[0])
+    assert cell.source.splitlines()[-1] == (
+        f'importlib.import_module("autograder.grader.nbgrader_checks").points("{name}", {name})')
 
 
-def test_a_blank_answer_through_the_hook_scores_0_with_the_one_line(capsys):
+def test_grader_cases_leaves_every_other_cell_alone():
+    check = nbformat.from_dict(workbook_cells.check_cell("forward_kinematics"))
+    answer = nbformat.from_dict(workbook_cells.answer_cell("forward_kinematics"))
+    question = nbformat.from_dict(workbook_cells.question_cells("fk-why", 2, "**Why?** Because.")[1])
+    unknown = _test_cell("forward_kinematics")
+    unknown.metadata.nbgrader["grade_id"] = "tests-no_such_function"
+    for cell in (check, answer, question, unknown):
+        before = cell.source
+        assert function_of(cell) is None
+        assert GraderCases().preprocess_cell(cell, {}, 0)[0].source == before
+
+
+def test_the_graders_call_scores_the_cell_like_the_cli(capsys):
     def line_search(f, proj_z, z, dz, max_step):
         raise NotImplementedError()
-    assert hidden_checks("line_search", line_search) == 0.0
+    namespace = {"line_search": line_search}
+    exec(compile(autograde_source("line_search", "# line_search"), "<cell>", "exec"), namespace)
+    source = autograde_source("line_search").splitlines()[-1]
+    assert eval(source, namespace) == nbgrader_checks.points("line_search", line_search) == 0.0
     assert "line_search is not written yet" in capsys.readouterr().out
+
+
+def test_the_course_config_is_nbgraders_autograde_list_with_grader_cases_first():
+    # an nbgrader whose own list changes must be noticed here, not by a course whose
+    # autograde silently lost SaveAutoGrades
+    defaults = Autograde.class_traits()["autograde_preprocessors"].default()
+    names = [f"{item.__module__.split('.')[0]}.preprocessors.{item.__name__}" for item in defaults]
+    assert list(nbgrader_test_cells.NBGRADER_AUTOGRADE_PREPROCESSORS) == names
+    config = Config()
+    exec(nbgrader_test_cells.config_lines(), {"c": config})
+    assert config.Autograde.autograde_preprocessors == [nbgrader_test_cells.GRADER_CASES, *names]

@@ -100,8 +100,6 @@ def test_test_cell_source_is_a_visible_call_of_the_hook_with_no_hidden_part():
         "from kinlib.hidden_checks import hidden_checks",
         'hidden_checks("forward_kinematics", forward_kinematics)']
     assert "HIDDEN" not in text and "nbgrader_checks" not in text
-    assert workbook_cells.test_cell_source("line_search", seed=7).endswith(
-        'hidden_checks("line_search", line_search, seed=7)')
     with pytest.raises(ValueError):
         workbook_cells.test_cell_source("no_such_function")
 

@@ -15,7 +15,7 @@ from nbclient.exceptions import CellExecutionError
 
 from autograder.grader.cases import POINTS
 from autograder.grader.nbgrader_course import course_environment, run_nbgrader, write_course_config
-from autograder.grader.release import (GRADER_HOOK, build_release, changed_test_cells, find_solutions, main,
+from autograder.grader.release import (build_release, changed_test_cells, find_solutions, main,
                                        validated_course_data)
 from conftest import COURSE_DATA, REPO, require
 from kinlib.course_data import COURSE_RIGS, course_rig_missing
@@ -107,21 +107,11 @@ def test_a_hidden_part_stripped_from_a_test_cell_is_found(bundle, tmp_path):
         "03-forward-kinematics.ipynb: tests-forward_kinematics"]
 
 
-def test_only_the_hook_may_name_the_graders_module_in_the_release(bundle, tmp_path):
-    assert "nbgrader_checks" in (bundle / GRADER_HOOK).read_text()
-    assert find_solutions(bundle) == []
-    copy = shutil.copytree(bundle, tmp_path / "copy", ignore=shutil.ignore_patterns("data", "course-data"))
-    (copy / "kinlib" / "shortcut.py").write_text(
-        'import importlib\npoints = importlib.import_module("autograder.grader.nbgrader_checks").points\n')
-    assert find_solutions(copy) == ["kinlib/shortcut.py: contains 'nbgrader_checks'"]
-
-
-def test_the_released_hook_grades_nothing_without_autograder(bundle, tmp_path):
-    """The release's test cell, run where only the release is installed (``autograder``
-    cannot be imported): one line and no score; under nbgrader's autograde, an error."""
+def test_the_released_test_cell_grades_nothing_where_only_the_release_is(bundle, tmp_path):
+    """The release's test cell, run with the bundle's kinlib: one line and no score; under
+    nbgrader's autograde (where the course's nbgrader did not put the grader's call in), an error."""
     cell = _test_cells(bundle / "notebooks" / "03-forward-kinematics.ipynb")["tests-forward_kinematics"]
-    program = ("import sys\nsys.modules['autograder'] = None   # a Python without the grader\n"
-               "forward_kinematics = lambda skeleton: None\n"
+    program = ("forward_kinematics = lambda skeleton: None\n"
                + cell.source.replace("hidden_checks(", "print('score', hidden_checks(", 1) + ")\n"
                "import kinlib.hidden_checks\nprint(kinlib.hidden_checks.__file__)\n")
     env = {**os.environ, "PYTHONPATH": str(bundle), "MPLBACKEND": "Agg"}
@@ -131,7 +121,7 @@ def test_the_released_hook_grades_nothing_without_autograder(bundle, tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     lines = done.stdout.splitlines()
     assert lines[0].startswith("forward_kinematics: the grader's cases run when your TA grades")
-    assert lines[1:] == ["score None", str(bundle / GRADER_HOOK)]
+    assert lines[1:] == ["score None", str(bundle / "kinlib" / "hidden_checks.py")]
     done = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, timeout=120,
                           cwd=tmp_path, env={**env, "NBGRADER_EXECUTION": "autograde"})
     assert done.returncode != 0 and "not graded" in done.stderr

@@ -215,7 +215,7 @@ def _nbgrader(students, course, accounts) -> dict:
     submissions = {path.name: pwd.getpwuid(path.stat().st_uid).pw_name for path in inbound.iterdir()}
     peek = student_robot.as_student(users["bob"], ["ls", str(inbound)], shared, _students_bin(shared))
     collected = run_nbgrader(["collect", ASSIGNMENT], root, env)
-    run_nbgrader(["autograde", ASSIGNMENT], root, env, timeout=1800)
+    autograded = run_nbgrader(["autograde", ASSIGNMENT], root, env, timeout=1800)
     scores = {}
     with Gradebook("sqlite:///" + str(root / "gradebook.db"), course_id=COURSE) as book:
         for student in students:
@@ -226,6 +226,7 @@ def _nbgrader(students, course, accounts) -> dict:
              for relative in EXCHANGE_MODES}
     return {"scores": scores, "submissions": submissions, "peek": peek, "modes": modes,
             "collect_log": collected.stdout + collected.stderr, "users": users,
+            "autograde_log": autograded.stdout + autograded.stderr,
             "submitted": {student: root / "submitted" / users[student] / ASSIGNMENT for student in students}}
 
 
@@ -472,3 +473,58 @@ def test_the_blank_submission_gets_one_line_per_function_in_nbgrader(nbgrader):
     for name, lines in printed.items():
         assert lines == [f"{name}: 0 / {POINTS[name]} points: {name} is not written yet: its answer cell "
                          "still raises NotImplementedError; none of its cases ran"], (name, lines)
+
+
+# ---- nbgrader's checksums: quiet for untouched test cells, loud for edited ones ----
+# (last in this file: the edited submission is a fourth student, removed again)
+
+def test_untouched_test_cells_autograde_without_a_checksum_warning(nbgrader):
+    # nbgrader compares each read-only cell with the checksum it stored at
+    # generate_assignment; no student here edited a test cell (blank touched nothing).
+    log = nbgrader["autograde_log"]
+    assert "Autograding" in log or "autograd" in log.lower(), log[-2000:]
+    assert "checksum" not in log.lower(), [line for line in log.splitlines() if "checksum" in line.lower()]
+
+
+def test_an_edited_test_cell_is_warned_about_and_put_back_from_the_source(nbgrader):
+    """The attack: blank's submission with notebook 02's test cell replaced by its full
+    marks. nbgrader warns, puts the source's cell back (which autograde then gives the
+    grader's call), and the cell scores 0."""
+    from nbgrader.api import Gradebook
+
+    from autograder.grader.nbgrader_test_cells import autograde_source
+
+    root = nbgrader["submitted"]["blank"].parents[2]
+    env = course_environment(root)
+    notebook = "02-bones-and-euler-angles"
+    grade_id = "tests-euler_angles_to_transform"
+    edited = root / "submitted" / "edited-test-cell" / ASSIGNMENT
+    shutil.copytree(nbgrader["submitted"]["blank"], edited)
+    path = edited / f"{notebook}.ipynb"
+    submitted = nbformat.read(path, as_version=4)
+    [cell] = [c for c in submitted.cells if c.metadata.get("nbgrader", {}).get("grade_id") == grade_id]
+    released_source = cell.source
+    cell.source = f"{float(POINTS['euler_angles_to_transform'])}  # full marks"
+    nbformat.write(submitted, path)
+    try:
+        done = run_nbgrader(["autograde", ASSIGNMENT, "--student", "edited-test-cell", "--notebook", notebook],
+                            root, env, timeout=900)
+        warnings = [line for line in (done.stdout + done.stderr).splitlines() if "checksum" in line.lower()]
+        assert len(warnings) == 1 and grade_id in warnings[0], warnings
+        autograded = nbformat.read(root / "autograded" / "edited-test-cell" / ASSIGNMENT / f"{notebook}.ipynb",
+                                   as_version=4)
+        [back] = [c for c in autograded.cells if c.metadata.get("nbgrader", {}).get("grade_id") == grade_id]
+        assert back.source == autograde_source("euler_angles_to_transform", released_source.splitlines()[0])
+        with Gradebook("sqlite:///" + str(root / "gradebook.db"), course_id=COURSE) as book:
+            grades = {g.name: g.score for g in book.find_submission_notebook(
+                notebook, ASSIGNMENT, "edited-test-cell").grades}
+        assert grades[grade_id] == 0.0
+    finally:
+        run_nbgrader(["db", "student", "remove", "edited-test-cell", "--force"], root, env)
+        shutil.rmtree(root / "submitted" / "edited-test-cell", ignore_errors=True)
+        shutil.rmtree(root / "autograded" / "edited-test-cell", ignore_errors=True)
+    # and it harmed no one else: the honest students' grades are as before
+    with Gradebook("sqlite:///" + str(root / "gradebook.db"), course_id=COURSE) as book:
+        alice = {g.name[len("tests-"):]: g.score for nb in book.find_submission(
+            ASSIGNMENT, nbgrader["users"]["alice"]).notebooks for g in nb.grades if g.name.startswith("tests-")}
+    assert alice == nbgrader["scores"]["alice"]

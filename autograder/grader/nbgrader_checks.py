@@ -1,19 +1,18 @@
 """nbgrader's front end: the grader's cases, run in the notebook's own kernel.
 
-An autograded test cell of the workbook is, for each assignment function::
+At ``nbgrader autograde`` each test cell of the workbook runs, for its
+assignment function::
 
     # forward_kinematics: the grader's cases (12 points)
-    from kinlib.hidden_checks import hidden_checks
-    hidden_checks("forward_kinematics", forward_kinematics)
+    import importlib
+    importlib.import_module("autograder.grader.nbgrader_checks").points("forward_kinematics", forward_kinematics)
 
-(``autograder.grader.workbook_cells`` builds it, with every other cell of the
-workbook's notebooks: ``grade=True``, ``points=POINTS[name]``.) The call is
-visible and the same in the source, the release and the submission, so
-nbgrader's stored checksum matches an untouched cell (a ``### BEGIN HIDDEN
-TESTS`` part would be stripped after nbgrader took the checksum, and every
-autograde would warn "checksum has changed"). ``kinlib.hidden_checks`` calls
-``points`` below where ``autograder`` is installed (the autograde kernel)
-and only prints a line on a student's machine, where it is not.
+put into the cell by autograde itself (``nbgrader_test_cells.GraderCases``,
+configured by ``course init``); the released cell only calls
+``kinlib.hidden_checks``, which grades nothing, so nbgrader's checksum of it
+matches an untouched copy. (``autograder.grader.workbook_cells`` builds the
+cells, with every other cell of the workbook's notebooks: ``grade=True``,
+``points=POINTS[name]``.)
 
 Partial credit
 --------------

@@ -49,7 +49,10 @@ def write_course_config(root: Path, course_id: str, timeout: int = 120, exchange
                         kernel_config: str = ""):
     """nbgrader_config.py for a course in ``root``, its exchange in ``exchange``
     (default ``root/exchange``, made here); ``kernel_config``: lines that choose the
-    autograde kernel (``sandbox_kernel.config_lines``; none: the notebooks' own)."""
+    autograde kernel (``sandbox_kernel.config_lines``; none: the notebooks' own).
+    Autograde puts the grader's call into each test cell
+    (``nbgrader_test_cells.config_lines``)."""
+    from .nbgrader_test_cells import config_lines
     if exchange is None:
         exchange = root / "exchange"
         exchange.mkdir(parents=True, exist_ok=True)
@@ -59,7 +62,7 @@ def write_course_config(root: Path, course_id: str, timeout: int = 120, exchange
         f"c.CourseDirectory.root = {str(root)!r}\n"
         f"c.CourseDirectory.db_url = {'sqlite:///' + str(root / 'gradebook.db')!r}\n"
         f"c.Exchange.root = {str(exchange)!r}\n"
-        f"c.Execute.timeout = {int(timeout)}\n" + kernel_config)
+        f"c.Execute.timeout = {int(timeout)}\n" + config_lines() + kernel_config)
 
 
 def run_nbgrader(arguments: list[str], root: Path, env: dict | None = None,

@@ -4,8 +4,9 @@
 
 1. ``nbgrader generate_assignment`` on the workbook's source notebooks (in a
    throw-away course folder) strips the solutions. The test cells have no
-   hidden part (they call ``kinlib.hidden_checks``, which grades only where
-   ``autograder`` is installed) and are released as they are:
+   hidden part (they call ``kinlib.hidden_checks``, which grades nothing; at
+   autograde the course's nbgrader puts the grader's call in,
+   ``nbgrader_test_cells``) and are released as they are:
    ``changed_test_cells`` stops the build if nbgrader changed one, since
    its stored checksum would then never match a student's copy; the
    bonus notebook (``notebooks/bonus/``) is a second assignment, ``bonus``,
@@ -16,8 +17,7 @@
    (README, pyproject.toml, environment.yml, Makefile, and any lock file put there). ``autograder`` is never copied.
 3. ``find_solutions`` scans every file of the bundle for lines of the
    reference solutions and for nbgrader's solution and hidden-test markers
-   and the grader's module name (``MARKERS``; the name only in the test
-   cells' hook, ``GRADER_HOOK``),
+   and the grader's module name (``MARKERS``),
    and ``find_answers_by_behaviour`` calls every public function of the
    bundle's ``kinlib`` on the students' visible cases: one that passes all
    of an assignment function's cases is an answer handed out, whatever its
@@ -54,12 +54,6 @@ ASSIGNMENT = "workbook"
 BONUS_ASSIGNMENT = "bonus"
 STUDENT_FILES = Path(__file__).with_name("release_files")
 MARKERS = ("BEGIN SOLUTION", "END SOLUTION", "BEGIN HIDDEN TESTS", "nbgrader_checks")
-# The one file of the release that may name the grader's module: the test cells'
-# hook, which imports it where ``autograder`` is installed (the TA's autograde
-# kernel) and only prints a line elsewhere. Naming the module gives a student
-# nothing: ``autograder`` is never in the release.
-GRADER_HOOK = Path("kinlib", "hidden_checks.py")
-HOOK_MARKERS = ("nbgrader_checks",)
 WINDOW = 3   # consecutive lines of a reference solution that count as a leak
 IGNORED = shutil.ignore_patterns("__pycache__", "*.pyc", ".ipynb_checkpoints", "my-answers")
 
@@ -112,7 +106,7 @@ def find_solutions(folder: Path) -> list[str]:
             continue
         for text in texts:
             for marker in MARKERS:
-                if marker in text and not (relative == GRADER_HOOK and marker in HOOK_MARKERS):
+                if marker in text:
                     found.append(f"{relative}: contains {marker!r}")
             lines = _statement_lines(text)
             for k in range(len(lines) - WINDOW + 1):
@@ -139,7 +133,7 @@ def changed_test_cells(released: Path, source: Path) -> list[str]:
     strips a ``### BEGIN HIDDEN TESTS`` part; a released cell that is not its
     source cell exactly can then never match, and ``nbgrader autograde`` warns
     "checksum has changed" for every student, untouched notebooks too. The
-    workbook's test cells carry no hidden part (``kinlib.hidden_checks``), so
+    workbook's test cells carry no hidden part (``nbgrader_test_cells``), so
     the release keeps them as they are.
     """
     changed = []

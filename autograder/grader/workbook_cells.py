@@ -119,25 +119,24 @@ def check_source(name: str) -> str:
     return f"check({name!r});  # the visible cases; the grader has more"
 
 
-def test_cell_source(name: str, seed: int | None = None) -> str:
+def test_cell_source(name: str) -> str:
     """Source of the autograded test cell of ``name``: a comment and a visible call.
 
-    ``kinlib.hidden_checks.hidden_checks`` runs the grader's cases where
-    ``autograder`` is installed (nbgrader's autograde kernel) and only says so
-    on a student's machine. The cell has no ``### BEGIN HIDDEN TESTS`` part,
-    so nbgrader's release leaves it as it is: the checksum nbgrader stores at
-    ``generate_assignment`` is that of the student's copy, and an untouched
-    cell autogrades without a "checksum has changed" warning (a hidden part
-    is stripped after the checksum is taken, so no released cell would ever
-    match). The cell imports the hook itself, so a name defined in another
-    cell cannot stand in for it; the CLI keeps the import (the sandboxed
+    The same in the source notebooks, the release and a submission: it has no
+    ``### BEGIN HIDDEN TESTS`` part, so nbgrader's release leaves it as it is
+    and the checksum nbgrader stores at ``generate_assignment`` is that of the
+    student's copy (an untouched cell autogrades without a "checksum has
+    changed" warning). ``kinlib.hidden_checks.hidden_checks`` only says, on
+    a student's machine, that the grader's cases run when the TA grades; at
+    autograde ``nbgrader_test_cells.GraderCases`` replaces the call with the
+    grader's. The cell imports the hook itself (a name defined in another
+    cell cannot stand in for it); the CLI keeps the import (the sandboxed
     child has ``kinlib``) and drops the call, an expression.
     """
     _known(name, "test_cell_source")
-    seed_argument = "" if seed is None else f", seed={int(seed)}"
     return (f"# {name}: the grader's cases ({points_of(name)} points)\n"
             "from kinlib.hidden_checks import hidden_checks\n"
-            f'hidden_checks("{name}", {name}{seed_argument})')
+            f'hidden_checks("{name}", {name})')
 
 
 def answer_cell(name: str):
@@ -150,9 +149,9 @@ def check_cell(name: str):
                          locked=True)
 
 
-def tests_cell(name: str, seed: int | None = None):
+def tests_cell(name: str):
     points = BONUS_POINTS[name] if name in BONUS_POINTS else POINTS[name]
-    return with_nbgrader(nbformat.v4.new_code_cell(test_cell_source(name, seed)), tests_id(name),
+    return with_nbgrader(nbformat.v4.new_code_cell(test_cell_source(name)), tests_id(name),
                          grade=True, locked=True, points=points)
 
 
