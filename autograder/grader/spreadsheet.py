@@ -1,8 +1,17 @@
 """CSV files a TA opens in a spreadsheet: no cell of them runs as a formula.
 
-Every CSV file the grader writes goes through ``csv_text`` (grades.csv,
-``summary``'s lms.csv, lms-canvas.csv, lms-moodle.csv and similarity.csv),
-so the rule is stated once, here.
+Every CSV file the grader writes goes through ``csv_text``, so the rule is
+stated once, here:
+
+* grades.csv of ``python -m autograder grade`` (``cli``);
+* ``summary``'s lms.csv, lms-canvas.csv and lms-moodle.csv (``summary``);
+* similarity.csv (``similarity``);
+* grades.csv of nbgrader's export with the workbook's exporter, ``nbgrader
+  export --exporter=autograder.grader.nbgrader_export.WorkbookExport``
+  (``nbgrader_export``).
+
+Not through it yet: ``course preflight``'s preflight.csv
+(``autograder.grader.preflight`` writes it with ``csv.writer``).
 
 The attack (OWASP "CSV injection"): a text that reaches a cell — a roster's
 name or section, a student's folder name — such as ``=HYPERLINK("http://x","y")``,
