@@ -92,3 +92,14 @@ def test_a_bad_base_python_stops_course_init_before_it_makes_anything(tmp_path):
                           env={**os.environ, "STUDENT_PYTHON": ""})
     assert done.returncode == 2 and f"{tmp_path / 'nowhere'}: not found" in done.stderr
     assert not root.exists() and not (tmp_path / "python").exists()
+
+
+def test_the_course_readme_names_the_workbooks_exporter_and_its_columns(tmp_path):
+    from autograder.grader.course import term_readme
+    from autograder.grader.nbgrader_export import HEADER
+    readme = term_readme(tmp_path, "kinematics-workbook", 600, tmp_path / "exchange")
+    step = readme.split("\n7. Export:")[1].split("\n\n")[0]
+    assert "nbgrader export --exporter=autograder.grader.nbgrader_export.WorkbookExport" in step
+    for column in ("automatic_score", "automatic_max_score", "written_score", "written_max_score",
+                   "written_to_grade", "late_submission_penalty"):
+        assert f"`{column}`" in step and column in HEADER, column

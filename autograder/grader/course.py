@@ -93,7 +93,12 @@ Everything below runs in this folder (`cd {root}`), as the instructor.
    marks "unreadable notebook, answers from my-answers/" where it fell back to them).
 5. Grade the questions by hand: `nbgrader formgrade` (or the Formgrader in JupyterLab).
 6. Feedback:   `nbgrader generate_feedback {workbook}`, then `nbgrader release_feedback {workbook}`.
-7. Export:     `nbgrader export` (grades.csv), and `python -m autograder summary grades` for the class.
+7. Export:     `nbgrader export --exporter=autograder.grader.nbgrader_export.WorkbookExport` (grades.csv;
+   `--to FILE` for another name), and `python -m autograder summary grades` for the class. One row per
+   student and assignment: `automatic_score` / `automatic_max_score` (the functions' test cells, 100 for
+   the workbook, the CLI's and Gradescope's number) apart from `written_score` / `written_max_score` (the
+   questions graded by hand; `written_score` stays empty while `written_to_grade` answers are left), and
+   `late_submission_penalty`. nbgrader's plain `nbgrader export` adds the two parts into one number.
 
 Run these as the account that ran `course init`: nbgrader refuses an exchange folder of the
 course that it does not own.
