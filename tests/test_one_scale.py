@@ -155,6 +155,26 @@ def test_a_function_not_defined_at_all_is_one_line_too_and_check_raises_it(capsy
 
 # ---- summary: not written apart from wrong -----------------------------------------
 
+def test_results_json_has_one_row_per_function_not_written_and_one_per_case_of_the_rest(stubs_and_one_wrong):
+    rows = stubs_and_one_wrong["tests"]
+    not_written = [n for n in FUNCTION_NAMES if n != WRONG]
+    by_name = {row["name"]: row for row in rows}
+    for name in not_written:
+        assert [r["name"] for r in rows if r["name"].split("/")[0] == name] == [name]   # one row, the function's
+        row = by_name[name]
+        assert (row["score"], row["max_score"], row["status"], row["visibility"]) == (
+            0.0, POINTS[name], "failed", "visible")
+        assert row["output"].startswith(f"{name} is not written yet: its answer cell")
+        assert row["output"].endswith("cases ran")
+    # the wrong answer keeps its failed rows, one per case, as any written function
+    wrong = [r for r in rows if r["name"].split("/")[0] == WRONG]
+    assert len(wrong) > 1 and all("/" in r["name"] and r["status"] == "failed" for r in wrong)
+    assert sum(r["max_score"] for r in rows) == pytest.approx(100)
+    bonus = stubs_and_one_wrong["extra_data"]["bonus"]["tests"]
+    assert bonus
+    assert [r["name"] for r in bonus] == list(stubs_and_one_wrong["extra_data"]["bonus"]["not_written"])
+
+
 def test_summary_counts_not_written_apart_and_leaves_it_out_of_the_failures(stubs_and_one_wrong):
     full = _results(100.0)
     for name, part in full["extra_data"]["by_function"].items():

@@ -18,7 +18,9 @@ first line is ``automatic 87.5 / 100; written questions: graded by hand in
 nbgrader (10 points)``, and ``extra_data["written_questions"]`` is
 ``{"max_score": 10.0, "graded": "by hand in nbgrader"}``.
 ``extra_data["not_written"]`` lists the functions still the released stub
-(``summary`` counts them apart from wrong answers).
+(``summary`` counts them apart from wrong answers), and each of them has one
+row in ``tests`` saying so, not one failed row per case
+(``autograder.grader.gradescope_tests``).
 """
 from __future__ import annotations
 
@@ -33,6 +35,7 @@ from kinlib.assignment import ALL_FUNCTION_NAMES, BONUS_FUNCTION_NAMES, FUNCTION
 from .. import reference
 from .cases import DEFAULT_SEED, Case, cases_for, decode_reply
 from .budgets import FACTOR, FLOOR, Budget, budgets_for
+from .gradescope_tests import gradescope_rows
 from .runner import (BUSY, LIMITS_ONLY_NOTICE, FunctionRun, Limits, run_function, sandbox_description,
                      sandbox_mode)
 from .release import BONUS_ASSIGNMENT
@@ -216,7 +219,7 @@ class Report:
         automatic score, out of 100); the written questions named apart (graded by
         hand in nbgrader, never here); the bonus in ``extra_data["bonus"]`` and the
         summary output, so Gradescope's total stays the 100-point score."""
-        tests = [_gradescope_test(case) for case in self.cases]
+        tests = gradescope_rows(self.cases, self.assignment.not_written, self.problems)
         width = max(len(name) for name in FUNCTION_NAMES)
         summary = [scale_text(self.score, self.max_score, written_max_score())] + [
             f"  {name:{width}s} {score:g} / {most:g}" for name, (score, most) in self.by_function().items()
@@ -238,7 +241,8 @@ class Report:
             summary += self._bonus_summary()
             extra["bonus"] = {"score": self.bonus_score, "max_score": self.bonus_max_score,
                               "by_function": _scores_json(self.bonus_by_function()),
-                              "tests": [_gradescope_test(case) for case in self.bonus_cases],
+                              "tests": gradescope_rows(self.bonus_cases, self.bonus.not_written,
+                                                 self.bonus_problems),
                               "not_written": list(self.bonus.not_written)}
             if written_max_score(BONUS_ASSIGNMENT):   # notebook 08's own questions, if it has any
                 extra["bonus"]["written_questions"] = written_json(BONUS_ASSIGNMENT)
@@ -352,19 +356,6 @@ def _totals(cases, names=()) -> dict[str, tuple[float, float]]:
 def _scores_json(totals: dict[str, tuple[float, float]]) -> dict[str, dict[str, float]]:
     """``by_function()`` as results.json spells it: ``{function: {"score", "max_score"}}``."""
     return {name: {"score": score, "max_score": most} for name, (score, most) in totals.items()}
-
-
-def _gradescope_test(case: CaseResult) -> dict:
-    text = case.feedback
-    if case.note:
-        text = f"{case.note}\n{text}"
-    if case.output:
-        text += f"\n--- printed output ---\n{case.output}"
-    return {"name": case.id, "score": round(case.points, 6),
-            "max_score": round(case.max_points, 6),
-            "status": "passed" if case.passed else "failed",
-            "output": text,
-            "visibility": "visible" if case.visible else "after_published"}
 
 
 def judge(case, message: dict | None, error: str | None) -> tuple[bool, str]:
