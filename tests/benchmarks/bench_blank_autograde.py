@@ -6,8 +6,11 @@ Prints a table and writes build/bench/blank_autograde.json.
 
 A course is made as tests/test_release.py makes one (``generate_assignment`` on
 notebooks/source), the release is handed in untouched as ``blank``, and
-``nbgrader autograde workbook`` grades it: its wall time and the CPU time of
-nbgrader and of every kernel it started. Then each autograded notebook is run
+``nbgrader autograde workbook`` grades it: its wall time, the CPU time of
+nbgrader and of every kernel it started, and how many lines of its log say
+"checksum" (target 0: an untouched test cell matches the checksum nbgrader
+stored; it was one warning per test cell while the release stripped a hidden
+part). Then each autograded notebook is run
 again in a fresh kernel, as nbgrader ran it (``NBGRADER_EXECUTION=autograde``,
 this checkout on the path), with the kernel's CPU time read before and after
 each cell, which splits the CPU into kernel start-up, demo and set-up cells,
@@ -84,8 +87,10 @@ def autograde_blank(root: Path) -> dict:
     run_nbgrader(["generate_assignment", "workbook"], root, env)
     shutil.copytree(root / "release" / "workbook", root / "submitted" / "blank" / "workbook")
     cpu, start = _children_cpu(), time.perf_counter()
-    run_nbgrader(["autograde", "workbook"], root, env, timeout=3600)
-    return {"wall": time.perf_counter() - start, "cpu": _children_cpu() - cpu}
+    done = run_nbgrader(["autograde", "workbook"], root, env, timeout=3600)
+    log = (done.stdout + done.stderr).splitlines()
+    return {"wall": time.perf_counter() - start, "cpu": _children_cpu() - cpu,
+            "checksum_warnings": sum("checksum" in line.lower() for line in log)}
 
 
 def cells_cpu(notebook_path: Path, env: dict) -> dict:
@@ -138,6 +143,9 @@ def measure(quick: bool = False) -> list[dict]:
                         note=f"load average {os.getloadavg()[0]:.1f}"))
         rows.append(row(group, "nbgrader autograde of a blank submission: CPU (nbgrader + kernels)",
                         total["cpu"], "s"))
+        rows.append(row(group, "nbgrader autograde of a blank submission: 'checksum' warnings",
+                        total["checksum_warnings"], "lines", "0", total["checksum_warnings"] == 0,
+                        note="one per test cell while the release stripped a hidden part"))
         env = _environment(root)
         notebooks = sorted((root / "autograded" / "blank" / "workbook").glob("*.ipynb"))
         parts = {path.stem: cells_cpu(path, env) for path in notebooks}
