@@ -28,6 +28,7 @@ from autograder.grader import cli
 from autograder.grader.budgets import FLOOR, budgets_for
 from autograder.grader.cases import DEFAULT_SEED, cases_for, points_of
 from autograder.grader.grade import grade_submission
+from autograder.grader.workbook_cells import solution_source
 from conftest import REPO
 from kinlib.assignment import ALL_FUNCTION_NAMES, FUNCTION_NAMES
 from reference_submission import reference_submission_text
@@ -138,8 +139,13 @@ def test_nbgrader_front_end_under_load_gives_full_marks(every_core_busy, monkeyp
 # ---- a wall-clock expiry is never a zero --------------------------------------------
 
 def _sleeping_submission(seconds: float) -> str:
-    """The reference, but euler_angles_to_transform sleeps ``seconds`` on its all-zero case."""
-    return reference_submission_text() + f'''
+    """Only euler_angles_to_transform, the reference's, sleeping ``seconds`` on its all-zero case.
+
+    The other functions are left out on purpose: the tests below shrink the wall guard
+    of every case to 1 s, and on a busy machine (load 15 on 2 cores, seen in CI) the
+    heaviest cases of the others then hit it too and were not graded as well.
+    """
+    return solution_source("euler_angles_to_transform") + f'''
 
 import time as _time
 _correct_euler = euler_angles_to_transform
@@ -195,6 +201,7 @@ def test_a_case_that_never_finishes_in_time_is_not_graded_and_the_cli_says_regra
     path.write_text(_sleeping_submission(0))
     assert cli.main(["grade", "--regrade", str(regrade), "--out", str(out), "--quiet"]) == 0
     rows = list(csv.DictReader(open(out / "grades.csv")))
-    assert [(r["submission"], float(r["automatic_score"])) for r in rows] == [("late", 100.0)]
+    assert [(r["submission"], float(r["automatic_score"])) for r in rows] == [
+        ("late", float(points_of("euler_angles_to_transform")))]
     assert (out / "late" / "results.json").exists() and not (out / "late" / "not-graded.json").exists()
     assert not regrade.exists()
