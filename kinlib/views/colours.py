@@ -11,6 +11,16 @@ import colorsys
 
 import numpy as np
 
+OKABE_ITO = {"orange": "#e69f00", "sky blue": "#56b4e9", "bluish green": "#009e73",
+             "yellow": "#f0e442", "blue": "#0072b2", "vermillion": "#d55e00",
+             "reddish purple": "#cc79a7", "black": "#000000"}
+"""Okabe and Ito's eight colours, told apart with every common colour-vision
+deficiency (Okabe & Ito 2008, "Color Universal Design"). The IK markers use them."""
+EFFECTOR_COLOUR = OKABE_ITO["orange"]
+"""The effectors' solid dots."""
+TARGET_COLOUR = OKABE_ITO["blue"]
+"""The targets' rings (the dot sits in the ring's hole when it has reached it)."""
+
 GREY = np.array([0.62, 0.62, 0.62])
 """The colour of a mesh without weights and of bones with ``weight_index == -1``."""
 

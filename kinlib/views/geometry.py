@@ -155,3 +155,103 @@ def three_matrix(M: np.ndarray) -> tuple:
 def from_three_matrix(elements) -> np.ndarray:
     """The inverse of ``three_matrix``: a 16-tuple back to a 4x4 array."""
     return np.asarray(elements, dtype=float).reshape(4, 4).T
+
+
+def _pivots_and_chains(skeleton):
+    """For each bone: the rest pivots (tails) of the joints that can turn it, from the
+    topmost down to its own, and the length of the chain of segments between them.
+
+    A joint "can turn" unless its limits allow exactly one angle each, and that angle
+    is 0 (then the bone stays as it is at rest relative to its parent, and the
+    segment through that joint is rigid). A joint fixed at another angle counts as
+    one that turns: the bound below then holds too, only a little looser.
+    """
+    tails = np.array([np.asarray(bone.rest_T, dtype=float)[:3, 3] for bone in skeleton]
+                     ).reshape(-1, 3)
+    turns = [bool(np.any(np.asarray(b.xzx_min, float) < np.asarray(b.xzx_max, float))
+                  or np.any(np.asarray(b.xzx_min, float) != 0)) for b in skeleton]
+    chains = []
+    for b in range(len(skeleton)):
+        pivots, turn, bone, seen = [], [], b, set()
+        while bone >= 0 and bone not in seen:         # bones may come in any order
+            seen.add(bone)
+            if turns[bone]:
+                pivots.append(tails[bone])
+                turn.append(largest_turn(skeleton[bone]))
+            bone = skeleton[bone].parent_index
+        pivots = np.array(pivots[::-1]).reshape(-1, 3)  # topmost first
+        length = float(np.linalg.norm(np.diff(pivots, axis=0), axis=1).sum()) if len(pivots) else 0.0
+        chains.append((pivots, length, np.array(turn[::-1])))
+    return chains
+
+
+def largest_turn(bone) -> float:
+    """The largest angle (radians, at most π) by which ``bone``'s joint can turn within its
+    limits: ``R = Rx(θ3) Rz(θ2) Rx(θ1)`` turns by at most ``|θ1| + |θ2| + |θ3|`` (the angle
+    of a product of rotations is at most the sum of their angles)."""
+    low, high = np.asarray(bone.xzx_min, float), np.asarray(bone.xzx_max, float)
+    largest = np.maximum(np.abs(low), np.abs(high)).sum()
+    return float(min(np.radians(largest), np.pi)) if np.isfinite(largest) else float(np.pi)
+
+
+def reach_radius(skeleton, points, moves, centre) -> float:
+    """The radius of a sphere round ``centre`` that holds every place each of ``points``
+    can reach in any pose within the skeleton's joint limits.
+
+    Parameters
+    ----------
+    skeleton : list of kinlib.Bone
+    points : (n, 3) float array
+        Rest positions: the skin's vertices, the bones' tails and tips.
+    moves : (n, m) bool array
+        ``moves[i, b]``: bone ``b`` moves point ``i`` (a row of False: it never moves).
+    centre : (3,) float array
+
+    Returns
+    -------
+    float
+
+    Why it holds (a chain of rigid segments)
+    ----------------------------------------
+    Posing bone ``b`` turns it about its pivot (the tail, ``rest_T_b``'s origin,
+    carried by the parent): ``T_b = T_parent · rest_T_b · R · rest_T_b⁻¹``. Take the
+    joints that can turn a point ``p`` rigidly attached to ``b``, with pivots
+    ``j_1`` (topmost) … ``j_k`` (nearest ``p``). Nothing above ``j_1`` turns, so
+    ``j_1`` never moves; between two consecutive pivots, and between ``j_k`` and ``p``,
+    there are only joints that cannot turn, so each segment is rigid and keeps its
+    rest length. By the triangle inequality ``|p_posed - j_1| ≤ Σ|j_{i+1} - j_i| + |p - j_k|``,
+    whatever the angles: ``p`` stays in a ball round ``j_1``, and that ball in the
+    sphere round ``centre`` of radius ``|j_1 - centre| + that sum``. A skin vertex
+    moved by several bones (linear blend skinning, weights ≥ 0 summing to 1) is a
+    convex combination of the places its bones would take it, so it stays in the
+    convex hull of their balls, which the sphere holds too. (Not covered: weights
+    that do not sum to 1, and dual quaternion skinning, which blends the transforms
+    before it moves a vertex.) The bound ignores how far within its limits a joint
+    may turn in the chain's bound; a second bound uses it: with ``G_i`` the turn about
+    ``j_i`` (at most ``α_i``, ``largest_turn``), ``T_b p = G_1 ⋯ G_k p`` and, the
+    ``G`` being isometries, ``|T_b p - p| ≤ Σ_i |G_i p - p| ≤ Σ_i 2 sin(α_i / 2) |p - j_i|``:
+    ``p`` stays in that ball round its rest place. Each point takes the smaller of the two.
+    """
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    centre = np.asarray(centre, dtype=float)
+    chains = _pivots_and_chains(skeleton)
+    radius = 0.0
+    moves = np.asarray(moves, dtype=bool).reshape(len(points), len(chains))
+    for b, (pivots, length, turn) in enumerate(chains):
+        mine = np.flatnonzero(moves[:, b])
+        if not len(mine):
+            continue
+        if not len(pivots):                 # nothing turns this bone: its points stay put
+            reach = np.linalg.norm(points[mine] - centre, axis=1)
+        else:
+            chain = (np.linalg.norm(pivots[0] - centre) + length
+                     + np.linalg.norm(points[mine] - pivots[-1], axis=1))
+            to_pivots = np.linalg.norm(points[mine, None, :] - pivots[None, :, :], axis=2)
+            moved = (to_pivots * (2 * np.sin(turn / 2))).sum(axis=1)
+            rest = np.linalg.norm(points[mine] - centre, axis=1)
+            reach = np.minimum(chain, rest + moved)
+        radius = max(radius, float(reach.max()))
+    still = ~moves.any(axis=1)
+    if still.any():
+        radius = max(radius, float(np.linalg.norm(points[still] - centre, axis=1).max()))
+    return radius

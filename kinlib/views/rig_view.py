@@ -32,21 +32,21 @@ from .widget_parts import MessageLabel
 from ..plot_skeleton import rest_tails_and_tips
 from ..workbook import try_call
 from ..dual_quaternion_skinning import dual_quaternion_skinning
-from .colours import bone_colour, weight_colours
+from .colours import EFFECTOR_COLOUR, TARGET_COLOUR, bone_colour, weight_colours
 from .geometry import (PYRAMID_WIDTH, bounding_sphere, link_matrix, look_at_quaternion, pyramid,
-                       three_matrix, vertex_normals, viewing_direction)
+                       reach_radius, three_matrix, vertex_normals, viewing_direction)
+from .markers import LINK_ORDER, SKIN_ORDER, effector_dot, target_ring
 from ..checked_array import checked_array
 from .posing import rigid_skinning, set_angles, strongest_bone, tips_from_transforms
 
 FIELD_OF_VIEW = 40.0                # degrees, vertical
-FRAMING = 1.25                      # margin round the rig's bounding sphere in the picture
-# A pair colour-blind viewers tell apart (Okabe and Ito's orange and blue),
-# the target also larger than its effector (drawn behind it: a blue ring round
-# an orange dot while they coincide).
-EFFECTOR_COLOUR = "#e69f00"         # orange dots: where the effectors are
-TARGET_COLOUR = "#0072b2"           # blue dots: where IK should bring them
+FRAMING = 1.05
+"""Margin round the sphere of everything the rig can reach (``reach``) in the picture."""
+# Effectors are orange solid dots, targets blue rings (markers.py): told apart by
+# shape and by a pair of colours colour-blind viewers tell apart (Okabe and Ito's);
+# the dot fits in the ring's hole while they coincide.
 BACKGROUND = "#f6f6f6"
-PROJECTOR = {"effector": 0.040, "target": 0.060, "link": 0.006, "mesh_opacity": 0.45,
+PROJECTOR = {"effector": 0.035, "target": 0.070, "link": 0.006, "mesh_opacity": 0.45,
              "skin_lighten": 0.55, "bone_darken": 0.65}
 """``projector=True``: marker radii and link tube radius (fractions of the
 rig's radius), skin opacity, how far the skin's colours are blended towards
@@ -97,13 +97,19 @@ class RigView(MessageLabel):
         point (what a Picker reports) back.
     centre : (3,) float ndarray
         Centre of the rig's bounding box (rest pose).
+    reach : float
+        Radius of a sphere round ``centre`` holding every point the rig can
+        reach within its joint limits (``geometry.reach_radius``); the camera
+        is framed to it, so no pose leaves the picture (until the camera turns).
     mesh : pythreejs.Mesh or None
         The skin (None with ``show_mesh=False`` or an empty mesh).
     bone_meshes : list of pythreejs.Mesh
         One pyramid per bone, tail to tip; its ``matrix`` is
         ``T_b @ rest_T_b``.
     effector_dots, target_dots : list of pythreejs.Mesh
-        One per entry of ``rig.ik_constraints``.
+        One per entry of ``rig.ik_constraints``: a solid orange dot per
+        effector, a blue ring facing the camera per target (``markers``), both
+        drawn over the skin; ``geometry.radius`` is each one's size.
     target_lines : pythreejs.LineSegments or None
         Thin lines from each effector to its target.
     target_links : list of pythreejs.Mesh
@@ -139,6 +145,7 @@ class RigView(MessageLabel):
 
         everything, centre, radius = self._bounds(skeleton)
         self._make_objects(skeleton, show_mesh, colour, mesh_opacity, everything, radius)
+        self.reach = self._reach(skeleton, everything, centre)
         self._make_stage(centre, radius, width, height, everything)
 
         self._message = ""
@@ -158,6 +165,20 @@ class RigView(MessageLabel):
         self._rest_tips = tips[self._effector_bones] if self._k else np.zeros((0, 3))
         return everything, centre, radius
 
+    def _reach(self, skeleton, everything, centre):
+        """``geometry.reach_radius`` of the rest skin, tails and tips (``everything``'s rows)."""
+        n, m = len(self._V), len(skeleton)
+        moves = np.zeros((len(everything), m), dtype=bool)
+        if self.rig.W is not None and n:        # a vertex moves with each bone weighing on it
+            W = np.asarray(self.rig.W, dtype=float)
+            for b, bone in enumerate(skeleton):
+                if 0 <= bone.weight_index < W.shape[1]:
+                    moves[:n, b] = W[:, bone.weight_index] != 0
+        if m and len(everything) >= n + 2 * m:  # each bone's tail and tip move with it
+            moves[n:n + m] |= np.eye(m, dtype=bool)
+            moves[n + m:n + 2 * m] |= np.eye(m, dtype=bool)
+        return max(reach_radius(skeleton, everything, moves, centre), self.scale)
+
     def _make_objects(self, skeleton, show_mesh, colour, mesh_opacity, everything, radius):
         """The rig's objects: ``mesh``, ``bone_meshes``, dots, lines, links, ``grid``, ``axes``."""
         projector = self.projector
@@ -166,9 +187,9 @@ class RigView(MessageLabel):
         self.bone_meshes = [self._make_bone(bone) for bone in skeleton]
         effector_size, target_size = ((PROJECTOR["effector"], PROJECTOR["target"]) if projector
                                       else (0.028, 0.036))
-        self.effector_dots = [self._make_dot(EFFECTOR_COLOUR, effector_size, order=3)
+        self.effector_dots = [effector_dot(EFFECTOR_COLOUR, effector_size * radius)
                               for _ in range(self._k)]
-        self.target_dots = [self._make_dot(TARGET_COLOUR, target_size, visible=False)
+        self.target_dots = [target_ring(TARGET_COLOUR, target_size * radius, visible=False)
                             for _ in range(self._k)]
         self.target_lines = self._make_lines() if self._k else None
         self.target_links = [self._make_link() for _ in range(self._k)] if projector else []
@@ -191,7 +212,7 @@ class RigView(MessageLabel):
         objects += self.target_links + ([self.grid, self.axes] if self.projector else [])
         self.centre = centre
         self.rig_group = three.Group(children=objects, position=tuple(-centre))
-        self.camera = self._make_camera(radius, width / height, everything)
+        self.camera = self._make_camera(self.reach, width / height, everything)
         self.scene = three.Scene(children=[self.rig_group, self.camera,
                                            three.AmbientLight(intensity=0.55)],
                                  background=BACKGROUND)
@@ -217,7 +238,7 @@ class RigView(MessageLabel):
         material = three.MeshLambertMaterial(vertexColors="VertexColors", side="DoubleSide",
                                              transparent=opacity < 1, opacity=opacity,
                                              depthWrite=opacity >= 1)
-        return three.Mesh(geometry, material)
+        return three.Mesh(geometry, material, renderOrder=SKIN_ORDER)
 
     def _skin_colours(self, W):
         colours = weight_colours(W, len(self._V))
@@ -241,19 +262,6 @@ class RigView(MessageLabel):
         return three.Mesh(geometry, material, matrixAutoUpdate=False,
                           matrix=three_matrix(bone.rest_T))
 
-    def _make_dot(self, colour, size, visible=True, order=2):
-        geometry = three.SphereBufferGeometry(radius=size * self.scale, widthSegments=16,
-                                              heightSegments=12)
-        # Markers are drawn over everything (no depth test), so the skin never hides them.
-        # A target is larger than its effector; three.js draws "transparent" objects after
-        # the opaque ones, so the (fully opaque) "transparent" effectors come out on top:
-        # an orange dot inside a blue ring while they coincide.
-        # Unlit (MeshBasicMaterial): the exact orange and blue from every side (lit, the
-        # orange's shadow side turns olive).
-        material = three.MeshBasicMaterial(color=colour, depthTest=False,
-                                           transparent=order == 3, opacity=1.0)
-        return three.Mesh(geometry, material, visible=visible, renderOrder=order)
-
     def _make_link(self):
         # A unit cylinder along y (-1/2 to 1/2); _update_lines puts it on the
         # effector-to-target segment with geometry.link_matrix.
@@ -261,19 +269,24 @@ class RigView(MessageLabel):
         geometry = three.CylinderBufferGeometry(radiusTop=radius, radiusBottom=radius,
                                                 height=1.0, radialSegments=8)
         material = three.MeshBasicMaterial(color="#333333", depthTest=False)
-        return three.Mesh(geometry, material, matrixAutoUpdate=False, visible=False, renderOrder=1)
+        return three.Mesh(geometry, material, matrixAutoUpdate=False, visible=False,
+                          renderOrder=LINK_ORDER)
 
     def _make_lines(self):
         self._line_position = three.BufferAttribute(np.zeros((2 * self._k, 3), np.float32),
                                                     normalized=False)
         geometry = three.BufferGeometry(attributes={"position": self._line_position})
         return three.LineSegments(geometry, three.LineBasicMaterial(color="#555555", depthTest=False),
-                                  visible=False, renderOrder=1)
+                                  visible=False, renderOrder=LINK_ORDER)
 
     def _make_camera(self, radius, aspect, points):
-        # Far enough that the bounding sphere (with a margin for poses that
-        # reach out) fits the vertical field of view; looking at the origin.
-        distance = FRAMING * radius / np.sin(np.radians(FIELD_OF_VIEW) / 2)
+        # Far enough that the sphere of ``radius`` round the origin (everything the rig
+        # can reach, with a margin) fits the vertical field of view, and the horizontal
+        # one when the picture is narrower than it is tall; looking at the origin.
+        half_angle = np.radians(FIELD_OF_VIEW) / 2
+        if aspect < 1:
+            half_angle = np.arctan(np.tan(half_angle) * aspect)
+        distance = FRAMING * radius / np.sin(half_angle)
         eye = distance * viewing_direction(points)
         light = three.DirectionalLight(color="white", intensity=0.6,
                                        position=(radius, 2 * radius, distance))
@@ -373,7 +386,7 @@ class RigView(MessageLabel):
     # --- targets --------------------------------------------------------------
 
     def set_targets(self, points):
-        """Show IK targets: a green dot per effector and a line to it.
+        """Show IK targets: a blue ring per effector and a line from the effector to it.
 
         Parameters
         ----------
