@@ -14,6 +14,7 @@ import kinlib
 from autograder import reference
 from kinlib.views import RigView
 from kinlib.views.colours import EFFECTOR_COLOUR, OKABE_ITO, TARGET_COLOUR
+from kinlib.views.markers import RING_INNER
 from kinlib.views.rig_view import FIELD_OF_VIEW
 
 
@@ -100,7 +101,7 @@ def test_effector_and_target_differ_in_shape_and_okabe_ito_colour(views):
     dot, ring = view.effector_dots[0], view.target_dots[0]
     assert type(dot.geometry).__name__ == "SphereBufferGeometry"
     assert type(ring.material).__name__ == "ShaderMaterial" and "discard" in ring.material.fragmentShader
-    assert dot.geometry.radius < ring.geometry.radius * 0.72, "the dot does not fit the ring's hole"
+    assert dot.geometry.radius < ring.geometry.radius * RING_INNER, "the dot does not fit the hole"
     assert dot.material.color == EFFECTOR_COLOUR and EFFECTOR_COLOUR in OKABE_ITO.values()
     assert TARGET_COLOUR in OKABE_ITO.values() and TARGET_COLOUR != EFFECTOR_COLOUR
     r, g, b = (int(TARGET_COLOUR[i:i + 2], 16) / 255 for i in (1, 3, 5))

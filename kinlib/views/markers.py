@@ -1,8 +1,8 @@
 """The IK markers of a RigView: a solid dot per effector, a ring per target.
 
 Told apart by shape, not only by colour: the effector is a solid (unlit) dot,
-its target a ring with a hole in the middle and four short ticks pointing at
-it (a reticle), which always faces the camera. While an effector has reached
+its target a ring with a hole in the middle and four short ticks outside it
+(a reticle), which always faces the camera. While an effector has reached
 its target the dot sits in the ring's hole. Colours: Okabe and Ito's orange
 and blue (``colours.EFFECTOR_COLOUR``, ``TARGET_COLOUR``).
 
@@ -24,11 +24,10 @@ LINK_ORDER = 1
 """The lines and tubes from each effector to its target."""
 EFFECTOR_ORDER = 3
 TARGET_ORDER = 4
-RING_INNER = 0.72
-"""The ring's inner radius, as a fraction of its outer radius (the hole)."""
-TICK_INNER = 0.45
-"""The ticks run from the ring inwards to this fraction of the outer radius."""
+RING_INNER, RING_OUTER = 0.50, 0.72
+"""The ring's radii, as fractions of the marker's radius (inside RING_INNER: the hole)."""
 TICK_HALF_WIDTH = 0.07
+"""The ticks run from the ring out to the marker's radius, this wide (a fraction of it)."""
 
 
 def _hex_to_glsl(colour: str) -> str:
@@ -53,8 +52,8 @@ varying vec2 offset;
 void main() {
     float r = length(offset) / radius;
     vec2 a = abs(offset) / radius;
-    bool ring = r >= RING_INNER && r <= 1.0;
-    bool tick = r >= TICK_INNER && r < RING_INNER && min(a.x, a.y) <= TICK_HALF_WIDTH;
+    bool ring = r >= RING_INNER && r <= RING_OUTER;
+    bool tick = r > RING_OUTER && r <= 1.0 && min(a.x, a.y) <= TICK_HALF_WIDTH;
     if (!(ring || tick)) discard;
     gl_FragColor = vec4(COLOUR, 1.0);
 }
@@ -70,14 +69,14 @@ def effector_dot(colour: str, radius: float, visible: bool = True) -> three.Mesh
 
 
 def target_ring(colour: str, radius: float, visible: bool = True) -> three.Mesh:
-    """A ring of outer ``radius`` with four ticks towards its empty centre, facing the camera.
+    """A ring with an empty centre and four ticks out to ``radius``, facing the camera.
 
     The mesh's geometry is a disc (``CircleBufferGeometry``, so ``geometry.radius``
     is the marker's size, as for a sphere); its shader keeps only the ring and the
     ticks and draws them in ``colour``.
     """
     fragment = (_RING_FRAGMENT.replace("RING_INNER", f"{RING_INNER:.3f}")
-                .replace("TICK_INNER", f"{TICK_INNER:.3f}")
+                .replace("RING_OUTER", f"{RING_OUTER:.3f}")
                 .replace("TICK_HALF_WIDTH", f"{TICK_HALF_WIDTH:.3f}")
                 .replace("COLOUR", _hex_to_glsl(colour)))
     material = three.ShaderMaterial(vertexShader=_RING_VERTEX, fragmentShader=fragment,

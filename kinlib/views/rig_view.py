@@ -46,9 +46,10 @@ FRAMING = 1.05
 # shape and by a pair of colours colour-blind viewers tell apart (Okabe and Ito's);
 # the dot fits in the ring's hole while they coincide.
 BACKGROUND = "#f6f6f6"
-PROJECTOR = {"effector": 0.035, "target": 0.070, "link": 0.006, "mesh_opacity": 0.45,
+PROJECTOR = {"effector": 0.040, "target": 0.120, "link": 0.006, "mesh_opacity": 0.45,
              "skin_lighten": 0.55, "bone_darken": 0.65}
-"""``projector=True``: marker radii and link tube radius (fractions of the
+"""``projector=True``: marker radii (the target's to the ends of its ticks; its hole
+is half of it, wider than the effector's dot) and link tube radius (fractions of the
 rig's radius), skin opacity, how far the skin's colours are blended towards
 white and the bones' darkened, so that bones stand out from the skin."""
 
@@ -186,7 +187,7 @@ class RigView(MessageLabel):
         self._vertex_bone = strongest_bone(skeleton, self.rig.W)
         self.bone_meshes = [self._make_bone(bone) for bone in skeleton]
         effector_size, target_size = ((PROJECTOR["effector"], PROJECTOR["target"]) if projector
-                                      else (0.028, 0.036))
+                                      else (0.028, 0.084))
         self.effector_dots = [effector_dot(EFFECTOR_COLOUR, effector_size * radius)
                               for _ in range(self._k)]
         self.target_dots = [target_ring(TARGET_COLOUR, target_size * radius, visible=False)

@@ -5,10 +5,11 @@
     from autograder.lab.lecture import lecture_app
     lecture_app()                       # or lecture_app("path/to/course-rigs")
 
-One widget for a projector (``style``: 20 px text, each tab's picture beside
-its collapsible controls, sized to the window): a header (rig menu, a
-"controls" toggle, floor grid and axes), and four tabs, rebuilt when another
-rig is chosen. The menu lists our bundled rigs, then every rig of the
+One widget for a projector (``style``: 20 px text, the window filled, each
+tab's picture beside a panel of controls that can be hidden, and then the
+picture takes the whole screen): a header (title, rig menu, a "controls"
+toggle, floor grid and axes), an intro line, and four tabs, rebuilt when
+another rig is chosen. The menu lists our bundled rigs, then every rig of the
 course-data folder (the argument, else ``$KINLIB_COURSE_DATA``, else
 ``../shared/course-data`` beside the repository if it exists); a rig that
 cannot be read is listed with the reason, one without weights gets computed
@@ -21,7 +22,7 @@ Pose
 Keyframes
     ``kinlib.views.animation_demo``: Play, time slider, Catmull-Rom or linear.
 IK
-    ``ik_tab``: press on a blue target and drag it (a press elsewhere turns
+    ``ik_tab``: press on a blue ring (a target) and drag it (a press elsewhere turns
     the camera); the newest target is solved in a worker thread by a few
     warm-started Levenberg-Marquardt iterations (or Gauss-Newton, or
     projected gradient descent) and drawn; the status line gives the
@@ -42,6 +43,9 @@ class                   on
 ======================  ======================================================
 ``kin-app``             the page (its CSS is scoped to it; ``kin-hide-controls``
                         added while the controls are hidden)
+``kin-header``          the header line (title, menu, toggles); always shown
+``kin-title``           the page's title in the header
+``kin-intro``           the intro line under the header (hidden with the controls)
 ``kin-rig-select``      the rig Dropdown
 ``kin-show-controls``   the "controls" ToggleButton of the header
 ``kin-message``         the HTML under it (notes, unreadable rigs)
@@ -53,6 +57,7 @@ class                   on
                         Keyframes and IK
 ``kin-pose-slider``     every angle slider of the Pose tab
 ``kin-play``            the Play widget of the Keyframes tab
+``kin-marker-legend``   the IK tab's legend naming the markers by shape
 ``kin-ik-status``       the IK tab's status HTML; its text starts with
                         ``distance <number>`` (fixed-point: the largest
                         effector-to-target distance, in the rig's units)

@@ -15,9 +15,17 @@ from .bone_names import bone_names
 from .ik_tab import ik_tab
 from .race_tab import race_tab
 from .rig_menu import rig_menu
-from .style import VIEW_SIZE, beside, style_widget
+from .style import beside, fit_menu, style_widget, view_size
 
 TAB_TITLES = ("Pose", "Keyframes", "IK", "Race")
+TITLE = "Skeletal kinematics, live"
+INTRO = ("Choose a rig; pose it, play its keyframes, press on a blue ring (an IK target) and "
+         "drag it, and its orange dot (the effector) follows; race four IK solvers to the "
+         "targets. Everything runs the reference solution. Hide the controls for a full-screen "
+         "view.")
+MARKER_LEGEND = ("<b style='color:#e69f00'>●</b> orange dot: an effector &nbsp; "
+                 "<b style='color:#0072b2'>◎</b> blue ring: its target")
+"""Names the IK tab's markers by shape (kinlib.views.markers), above its controls."""
 FIRST_RIG = "hand"      # shown first: a tree, weights, keyframes and five effectors
 TWIST_PRESET = {"rig": "tentacle", "bone": 11, "twist": 160.0}
 """The tentacle's candy-wrapper preset: one joint twisted far beyond its 30° limit,
@@ -33,8 +41,9 @@ def _close(widget):
     widget.close()
 
 
-def _view_options():
-    width, height = VIEW_SIZE
+def _view_options(shown=True):
+    """RigView options for a tab's picture; ``shown``: is the controls panel shown?"""
+    width, height = view_size(shown)
     return {"width": width, "height": height, "projector": True}
 
 
@@ -49,17 +58,17 @@ def first_movable_bone(rig) -> int:
 def _name_bones(selector, rig, bundled):
     labels = bone_names(rig, bundled)
     selector.options = [(label, i) for i, label in enumerate(labels)]
+    fit_menu(selector)
 
 
-def _pose_tab(rig, bundled=False):
-    tab = rig_demo(rig, **_view_options())
+def _pose_tab(rig, bundled=False, shown=True):
+    tab = rig_demo(rig, **_view_options(shown))
     tab.view.widget.add_class("kin-view")
     for slider in tab.sliders.sliders:
         slider.add_class("kin-pose-slider")
         slider.layout.width = "100%"
     selector = tab.sliders.bone_selector
     _name_bones(selector, rig, bundled)
-    selector.layout.width = "15em"
     selector.value = first_movable_bone(rig)
     tab.sliders.mode.style.button_width = "4em"
     tab.skinning.style.button_width = "11em"
@@ -100,8 +109,8 @@ def _twist_preset(tab, rig):
     return box
 
 
-def _keyframes_tab(rig):
-    tab = animation_demo(rig, **_view_options())
+def _keyframes_tab(rig, shown=True):
+    tab = animation_demo(rig, **_view_options(shown))
     tab.view.widget.add_class("kin-view")
     tab.player.play.add_class("kin-play")
     row = beside(tab.view.widget, [tab.player.widget] if rig.fk_anim and any(rig.fk_anim) else [
@@ -166,9 +175,11 @@ def _page(entries, first_key):
                               value=first_key,
                               description="rig", style={"description_width": "2.5em"},
                               layout=widgets.Layout(width="22em"))
+    fit_menu(select)
     select.add_class("kin-rig-select")
     show_controls = widgets.ToggleButton(value=True, description="controls", icon="sliders",
-                                         tooltip="show or hide the controls beside the pictures")
+                                         tooltip="show or hide the controls beside the pictures "
+                                                 "(hidden: the picture takes the whole screen)")
     show_controls.add_class("kin-show-controls")
     grid = widgets.Checkbox(value=False, description="floor grid", indent=False,
                             layout=widgets.Layout(width="8em"))
@@ -176,14 +187,20 @@ def _page(entries, first_key):
                             layout=widgets.Layout(width="5em"))
     message = widgets.HTML()
     message.add_class("kin-message")
+    title = widgets.HTML(html.escape(TITLE))
+    title.add_class("kin-title")
+    intro = widgets.HTML(html.escape(INTRO))
+    intro.add_class("kin-intro")
     tabs = widgets.Tab()
     tabs.add_class("kin-tabs")
-    header = widgets.HBox([select, show_controls, grid, axes],
+    header = widgets.HBox([title, select, show_controls, grid, axes],
                           layout=widgets.Layout(align_items="center", flex_flow="row wrap"))
-    app = widgets.VBox([style_widget(), header, message, tabs])
+    header.add_class("kin-header")
+    app = widgets.VBox([style_widget(), header, intro, message, tabs])
     app.add_class("kin-app")
     app.rig_select, app.tabs, app.entries, app.message = select, tabs, entries, message
     app.show_controls, app.grid, app.axes = show_controls, grid, axes
+    app.intro = intro
     return app
 
 
@@ -198,7 +215,7 @@ def _show_rig(app, entry, notes):
         tabs.layout.display = "none"            # no empty frame under the message
         app.message.value = notes(f"{entry.label}: choose another rig")
     else:
-        app.pose, app.keyframes, app.ik, app.race = _rig_tabs(entry)
+        app.pose, app.keyframes, app.ik, app.race = _rig_tabs(entry, app.show_controls.value)
         selected = tabs.selected_index
         tabs.children = (app.pose, app.keyframes, app.ik, app.race)
         tabs.layout.display = None
@@ -210,14 +227,19 @@ def _show_rig(app, entry, notes):
         _close(tab)
 
 
-def _rig_tabs(entry):
-    """The Pose, Keyframes, IK and Race tabs of ``entry``'s (readable) rig."""
+def _rig_tabs(entry, shown=True):
+    """The Pose, Keyframes, IK and Race tabs of ``entry``'s (readable) rig, their pictures
+    sized for the controls panel ``shown`` or hidden."""
     rig, bundled = entry.rig, entry.key in kinlib.BUNDLED_RIGS
-    ik = ik_tab(rig, **_view_options())
+    ik = ik_tab(rig, **_view_options(shown))
+    legend = widgets.HTML(MARKER_LEGEND)
+    legend.add_class("kin-marker-legend")
+    ik.controls.children = (legend,) + tuple(ik.controls.children)
     ik.targets.effector_selector.options = [
         (label, j) for j, label in enumerate(
             bone_names(ik.rig, bundled)[b] for b in np.asarray(ik.rig.ik_constraints))]
-    pose, keyframes = _pose_tab(rig, bundled), _keyframes_tab(rig)
+    fit_menu(ik.targets.effector_selector)
+    pose, keyframes = _pose_tab(rig, bundled, shown), _keyframes_tab(rig, shown)
     race = race_tab(ik.rig, lambda: ik.targets.targets)   # the IK tab's targets, then
     return pose, keyframes, ik, race
 
@@ -230,5 +252,14 @@ def _show_helpers(app):
 
 
 def _show_controls(app, shown: bool):
-    """Show or hide the controls beside the pictures (the page's ``kin-hide-controls`` class)."""
+    """Show or hide the controls beside the pictures (the page's ``kin-hide-controls`` class),
+    and draw the pictures at the size they then take (``style.view_size``): pixel for pixel
+    on a 1920x1080 screen, rather than a smaller canvas stretched by CSS (blurred)."""
     (app.remove_class if shown else app.add_class)("kin-hide-controls")
+    width, height = view_size(shown)
+    for tab in (app.pose, app.keyframes, app.ik):
+        if tab is not None:
+            renderer = tab.view.renderer
+            with renderer.hold_sync():
+                renderer.width, renderer.height = width, height
+            tab.view.camera.aspect = width / height

@@ -1,29 +1,58 @@
-"""The lecture page's look for a projector: large text, the view beside its controls.
+"""The lecture page's look for a projector: large text, a full-screen view, a panel of controls.
 
 The page is one ipywidgets tree; its CSS comes in a ``<style>`` element
 inside an HTML widget (``style_widget``), scoped to the class ``kin-app``
 so nothing else on a page changes. What it does:
 
 * text of 20 px (ipywidgets' own size variables, so sliders, menus and
-  buttons grow with it; descriptions and widths are in em and follow);
-* each tab is a row (``beside``): the picture, growing to fill what the
-  controls leave (at least 55 % of a 1920 px wide window) but never taller
-  than the window, and a controls column of 20 to 32 em; the row wraps, so
-  on a narrow window the controls go under the picture instead of off the
-  screen (at 175 % zoom of 1920x1080 they still fit beside it);
-* the canvas is drawn at ``VIEW_SIZE`` pixels and scaled by CSS to its
-  column's width (pythreejs picks with the canvas's displayed size, so the
-  mouse still hits what it points at);
-* ``kin-hide-controls`` on the app hides every controls column (the
-  "controls" toggle of the page), and the picture takes the whole width.
+  buttons grow with it; descriptions and widths are in em and follow), the
+  intro line too; no label is cut: buttons and menus grow to their text;
+* the page fills the window (``100vh``): one header line (title, rig menu,
+  the "controls" toggle, grid, axes), the intro, the tabs;
+* each tab is a row (``beside``): the picture, taking what the controls
+  panel (``CONTROLS_EM`` wide, scrolling if long) leaves, and the panel; the
+  row wraps, so on a narrow window (175 % zoom) the panel goes under the
+  picture instead of off the screen;
+* ``kin-hide-controls`` on the app (the "controls" toggle, which stays in
+  the header) hides every panel and the intro: the picture then takes the
+  whole window but the header and the tab bar;
+* the canvas keeps its aspect: it is drawn at ``VIEW_SIZE`` (panel shown) or
+  ``FULL_VIEW_SIZE`` (panel hidden) pixels, the sizes it takes on a
+  1920x1080 screen, so there it is drawn pixel for pixel (sharp); the kernel
+  switches the renderers between the two sizes when the panel is toggled
+  (``view_size``), and CSS scales the canvas to the window's width and
+  height for any other window (pythreejs picks with the canvas's displayed
+  size, so the mouse still hits what it points at).
 """
 from __future__ import annotations
 
 import ipywidgets as widgets
 
-VIEW_SIZE = (1280, 860)
-"""Width and height in pixels of each tab's canvas (before CSS scaling)."""
 FONT_PX = 20
+CONTROLS_EM = 28
+"""Width of the controls panel, in em of FONT_PX."""
+CHROME_PX = {"shown": 190, "hidden": 112}
+"""Height of what is above and below the canvas (header, intro, tab bar, paddings),
+with the panel shown and hidden: the canvas gets the rest of the window's height."""
+NARROW_PX = 1500
+"""Below this window width the header takes two lines (HEADER_PX more chrome)."""
+HEADER_PX = 48
+VIEW_SIZE = (1312, 890)
+"""Width and height in pixels of each tab's canvas with the panel shown: about its
+size at 1920x1080 (1920 less the panel; 1080 less the header, intro and tab bar)."""
+FULL_VIEW_SIZE = (1880, 966)
+"""The canvas with the panel hidden: about its size at 1920x1080 (the page less its
+margins, the header and the tab bar)."""
+
+
+def view_size(shown: bool) -> tuple[int, int]:
+    """The canvas size with the controls panel ``shown`` or hidden."""
+    return VIEW_SIZE if shown else FULL_VIEW_SIZE
+
+
+def _picture_width(size, chrome) -> str:
+    return f"min(100%, calc((100vh - {chrome}px) * {size[0] / size[1]:.4f}))"
+
 
 CSS = f"""
 .kin-app {{
@@ -33,27 +62,53 @@ CSS = f"""
   --jp-ui-font-size1: {FONT_PX}px;
   --jp-content-font-size1: {FONT_PX}px;
   font-size: {FONT_PX}px;
+  box-sizing: border-box;
 }}
 .kin-app .widget-label, .kin-app .widget-readout, .kin-app .widget-html-content,
 .kin-app select, .kin-app button, .kin-app .lm-TabBar-tab, .kin-app table,
 .kin-app .widget-toggle-button, .kin-app .widget-checkbox label {{
   font-size: {FONT_PX}px !important;
 }}
+.kin-app .kin-header {{ flex: 0 0 auto; gap: 0.4em 1em; }}
+.kin-app .kin-title .widget-html-content {{ font-weight: bold; white-space: nowrap; }}
+.kin-app .kin-intro {{ flex: 0 0 auto; }}
+.kin-app.kin-hide-controls .kin-intro {{ display: none !important; }}
+.kin-app .kin-tabs > .widget-tab-contents {{ padding: 4px; }}
 .kin-app .lm-TabBar-tab {{ min-height: 2em; line-height: 2em; padding: 0 1em; }}
 .kin-app .widget-html-content {{ line-height: 1.35; }}
+.kin-app .jupyter-button, .kin-app .widget-toggle-button {{ min-width: max-content !important; }}
+.kin-app .widget-dropdown {{ max-width: 100%; }}
+.kin-app .widget-label {{ text-overflow: clip; }}
 .kin-app .kin-row {{ flex-wrap: wrap; align-items: flex-start; gap: 0.5em; }}
 .kin-app .kin-picture {{
-  flex: 1 1 900px; min-width: 320px;
-  max-width: min(100%, calc((100vh - 210px) * {VIEW_SIZE[0] / VIEW_SIZE[1]:.3f}));
+  flex: 1 1 900px; min-width: 320px; max-width: {_picture_width(VIEW_SIZE, CHROME_PX["shown"])};
+}}
+.kin-app.kin-hide-controls .kin-picture {{
+  max-width: {_picture_width(FULL_VIEW_SIZE, CHROME_PX["hidden"])};
+}}
+@media (max-width: {NARROW_PX}px) {{
+  .kin-app .kin-picture {{
+    max-width: {_picture_width(VIEW_SIZE, CHROME_PX["shown"] + HEADER_PX)};
+  }}
+  .kin-app.kin-hide-controls .kin-picture {{
+    max-width: {_picture_width(FULL_VIEW_SIZE, CHROME_PX["hidden"] + HEADER_PX)};
+  }}
 }}
 .kin-app .kin-picture canvas {{
   width: 100% !important; height: auto !important; max-width: 100%; display: block;
 }}
 .kin-app .kin-picture .jupyter-widgets, .kin-app .kin-picture .widget-box {{ max-width: 100%; }}
-.kin-app .kin-controls {{ flex: 1 1 20em; min-width: 16em; max-width: 32em; }}
+.kin-app .kin-picture .widget-html:empty, .kin-app .kin-picture .widget-html:has(.widget-html-content:empty) {{
+  display: none;
+}}
+.kin-app .kin-controls {{
+  flex: 0 1 {CONTROLS_EM}em; min-width: 16em; max-width: {CONTROLS_EM}em;
+  max-height: calc(100vh - {CHROME_PX["shown"] - 60}px); overflow-y: auto; overflow-x: hidden;
+}}
 .kin-app .kin-controls .widget-hbox {{ flex-wrap: wrap; }}
-.kin-app .kin-controls .widget-slider, .kin-app .kin-controls .widget-dropdown,
-.kin-app .kin-controls .widget-hslider {{ max-width: 100%; }}
+.kin-app .kin-controls .jupyter-widgets {{
+  max-width: calc(100% - 2 * var(--jp-widgets-margin, 2px)); box-sizing: border-box;
+}}
 .kin-app.kin-hide-controls .kin-controls {{ display: none !important; }}
 .kin-app .kin-race-result table td, .kin-app .kin-race-result table th {{ padding: 0.15em 0.6em; }}
 .kin-app .kin-race-plot img, .kin-app .kin-race-plot svg {{ width: 100%; height: auto; }}
@@ -63,6 +118,18 @@ CSS = f"""
 def style_widget() -> widgets.HTML:
     """An HTML widget holding the page's ``<style>`` (put it anywhere in the app)."""
     return widgets.HTML(f"<style>{CSS}</style>", layout=widgets.Layout(display="contents"))
+
+
+def fit_menu(dropdown, min_em: float = 8.0) -> None:
+    """Make ``dropdown`` wide enough for its longest entry (at least ``min_em`` em), so no
+    entry is cut ("chimpanzee-hand (course, weights com…"). A 20 px sans-serif letter
+    is at most about 0.62 em wide on average; the arrow and padding take 2.5 em, the
+    description its ``description_width`` (assumed 3 em when not set)."""
+    labels = [str(option[0] if isinstance(option, tuple) else option) for option in dropdown.options]
+    longest = max((len(label) for label in labels), default=0)
+    description = dropdown.style.description_width or ("3em" if dropdown.description else "0em")
+    description_em = float(description[:-2]) if description.endswith("em") else 3.0
+    dropdown.layout.width = f"{max(min_em, 0.62 * longest + 2.5 + description_em):.1f}em"
 
 
 def beside(picture, controls) -> widgets.HBox:
