@@ -7,8 +7,10 @@ so nothing else on a page changes. What it does:
 * text of 20 px (ipywidgets' own size variables, so sliders, menus and
   buttons grow with it; descriptions and widths are in em and follow), the
   intro line too; no label is cut: buttons and menus grow to their text;
-* the page fills the window (``100vh``): one header line (title, rig menu,
-  the "controls" toggle, grid, axes), the intro, the tabs;
+* the page fills the window: one header line (title, rig menu, the
+  "controls" toggle, grid, axes), the intro, the tabs, and the picture as
+  tall as the window less those (``CHROME_PX``; one header line more below
+  ``NARROW_PX``, where the header wraps);
 * each tab is a row (``beside``): the picture, taking what the controls
   panel (``CONTROLS_EM`` wide, scrolling if long) leaves, and the panel; the
   row wraps, so on a narrow window (175 % zoom) the panel goes under the
@@ -37,6 +39,7 @@ with the panel shown and hidden: the canvas gets the rest of the window's height
 NARROW_PX = 1500
 """Below this window width the header takes two lines (HEADER_PX more chrome)."""
 HEADER_PX = 48
+"""Height of one header line."""
 VIEW_SIZE = (1312, 890)
 """Width and height in pixels of each tab's canvas with the panel shown: about its
 size at 1920x1080 (1920 less the panel; 1080 less the header, intro and tab bar)."""
