@@ -42,6 +42,9 @@ from .posing import rigid_skinning, set_angles, strongest_bone, tips_from_transf
 FIELD_OF_VIEW = 40.0                # degrees, vertical
 FRAMING = 1.05
 """Margin round the sphere of everything the rig can reach (``reach``) in the picture."""
+REST_FRAMING = 1.25 / FRAMING
+"""Without ``projector``: the camera frames the rest pose's sphere grown by a quarter
+(a small notebook view; a pose reaching far out may leave it)."""
 # Effectors are orange solid dots, targets blue rings (markers.py): told apart by
 # shape and by a pair of colours colour-blind viewers tell apart (Okabe and Ito's);
 # the dot fits in the ring's hole while they coincide.
@@ -100,8 +103,10 @@ class RigView(MessageLabel):
         Centre of the rig's bounding box (rest pose).
     reach : float
         Radius of a sphere round ``centre`` holding every point the rig can
-        reach within its joint limits (``geometry.reach_radius``); the camera
-        is framed to it, so no pose leaves the picture (until the camera turns).
+        reach within its joint limits (``geometry.reach_radius``). With
+        ``projector=True`` the camera is framed to it, so no pose leaves the
+        picture (until the camera turns); without, to the rest pose (bigger
+        in a small notebook view).
     mesh : pythreejs.Mesh or None
         The skin (None with ``show_mesh=False`` or an empty mesh).
     bone_meshes : list of pythreejs.Mesh
@@ -213,7 +218,8 @@ class RigView(MessageLabel):
         objects += self.target_links + ([self.grid, self.axes] if self.projector else [])
         self.centre = centre
         self.rig_group = three.Group(children=objects, position=tuple(-centre))
-        self.camera = self._make_camera(self.reach, width / height, everything)
+        framed = self.reach if self.projector else REST_FRAMING * radius
+        self.camera = self._make_camera(framed, width / height, everything)
         self.scene = three.Scene(children=[self.rig_group, self.camera,
                                            three.AmbientLight(intensity=0.55)],
                                  background=BACKGROUND)
