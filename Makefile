@@ -74,10 +74,11 @@ release: $(STAMP)
 
 ## course: an nbgrader course folder for the workbook, e.g. make course DIR=~/course
 ##         (EXCHANGE=/srv/nbgrader/exchange on a server where each student has an account;
-##         STUDENT_PYTHON=/opt/kinematics-workbook/python: a venv every student account can run)
+##         STUDENT_PYTHON=/opt/kinematics-workbook/python: a venv every student account can run;
+##         JUPYTERHUB=1: also a JupyterHub for the class, see the course's README)
 .PHONY: course
 course: $(STAMP)
-	$(BIN)/python -m autograder course init $(or $(DIR),course) $(if $(EXCHANGE),--exchange $(EXCHANGE)) $(if $(STUDENT_PYTHON),--student-python "$(STUDENT_PYTHON)")
+	$(BIN)/python -m autograder course init $(or $(DIR),course) $(if $(EXCHANGE),--exchange $(EXCHANGE)) $(if $(STUDENT_PYTHON),--student-python "$(STUDENT_PYTHON)") $(if $(JUPYTERHUB),--jupyterhub)
 
 ## grade: grade submissions, e.g. make grade SUBMISSIONS="subs/*.ipynb" OUT=grades
 # UNSANDBOXED=1: grade with resource limits only where bubblewrap cannot work (every output says so)
