@@ -10,11 +10,17 @@ hence the "drag" toggle; while it is on, the camera's orbit controls are
 switched off so the mouse only moves the target.
 
 ``press_to_drag=True`` (the lecture page) drops the toggle: pressing the
-mouse on a target (an invisible, slightly larger sphere round it, picked on
-"mousedown") starts dragging it, releasing ("mouseup" on the plane) ends it,
-and a press anywhere else orbits the camera as usual. three.js's orbit
-controls see the press too, so the camera may turn a little before the
-kernel switches them off.
+mouse on a target starts dragging it, releasing ends it, and a press
+anywhere else orbits the camera as usual. The drag happens in the browser
+(``browser_drag.BrowserDrag``, an anywidget): the press is taken there at
+once (the orbit controls never see it), the target follows the mouse there,
+and the kernel gets the newest target at most once per animation frame and
+answers with the bones' transforms only; the browser skins the mesh itself.
+Until the browser's JavaScript has started (or where anywidget is missing
+in the front end), the kernel-side drag below still works: an invisible,
+slightly larger sphere round each target picked on "mousedown" starts the
+drag, "mouseup" on the plane ends it (the orbit controls see that press
+too, so the camera may turn a little before the kernel switches them off).
 
 Every move calls ``on_move(targets)``; solving the IK is the caller's job
 (the notebooks use the student's ``projected_gradient_descent``).
@@ -70,7 +76,10 @@ class IKTargets(QuietChanges):
         the Pickers of "mousedown" on them and "mouseup" on the plane (else
         [] and None).
     dragging : bool
-        With ``press_to_drag``: a target is being dragged now.
+        With ``press_to_drag``: a target is being dragged now (kernel-side drag).
+    browser : browser_drag.BrowserDrag or None
+        With ``press_to_drag``: the drag in the browser (else None); it is
+        the view's ``pose_sink``.
     """
 
     def __init__(self, rig, view, on_move=None, press_to_drag=False):
@@ -89,6 +98,7 @@ class IKTargets(QuietChanges):
         self._make_sliders(centre, radius)
         self._make_buttons()
         self._make_pickers(radius)
+        self.browser = self._make_browser_drag() if self.press_to_drag and k else None
         self.widget = widgets.VBox(self._show_in_view())
 
     # --- building the widgets ---------------------------------------------------
@@ -149,6 +159,18 @@ class IKTargets(QuietChanges):
             self.release_picker = three.Picker(controlling=self.plane, event="mouseup")
             self.release_picker.observe(self._released, names="point")
 
+    def _make_browser_drag(self):
+        """The ``BrowserDrag`` of the targets, observed, and the view's ``pose_sink``."""
+        from .browser_drag import BrowserDrag     # anywidget: only the lecture page needs it
+
+        browser = BrowserDrag(self.view, self._targets,
+                              handle_radius=1.4 * self.view.target_dots[0].geometry.radius)
+        browser.observe(self._browser_ready, names="ready")
+        browser.observe(self._browser_moved, names="targets")
+        browser.observe(self._browser_held, names="held")
+        self.view.pose_sink = browser
+        return browser
+
     def _show_in_view(self):
         """Put the plane, pickers and targets into the view; return the controls to show."""
         view = self.view
@@ -168,12 +190,44 @@ class IKTargets(QuietChanges):
         self._slider_box = controls[-1]
         return controls
 
+    # --- reacting to the browser's drag (BrowserDrag) ---------------------------
+
+    def _browser_ready(self, change):
+        if change["new"]:
+            self.view.redraw_in_browser()      # the browser needs the effectors for its links
+
+    def _browser_moved(self, change):
+        """A target moved by the mouse in the browser (already drawn there): solve for it."""
+        if self._quiet:
+            return
+        self._targets[:] = np.asarray(change["new"], dtype=float).reshape(self._targets.shape)
+        self.view.note_targets(self._targets)
+        if self.on_move is not None:
+            self.on_move(self.targets)
+
+    def _browser_held(self, change):
+        if change["new"] >= 0:
+            self.effector_selector.value = change["new"]
+        else:                                  # released: sliders and markers catch up, quietly
+            self.set_targets(self.browser.targets, notify=False)
+
+    def _tell_browser(self):
+        if self.browser is not None:
+            with self._silently():
+                self.browser.targets = [[float(c) for c in point] for point in self._targets]
+
     # --- reacting to the widgets ------------------------------------------------
 
     def _slider_moved(self, j, axis, change):
+        if self._quiet:
+            return
+        # The browser's slider rounds a value the kernel gave it to its step and sends that
+        # back: less than half a step from the target is that echo, not a move.
+        slider = self.sliders[j][axis]
+        if abs(change["new"] - self._targets[j, axis]) <= 0.5 * slider.step * (1 + 1e-9):
+            return
         self._targets[j, axis] = change["new"]     # clamped to the slider's range
-        if not self._quiet:
-            self._moved()
+        self._moved()
 
     def _effector_chosen(self, change):
         if change["new"] is not None:
@@ -249,6 +303,7 @@ class IKTargets(QuietChanges):
     def _moved(self):
         self.view.set_targets(self._targets)
         self._move_handles()
+        self._tell_browser()
         if self.on_move is not None:
             self.on_move(self.targets)
 
@@ -267,12 +322,17 @@ class IKTargets(QuietChanges):
         """Move the targets to ``points`` (k, 3) (clamped to the sliders'
         ranges), redraw them, and call ``on_move`` once (unless ``notify`` is False)."""
         points = np.asarray(points, dtype=float).reshape(len(self._bones), 3)
+        lowest = np.array([[slider.min for slider in row] for row in self.sliders]).reshape(-1, 3)
+        highest = np.array([[slider.max for slider in row] for row in self.sliders]).reshape(-1, 3)
         with self._silently():
             for row, point in zip(self.sliders, points):
                 for slider, value in zip(row, point):
                     slider.value = float(np.clip(value, slider.min, slider.max))
+        # The sliders' values may be rounded to their step: the targets keep the exact points.
+        self._targets[:] = np.clip(points, lowest, highest).reshape(self._targets.shape)
         self.view.set_targets(self._targets)
         self._move_handles()
+        self._tell_browser()
         if notify and self.on_move is not None:
             self.on_move(self.targets)
 

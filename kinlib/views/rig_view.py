@@ -320,7 +320,8 @@ class RigView(MessageLabel):
             self._draw(np.tile(np.eye(4), (self._m, 1, 1)), self._V, self._rest_tips)
             self.message = f"{error} — showing the rest pose"
             return
-        U = self._skin(posed, T, messages) if self.mesh is not None else None
+        skin_here = self.mesh is not None and not self._browser_skins()
+        U = self._skin(posed, T, messages) if skin_here else None
         tips = self._tips(posed, T, messages)
         self._draw(T, U, tips)
         self.message = "\n".join(messages)
@@ -355,6 +356,8 @@ class RigView(MessageLabel):
     def _draw(self, T, U, tips):
         """Move everything: mesh to ``U`` (None: leave it), bones by ``T``, dots to ``tips``."""
         self._T = np.array(T, dtype=float)
+        if self._draw_in_browser(U, tips):
+            return
         if self.mesh is not None and U is not None:
             if U is self._V:
                 normals = self._rest_normals
@@ -369,6 +372,46 @@ class RigView(MessageLabel):
         for dot, tip in zip(self.effector_dots, self._effectors):
             dot.position = tuple(float(c) for c in tip)
         self._update_lines()
+
+    # --- drawing in the browser (kinlib.views.browser_drag) ----------------------
+    # The update path only: with a BrowserDrag whose JavaScript runs (``ready``),
+    # ``_draw`` sends the bones' transforms and the effectors (a few hundred
+    # numbers) and the browser moves the pyramids, dots and links and skins the
+    # mesh itself (linear blend skinning, the ``"lbs"`` setting); nothing else of
+    # the scene is sent. IKTargets(press_to_drag=True) sets ``pose_sink``.
+
+    pose_sink = None
+    """A ``BrowserDrag`` that draws the poses in the browser once it is ready, or None."""
+
+    @property
+    def draws_in_browser(self) -> bool:
+        """Poses are drawn by the browser (``pose_sink`` is set and its JavaScript runs)."""
+        return self.pose_sink is not None and bool(self.pose_sink.ready)
+
+    def _browser_skins(self) -> bool:
+        return (self.draws_in_browser and self.pose_sink.skins and self.skinning == "lbs"
+                and self.rig.W is not None)
+
+    def _draw_in_browser(self, U, tips) -> bool:
+        """Send the pose to ``pose_sink`` (and the skin, unless the browser blends it)."""
+        if not self.draws_in_browser:
+            return False
+        if self.mesh is not None and U is not None and not self._browser_skins():
+            self._position.array = np.asarray(U, dtype=np.float32)   # dqs or rest: the kernel's
+            self._normal.array = (self._rest_normals if U is self._V else
+                                  vertex_normals(U, self._F))
+        self._effectors = np.array(tips, dtype=float).reshape(-1, 3)
+        self.pose_sink.send_pose(self._T, self._effectors)
+        return True
+
+    def note_targets(self, points):
+        """Record targets that the browser has already drawn (nothing is sent)."""
+        self._targets = np.asarray(points, dtype=float).reshape(self._k, 3).copy()
+
+    def redraw_in_browser(self):
+        """Send the pose shown now to ``pose_sink`` (when its JavaScript has just started)."""
+        if self.draws_in_browser:
+            self.pose_sink.send_pose(self._T, self._effectors)
 
     # --- targets --------------------------------------------------------------
 

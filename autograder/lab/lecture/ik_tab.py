@@ -8,14 +8,16 @@ Levenberg-Marquardt (default), Gauss-Newton or projected gradient descent
 from ``autograder.lab.solvers``, starting from the pose shown (warm start), and
 a status line with the distance still to go.
 
-Only the newest target is solved and drawn (``latest_only.LatestOnly``): the
-mouse sends targets faster than a big rig can be solved and redrawn, and
-solving each of them would leave the view seconds behind the mouse. The
-browser is the slower side (each redraw sends the whole skin, and software
-WebGL on a busy machine takes a tenth of a second for a frame), so the worker
-also redraws at most every ``DRAW_INTERVAL_S``; and when no newer target is
-waiting it goes on iterating towards the one it has (for up to
-``FOLLOW_UP_S``), so the pose catches up as soon as the mouse stops.
+The drag itself happens in the browser (``kinlib.views.browser_drag``): the
+target follows the mouse there, the kernel gets the newest target at most
+once per animation frame and sends back the bones' transforms only, and the
+browser skins the mesh. Only the newest target is solved
+(``latest_only.LatestOnly``): solving each of them would leave the pose
+behind the mouse. When no newer target is waiting the worker goes on
+iterating towards the one it has (for up to ``FOLLOW_UP_S``), so the pose
+catches up as soon as the mouse stops. Where the browser's JavaScript does
+not run, the kernel draws through pythreejs (each redraw sends the whole
+skin), and then the worker redraws at most every ``DRAW_INTERVAL_S``.
 
 The solvers run on ``autograder.lab.compiled_ik.CompiledIKProblem``: the
 IKProblem with its residual and Jacobian compiled by CasADi once per rig
@@ -169,7 +171,7 @@ def ik_tab(rig, *, solver: str = DEFAULT_SOLVER, iterations: int = DEFAULT_ITERA
                                               lambda: background and not worker.pending)
             ms = 1e3 * (time.perf_counter() - start)
             tab.angles = run.angles
-            if background:                  # no faster than the browser can draw
+            if background and not view.draws_in_browser:   # no faster than pythreejs can draw
                 time.sleep(max(0.0, last_draw[0] + DRAW_INTERVAL_S - time.perf_counter()))
             view.show_pose(run.angles)
             last_draw[0] = time.perf_counter()
