@@ -56,6 +56,7 @@ class Drag {
     this.redraws = 0;
     this.poses = 0;
     this.sends = 0;
+    this.moves = 0;                          // mouse moves taken while a target was held
     this.lastPose = null;
     this.effectors = null;
     this.views = [];
@@ -66,7 +67,6 @@ class Drag {
 
   async start() {
     const m = this.model;
-    (window.kinStages = window.kinStages || []).push("start");
     const all = (refs) => Promise.all((refs || []).map((ref) => modelOf(m, ref)));
     this.rendererModel = await modelOf(m, m.get("renderer"));
     this.targetDots = await all(m.get("target_dots"));
@@ -88,9 +88,13 @@ class Drag {
       this.skinWeights = new Float32Array(bytes("skin_weights"));
       this.skinBones = new Int32Array(bytes("skin_bones"));
     }
-    window.kinStages.push("models");
     this.sceneModel = this.rendererModel.get("scene");
-    this.countRedraw = () => { this.redraws += 1; };
+    this.redrawTimes = [];                   // performance.now() of the last 2000 redraws
+    this.countRedraw = () => {
+      this.redraws += 1;
+      this.redrawTimes.push(performance.now());
+      if (this.redrawTimes.length > 2000) this.redrawTimes.splice(0, 1000);
+    };
     this.sceneModel.on("afterRender", this.countRedraw);
     m.on("change:pose", () => this.applyPose(m.get("pose")));
     m.on("change:targets", () => {
@@ -105,9 +109,7 @@ class Drag {
     this.listen("pointercancel", (e) => this.released(e));
     for (const type of ["mousedown", "mousemove", "mouseup"])   // while held: nobody else's
       this.listen(type, (e) => { if (this.held >= 0) e.stopImmediatePropagation(); });
-    window.kinStages.push("listening");
     await this.refreshViews();
-    window.kinStages.push("views");
     (window.kinBrowserDrags = window.kinBrowserDrags || []).push(this);
     this.ready = true;
     m.set("ready", true);
@@ -214,6 +216,7 @@ class Drag {
     }
     event.preventDefault();
     event.stopImmediatePropagation();
+    this.moves += 1;
     this.follow(event);
     if (!this.sendQueued) {                     // at most one message per animation frame
       this.sendQueued = true;
@@ -255,6 +258,7 @@ class Drag {
 
   render() {
     for (const view of this.views) if (view.tick && view.renderer) view.tick();
+    if (!this.views.length) this.refreshViews().then(() => { for (const v of this.views) v.tick(); });
   }
 
   drawTargets() {
@@ -355,7 +359,6 @@ class Drag {
 
 export default {
   initialize({ model }) {
-    (window.kinStages = window.kinStages || []).push("init");
     const drag = new Drag(model);
     drag.start().catch((error) => console.error("[kinlib browser drag]", error));
     return () => drag.stop();

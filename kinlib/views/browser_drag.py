@@ -31,9 +31,12 @@ keeps drawing through pythreejs's traits (RigView's usual path), so a
 front end without anywidget still gets a working, if slower, page.
 
 For the browser tests and the benchmark, the JavaScript keeps
-``window.kinBrowserDrags`` (one entry per widget): ``redraws`` (renders of
-the scene), ``poses`` (pose messages applied), ``targets``, ``held``,
-``lastPose`` and ``positions()`` (the skin's vertex array).
+``window.kinBrowserDrags`` (one entry per widget): ``redraws`` and
+``redrawTimes`` (renders of the scene), ``moves`` (mouse moves taken while
+a target is held), ``sends`` (messages to the kernel), ``poses`` (pose
+messages applied), ``targets``, ``effectors``, ``held``, ``lastPose``,
+``screenOf(j)``, ``cameraState()`` and ``positions()`` (the skin's vertex
+array).
 """
 from __future__ import annotations
 

@@ -11,9 +11,11 @@ Rows (``measure()``, imported by bench_lecture.measure):
   page opened once the preheated kernel has run the notebook);
 * slider-to-canvas: a pose slider stepped with the arrow key until the canvas's
   pixels change (median of 5; includes one screenshot's time, ~0.1 s);
-* drag in the browser: the mouse pressed on a target of the hand and circled
-  for 4 s; the IK status line's changes per second (one per redraw the page
-  receives) and the time from the release to the last one.
+* drag in the browser (kinlib.views.browser_drag), on the bundled hand and the
+  course's IKEA lamp: the mouse pressed on a target and circled for 4 s —
+  canvas redraws per second (the scene's render hook), mouse moves taken per
+  second, release to the last redraw — and 20 quick press-and-drags, each of
+  which must end where it was released (the load is beside every figure).
 
 Needs Chromium (/usr/bin/chromium) and Playwright for the browser rows; they
 are reported as not measured without them.
@@ -188,53 +190,102 @@ def browser_rows() -> list[dict]:
 
 
 DRAG_S = 4.0
+QUICK_DRAGS = 20
+REDRAWS_TARGET = 20.0
+SETTLE_TARGET_MS = 300.0
+DRAG_RIGS = (("hand", "hand"), ("ikea-lamp", "course ikea-lamp"))
+"""(menu label prefix, name in the rows): the bundled hand and the course's IKEA lamp."""
 
 
 def drag_rows(page, grab) -> list[dict]:
-    """Press on the hand's right-most blue target and circle the mouse for ``DRAG_S``
-    seconds (a move every 20 ms); count the IK status updates the page receives (one
-    per redraw) and the time from the release to the last one."""
+    """The drag in the browser (kinlib.views.browser_drag) on each rig of DRAG_RIGS."""
+    from browser.console_log import ConsoleLog
+    from browser.test_lecture_in_voila import choose_rig, show_tab
+
+    page.console = ConsoleLog(page)
+    rows = []
+    for prefix, name in DRAG_RIGS:
+        labels = page.locator(".kin-rig-select select option").all_inner_texts()
+        if not any(label.startswith(prefix) for label in labels):
+            rows.append(row("lecture", f"drag in the browser ({name})", None, "redraws/s",
+                            note=f"no {prefix!r} in the rig menu"))
+            continue
+        if not page.locator(".kin-rig-select select").evaluate(
+                "(s) => s.options[s.selectedIndex].text").startswith(prefix):
+            choose_rig(page, prefix)
+        show_tab(page, "IK")
+        rows += _drag_rows_of(page, name)
+    return rows
+
+
+def _load() -> str:
+    return f"load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
+
+
+def _drag_rows_of(page, name) -> list[dict]:
+    """Press on target 0 and circle the mouse for ``DRAG_S`` seconds (a move every
+    20 ms): canvas redraws per second (the scene's render hook in browser_drag.js),
+    mouse moves taken per second, release to the last redraw; then QUICK_DRAGS quick
+    press-and-drags (40 px in 3 steps), each of which must end where it was released,
+    in the browser and in the kernel's sliders."""
     import numpy as np
 
-    from browser.test_lecture_in_voila import blue_target
+    from browser.test_lecture_drag import drag_of, js, press_drag_release, slider_values
 
-    page.locator(".kin-tabs .lm-TabBar-tab", has_text="IK").first.click()
-    canvas = page.locator(".kin-view:visible canvas").first
-    deadline = time.monotonic() + 60
-    while (target := blue_target(grab())) is None and time.monotonic() < deadline:
-        time.sleep(0.2)
-    if target is None:
-        return [row("lecture", "drag in the browser", None, "updates/s", note="no blue target seen")]
-    box = canvas.bounding_box()
-    page.evaluate("""() => { window.kinUpdates = [];
-        new MutationObserver(() => window.kinUpdates.push(performance.now()))
-        .observe(document.querySelector('.kin-ik-status'), {subtree: true, characterData: true,
-                                                           childList: true}); }""")
-    x0, y0 = box["x"] + target[0], box["y"] + target[1]
+    index = drag_of(page)
+    x0, y0 = js(page, index, "d.screenOf(0)")
     page.mouse.move(x0, y0)
     page.mouse.down()
+    redraws0, moves0 = js(page, index, "d.redraws"), js(page, index, "d.moves")
     started = page.evaluate("performance.now()")
-    begin = time.monotonic()
-    k = 0
+    begin, k = time.monotonic(), 0
     while time.monotonic() - begin < DRAG_S:
         angle = 2 * np.pi * k / 100
         page.mouse.move(x0 - 25 + 25 * np.cos(angle), y0 + 25 * np.sin(angle))
         k += 1
         time.sleep(0.02)
     released = page.evaluate("performance.now()")
+    redraws, moves = js(page, index, "d.redraws") - redraws0, js(page, index, "d.moves") - moves0
+    load_while_dragging = _load()
     page.mouse.up()
-    time.sleep(3.0)             # then look back at when the updates came (no state to wait for)
-    updates = page.evaluate("window.kinUpdates")
-    during = [t for t in updates if started <= t <= released]
-    after = [t for t in updates if t > released]
-    per_s = len(during) / ((released - started) / 1e3)
-    settle_ms = (max(after) - released) if after else 0.0
-    return [row("lecture", "drag in the browser: page updates per second while the mouse moves (hand)",
-                per_s, "updates/s", target=">= 4 updates/s", met=per_s >= 4,
-                note=f"{k} mouse moves in {DRAG_S:g} s (Playwright waits for the busy page); "
-                     "IK status changes, one per redraw"),
-            row("lecture", "drag in the browser: release -> last page update", settle_ms, "ms",
-                target="<= 1000 ms", met=settle_ms <= 1000)]
+    # Wait for the state "no redraw for 1 s" (a guard of 30 s), then look back.
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        quiet = page.evaluate("performance.now()") - js(page, index, "d.redrawTimes.at(-1)")
+        if quiet >= 1000:
+            break
+        time.sleep(0.1)
+    settle_ms = max(0.0, js(page, index, "d.redrawTimes.at(-1)") - released)
+    seconds = (released - started) / 1e3
+    per_s, moves_per_s = redraws / seconds, moves / seconds
+    lost_in_browser = lost_in_kernel = 0
+    for q in range(QUICK_DRAGS):
+        angle = 2 * np.pi * q / QUICK_DRAGS
+        end = press_drag_release(page, index, 0, (40 * np.cos(angle), 40 * np.sin(angle)), steps=3)
+        here = js(page, index, "d.targets[0]")
+        in_browser = np.allclose(js(page, index, "d.screenOf(0)"), end, atol=1.0)
+        deadline, in_kernel = time.monotonic() + 30, False      # a hang guard
+        while not in_kernel and time.monotonic() < deadline:
+            in_kernel = np.allclose(slider_values(page), here, atol=1.5e-3)
+            time.sleep(0.05)
+        lost_in_browser += not in_browser
+        lost_in_kernel += in_browser and not in_kernel
+    lost = lost_in_browser + lost_in_kernel
+    quick_load = _load()
+    return [
+        row("lecture", f"drag in the browser ({name}): canvas redraws per second while the mouse moves",
+            per_s, "redraws/s", target=f">= {REDRAWS_TARGET:g} redraws/s", met=per_s >= REDRAWS_TARGET,
+            note=f"{moves_per_s:.1f} mouse moves taken per second ({k} sent by Playwright in "
+                 f"{DRAG_S:g} s); {load_while_dragging}"),
+        row("lecture", f"drag in the browser ({name}): release -> last canvas redraw", settle_ms, "ms",
+            target=f"<= {SETTLE_TARGET_MS:g} ms", met=settle_ms <= SETTLE_TARGET_MS,
+            note=load_while_dragging),
+        row("lecture", f"drag in the browser ({name}): quick press-and-drags lost (of {QUICK_DRAGS})",
+            lost, "drags", target="0", met=lost == 0,
+            note=f"press, 40 px in 3 steps, release; the target must end there: {lost_in_browser} "
+                 f"not in the browser, {lost_in_kernel} not in the kernel's sliders within 30 s; "
+                 f"{quick_load}"),
+    ]
 
 
 def measure(quick: bool = False) -> list[dict]:
