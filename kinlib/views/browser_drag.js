@@ -57,6 +57,9 @@ class Drag {
     this.poses = 0;
     this.sends = 0;
     this.moves = 0;                          // mouse moves taken while a target was held
+    this.presses = 0;                        // presses that grabbed a target
+    this.fromKernel = 0;                     // targets changed by the kernel (sliders, Reset)
+    this.unknownCanvas = 0;                  // presses on a canvas not (yet) known as ours
     this.lastPose = null;
     this.effectors = null;
     this.views = [];
@@ -99,7 +102,9 @@ class Drag {
     m.on("change:pose", () => this.applyPose(m.get("pose")));
     m.on("change:targets", () => {
       if (this.held >= 0) return;          // the mouse owns the targets while it holds one
-      this.targets = m.get("targets").map((p) => p.slice());
+      const targets = m.get("targets").map((p) => p.slice());
+      if (JSON.stringify(targets) !== JSON.stringify(this.targets)) this.fromKernel += 1;
+      this.targets = targets;
       this.drawTargets();
       this.render();
     });
@@ -159,16 +164,18 @@ class Drag {
 
   world(point) { return [point[0] + this.offset[0], point[1] + this.offset[1], point[2] + this.offset[2]]; }
 
-  // The nearest target whose handle sphere the ray passes through, or -1.
+  // The target whose handle sphere the ray passes through closest to its centre, or -1
+  // (where two handles overlap on the screen, the one pressed nearer its middle wins).
   hit(ray) {
     const r = this.model.get("handle_radius");
-    let best = -1, nearest = Infinity;
+    let best = -1, closest = Infinity;
     this.targets.forEach((point, j) => {
       const to = sub(this.world(point), ray.origin);
       const along = dot(to, ray.direction);
-      if (along > 0 && dot(to, to) - along * along <= r * r && along < nearest) {
+      const off = dot(to, to) - along * along;        // squared distance from the ray
+      if (along > 0 && off <= r * r && off < closest) {
         best = j;
-        nearest = along;
+        closest = off;
       }
     });
     return best;
@@ -187,12 +194,17 @@ class Drag {
 
   pressed(event) {
     const view = this.viewAt(event);
-    if (!view) { this.refreshViews(); return; }
+    if (!view) {
+      if (event.target instanceof HTMLCanvasElement) this.unknownCanvas += 1;
+      this.refreshViews();
+      return;
+    }
     if (event.button !== 0 || this.held >= 0) return;
     const j = this.hit(this.ray(view, event));
     if (j < 0) return;                          // not on a target: the camera turns as usual
     event.preventDefault();
     event.stopImmediatePropagation();
+    this.presses += 1;
     this.held = j;
     this.heldView = view;
     this.plane = this.ray(view, event).forward;
