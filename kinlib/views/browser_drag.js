@@ -214,6 +214,7 @@ class Drag {
     if (ratio > 0 && view.renderer.getPixelRatio) {
       this.pixelRatio = view.renderer.getPixelRatio();
       view.renderer.setPixelRatio(Math.min(ratio, this.pixelRatio));
+      this.heldPixelRatio = view.renderer.getPixelRatio();
     }
     try { event.target.setPointerCapture(event.pointerId); } catch (error) { /* synthetic */ }
     this.model.set("held", j);

@@ -276,7 +276,8 @@ def _drag_rows_of(page, name) -> list[dict]:
         row("lecture", f"drag in the browser ({name}): canvas redraws per second while the mouse moves",
             per_s, "redraws/s", target=f">= {REDRAWS_TARGET:g} redraws/s", met=per_s >= REDRAWS_TARGET,
             note=f"{moves_per_s:.1f} mouse moves taken per second ({k} sent by Playwright in "
-                 f"{DRAG_S:g} s); {load_while_dragging}"),
+                 f"{DRAG_S:g} s); pixel ratio {js(page, index, 'd.heldPixelRatio')} while held; "
+                 f"{load_while_dragging}"),
         row("lecture", f"drag in the browser ({name}): release -> last canvas redraw", settle_ms, "ms",
             target=f"<= {SETTLE_TARGET_MS:g} ms", met=settle_ms <= SETTLE_TARGET_MS,
             note=load_while_dragging),

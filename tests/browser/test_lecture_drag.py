@@ -48,7 +48,7 @@ def drag_of(page):
         return f"drags (views, poses, ready): {drags}; console: {page.console.errors()[-5:]}"
 
     try:
-        wait_until(found, "the IK tab's browser drag never started (no pose received)", timeout=90)
+        wait_until(found, "the IK tab's browser drag never started (no pose received)")
     except BaseException:
         print(state())
         raise
