@@ -51,7 +51,7 @@ from .geometry import three_matrix
 
 SKIN_INFLUENCES = 4
 """Bone weights per vertex the browser blends (the largest ones)."""
-DRAG_PIXEL_RATIO = 0.5
+DRAG_PIXEL_RATIO = 0.35
 """Pixel ratio of the picture while a target is held (software WebGL draws 4x fewer
 pixels); the full ratio comes back on release."""
 
