@@ -65,3 +65,17 @@ def test_a_target_moved_in_the_browser_is_solved_and_the_release_updates_the_sli
     browser.held = -1                                                # released
     assert [s.value for s in targets.sliders[0]] == pytest.approx(goal[0], abs=targets.sliders[0][0].step)
     assert np.allclose(targets.targets, goal), "the slider's rounding moved the released target"
+
+
+def test_a_late_slider_echo_of_an_older_target_moves_nothing(lamp_tab):
+    targets = lamp_tab.targets
+    first = targets.targets
+    second = first + np.array([0.03, 0.0, 0.0])
+    targets.set_targets(first, notify=False)
+    targets.set_targets(second, notify=False)
+    slider = targets.sliders[0][0]
+    echo = slider.min + round((first[0, 0] - slider.min) / slider.step) * slider.step
+    slider.value = echo                          # the browser's rounded copy of the first, late
+    assert np.allclose(targets.targets, second), "a late echo moved the target back"
+    slider.value = second[0, 0] - 0.02           # a real move with the mouse still counts
+    assert targets.targets[0, 0] == pytest.approx(second[0, 0] - 0.02)

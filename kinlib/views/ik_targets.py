@@ -27,6 +27,7 @@ Every move calls ``on_move(targets)``; solving the IK is the caller's job
 """
 from __future__ import annotations
 
+from collections import deque
 from functools import partial
 
 import ipywidgets as widgets
@@ -35,6 +36,8 @@ import pythreejs as three
 
 from .widget_parts import QuietChanges
 
+ECHOES = 16
+"""How many of the values last set on a slider its browser echo may still bring back."""
 PLANE_SIZE = 60.0
 """Size of the invisible drag plane, in multiples of the rig's radius."""
 
@@ -106,6 +109,8 @@ class IKTargets(QuietChanges):
     def _make_sliders(self, centre, radius):
         """``sliders`` (x, y, z per target, ±2 radii round the rig's centre) and their boxes."""
         self.sliders = []
+        # The last values set_targets gave each slider (see _slider_moved).
+        self._given = [[deque(maxlen=ECHOES) for _axis in "xyz"] for _j in range(len(self._bones))]
         for j in range(len(self._bones)):
             row = []
             for axis, name in enumerate("xyz"):
@@ -222,9 +227,11 @@ class IKTargets(QuietChanges):
         if self._quiet:
             return
         # The browser's slider rounds a value the kernel gave it to its step and sends that
-        # back: less than half a step from the target is that echo, not a move.
+        # back, perhaps after the kernel has set newer ones: less than half a step from one
+        # of the last values set here is such an echo, not a move.
         slider = self.sliders[j][axis]
-        if abs(change["new"] - self._targets[j, axis]) <= 0.5 * slider.step * (1 + 1e-9):
+        given = list(self._given[j][axis]) + [self._targets[j, axis]]
+        if min(abs(change["new"] - value) for value in given) <= 0.5 * slider.step * (1 + 1e-9):
             return
         self._targets[j, axis] = change["new"]     # clamped to the slider's range
         self._moved()
@@ -325,9 +332,10 @@ class IKTargets(QuietChanges):
         lowest = np.array([[slider.min for slider in row] for row in self.sliders]).reshape(-1, 3)
         highest = np.array([[slider.max for slider in row] for row in self.sliders]).reshape(-1, 3)
         with self._silently():
-            for row, point in zip(self.sliders, points):
-                for slider, value in zip(row, point):
+            for row, given, point in zip(self.sliders, self._given, points):
+                for slider, history, value in zip(row, given, point):
                     slider.value = float(np.clip(value, slider.min, slider.max))
+                    history.append(slider.value)
         # The sliders' values may be rounded to their step: the targets keep the exact points.
         self._targets[:] = np.clip(points, lowest, highest).reshape(self._targets.shape)
         self.view.set_targets(self._targets)
