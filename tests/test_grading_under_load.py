@@ -87,7 +87,8 @@ def copy_skeleton_at(skeleton, A):
 
 
 def test_scores_under_load_are_the_idle_scores(tmp_path, every_core_busy, monkeypatch):
-    monkeypatch.setattr(budgets, "_MEASURED", {})   # the budgets are measured under this load too
+    monkeypatch.setattr(budgets, "_MEASURED", {})   # the budgets are measured under this load too,
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))   # not read from an earlier run's cache
     started = time.monotonic()
     reference_path = tmp_path / "reference.py"
     reference_path.write_text(reference_submission_text())

@@ -11,17 +11,26 @@ server at load 15 or a throttled Gradescope container. Wall-clock limits
 remain only as a guard against hangs (``Limits.wall_guard``: ten times the
 budget, at least 30 s), and hitting one is never a zero (see runner).
 
-``budgets_for(functions, seed)`` measures once per process and caches;
-``calibrate`` is the measurement itself. ``reference_program()`` is the
-reference written out as one student-style submission.
+``budgets_for(functions, seed)`` measures once per machine and keeps what
+it measured on disk (``autograder.grader.budget_cache``: keyed by the grader's
+version, the cases, the CPU, Python and numpy; measured again when any of
+them changes, or with ``recalibrate=True``, the CLI's ``--recalibrate``),
+and once per process in memory; ``calibrate`` is the measurement itself.
+Each Budget says when its reference time was measured and whether it came
+from the cache (``provenance``: what results.json reports).
+``reference_program()`` is the reference written out as one student-style
+submission.
 """
 from __future__ import annotations
 
+import dataclasses
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 from kinlib.assignment import ALL_FUNCTION_NAMES
+
+from . import budget_cache
 
 FACTOR = 10.0      # a submission may take ten times the reference's CPU time ...
 FLOOR = 2.0        # ... plus two CPU seconds (first-call imports, Python loops on small inputs:
@@ -41,13 +50,21 @@ class CalibrationError(RuntimeError):
 
 @dataclass(frozen=True)
 class Budget:
-    """The CPU budget of one case, and the reference's CPU time it comes from."""
+    """The CPU budget of one case, and the reference's CPU time it comes from.
+
+    ``measured_at`` is when the reference's time was measured (UTC,
+    ``budget_cache.now``), ``cached`` True when it was read from the disk
+    cache rather than measured by this process.
+    """
     reference_seconds: float
     seconds: float
+    measured_at: str = ""
+    cached: bool = False
 
     @classmethod
-    def from_reference(cls, reference_seconds: float) -> Budget:
-        return cls(reference_seconds, FLOOR + FACTOR * reference_seconds)
+    def from_reference(cls, reference_seconds: float, measured_at: str = "",
+                       cached: bool = False) -> Budget:
+        return cls(reference_seconds, FLOOR + FACTOR * reference_seconds, measured_at, cached)
 
     def describe(self) -> str:
         return (f"CPU budget {self.seconds:.3g} s = {FLOOR:g} s + {FACTOR:g} x the reference's "
@@ -63,21 +80,57 @@ def reference_program() -> str:
 _MEASURED = {}
 
 
-def budgets_for(functions, seed: int, limits=None) -> dict[str, Budget]:
-    """``{case id: Budget}`` for the cases of ``functions``, measured once per process."""
-    from .cases import common
+def budgets_for(functions, seed: int, limits=None, recalibrate: bool = False) -> dict[str, Budget]:
+    """``{case id: Budget}`` for the cases of ``functions``.
 
-    missing = [name for name in functions if (name, seed, str(common.COURSE_DATA)) not in _MEASURED]
-    if missing:
-        measured = calibrate(missing, seed, limits)
-        for name in missing:
-            _MEASURED[(name, seed, str(common.COURSE_DATA))] = {
-                case_id: budget for case_id, budget in measured.items()
-                if case_id.split("/", 1)[0] == name}
+    Read from the disk cache where it holds this machine's measurement for
+    this grader and these cases (``budget_cache``), else measured
+    (``calibrate``) and written there; kept in memory for the rest of the
+    process either way. ``recalibrate``: measure again, whatever either holds.
+    """
+    from .cases import common
+    from .grade import _cases_of
+
+    def memo_key(name):
+        return (name, seed, str(common.COURSE_DATA))
+
+    missing = [name for name in functions if recalibrate or memo_key(name) not in _MEASURED]
+    keys = {}
+    to_measure = []
+    for name in missing:
+        cases = _cases_of(name, seed)
+        keys[name] = budget_cache.fingerprint(name, [case.payload() for case in cases], seed)
+        stored = None if recalibrate else budget_cache.load(keys[name], [case.id for case in cases])
+        if stored is None:
+            to_measure.append(name)
+            continue
+        seconds, measured_at = stored
+        _MEASURED[memo_key(name)] = {case_id: Budget.from_reference(value, measured_at, cached=True)
+                                     for case_id, value in seconds.items()}
+    if to_measure:
+        measured_at = budget_cache.now()
+        measured = calibrate(to_measure, seed, limits)
+        for name in to_measure:
+            own = {case_id: dataclasses.replace(budget, measured_at=measured_at)
+                   for case_id, budget in measured.items() if case_id.split("/", 1)[0] == name}
+            _MEASURED[memo_key(name)] = own
+            budget_cache.save(keys[name], {case_id: budget.reference_seconds
+                                           for case_id, budget in own.items()}, measured_at)
     budgets = {}
     for name in functions:
-        budgets.update(_MEASURED[(name, seed, str(common.COURSE_DATA))])
+        budgets.update(_MEASURED[memo_key(name)])
     return budgets
+
+
+def provenance(budgets: dict[str, Budget]) -> dict:
+    """Which budgets were used, as results.json says it: ``{"measured": "now" | "cached" |
+    "now and cached", "measured_at": [UTC times, oldest first], "cache": folder}``."""
+    sources = {budget.cached for budget in budgets.values()}
+    measured = {frozenset(): "none", frozenset({False}): "now", frozenset({True}): "cached"}.get(
+        frozenset(sources), "now and cached")
+    return {"measured": measured,
+            "measured_at": sorted({b.measured_at for b in budgets.values() if b.measured_at}),
+            "cache": str(budget_cache.cache_folder())}
 
 
 def calibrate(functions, seed: int, limits=None) -> dict[str, Budget]:

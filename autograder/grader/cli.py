@@ -40,9 +40,12 @@ name them apart, with their points summed from the notebooks' question cells
 The two bonus functions of notebook 08 are graded too and scored apart:
 the "bonus" column (out of the bonus points), never part of the 100.
 
-Time limits are CPU budgets measured on this machine when grading starts
-(a multiple of the reference's CPU time per case, plus a floor), so a busy
-machine does not cost points. A case stopped by the wall-clock hang guard with
+Time limits are CPU budgets measured on this machine (a multiple of the
+reference's CPU time per case, plus a floor), so a busy machine does not cost
+points. The reference's times are kept in $XDG_CACHE_HOME/kinematics-workbook/
+budgets and measured again when the grader, the cases, the CPU, Python or
+numpy change (--recalibrate: measure them again now); each results.json says
+which were used (extra_data.budgets: measured now, or cached and when). A case stopped by the wall-clock hang guard with
 CPU budget left is run again; a submission that still could not be graded
 gets no score: DIR/<name>/not-graded.json says which cases, its grades.csv
 row says "not graded", and DIR/regrade.txt lists it for --regrade.
@@ -313,7 +316,8 @@ def _grade_batch(args, out: Path, names: list[str], paths: list[Path]) -> int:
     budgets = None
     if todo:
         try:   # measured once, here, and shared by the workers
-            budgets = budgets_for(ALL_FUNCTION_NAMES, args.seed)
+            budgets = budgets_for(ALL_FUNCTION_NAMES, args.seed,
+                                  recalibrate=getattr(args, "recalibrate", False))
         except CalibrationError as error:
             if error.busy:
                 print(f"error: not graded, the machine was too busy to measure the CPU budgets: "
@@ -470,6 +474,9 @@ def main(argv=None) -> int:
     grade_parser.add_argument("--seed", type=int, default=DEFAULT_SEED,
                               help=f"seed of the randomized cases (default {DEFAULT_SEED})")
     grade_parser.add_argument("--quiet", action="store_true", help="no progress bar or table")
+    grade_parser.add_argument("--recalibrate", action="store_true",
+                              help="measure the reference's CPU times (the budgets) again, "
+                                   "not from the cache of earlier runs on this machine")
     grade_parser.add_argument("--unsandboxed", action="store_true",
                               help="grade even without a working bubblewrap, with resource limits "
                                    "only (as KIN_SANDBOX=limits-only; every output says so)")

@@ -18,7 +18,9 @@ first line is ``automatic 87.5 / 100; written questions: graded by hand in
 nbgrader (10 points)``, and ``extra_data["written_questions"]`` is
 ``{"max_score": 10.0, "graded": "by hand in nbgrader"}``.
 ``extra_data["not_written"]`` lists the functions still the released stub
-(``summary`` counts them apart from wrong answers).
+(``summary`` counts them apart from wrong answers). ``extra_data["budgets"]``
+says which CPU budgets were used: measured now, or cached on this machine
+(and when): ``budgets.provenance``.
 """
 from __future__ import annotations
 
@@ -32,7 +34,7 @@ from kinlib.assignment import ALL_FUNCTION_NAMES, BONUS_FUNCTION_NAMES, FUNCTION
 
 from .. import reference
 from .cases import DEFAULT_SEED, Case, cases_for, decode_reply
-from .budgets import FACTOR, FLOOR, Budget, budgets_for
+from .budgets import FACTOR, FLOOR, Budget, budgets_for, provenance
 from .runner import (BUSY, LIMITS_ONLY_NOTICE, FunctionRun, Limits, run_function, sandbox_description,
                      sandbox_mode)
 from .release import BONUS_ASSIGNMENT
@@ -76,7 +78,8 @@ class CaseResult:
     budget : float
         The case's CPU budget in seconds (``autograder.grader.budgets``).
     reference_seconds : float
-        The reference's CPU time for this case, measured in this run.
+        The reference's CPU time for this case, measured on this machine
+        (in this run, or earlier and cached: ``Report.budgets``).
     graded : bool
         False when the case was stopped by the wall guard with budget left,
         twice (``runner.BUSY``): the machine was too busy; not a score.
@@ -170,6 +173,9 @@ class Report:
         line says so, and results.json's ``extra_data["limits_only"]``.
     seconds : float
         Wall time of the whole grading.
+    budgets : dict
+        Which CPU budgets were used (``budgets.provenance``): measured now or
+        cached, and when; results.json's ``extra_data["budgets"]``.
     """
     submission: str
     seed: int
@@ -179,6 +185,7 @@ class Report:
     sandbox: str = ""
     limits_only: bool = False
     seconds: float = 0.0
+    budgets: dict = field(default_factory=dict)
 
     def part_of(self, function: str) -> Part:
         """The part whose score ``function``'s cases count towards."""
@@ -226,7 +233,8 @@ class Report:
                  "by_function": _scores_json(self.by_function()),
                  "seconds": round(self.seconds, 3),
                  "sandbox": self.sandbox, "limits_only": self.limits_only,
-                 "written_questions": written_json(), "not_written": list(self.assignment.not_written)}
+                 "written_questions": written_json(), "not_written": list(self.assignment.not_written),
+                 "budgets": self.budgets}
         if self.not_graded:
             summary.insert(0, f"{BUSY}: {len(self.not_graded)} case(s) could not be graded "
                               f"({', '.join(self.not_graded)}); this is not a score")
@@ -400,8 +408,9 @@ def time_feedback(case_run, budget: Budget | None) -> str:
     text = (f"used up its CPU budget: stopped at {case_run.cpu_seconds:.3g} s of CPU time, "
             f"the budget is {case_run.budget:.3g} s")
     if budget is not None:
+        when = f"measured at {budget.measured_at}" if budget.measured_at else "measured"
         text += (f" ({FLOOR:g} s + {FACTOR:g} x the reference's {budget.reference_seconds:.3g} s "
-                 "on this machine, measured in this grading run)")
+                 f"on this machine, {when})")
     return text
 
 
@@ -452,6 +461,8 @@ def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
     all_cases = {name: _cases_of(name, seed) for name in (*functions, *bonus)}
     if budgets is None:
         budgets = budgets_for((*functions, *bonus), seed)
+    report.budgets = provenance({case.id: budgets[case.id] for cases in all_cases.values()
+                                 for case in cases if case.id in budgets})
     try:
         source = read_submission(path)
     except SubmissionError as error:
