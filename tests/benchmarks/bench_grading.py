@@ -1,19 +1,36 @@
-"""Benchmark: grading time of one submission and throughput with 1 and 2 workers.
+"""Benchmark: grading time of one submission and of a class of 200 with 2 workers.
 
 Run with ``python tests/benchmarks/bench_grading.py [--submissions N] [--quick]``
-(about 3 minutes; ``make bench`` runs it with the others). Prints a table
-and writes build/bench/grading.json. Each submission is the reference
-solution written out as a student's .py file (tests/reference_submission.py),
-graded through the CLI (``python -m autograder grade ... --workers W``), so
-the times include starting the CLI and every sandboxed child.
+(about 10 minutes at today's speed; ``make bench`` runs it with the others).
+Prints a table and writes build/bench/grading.json. Everything is graded
+through the CLI (``python -m autograder grade ... --workers W``), so the
+times include starting the CLI and every sandboxed child.
 
-Rows: one submission end to end (target <= 10 s); for 1 and 2 workers, a
-batch of N (default 24) submissions in submissions per minute, and the time
-for 200 extrapolated from it (target: 200 in < 10 min with 2 workers). The
-extrapolation is linear in the batch's time, start-up included, so it errs
-on the slow side.
+The submissions are real ones of the test corpus (tests/submissions/): the
+reference written out as a student's file, a few alternatives (correct,
+written another way) and a few mutants (one bug each), copied round-robin to
+make the class (200 by default).
+
+Rows, each with the load average (1 min) before and after beside it:
+
+* one submission end to end, with the budgets measured now (an empty cache:
+  ``--recalibrate``, as on a new machine or after a grader update) and with
+  the budgets from the cache of an earlier run (the TA's usual case;
+  target <= 5 s);
+* the class with 2 workers: seconds for all of it (target: 200 in <= 3 min)
+  and submissions per minute.
+
+Beside each time: the CPU seconds of the CLI and everything it started (a
+busy machine stretches the wall time, hardly the CPU time).
+
+The budgets' cache (``autograder.grader.budget_cache``) is a temporary
+folder here, warmed by the first row: the rows do not depend on what an
+earlier run left in the TA's cache.
 """
 import argparse
+import os
+import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -26,52 +43,97 @@ sys.path[:0] = [str(HERE), str(REPO / "tests"), str(REPO)]
 
 from bench_rows import row, run_module  # noqa: E402
 from reference_submission import write_reference_submission  # noqa: E402
+from submissions.build import submission_text  # noqa: E402
 
 from autograder.grader.runner import sandbox_mode  # noqa: E402
 
-SUBMISSIONS = 24
-ONE_TARGET_S = 10.0
 CLASS_SIZE = 200
-CLASS_TARGET_MIN = 10.0
-WORKERS = (1, 2)
+WORKERS = 2
+ONE_TARGET_S = 5.0
+CLASS_TARGET_S = 180.0
+# a few real submissions, honest and buggy, copied round-robin to make the class
+CORPUS = ("alternatives/fk_recursive_memo.py", "alternatives/jac_central_difference.py",
+          "alternatives/lbs_einsum.py", "mutants/cr_off_by_one_segment.py",
+          "mutants/copy_shallow_copy.py")
 
 
-def grade_batch(paths, workers, out):
+def write_class(folder: Path, size: int) -> list[Path]:
+    """``size`` submissions: the reference and CORPUS's, copied in turn."""
+    folder.mkdir(parents=True, exist_ok=True)
+    originals = [write_reference_submission(folder / "original-reference.py").read_text()]
+    originals += [submission_text(REPO / "tests" / "submissions" / name) for name in CORPUS]
+    (folder / "original-reference.py").unlink()
+    paths = []
+    for k in range(size):
+        path = folder / f"student{k:03d}.py"
+        path.write_text(originals[k % len(originals)], encoding="utf-8")
+        paths.append(path)
+    return paths
+
+
+def load() -> float:
+    return os.getloadavg()[0]
+
+
+def children_cpu_seconds() -> float:
+    """CPU seconds of this process's waited-for children and theirs (the CLI, its workers,
+    every sandboxed child): what a busy machine does not inflate, unlike the wall time."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def grade_batch(paths, workers: int, out: Path, cache: Path, recalibrate: bool = False):
+    """(seconds, load before, load after, CPU seconds) of the CLI grading ``paths``."""
+    env = dict(os.environ, XDG_CACHE_HOME=str(cache))
+    before = load()
+    cpu = children_cpu_seconds()
     start = time.perf_counter()
     subprocess.run([sys.executable, "-m", "autograder", "grade", *map(str, paths), "--out", str(out),
-                    "--workers", str(workers), "--quiet"], cwd=REPO, check=True)
-    return time.perf_counter() - start
+                    "--workers", str(workers), "--quiet", *(["--recalibrate"] if recalibrate else [])],
+                   cwd=REPO, check=True, env=env)
+    return time.perf_counter() - start, before, load(), children_cpu_seconds() - cpu
 
 
-def measure(quick: bool = False, submissions: int = SUBMISSIONS) -> list[dict]:
-    """All rows of this benchmark (``quick``: batches of 2 submissions)."""
-    submissions = 2 if quick else submissions
+def _load_note(before: float, after: float, cpu: float) -> str:
+    return f"load {before:.2f} -> {after:.2f} on {os.cpu_count()} CPUs; {cpu:.1f} CPU s"
+
+
+def measure(quick: bool = False, submissions: int = CLASS_SIZE) -> list[dict]:
+    """All rows of this benchmark (``quick``: a class of 2)."""
+    size = 2 if quick else submissions
     sandbox = sandbox_mode()
     rows = []
     with tempfile.TemporaryDirectory() as folder:
         folder = Path(folder)
-        paths = [write_reference_submission(folder / f"student{k:03d}.py") for k in range(submissions)]
-        one = grade_batch(paths[:1], 1, folder / "one")
-        rows.append(row("grading", "one submission end to end (CLI start-up included)", one, "s",
-                        f"<= {ONE_TARGET_S:g} s", one <= ONE_TARGET_S, note=f"sandbox: {sandbox}"))
-        for workers in WORKERS:
-            seconds = grade_batch(paths, workers, folder / f"w{workers}")
-            per_minute = 60 * submissions / seconds
-            rows.append(row("grading", f"{workers} worker(s): throughput", per_minute, "per min",
-                            note=f"{submissions} graded in {seconds:.1f} s", workers=workers,
-                            submissions=submissions, seconds=seconds))
-            minutes = CLASS_SIZE / per_minute
+        cache = folder / "cache"
+        paths = write_class(folder / "class", size)
+        for label, recalibrate in (("budgets measured now (empty cache)", True),
+                                   ("budgets from the cache", False)):
+            seconds, before, after, cpu = grade_batch(paths[:1], 1, folder / "one", cache, recalibrate)
+            shutil.rmtree(folder / "one")
             target = met = None
-            if workers == 2:
-                target, met = f"< {CLASS_TARGET_MIN:g} min", minutes < CLASS_TARGET_MIN
-            rows.append(row("grading", f"{workers} worker(s): {CLASS_SIZE} submissions", minutes, "min",
-                            target, met, note=f"extrapolated from {submissions}", workers=workers))
+            if not recalibrate:
+                target, met = f"<= {ONE_TARGET_S:g} s", seconds <= ONE_TARGET_S
+            rows.append(row("grading", f"one submission end to end, {label}", seconds, "s", target, met,
+                            note=f"{_load_note(before, after, cpu)}; sandbox: {sandbox}",
+                            load_before=before, load_after=after, cpu_seconds=cpu))
+        seconds, before, after, cpu = grade_batch(paths, WORKERS, folder / "class-out", cache)
+        target = met = None
+        if size == CLASS_SIZE:
+            target, met = f"<= {CLASS_TARGET_S:g} s", seconds <= CLASS_TARGET_S
+        rows.append(row("grading", f"{size} submissions, {WORKERS} workers", seconds, "s", target, met,
+                        note=f"{_load_note(before, after, cpu)}; budgets from the cache",
+                        workers=WORKERS, submissions=size, load_before=before, load_after=after,
+                        cpu_seconds=cpu))
+        rows.append(row("grading", f"{WORKERS} workers: throughput", 60 * size / seconds, "per min",
+                        note=f"{size} graded in {seconds:.1f} s; {_load_note(before, after, cpu)}",
+                        workers=WORKERS, submissions=size))
     return rows
 
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--submissions", type=int, default=SUBMISSIONS)
+    parser.add_argument("--submissions", type=int, default=CLASS_SIZE)
     parser.add_argument("--quick", action="store_true", help="a smoke run (2 submissions)")
     args = parser.parse_args()
     run_module("grading", lambda quick: measure(quick, args.submissions), args.quick)
