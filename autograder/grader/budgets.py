@@ -140,9 +140,8 @@ def calibrate(functions, seed: int, limits=None) -> dict[str, Budget]:
     still hits its wall guard after ATTEMPTS tries (the machine is too busy
     to grade at all).
     """
-    from .grade import _cases_of, judge
-    from .. import reference
-    from .runner import Limits, run_function
+    from .grade import submission_sandbox
+    from .runner import Limits
     from .submission import read_submission
 
     limits = limits or Limits()
@@ -152,31 +151,42 @@ def calibrate(functions, seed: int, limits=None) -> dict[str, Budget]:
         source.write_text(reference_program(), encoding="utf-8")
         program = Path(folder) / "reference.json"   # the statements, as grade_submission hands them over
         program.write_text(read_submission(source).to_json(), encoding="utf-8")
-        for name in functions:
-            cases = _cases_of(name, seed)
-            by_id = {case.id: case for case in cases}
-            references = reference.served_while_grading(name)   # as grade_submission
-            todo = list(cases)
-            for _ in range(ATTEMPTS):
-                run = run_function(program, name, [case.payload() for case in todo], references,
-                                   lambda payload: by_id[payload["id"]].callbacks, limits,
-                                   budgets={case.id: CALIBRATION_BUDGET for case in todo})
-                if run.problem and not run.busy:
-                    raise CalibrationError(f"the reference of {name} did not load: {run.problem}")
-                again = []
-                for case in todo:
-                    case_run = run.runs.get(case.id)
-                    if case_run is None or case_run.busy:
-                        again.append(case)
-                        continue
-                    passed, feedback = judge(case, case_run.message, case_run.error)
-                    if not passed:
-                        raise CalibrationError(f"the reference fails {case.id}: {feedback}")
-                    measured[case.id] = Budget.from_reference(case_run.cpu_seconds)
-                todo = again
-                if not todo:
-                    break
-            if todo:
-                raise CalibrationError("the machine was too busy to time the reference on "
-                                       + ", ".join(case.id for case in todo), busy=True)
+        with submission_sandbox(program, limits) as sandbox:   # as a submission is graded
+            _time_functions(functions, seed, limits, program, sandbox, measured)
     return measured
+
+
+def _time_functions(functions, seed, limits, program, sandbox, measured):
+    """``calibrate``'s measurement of ``functions`` into ``measured``, in ``sandbox``."""
+    from .grade import _cases_of, judge
+    from .. import reference
+    from .runner import run_function
+
+    for name in functions:
+        cases = _cases_of(name, seed)
+        by_id = {case.id: case for case in cases}
+        references = reference.served_while_grading(name)   # as grade_submission
+        todo = list(cases)
+        for _ in range(ATTEMPTS):
+            run = run_function(program, name, [case.payload() for case in todo], references,
+                               lambda payload: by_id[payload["id"]].callbacks, limits,
+                               budgets={case.id: CALIBRATION_BUDGET for case in todo},
+                               sandbox=sandbox)
+            if run.problem and not run.busy:
+                raise CalibrationError(f"the reference of {name} did not load: {run.problem}")
+            again = []
+            for case in todo:
+                case_run = run.runs.get(case.id)
+                if case_run is None or case_run.busy:
+                    again.append(case)
+                    continue
+                passed, feedback = judge(case, case_run.message, case_run.error)
+                if not passed:
+                    raise CalibrationError(f"the reference fails {case.id}: {feedback}")
+                measured[case.id] = Budget.from_reference(case_run.cpu_seconds)
+            todo = again
+            if not todo:
+                break
+        if todo:
+            raise CalibrationError("the machine was too busy to time the reference on "
+                                   + ", ".join(case.id for case in todo), busy=True)

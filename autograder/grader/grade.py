@@ -24,6 +24,7 @@ says which CPU budgets were used: measured now, or cached on this machine
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import tempfile
 import time
@@ -38,6 +39,7 @@ from .budgets import FACTOR, FLOOR, Budget, budgets_for, provenance
 from .runner import (BUSY, LIMITS_ONLY_NOTICE, FunctionRun, Limits, run_function, sandbox_description,
                      sandbox_mode)
 from .release import BONUS_ASSIGNMENT
+from .sandbox import forks
 from .submission import Source, Statement, SubmissionError, read_submission
 from .written import scale_text, written_json, written_max_score, written_text
 
@@ -440,6 +442,15 @@ def case_result(case: Case, run: FunctionRun, budget: Budget | None) -> CaseResu
                       **timing)
 
 
+def submission_sandbox(statements: Path, limits: Limits):
+    """The one sandbox a submission's functions are graded in (``sandbox/forks.py``: a
+    child forked per function), where each child can have a uid of its own; else a
+    context of None: each function's child starts a sandbox of its own."""
+    if forks.available():
+        return forks.SubmissionSandbox(statements, limits)
+    return contextlib.nullcontext()
+
+
 def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
                      functions=FUNCTION_NAMES, bonus=None, budgets: dict | None = None) -> Report:
     """Grade the submission at ``path`` (.py, .ipynb or a folder of them).
@@ -469,7 +480,8 @@ def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
         source = Source()
         report.warnings.append(str(error))
     report.warnings += source.warnings
-    with tempfile.TemporaryDirectory(prefix="kin-submission-") as folder:
+    with tempfile.TemporaryDirectory(prefix="kin-submission-") as folder, \
+            submission_sandbox(Path(folder) / "submission.json", limits) as sandbox:
         program = Program(Path(folder) / "submission.json", list(source.statements), report.warnings)
         program.write()
         for name in (*functions, *bonus):
@@ -487,7 +499,8 @@ def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
                 run = program.run(name, payloads, references,
                                   lambda payload: by_id[payload["id"]].callbacks, limits,
                                   budgets={case_id: budget.seconds
-                                           for case_id, budget in budgets.items()})
+                                           for case_id, budget in budgets.items()},
+                                  sandbox=sandbox)
             for failure in run.load_failures:   # the same in every child: said once
                 warning = f"ignored while loading: {failure}"
                 if warning not in report.warnings:

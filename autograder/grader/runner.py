@@ -192,7 +192,8 @@ SECCOMP_ARCHES = {
         finit_module=313, delete_module=176, swapon=167, swapoff=168, reboot=169, acct=163,
         quotactl=179, lookup_dcookie=212, fanotify_init=300, iopl=172, ioperm=173,
         clone=56, clone3=435, kill=62, tkill=200, tgkill=234, rt_sigqueueinfo=129,
-        rt_tgsigqueueinfo=297, memfd_create=319, memfd_secret=447, shmget=29)),
+        rt_tgsigqueueinfo=297, memfd_create=319, memfd_secret=447, shmget=29,
+        msgget=68, semget=64, mq_open=240)),
     "aarch64": (0xC00000B7, dict(
         ptrace=117, process_vm_readv=270, process_vm_writev=271, kcmp=272, pidfd_getfd=438,
         pidfd_open=434, pidfd_send_signal=424, unshare=97, setns=268, mount=40, umount2=39,
@@ -204,7 +205,8 @@ SECCOMP_ARCHES = {
         finit_module=273, delete_module=106, swapon=224, swapoff=225, reboot=142, acct=89,
         quotactl=60, lookup_dcookie=18, fanotify_init=262,   # no iopl/ioperm on arm64
         clone=220, clone3=435, kill=129, tkill=130, tgkill=131, rt_sigqueueinfo=138,
-        rt_tgsigqueueinfo=240, memfd_create=279, memfd_secret=447, shmget=194)),
+        rt_tgsigqueueinfo=240, memfd_create=279, memfd_secret=447, shmget=194,
+        msgget=186, semget=190, mq_open=180)),
 }
 # clone() flags that make namespaces (CLONE_NEWNS, NEWCGROUP, NEWUTS, NEWIPC,
 # NEWUSER, NEWPID, NEWNET); clone's first argument is the flags on both arches.
@@ -213,6 +215,9 @@ SECCOMP_ARCHES = {
 _CLONE_NAMESPACES = 0x7E020000
 _NO_CGROUP_MEMORY = ("memfd_create", "memfd_secret")   # refused unless a memory cgroup counts them
 _ALWAYS_NO_MEMORY = ("shmget",)   # SysV segments outlive their processes; nothing graded needs them
+# nor SysV message queues and semaphores or POSIX message queues, which would also carry
+# state from one function's child to the next in a submission's sandbox (sandbox/forks.py)
+_OUTLIVES_PROCESSES = ("msgget", "semget", "mq_open")
 _X32_SYSCALL_BIT = 0x40000000
 
 
@@ -227,7 +232,7 @@ def seccomp_filter(protected_pids=(), machine: str | None = None,
     (their first argument, as a 32-bit pid: give the grader's pid, -pgid
     and -1). clone3 fails with ENOSYS, so that the C library falls back to
     clone (whose flags the filter can see; clone3's are behind a pointer).
-    shmget fails with ENOSYS, and so do memfd_create and memfd_secret
+    shmget, msgget, semget and mq_open fail with ENOSYS, and so do memfd_create and memfd_secret
     unless ``memory_cgroup`` (the child is in a memory cgroup, which counts
     their pages): memory outside the address-space limit.
     Any other architecture than the one the filter is for (a 32-bit or x32
@@ -251,7 +256,7 @@ def seccomp_filter(protected_pids=(), machine: str | None = None,
         if name in number:
             code += [(JEQ, 0, 1, number[name]), (RET, 0, 0, EPERM)]
     code += [(JEQ, 0, 1, number["clone3"]), (RET, 0, 0, ENOSYS)]
-    for name in _ALWAYS_NO_MEMORY + (() if memory_cgroup else _NO_CGROUP_MEMORY):
+    for name in _ALWAYS_NO_MEMORY + _OUTLIVES_PROCESSES + (() if memory_cgroup else _NO_CGROUP_MEMORY):
         code += [(JEQ, 0, 1, number[name]), (RET, 0, 0, ENOSYS)]
     code += [(JEQ, 0, 4, number["clone"]), (LD, 0, 0, ARG0),
              (JSET, 0, 1, _CLONE_NAMESPACES), (RET, 0, 0, EPERM), (LD, 0, 0, NR)]
@@ -448,9 +453,12 @@ def _child_environment(python_path: str) -> dict:
     return env
 
 
-def _bwrap_command(submission: Path, fds, limits: Limits, memory_cgroup: bool = False) -> list[str]:
+def _bwrap_command(submission: Path, fds, limits: Limits, memory_cgroup: bool = False,
+                   zygote: bool = False) -> list[str]:
     """The bwrap command line of a child (``memory_cgroup``: it will run in a memory
-    cgroup, so the seccomp filter may let memfd_create through)."""
+    cgroup, so the seccomp filter may let memfd_create through; ``zygote``: the
+    submission's zygote, ``sandbox/forks.py``, which keeps the sandbox's root uid
+    and gives each child it forks a uid of its own)."""
     # --cap-drop ALL: started by root, bwrap would otherwise leave the child
     # every capability in its namespaces, and with CAP_SYS_ADMIN the child can
     # remount the read-only binds writable (mount(MS_REMOUNT | MS_BIND)) and
@@ -522,9 +530,11 @@ def _bwrap_command(submission: Path, fds, limits: Limits, memory_cgroup: bool = 
     # abspath: "venv/../venv/bin/python" (a relative or dotted path the grader was started
     # by) names folders the sandbox does not have; the venv's own path must stay (not realpath)
     python = os.path.abspath(sys.executable)
+    uid = -1 if zygote else uid
     confined = [python, "-s", "-m", "grader_child.confine", str(uid), str(uid),
                 program.hex() if program else "-", "--"]
-    return command + confined + [python, "-s", "-m", "grader_child.child", *map(str, fds)]
+    module = "grader_child.zygote" if zygote else "grader_child.child"
+    return command + confined + [python, "-s", "-m", module, *map(str, fds)]
 
 
 def _mount_point_folders(targets) -> list[str]:
@@ -842,15 +852,7 @@ class Child:
             return exhausted   # the cgroup's OOM kill: the submission's memory, not a crash
         if code is None:
             return "stopped answering"
-        if code < 0:
-            try:
-                name = signal.Signals(-code).name
-            except ValueError:  # real-time signals have no name: os.kill(pid, SIGRTMIN + 5)
-                name = f"signal {-code}"
-            hint = {"SIGXCPU": " (CPU time limit)", "SIGKILL": " (killed)",
-                    "SIGSEGV": " (crashed)"}.get(name, "")
-            return f"the process was ended by {name}{hint}"
-        return f"the process exited with code {code}"
+        return exit_text(code)
 
     def stderr_tail(self, size=2000) -> str:
         self._stderr.seek(0, os.SEEK_END)
@@ -878,6 +880,19 @@ class Child:
             except OSError:
                 pass
         self._stderr.close()
+
+
+def exit_text(code: int) -> str:
+    """How a child's exit code (``Popen.returncode``: -N for signal N) is told."""
+    if code < 0:
+        try:
+            name = signal.Signals(-code).name
+        except ValueError:  # real-time signals have no name: os.kill(pid, SIGRTMIN + 5)
+            name = f"signal {-code}"
+        hint = {"SIGXCPU": " (CPU time limit)", "SIGKILL": " (killed)",
+                "SIGSEGV": " (crashed)"}.get(name, "")
+        return f"the process was ended by {name}{hint}"
+    return f"the process exited with code {code}"
 
 
 def _kill_marked(marker: str, rounds: int = 5):
@@ -1083,7 +1098,7 @@ def _call_child(child, key, args, callables, deadline):
 
 def run_function(submission: Path, function: str, cases: list[dict], references: dict,
                  callbacks_for, limits: Limits = Limits(), staging: Path | None = None,
-                 budgets: dict | None = None) -> FunctionRun:
+                 budgets: dict | None = None, sandbox=None) -> FunctionRun:
     """Run ``cases`` of ``function`` from ``submission`` in sandboxed children.
 
     ``references`` maps the names of the other assignment functions to the
@@ -1096,6 +1111,9 @@ def run_function(submission: Path, function: str, cases: list[dict], references:
     busy, not the code slow) is run once more on its own at the end, with
     twice the wall guard; if that too runs out, ``CaseRun.busy`` says it was
     not graded. Loading likewise.
+
+    ``sandbox`` (a ``sandbox.forks.SubmissionSandbox`` of ``submission``): the
+    children are forked in it instead of each starting a sandbox of its own.
     """
     budgets = budgets or {}
     result = FunctionRun(function)
@@ -1109,14 +1127,14 @@ def run_function(submission: Path, function: str, cases: list[dict], references:
             result.problem, result.busy, result.runs, result.charged = None, False, {}, 0.0
             result.unfinished = None
             _run_cases(submission, function, list(cases), references, callbacks_for, limits,
-                       budgets, staging, result, wall_scale=attempt)
+                       budgets, staging, result, wall_scale=attempt, sandbox=sandbox)
             if not result.busy:
                 break
         if not result.problem:
             for case in cases:   # again, one at a time, with twice the wall guard
                 if result.runs.get(case["id"], CaseRun(case["id"])).busy:
                     _run_cases(submission, function, [case], references, callbacks_for, limits,
-                               budgets, staging, result, wall_scale=2, rerun=True)
+                               budgets, staging, result, wall_scale=2, rerun=True, sandbox=sandbox)
                     if result.problem:   # its loading was too slow this time
                         result.runs[case["id"]] = CaseRun(case["id"], error=BUSY, busy=True)
                         result.problem, result.busy = None, False
@@ -1128,7 +1146,7 @@ def run_function(submission: Path, function: str, cases: list[dict], references:
 
 
 def _run_cases(submission, function, cases, references, callbacks_for, limits, budgets,
-               staging, result, wall_scale=1, rerun=False):
+               staging, result, wall_scale=1, rerun=False, sandbox=None):
     remaining = cases
     while remaining:
         if result.charged > limits.function_seconds and not rerun:   # a re-run is owed
@@ -1143,7 +1161,8 @@ def _run_cases(submission, function, cases, references, callbacks_for, limits, b
         child_limits = dataclasses.replace(limits, cpu_seconds=max(limits.cpu_seconds,
                                                                    math.ceil(need) + 5))
         try:
-            child = Child(submission, child_limits, staging)
+            child = (sandbox.child(child_limits) if sandbox is not None
+                     else Child(submission, child_limits, staging))
         except OSError as error:   # limits-only: this Python cannot be run as the child's uid
             result.problem = f"the grading child could not start: {error}"
             break

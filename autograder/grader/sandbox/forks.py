@@ -1,0 +1,239 @@
+"""The grader's side of one sandbox per submission: a zygote that forks a child per function.
+
+Starting a grading child costs bubblewrap, a Python and the imports of numpy
+and kinlib, about a tenth of a CPU second, twelve times per submission. A
+``SubmissionSandbox`` starts bubblewrap once per submission with the zygote
+(``sandbox/zygote.py``), which imports them once and forks a fresh child for
+each function; ``child(limits)`` is that child, a ``runner.Child`` to the
+runner (the same pipes, protocol, meters and limits).
+
+What stays as it was for each function: its own process, forked from the
+zygote's state after the imports and before any code of the submission ran
+(the zygote never runs any: each child loads the submission itself, so the
+"statement that hangs while loading" rule of ``grade.Program`` is unchanged);
+a uid of its own (random, as before), so no child can signal, trace or read
+the zygote or a later child; the seccomp filter; RLIMIT_CPU for its cases.
+When a function is done (``Child.kill``) the zygote ends every process of
+that uid and removes its files in /tmp and /dev/shm, so nothing one
+function's code leaves behind reaches the next (SysV message queues and
+semaphores and POSIX message queues, which would outlive it in the shared
+IPC namespace, are refused by the filter: ``runner.seccomp_filter``).
+What the functions of one submission now share: bubblewrap's namespaces, the
+/tmp size limit and the memory cgroup (one at a time, so a function still has
+the memory it had). When anything goes wrong with the zygote (no answer, the
+cgroup's memory limit hit), the sandbox is ended and the next function gets
+a new one.
+
+Only where each child can have a uid of its own (the grader is root, bubblewrap
+>= 0.5: ``available``); elsewhere each function gets a sandbox of its own,
+as before.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import secrets
+import select
+import signal
+import socket
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+from .. import runner
+from ..runner import SANDBOX_UID_BASE, Child, ProcessTreeClock, exit_text
+from . import memory_cgroup
+
+FORK_SECONDS = 30.0   # how long the zygote may take to start, fork or end a child
+SANDBOX_CPU_SECONDS = 24 * 3600   # RLIMIT_CPU of the zygote; each child lowers its own
+
+
+def available() -> bool:
+    """Can submissions be graded with one sandbox each here (bubblewrap, a uid per child)?"""
+    if runner.sandbox_mode() != "bubblewrap" or runner.sandbox_uid() is None:
+        return False
+    return runner._bwrap_accepts(runner._BWRAP, "--perms", "1777", "--tmpfs", "/tmp")
+
+
+class ZygoteGone(OSError):
+    """The zygote did not answer as it should; the sandbox was ended."""
+
+
+class SubmissionSandbox:
+    """One bubblewrap sandbox for one submission's statements file, started when first used.
+
+    ``starts`` counts the sandboxes started (1 for a submission where nothing
+    went wrong). ``close()`` ends it.
+    """
+
+    def __init__(self, submission: Path, limits):
+        self.submission, self.limits = Path(submission), limits
+        self.process = None
+        self.starts = 0
+
+    def child(self, limits):
+        """A new grading child forked in this sandbox (started first if needed)."""
+        if self.process is None or self.process.poll() is not None:
+            self._start()
+        try:
+            return ForkedChild(self, limits)
+        except ZygoteGone:
+            self.close()
+            raise
+
+    def _start(self):
+        self.close()
+        limits = dataclasses.replace(self.limits, cpu_seconds=SANDBOX_CPU_SECONDS)
+        self.memory = memory_cgroup.create(limits.submission_memory_bytes, limits.processes)
+        self.control, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
+        command = runner._bwrap_command(self.submission, (theirs.fileno(),), limits,
+                                        memory_cgroup=self.memory is not None, zygote=True)
+        self.stderr = tempfile.TemporaryFile()
+        try:
+            self.process = subprocess.Popen(
+                self.memory.wrap(command) if self.memory else command,
+                env=runner._child_environment("/sandbox/lib"), pass_fds=(theirs.fileno(),),
+                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=self.stderr,
+                cwd=tempfile.gettempdir(), preexec_fn=runner._set_limits(limits, True, self.memory),
+                close_fds=True)
+        except BaseException:
+            if self.memory:
+                self.memory.remove()
+            self.memory = None
+            raise
+        finally:
+            theirs.close()
+        if self.memory:
+            self.memory.started(self.process.pid)
+        self.starts += 1
+        self._pending = bytearray()
+
+    def ask(self, message: dict, fds=()) -> dict:
+        """Send the zygote a command (with ``fds``) and return its answer; ZygoteGone if none."""
+        try:
+            socket.send_fds(self.control, [json.dumps(message).encode() + b"\n"], list(fds))
+            deadline = time.monotonic() + FORK_SECONDS
+            while b"\n" not in self._pending:
+                timeout = deadline - time.monotonic()
+                if timeout <= 0 or not select.select([self.control], [], [], timeout)[0]:
+                    raise ZygoteGone("the submission's sandbox stopped answering")
+                data = self.control.recv(1 << 16)
+                if not data:
+                    raise ZygoteGone("the submission's sandbox ended")
+                self._pending += data
+            line, _, rest = bytes(self._pending).partition(b"\n")
+            self._pending = bytearray(rest)
+            answer = json.loads(line)
+        except (OSError, ValueError) as error:
+            if isinstance(error, ZygoteGone):
+                raise
+            raise ZygoteGone(f"the submission's sandbox failed: {error}") from None
+        if not isinstance(answer, dict):
+            raise ZygoteGone("the submission's sandbox answered nonsense")
+        return answer
+
+    def stderr_tail(self, size: int) -> str:
+        self.stderr.seek(0, os.SEEK_END)
+        length = self.stderr.tell()
+        self.stderr.seek(max(0, length - size))
+        return self.stderr.read().decode(errors="replace")
+
+    def close(self):
+        """End the sandbox and everything in it (nothing if it is not running)."""
+        if self.process is None:
+            return
+        try:
+            os.killpg(self.process.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+        try:
+            self.process.kill()
+        except ProcessLookupError:
+            pass
+        self.process.wait()
+        if self.memory:
+            self.memory.remove()
+        self.control.close()
+        self.stderr.close()
+        self.process = self.memory = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class ForkedChild(Child):
+    """A grading child forked by the zygote: a ``runner.Child`` without a sandbox of its own.
+
+    ``kill`` asks the zygote to end the child's uid; the sandbox itself stays for
+    the next function unless the zygote fails to answer or the memory limit was hit.
+    """
+
+    def __init__(self, sandbox: SubmissionSandbox, limits):
+        self.sandbox, self.memory = sandbox, sandbox.memory
+        to_child_r, self._to_child = os.pipe()
+        self._from_child, from_child_w = os.pipe()
+        self._marker = None
+        self.uid = _sandbox_uid()
+        try:
+            answer = sandbox.ask({"type": "fork", "uid": self.uid,
+                                  "cpu_seconds": int(limits.cpu_seconds)},
+                                 (to_child_r, from_child_w))
+        except ZygoteGone:
+            for fd in (self._to_child, self._from_child):
+                os.close(fd)
+            raise
+        finally:
+            os.close(to_child_r)
+            os.close(from_child_w)
+        if answer.get("type") != "forked":
+            for fd in (self._to_child, self._from_child):
+                os.close(fd)
+            raise ZygoteGone(f"the submission's sandbox did not fork: {answer}")
+        self.source = "/sandbox/submission.json"
+        self.process = sandbox.process
+        os.set_blocking(self._to_child, False)
+        self._pending = bytearray()
+        self.clock = ProcessTreeClock(sandbox.process.pid)   # the zygote waits meanwhile
+        self.watch = None
+
+    def exit_description(self) -> str:
+        if self.memory and (exhausted := self.memory.exhausted()):
+            return exhausted
+        try:
+            status = self.sandbox.ask({"type": "status"}).get("status")
+        except ZygoteGone:
+            status = None
+        if not isinstance(status, int):
+            return "stopped answering"
+        return exit_text(os.waitstatus_to_exitcode(status))
+
+    def stderr_tail(self, size=2000) -> str:
+        return self.sandbox.stderr_tail(size)
+
+    def kill(self):
+        for fd in (self._to_child, self._from_child):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        if self.sandbox.process is None:
+            return
+        try:
+            answer = self.sandbox.ask({"type": "end"})
+            if answer.get("type") != "ended":
+                raise ZygoteGone("the submission's sandbox did not end the child")
+        except ZygoteGone:
+            self.sandbox.close()
+            return
+        if self.memory and self.memory.exhausted():   # its count stays: a new cgroup next time
+            self.sandbox.close()
+
+
+def _sandbox_uid() -> int:
+    """A random uid of the children's range (``runner.SANDBOX_UID_BASE``), one per child."""
+    return SANDBOX_UID_BASE + secrets.randbelow(2**29)

@@ -1,0 +1,176 @@
+"""One sandbox per submission: a process that has imported numpy and kinlib, and forks a
+grading child per function (``autograder.grader.sandbox.forks`` is the grader's side).
+
+Started by the grader inside bubblewrap as
+
+    python -m grader_child.confine -1 -1 FILTER -- python -m grader_child.zygote CONTROL_FD
+
+so it runs under the seccomp filter, as the sandbox's root (no capabilities
+but CAP_SETUID and CAP_SETGID, which it needs to give each child a uid of its
+own). It never runs a line of the submission: it imports numpy, kinlib and
+the grading child's module (the time a child otherwise spends before it
+reads its job), then waits on CONTROL_FD, a unix socket to the grader, for
+
+* ``{"type": "fork", "uid": U, "cpu_seconds": S}`` with two file descriptors
+  (the child's ends of its two pipes to the grader): it forks; the fork
+  closes every other descriptor, lowers RLIMIT_CPU to S, becomes uid U (no
+  groups; the filter stays) and runs ``child.main`` on the two pipes, as a
+  child started on its own would. Reply ``{"type": "forked"}``.
+* ``{"type": "end"}``: the child's uid is made to end all its processes
+  (a helper that becomes U and kill(-1)s), the child is reaped, and the
+  files U left in /tmp and /dev/shm are removed, so nothing one function's
+  code left behind reaches the next function's child (each is a fresh fork
+  of this process, which the children cannot touch: another uid). Reply
+  ``{"type": "ended", "status": wait status or None}``.
+* ``{"type": "status"}``: ``{"type": "status", "status": ...}``, the child's
+  wait status once it exited (within a second), else None.
+
+When a child exits by itself, its uid's processes are ended at once, so that
+its pipes close and the grader sees it gone. Anything the zygote does not
+understand ends it, and with it the sandbox (bubblewrap's pid namespace).
+"""
+import json
+import os
+import select
+import shutil
+import signal
+import socket
+import sys
+import time
+
+import numpy  # noqa: F401 - imported once here, inherited by every child
+import kinlib  # noqa: F401
+import kinlib.serialize  # noqa: F401
+
+from . import child
+from .confine import confine
+
+POLL_SECONDS = 0.05
+WRITABLE = ("/tmp", "/dev/shm")   # the only places a child can write (bubblewrap's tmpfs)
+RLIMIT_CPU = 0   # resource.RLIMIT_CPU on Linux (resource is imported by the fork only)
+
+
+def _send(control: socket.socket, message: dict):
+    control.sendall(json.dumps(message).encode() + b"\n")
+
+
+def _receive(control: socket.socket, pending: bytearray):
+    """The next command and the descriptors that came with it; None when the grader is gone."""
+    fds = []
+    while b"\n" not in pending:
+        data, new_fds, _, _ = socket.recv_fds(control, 1 << 16, 4)
+        fds += new_fds
+        if not data:
+            return None, fds
+        pending += data
+    line, _, rest = bytes(pending).partition(b"\n")
+    pending[:] = rest
+    return json.loads(line), fds
+
+
+def _run_child(uid: int, cpu_seconds: int, read_fd: int, write_fd: int):
+    """In the fork: confine as a child started by bubblewrap would be, then grade."""
+    import resource
+    os.closerange(3, min(read_fd, write_fd))
+    os.closerange(max(read_fd, write_fd) + 1, 1 << 16)
+    between = range(min(read_fd, write_fd) + 1, max(read_fd, write_fd))
+    for fd in between:
+        try:
+            os.close(fd)
+        except OSError:
+            pass
+    os.setsid()
+    for number in range(1, signal.NSIG):   # the zygote's handlers are not the child's
+        if number not in (signal.SIGKILL, signal.SIGSTOP):
+            try:
+                signal.signal(number, signal.SIG_DFL)
+            except (OSError, ValueError):
+                pass
+    resource.setrlimit(resource.RLIMIT_CPU, (cpu_seconds, cpu_seconds))
+    confine(uid, uid, b"")   # the seccomp filter is the zygote's, inherited
+    try:
+        child.main(read_fd, write_fd)
+    finally:
+        try:
+            sys.stdout.flush()
+        except Exception:  # noqa: BLE001 - the submission may have replaced it
+            pass
+    os._exit(0)
+
+
+def _end_uid(uid: int):
+    """SIGKILL every process of ``uid`` and remove its files in WRITABLE (a helper as ``uid``)."""
+    helper = os.fork()
+    if helper == 0:
+        try:
+            confine(uid, uid, b"")
+            for _ in range(3):   # kill(-1) reaches every process of this uid but the helper
+                os.kill(-1, signal.SIGKILL)
+            for top in WRITABLE:
+                for entry in os.scandir(top):
+                    try:
+                        if entry.stat(follow_symlinks=False).st_uid != uid:
+                            continue
+                        if entry.is_dir(follow_symlinks=False):
+                            for folder, _, _ in os.walk(entry.path):   # its own: open them to remove
+                                os.chmod(folder, 0o700)
+                            shutil.rmtree(entry.path, ignore_errors=True)
+                        else:
+                            os.unlink(entry.path)
+                    except OSError:
+                        pass
+        finally:
+            os._exit(0)
+    os.waitpid(helper, 0)
+
+
+def serve(control: socket.socket):
+    pending = bytearray()
+    fork = uid = status = None
+    while True:
+        ready, _, _ = select.select([control], [], [], POLL_SECONDS if fork and status is None else None)
+        if fork and status is None:
+            done, wait_status = os.waitpid(fork, os.WNOHANG)
+            if done:   # it exited by itself: end what it started, so that its pipes close
+                status = wait_status
+                _end_uid(uid)
+        if not ready:
+            continue
+        message, fds = _receive(control, pending)
+        if message is None:
+            return
+        kind = message.get("type")
+        if kind == "fork" and fork is None and len(fds) == 2:
+            uid, status = int(message["uid"]), None
+            cpu_seconds = int(message["cpu_seconds"])
+            fork = os.fork()
+            if fork == 0:
+                control.close()
+                _run_child(uid, cpu_seconds, *fds)
+            for fd in fds:
+                os.close(fd)
+            _send(control, {"type": "forked"})
+        elif kind == "status" and fork is not None:
+            end = time.monotonic() + 1.0
+            while status is None and time.monotonic() < end:
+                done, wait_status = os.waitpid(fork, os.WNOHANG)
+                if done:
+                    status = wait_status
+                else:
+                    time.sleep(0.01)
+            _send(control, {"type": "status", "status": status})
+        elif kind == "end" and fork is not None:
+            _end_uid(uid)
+            if status is None:
+                _, status = os.waitpid(fork, 0)
+            _end_uid(uid)   # what it forked while it was ended
+            _send(control, {"type": "ended", "status": status})
+            fork = uid = status = None
+        else:
+            for fd in fds:
+                os.close(fd)
+            raise SystemExit(f"zygote: unexpected command {kind!r}")
+
+
+if __name__ == "__main__":
+    serve(socket.socket(fileno=int(sys.argv[1])))
