@@ -10,7 +10,7 @@ from pathlib import Path
 
 from kinlib.assignment import FUNCTION_NAMES
 
-from . import course, runner, sandbox_check, summary
+from . import runner, sandbox_check, summary
 from .batch import BatchLock, grader_version, output_names, submission_digest, write_atomically
 from .cases import BONUS_POINTS, DEFAULT_SEED, POINTS, all_cases, bonus_cases
 from .spreadsheet import csv_text
@@ -448,6 +448,13 @@ def list_cases(args) -> int:
     return 0
 
 
+def _course(argv) -> int:
+    """``course.main``, imported only for the course commands: it brings nbformat and
+    its schema validator (over a CPU second), which grading never needs."""
+    from . import course
+    return course.main(argv)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m autograder", description=DESCRIPTION,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -489,7 +496,7 @@ def main(argv=None) -> int:
     course_parser = commands.add_parser("course", add_help=False,
                                         help="course init DIR: an nbgrader course for the workbook")
     course_parser.add_argument("rest", nargs=argparse.REMAINDER)
-    course_parser.set_defaults(run=lambda args: course.main(args.rest))
+    course_parser.set_defaults(run=lambda args: _course(args.rest))
     cases_parser = commands.add_parser("cases", help="list the cases and their points")
     cases_parser.add_argument("--seed", type=int, default=DEFAULT_SEED)
     cases_parser.set_defaults(run=list_cases)
@@ -499,7 +506,7 @@ def main(argv=None) -> int:
     if argv[:1] == ["summary"]:
         return summary.main(argv[1:])
     if argv[:1] == ["course"]:
-        return course.main(argv[1:])
+        return _course(argv[1:])
     args = parser.parse_args(argv)
     if getattr(args, "workers", 1) < 1:
         parser.error("--workers must be at least 1")
