@@ -21,6 +21,7 @@ import pytest
 import autograder.grader.runner as runner
 from autograder.grader.grade import grade_submission
 from autograder.grader.runner import Limits
+from autograder.grader.sandbox import forks
 from autograder.grader.workbook_cells import solution_source
 from test_grader_hostile import NEIGHBOUR, assert_full, assert_zero, cases_of, grade, hostile
 from test_submission_loading import _answer, _write
@@ -39,15 +40,23 @@ def children_given(monkeypatch) -> list[str]:
     """The statements files the children grading hostile.* were started with, as text,
     in order (not those of the budgets' calibration, which grades the reference)."""
     given = []
-    start = runner.Child.__init__
+    start, fork = runner.Child.__init__, forks.ForkedChild.__init__
 
-    def spy(self, submission, limits, staging):
+    def seen(submission):
         text = Path(submission).read_text(encoding="utf-8")
         if '"where": "hostile.' in text:
             given.append(text)
+
+    def spy(self, submission, limits, staging):
+        seen(submission)
         start(self, submission, limits, staging)
 
+    def spy_fork(self, sandbox, limits):   # a child forked in the submission's sandbox
+        seen(sandbox.submission)
+        fork(self, sandbox, limits)
+
     monkeypatch.setattr(runner.Child, "__init__", spy)
+    monkeypatch.setattr(forks.ForkedChild, "__init__", spy_fork)
     return given
 
 

@@ -14,8 +14,9 @@ reads its job), then waits on CONTROL_FD, a unix socket to the grader, for
 * ``{"type": "fork", "uid": U, "cpu_seconds": S}`` with two file descriptors
   (the child's ends of its two pipes to the grader): it forks; the fork
   closes every other descriptor, lowers RLIMIT_CPU to S, becomes uid U (no
-  groups; the filter stays) and runs ``child.main`` on the two pipes, as a
-  child started on its own would. Reply ``{"type": "forked"}``.
+  groups; the filter stays) and runs the grading child on the two pipes as
+  ``python -m grader_child.child`` would (``__main__``, a module of its own).
+  Reply ``{"type": "forked"}``.
 * ``{"type": "end"}``: the child's uid is made to end all its processes
   (a helper that becomes U and kill(-1)s), the child is reaped, and the
   files U left in /tmp and /dev/shm are removed, so nothing one function's
@@ -31,6 +32,7 @@ understand ends it, and with it the sandbox (bubblewrap's pid namespace).
 """
 import json
 import os
+import runpy
 import select
 import shutil
 import signal
@@ -42,7 +44,7 @@ import numpy  # noqa: F401 - imported once here, inherited by every child
 import kinlib  # noqa: F401
 import kinlib.serialize  # noqa: F401
 
-from . import child
+from . import child  # noqa: F401 - the harness's own imports, loaded once
 from .confine import confine
 
 POLL_SECONDS = 0.05
@@ -88,14 +90,14 @@ def _run_child(uid: int, cpu_seconds: int, read_fd: int, write_fd: int):
                 pass
     resource.setrlimit(resource.RLIMIT_CPU, (cpu_seconds, cpu_seconds))
     confine(uid, uid, b"")   # the seccomp filter is the zygote's, inherited
+    # As ``python -m grader_child.child R W``: the harness runs as __main__, a module of
+    # its own, so a submission that patches grader_child.child patches a copy it does not
+    # run in (as in a child started on its own); its imports are already loaded here.
+    sys.argv = ["grader_child.child", str(read_fd), str(write_fd)]
     try:
-        child.main(read_fd, write_fd)
+        runpy.run_module("grader_child.child", run_name="__main__", alter_sys=True)
     finally:
-        try:
-            sys.stdout.flush()
-        except Exception:  # noqa: BLE001 - the submission may have replaced it
-            pass
-    os._exit(0)
+        os._exit(0)
 
 
 def _end_uid(uid: int):
