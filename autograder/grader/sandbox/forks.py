@@ -179,6 +179,8 @@ class ForkedChild(Child):
         self._from_child, from_child_w = os.pipe()
         self._marker = None
         self.uid = _sandbox_uid()
+        sandbox.stderr.seek(0)   # this child's last words only (the last child was ended)
+        sandbox.stderr.truncate()
         try:
             answer = sandbox.ask({"type": "fork", "uid": self.uid,
                                   "cpu_seconds": int(limits.cpu_seconds)},

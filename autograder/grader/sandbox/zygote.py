@@ -94,6 +94,7 @@ def _run_child(uid: int, cpu_seconds: int, read_fd: int, write_fd: int):
     # its own, so a submission that patches grader_child.child patches a copy it does not
     # run in (as in a child started on its own); its imports are already loaded here.
     sys.argv = ["grader_child.child", str(read_fd), str(write_fd)]
+    sys.modules.pop("grader_child.child", None)   # imported afresh if the submission asks for it
     try:
         runpy.run_module("grader_child.child", run_name="__main__", alter_sys=True)
     finally:
