@@ -23,7 +23,9 @@ budget left failed only if it sat idle (sleep, input); otherwise the machine
 was busy, and the case runs again, and is marked ``busy`` (not graded, never
 a zero) if it still cannot finish. A case that runs out of budget, hangs or
 crashes the child costs that case; the child is started again for the cases
-after it.
+after it. Under a root grader the children of one submission are forked in
+one sandbox (``sandbox/forks.py``; ``run_function``'s ``sandbox``), each
+with a uid of its own.
 
 Nothing the child sends is trusted (tests/test_grader_hostile.py): a
 message may be forged, huge, nested a million deep, or never finished; the
