@@ -38,6 +38,7 @@ import select
 import signal
 import socket
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -51,10 +52,41 @@ SANDBOX_CPU_SECONDS = 24 * 3600   # RLIMIT_CPU of the zygote; each child lowers 
 
 
 def available() -> bool:
-    """Can submissions be graded with one sandbox each here (bubblewrap, a uid per child)?"""
+    """Can submissions be graded with one sandbox each here (bubblewrap, a uid per child)?
+
+    Not where a child's uid could not run this Python itself (a venv or pyenv under
+    a folder closed to other users): the zygote, the sandbox's root, could, but a
+    child would then fail on its first import; there each child starts as before,
+    and fails at once with "permission denied" (``sandbox_check.cause_of``).
+    """
     if runner.sandbox_mode() != "bubblewrap" or runner.sandbox_uid() is None:
         return False
+    if not _children_can_run_python():
+        return False
     return runner._bwrap_accepts(runner._BWRAP, "--perms", "1777", "--tmpfs", "/tmp")
+
+
+def _children_can_run_python() -> bool:
+    """Could another uid run this Python with numpy in the sandbox? bubblewrap binds
+    sys.prefix and sys.base_prefix (the folders above them it makes open to all), so
+    what counts is each folder from the bound prefix down to the interpreter, the
+    standard library and numpy: each must let other users through."""
+    import numpy
+
+    prefixes = sorted({Path(sys.prefix), Path(sys.base_prefix)}, key=lambda p: len(p.parts), reverse=True)
+    paths = [Path(os.path.abspath(sys.executable)), Path(sys.executable).resolve(),
+             Path(os.__file__), Path(numpy.__file__)]
+    for path in paths:
+        prefix = next((p for p in prefixes if p == path or p in path.parents), None)
+        if prefix is None:
+            continue   # bound another way (/usr): not ours to judge
+        folders = [folder for folder in path.parents if folder == prefix or prefix in folder.parents]
+        try:
+            if not path.stat().st_mode & 0o004 or any(not f.stat().st_mode & 0o001 for f in folders):
+                return False
+        except OSError:
+            return False
+    return True
 
 
 class ZygoteGone(OSError):
@@ -79,9 +111,10 @@ class SubmissionSandbox:
             self._start()
         try:
             return ForkedChild(self, limits)
-        except ZygoteGone:
+        except ZygoteGone as gone:   # with the zygote's last words
+            tail = self.stderr_tail(1500).strip()
             self.close()
-            raise
+            raise ZygoteGone(f"{gone}" + (f"\n--- its stderr, last lines ---\n{tail}" if tail else "")) from None
 
     def _start(self):
         self.close()
