@@ -1,6 +1,6 @@
 """An nbgrader course for the workbook, ready in one command.
 
-    python -m autograder course init DIR [--course-id ID] [--exchange PATH] [--unsandboxed]
+    python -m autograder course init DIR [--course-id ID] [--exchange PATH] [--unsandboxed] [--jupyterhub]
                                                               (make course DIR=...)
     python -m autograder course preflight [--assignment ID]   (before nbgrader autograde)
 
@@ -34,7 +34,9 @@ makes DIR a course folder nbgrader can run from:
   ``autograder``), built on a Python outside closed folders such as ``/root``,
   every folder of it mode 755 (``make_student_python``). Without it, ``course
   init`` prints the one command that makes it later:
-  ``python -m autograder course student-python PYDIR``.
+  ``python -m autograder course student-python PYDIR``;
+* with ``--jupyterhub``, ``DIR/jupyterhub/`` (a JupyterHub for one server, the formgrader as
+  its service) and ``DIR/kubernetes/`` (Zero to JupyterHub): ``jupyterhub_course``.
 
 While nbgrader autogrades (it sets ``NBGRADER_EXECUTION=autograde``) the
 workbook's demos, views and visible checks do not call the student's
@@ -65,7 +67,7 @@ from pathlib import Path
 
 from kinlib.assignment import ALL_FUNCTION_NAMES
 
-from . import preflight, sandbox_check, sandbox_kernel
+from . import jupyterhub_course, preflight, sandbox_check, sandbox_kernel
 from .nbgrader_course import course_environment, jupyter_data_dir, run_nbgrader, write_course_config
 from .release import ASSIGNMENT, BONUS_ASSIGNMENT, REPO, STUDENT_FILES
 
@@ -93,7 +95,12 @@ Everything below runs in this folder (`cd {root}`), as the instructor.
    marks "unreadable notebook, answers from my-answers/" where it fell back to them).
 5. Grade the questions by hand: `nbgrader formgrade` (or the Formgrader in JupyterLab).
 6. Feedback:   `nbgrader generate_feedback {workbook}`, then `nbgrader release_feedback {workbook}`.
-7. Export:     `nbgrader export` (grades.csv), and `python -m autograder summary grades` for the class.
+7. Export:     `nbgrader export --exporter=autograder.grader.nbgrader_export.WorkbookExport` (grades.csv;
+   `--to FILE` for another name), and `python -m autograder summary grades` for the class. One row per
+   student and assignment: `automatic_score` / `automatic_max_score` (the functions' test cells, 100 for
+   the workbook, the CLI's and Gradescope's number) apart from `written_score` / `written_max_score` (the
+   questions graded by hand; `written_score` stays empty while `written_to_grade` answers are left), and
+   `late_submission_penalty`. nbgrader's plain `nbgrader export` adds the two parts into one number.
 
 Run these as the account that ran `course init`: nbgrader refuses an exchange folder of the
 course that it does not own.
@@ -414,7 +421,7 @@ def open_to_all(folder: Path):
 
 def init_course(root, course_id: str = "kinematics-workbook", timeout: int | None = None,
                 exchange=None, student_python=None, base_python=None,
-                unsandboxed: bool = False) -> Path:
+                unsandboxed: bool = False, jupyterhub: bool = False) -> Path:
     """Make ``root`` an nbgrader course for the workbook, its exchange in ``exchange``
     (default ``root/exchange``), its autograde kernel sandboxed (``sandbox_kernel``;
     ``unsandboxed`` or KIN_SANDBOX=limits-only: resource limits only) and, when
@@ -465,15 +472,20 @@ def init_course(root, course_id: str = "kinematics-workbook", timeout: int | Non
                            f"not {ASSIGNMENT} and {BONUS_ASSIGNMENT}")
     if student_python is not None:
         student_python = make_student_python(student_python, base_python)
+    if jupyterhub:   # DIR/jupyterhub/ and DIR/kubernetes/ (jupyterhub_course)
+        jupyterhub_course.write_hub_files(root, course_id, exchange, student_python or
+                                          SUGGESTED_STUDENT_PYTHON / "bin" / "python")
     (root / "README.md").write_text(term_readme(root, course_id, timeout, exchange, student_python,
-                                                 mode))
+                                                 mode, jupyterhub))
     return root
 
 
 def term_readme(root: Path, course_id: str, timeout: int, exchange: Path,
-                student_python: Path | None = None, mode: str = "bubblewrap") -> str:
+                student_python: Path | None = None, mode: str = "bubblewrap",
+                jupyterhub: bool = False) -> str:
     """The course's README.md: TERM with this course's names, modes, paths, students' Python
-    and its autograde kernel's ``mode`` (``sandbox_kernel.MODES``)."""
+    and its autograde kernel's ``mode`` (``sandbox_kernel.MODES``); with ``jupyterhub``, the
+    section on starting the hub (``jupyterhub_course.readme_section``)."""
     modes = "\n".join(f"- `{exchange / relative.format(course=course_id)}` mode {mode:o}: {why}"
                       for relative, (mode, why) in EXCHANGE_MODES.items())
     closed = closed_folders(exchange)
@@ -487,10 +499,13 @@ def term_readme(root: Path, course_id: str, timeout: int, exchange: Path,
         name=sandbox_kernel.KERNEL_NAME,
         uid=" and, as root, as a uid of its own" if os.geteuid() == 0 else "",
         kernelspec=jupyter_data_dir(root) / "kernels" / sandbox_kernel.KERNEL_NAME / "kernel.json")
+    hub = ("\n" + jupyterhub_course.readme_section(root, course_id, student_python or
+                                                   SUGGESTED_STUDENT_PYTHON / "bin" / "python")
+           if jupyterhub else "")
     return TERM.format(course_id=course_id, root=root, workbook=ASSIGNMENT, bonus=BONUS_ASSIGNMENT,
                        python=sys.executable,
                        timeout=timeout, exchange=exchange, modes=modes, reach=reach,
-                       student_python=python, kernel=kernel)
+                       student_python=python, kernel=kernel) + hub
 
 
 def student_python_command(target: Path = SUGGESTED_STUDENT_PYTHON) -> str:
@@ -523,6 +538,9 @@ def main(argv=None) -> int:
     init.add_argument("--unsandboxed", action="store_true",
                       help="where bubblewrap does not work: autograde with resource limits only "
                            "(as KIN_SANDBOX=limits-only; the course's README says so)")
+    init.add_argument("--jupyterhub", action="store_true",
+                      help="also write DIR/jupyterhub/ (a JupyterHub for this server, the formgrader "
+                           "as its service) and DIR/kubernetes/ (Zero to JupyterHub values, image)")
     made = commands.add_parser("student-python",
                                help="make PYDIR a Python every student account can run (a venv with "
                                     "nbgrader, the workbook's packages and kinlib, mode 755)")
@@ -546,7 +564,7 @@ def main(argv=None) -> int:
         return 0
     try:
         root = init_course(args.dir, args.course_id, args.timeout, args.exchange,
-                           args.student_python, args.base_python, args.unsandboxed)
+                           args.student_python, args.base_python, args.unsandboxed, args.jupyterhub)
     except sandbox_check.SandboxUnavailable as error:   # as the CLI's grade: fail closed
         print(f"error: no course made: nbgrader's autograde kernel needs the sandbox: {error}",
               file=sys.stderr)
