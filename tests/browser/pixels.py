@@ -46,3 +46,23 @@ def covered_near(mask: np.ndarray, points_px, radius: int = 4) -> np.ndarray:
         window = mask[max(row - radius, 0):row + radius + 1, max(col - radius, 0):col + radius + 1]
         hits.append(bool(window.any()))
     return np.array(hits)
+
+
+def pixel_groups(mask, smallest: int = 20) -> list[tuple[float, float, int]]:
+    """``(x, y, pixels)`` of each 4-connected group of at least ``smallest`` True pixels
+    of the (h, w) boolean ``mask``: its centre and its size."""
+    left = set(zip(*np.nonzero(mask)))
+    found = []
+    while left:
+        stack, group = [left.pop()], []
+        while stack:
+            y, x = stack.pop()
+            group.append((y, x))
+            for step in ((y + 1, x), (y - 1, x), (y, x + 1), (y, x - 1)):
+                if step in left:
+                    left.remove(step)
+                    stack.append(step)
+        if len(group) >= smallest:
+            ys, xs = np.array(group).T
+            found.append((float(xs.mean()), float(ys.mean()), len(group)))
+    return found

@@ -24,7 +24,7 @@ from autograder.lab.lecture.style import FULL_VIEW_SIZE, VIEW_SIZE
 from kinlib.views.colours import EFFECTOR_COLOUR, TARGET_COLOUR
 
 from .picture_waits import wait_for_picture, wait_until
-from .pixels import not_background
+from .pixels import not_background, pixel_groups
 from .test_lecture_in_voila import (PROJECTOR, choose_rig, lecture, rig_is_drawn,  # noqa: F401
                                     settle_time, show_tab, visible_view)
 
@@ -176,22 +176,8 @@ def test_the_intro_line_is_at_least_18_px(lecture):
 
 
 def groups(mask) -> list[tuple[float, float, int]]:
-    """(x, y, pixels) of the 4-connected groups of at least 20 True pixels of ``mask``."""
-    left = set(zip(*np.nonzero(mask)))
-    found = []
-    while left:
-        stack, group = [left.pop()], []
-        while stack:
-            y, x = stack.pop()
-            group.append((y, x))
-            for step in ((y + 1, x), (y - 1, x), (y, x + 1), (y, x - 1)):
-                if step in left:
-                    left.remove(step)
-                    stack.append(step)
-        if len(group) >= 20:
-            ys, xs = np.array(group).T
-            found.append((float(xs.mean()), float(ys.mean()), len(group)))
-    return found
+    """(x, y, pixels) of the groups of at least 20 True pixels of ``mask``."""
+    return pixel_groups(mask)
 
 
 def band(image, x, y, inner, outer) -> np.ndarray:

@@ -28,7 +28,7 @@ import numpy as np
 import pytest
 
 from .console_log import ConsoleLog
-from .pixels import changed, not_background
+from .pixels import changed, not_background, pixel_groups
 from .picture_waits import MIN_CHANGED_PIXELS, MIN_RIG_PIXELS, grab, wait_for_picture
 
 PAGE_TIMEOUT_MS = 180_000
@@ -187,21 +187,7 @@ def orange(image):
 
 def blobs(mask) -> list[tuple[float, float]]:
     """Centres (x, y) of the 4-connected groups of at least 20 True pixels of ``mask``."""
-    left = set(zip(*np.nonzero(mask)))
-    centres = []
-    while left:
-        stack, group = [left.pop()], []
-        while stack:
-            y, x = stack.pop()
-            group.append((y, x))
-            for step in ((y + 1, x), (y - 1, x), (y, x + 1), (y, x - 1)):
-                if step in left:
-                    left.remove(step)
-                    stack.append(step)
-        if len(group) >= 20:
-            ys, xs = np.array(group).T
-            centres.append((float(xs.mean()), float(ys.mean())))
-    return centres
+    return [(x, y) for x, y, _ in pixel_groups(mask)]
 
 
 def moved_effector(before, after, aim):
