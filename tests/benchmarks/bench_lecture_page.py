@@ -17,8 +17,9 @@ Rows (``measure()``, imported by bench_lecture.measure):
 * page ready: from ``page.goto`` to the first canvas showing a rig, with
   ``make demo``'s options (``autograder.lab.lecture.serve.VOILA_OPTIONS``: the
   page opened once the preheated kernel has run the notebook);
-* slider-to-canvas: a pose slider stepped with the arrow key until the canvas's
-  pixels change (median of 5; includes one screenshot's time, ~0.1 s);
+* slider-to-canvas: a pose slider stepped with End/Home until the canvas's
+  pixels change (median of 5), less the median time of one screenshot (the loop
+  can only see a change through one);
 * drag in the browser (kinlib.views.browser_drag), on the bundled hand and the
   course's IKEA lamp: the mouse pressed on a target and circled for 4 s —
   canvas redraws per second (the scene's render hook), mouse moves taken per
@@ -48,8 +49,8 @@ RACE_TARGET_S = 10.0
 BUDGET_SLACK_S = 0.1
 """How far beyond its budget a solver of the race may stop (one iteration, the clock's look)."""
 RELOADS = 6
-PAGE_TARGET_S = 10.0
-SLIDER_TARGET_MS = 500.0
+PAGE_TARGET_S = 5.0       # issue 26, on a quiet machine
+SLIDER_TARGET_MS = 100.0  # issue 26, on a quiet machine
 
 
 def reachable_targets(rig, seed=0):
@@ -274,7 +275,8 @@ def browser_rows() -> list[dict]:
                     time.sleep(0.1)
                 ready = time.monotonic() - started
                 rows.append(row("lecture", "page ready: goto -> first rig drawn (Voila, 1920x1080)",
-                                ready, "s", target=f"<= {PAGE_TARGET_S:g} s", met=ready <= PAGE_TARGET_S))
+                                ready, "s", target=f"<= {PAGE_TARGET_S:g} s", met=ready <= PAGE_TARGET_S,
+                                note=_load()))
                 sliders = page.locator(".kin-pose-slider:visible")
                 enabled = [i for i in range(sliders.count())
                            if not sliders.nth(i).locator(".noUi-target[disabled]").count()]
@@ -290,10 +292,20 @@ def browser_rows() -> list[dict]:
                             break
                     latencies.append(time.monotonic() - start)
                 latency = statistics.median(latencies[1:])
+                # The loop sees a change only after a screenshot: take one's median time
+                # away (measured now, on a still picture), so the row is press -> canvas.
+                shots = []
+                for _ in range(5):
+                    begin = time.monotonic()
+                    grab()
+                    shots.append(time.monotonic() - begin)
+                shot = statistics.median(shots)
+                net = max(0.0, latency - shot)
                 rows.append(row("lecture", "slider-to-canvas: pose slider key press -> canvas changed",
-                                1e3 * latency, "ms", target=f"<= {SLIDER_TARGET_MS:g} ms",
-                                met=1e3 * latency <= SLIDER_TARGET_MS,
-                                note="median of 5, includes a screenshot (~0.1 s)"))
+                                1e3 * net, "ms", target=f"<= {SLIDER_TARGET_MS:g} ms",
+                                met=1e3 * net <= SLIDER_TARGET_MS,
+                                note=f"median of 5, less one screenshot's median time ({1e3 * shot:.0f} "
+                                     f"ms; {1e3 * latency:.0f} ms with it); {_load()}"))
                 rows += drag_rows(page, grab)
                 context.close()
         finally:
