@@ -153,7 +153,8 @@ def test_bonus_notebook_is_graded_apart_from_the_ten():
 
 
 def test_bonus_notebook_runs_with_the_reference_answers(tmp_path, monkeypatch):
-    notebook, error = _execute(NOTEBOOK, tmp_path, monkeypatch, _reference_answers(tmp_path / "answers"))
+    notebook, error = _execute(NOTEBOOK, tmp_path, monkeypatch, _reference_answers(tmp_path / "answers"),
+                               grader_cases=True)
     assert error is None, error
     outputs = [o for c in notebook.cells if c.cell_type == "code" for o in c.get("outputs", [])]
     assert [o for o in outputs if o.output_type == "error"] == []
@@ -161,7 +162,7 @@ def test_bonus_notebook_runs_with_the_reference_answers(tmp_path, monkeypatch):
     for method in ("gradient descent", "Gauss-Newton", "Levenberg-Marquardt"):
         assert printed.count(f" {method:20s} E = ") == 4, method     # one line per scene
     assert "is not ready" not in printed and "loaded 10 of your functions" in printed
-    # the bonus test cells gave full points
+    # the bonus test cells, given the grader's call as autograde gives it, gave full points
     results = [o["data"]["text/plain"] for o in outputs if o.output_type == "execute_result"]
     assert "4.0" in results and "6.0" in results
 
@@ -173,8 +174,11 @@ def _reference_answers(folder):
     return folder
 
 
-def _execute(path, tmp_path, monkeypatch, answers=None, folder=None):
-    """Run the notebook at ``path`` in ``folder`` (default tmp_path); answers: $KINLIB_ANSWERS."""
+def _execute(path, tmp_path, monkeypatch, answers=None, folder=None, grader_cases=False):
+    """Run the notebook at ``path`` in ``folder`` (default tmp_path); answers: $KINLIB_ANSWERS.
+
+    ``grader_cases``: first give each test cell the grader's call, as the course's
+    ``nbgrader autograde`` does (``nbgrader_test_cells.GraderCases``)."""
     if answers is None:
         monkeypatch.delenv("KINLIB_ANSWERS", raising=False)
     else:
@@ -182,6 +186,10 @@ def _execute(path, tmp_path, monkeypatch, answers=None, folder=None):
     monkeypatch.setenv("MPLBACKEND", "Agg")
     monkeypatch.setenv("MPLCONFIGDIR", str(tmp_path))
     notebook = nbformat.read(path, as_version=4)
+    if grader_cases:
+        from autograder.grader.nbgrader_test_cells import GraderCases
+        for index, cell in enumerate(notebook.cells):
+            GraderCases().preprocess_cell(cell, {}, index)
     client = NotebookClient(notebook, timeout=300, kernel_name="python3",
                             resources={"metadata": {"path": str(folder or tmp_path)}})
     try:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import asyncio
 import json
 import logging
+from concurrent.futures import ThreadPoolExecutor
 
 from autograder.lab import voila_kernels
 from autograder.lab.lecture import serve
@@ -52,8 +53,12 @@ class FakeManager:
 def test_a_kernel_nobody_reconnected_to_is_shut_down_and_others_are_left():
     manager = FakeManager({"gone": 0, "reconnected": 1})
     log = logging.getLogger("test")
-    results = [asyncio.run(voila_kernels.shut_down_if_nobody_connected(manager, kid, log))
-               for kid in ("gone", "reconnected", "never-started")]
+    # In a thread of its own: a test run earlier in this process may have left an event
+    # loop running in the main thread (seen in CI: "asyncio.run() cannot be called from a
+    # running event loop").
+    with ThreadPoolExecutor(max_workers=1) as thread:
+        results = [thread.submit(asyncio.run, voila_kernels.shut_down_if_nobody_connected(manager, kid, log))
+                   .result() for kid in ("gone", "reconnected", "never-started")]
     assert results == [True, False, False]
     assert manager.shut_down == ["gone"] and "reconnected" in manager
 

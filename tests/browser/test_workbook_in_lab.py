@@ -205,7 +205,15 @@ def drag_target_and_check(opened, view, screenshot):
     origin = np.array([box["x"], box["y"]])
     page.mouse.move(*(origin + target_px))
     page.mouse.down()
-    page.mouse.move(*(origin + destination_px), steps=12)
+    # Twelve moves, each handled by the kernel before the next (a solve of ik_demo's
+    # iterations per move): ipywidgets sends a Picker's next point only once the last
+    # is done, so moves made faster than the kernel solves are dropped, and how many
+    # reached it depended on the machine's load (CI at load 7: the hand's effector 19 %
+    # closer, where the test asks for 20 %). Waiting for the kernel's state makes the
+    # test about the drag, not the load.
+    for step in range(1, DRAG_STEPS + 1):
+        page.mouse.move(*(origin + target_px + (destination_px - target_px) * step / DRAG_STEPS))
+        lab_quiet(opened.lab)
     page.mouse.up()
     end_state = wait_for_kernel_state(opened.lab, i, start_state)
     after_image = wait_for_picture(canvas, lambda im: changed(before_image, im) >= MIN_CHANGED_PIXELS,
@@ -242,6 +250,14 @@ def reachable_destination(lab, i, target_px, min_distance_px=40):
         if np.linalg.norm(np.array(reachable["px"]) - target_px) >= min_distance_px:
             return np.array(reachable["px"])
     pytest.fail(f"view {i}: no pose nearby moves effector 0 by {min_distance_px} px on screen")
+
+
+DRAG_STEPS = 12
+
+
+def lab_quiet(lab, timeout=PICTURE_TIMEOUT):
+    """Wait until the kernel has handled what the page sent (idle for 0.3 s)."""
+    lab.wait_kernel_quiet(seconds=0.3, timeout_ms=int(1000 * timeout))
 
 
 def wait_for_kernel_state(lab, i, start_state, timeout=PICTURE_TIMEOUT):
