@@ -70,6 +70,7 @@ from pathlib import Path
 from . import sandbox_check
 from .sandbox import memory_cgroup
 from .sandbox.confine import confine
+from .sandbox.limit_checks import LimitChecks
 from .sandbox_check import LIMITS_ONLY_NOTICE, SandboxUnavailable  # noqa: F401 - callers catch it here
 from .sandbox.bounded_json import MessageRefused, check_size, decode_answer, parse_message
 from .sandbox.protocol import decode, encode
@@ -782,16 +783,18 @@ class Child:
         self._pending = bytearray()   # (+= on bytes would copy the whole buffer per chunk)
         self.clock = ProcessTreeClock(self.process.pid)
         self.watch = None   # called while waiting on the child: CaseMeter.check
+        self.checks = LimitChecks()
 
     def _wait(self, deadline: float) -> float:
         """How long the next select may wait; CaseTimeout past ``deadline``, and
         CpuExhausted (from ``watch``) once the case's CPU budget is used up; ChildGone
         once the kernel killed a process of the child's cgroup for want of memory."""
-        if self.memory and (exhausted := self.memory.exhausted()):
-            self.memory.kill_all()   # all of it, as memory.oom.group does on cgroup v2
-            raise ChildGone(exhausted)
-        if self.watch is not None:
-            self.watch()
+        if self.checks.due():   # at most every 0.01 s (sandbox/limit_checks.py)
+            if self.memory and (exhausted := self.memory.exhausted()):
+                self.memory.kill_all()   # all of it, as memory.oom.group does on cgroup v2
+                raise ChildGone(exhausted)
+            if self.watch is not None:
+                self.watch()
         timeout = deadline - time.monotonic()
         if timeout <= 0:
             raise CaseTimeout()
@@ -839,7 +842,7 @@ class Child:
             raise MessageOverLimit(str(refused)) from None
         except ValueError:
             raise ChildGone("sent something that is not a grader message") from None
-        if self.watch is not None:
+        if self.watch is not None and self.checks.due():
             self.watch()   # the parse was the case's work: past its budget, nothing is served
         if not isinstance(message, dict) or "type" not in message:
             raise ChildGone("sent something that is not a grader message")

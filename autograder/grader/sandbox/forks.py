@@ -46,6 +46,7 @@ from pathlib import Path
 from .. import runner
 from ..runner import SANDBOX_UID_BASE, Child, ProcessTreeClock, exit_text
 from . import memory_cgroup
+from .limit_checks import LimitChecks
 
 FORK_SECONDS = 30.0   # how long the zygote may take to start, fork or end a child
 SANDBOX_CPU_SECONDS = 24 * 3600   # RLIMIT_CPU of the zygote; each child lowers its own
@@ -235,6 +236,7 @@ class ForkedChild(Child):
         self._pending = bytearray()
         self.clock = ProcessTreeClock(sandbox.process.pid)   # the zygote waits meanwhile
         self.watch = None
+        self.checks = LimitChecks()
 
     def exit_description(self) -> str:
         if self.memory and (exhausted := self.memory.exhausted()):
