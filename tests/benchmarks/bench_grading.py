@@ -20,8 +20,11 @@ Rows, each with the load average (1 min) before and after beside it:
 * the class with 2 workers: seconds for all of it (target: 200 in <= 3 min)
   and submissions per minute.
 
-Beside each time: the CPU seconds of the CLI and everything it started (a
-busy machine stretches the wall time, hardly the CPU time).
+Beside each time: the CPU seconds of the CLI and everything it started, the
+sandboxes included where a cpuacct cgroup can count them (``CpuCount``; a
+busy machine stretches the wall time, hardly the CPU time). The class row
+grades every one of its submissions (200 by default): nothing is
+extrapolated.
 
 The budgets' cache (``autograder.grader.budget_cache``) is a temporary
 folder here, warmed by the first row: the rows do not depend on what an
@@ -75,27 +78,74 @@ def load() -> float:
     return os.getloadavg()[0]
 
 
+CPUACCT = Path("/sys/fs/cgroup/cpuacct")   # cgroup v1's CPU accounting hierarchy
+
+
 def children_cpu_seconds() -> float:
-    """CPU seconds of this process's waited-for children and theirs (the CLI, its workers,
-    every sandboxed child): what a busy machine does not inflate, unlike the wall time."""
+    """CPU seconds of this process's waited-for children and theirs: the CLI and its
+    workers. Not the sandboxes: bubblewrap's pid 1 never lets the grader wait for the
+    processes inside, so their CPU time is nobody's child's (``CpuCount``)."""
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     return usage.ru_utime + usage.ru_stime
 
 
+class CpuCount:
+    """CPU seconds of a command and everything it starts, sandboxes included.
+
+    In a cgroup of its own of cgroup v1's cpuacct hierarchy where there is one
+    (the grader moves its children into memory and pids cgroups, other
+    hierarchies, so they stay in this one): its cpuacct.usage. Elsewhere the
+    waited-for children's rusage, which misses the sandboxes' processes (about
+    a third of the total): ``kind`` says which.
+    """
+
+    def __init__(self):
+        self.folder = CPUACCT / f"kin-bench-{os.getpid()}"
+        try:
+            self.folder.mkdir()
+            self.kind = "cgroup"
+        except OSError:
+            self.folder, self.kind = None, "rusage (sandboxes not counted)"
+        self._start = children_cpu_seconds()
+
+    def enter(self):
+        """In the command's process, before it execs: join the cgroup."""
+        if self.folder is not None:
+            (self.folder / "cgroup.procs").write_text(str(os.getpid()))
+
+    def seconds(self) -> float:
+        if self.folder is not None:
+            return int((self.folder / "cpuacct.usage").read_text()) / 1e9
+        return children_cpu_seconds() - self._start
+
+    def close(self):
+        """Remove the cgroup once the last of the command's processes has gone."""
+        for _ in range(50) if self.folder is not None else ():
+            try:
+                self.folder.rmdir()
+                return
+            except OSError:   # a process still exiting
+                time.sleep(0.1)
+
+
 def grade_batch(paths, workers: int, out: Path, cache: Path, recalibrate: bool = False):
-    """(seconds, load before, load after, CPU seconds) of the CLI grading ``paths``."""
+    """(seconds, load before, load after, CPU seconds, how counted) of the CLI grading ``paths``."""
     env = dict(os.environ, XDG_CACHE_HOME=str(cache))
     before = load()
-    cpu = children_cpu_seconds()
+    count = CpuCount()
     start = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "autograder", "grade", *map(str, paths), "--out", str(out),
-                    "--workers", str(workers), "--quiet", *(["--recalibrate"] if recalibrate else [])],
-                   cwd=REPO, check=True, env=env)
-    return time.perf_counter() - start, before, load(), children_cpu_seconds() - cpu
+    try:
+        subprocess.run([sys.executable, "-m", "autograder", "grade", *map(str, paths), "--out", str(out),
+                        "--workers", str(workers), "--quiet", *(["--recalibrate"] if recalibrate else [])],
+                       cwd=REPO, check=True, env=env, preexec_fn=count.enter)
+        seconds = time.perf_counter() - start
+        return seconds, before, load(), count.seconds(), count.kind
+    finally:
+        count.close()
 
 
-def _load_note(before: float, after: float, cpu: float) -> str:
-    return f"load {before:.2f} -> {after:.2f} on {os.cpu_count()} CPUs; {cpu:.1f} CPU s"
+def _load_note(before: float, after: float, cpu: float, counted: str) -> str:
+    return f"load {before:.2f} -> {after:.2f} on {os.cpu_count()} CPUs; {cpu:.1f} CPU s ({counted})"
 
 
 def measure(quick: bool = False, submissions: int = CLASS_SIZE) -> list[dict]:
@@ -109,24 +159,24 @@ def measure(quick: bool = False, submissions: int = CLASS_SIZE) -> list[dict]:
         paths = write_class(folder / "class", size)
         for label, recalibrate in (("budgets measured now (empty cache)", True),
                                    ("budgets from the cache", False)):
-            seconds, before, after, cpu = grade_batch(paths[:1], 1, folder / "one", cache, recalibrate)
+            seconds, before, after, cpu, counted = grade_batch(paths[:1], 1, folder / "one", cache, recalibrate)
             shutil.rmtree(folder / "one")
             target = met = None
             if not recalibrate:
                 target, met = f"<= {ONE_TARGET_S:g} s", seconds <= ONE_TARGET_S
             rows.append(row("grading", f"one submission end to end, {label}", seconds, "s", target, met,
-                            note=f"{_load_note(before, after, cpu)}; sandbox: {sandbox}",
-                            load_before=before, load_after=after, cpu_seconds=cpu))
-        seconds, before, after, cpu = grade_batch(paths, WORKERS, folder / "class-out", cache)
+                            note=f"{_load_note(before, after, cpu, counted)}; sandbox: {sandbox}",
+                            load_before=before, load_after=after, cpu_seconds=cpu, cpu_counted=counted))
+        seconds, before, after, cpu, counted = grade_batch(paths, WORKERS, folder / "class-out", cache)
         target = met = None
         if size == CLASS_SIZE:
             target, met = f"<= {CLASS_TARGET_S:g} s", seconds <= CLASS_TARGET_S
         rows.append(row("grading", f"{size} submissions, {WORKERS} workers", seconds, "s", target, met,
-                        note=f"{_load_note(before, after, cpu)}; budgets from the cache",
+                        note=f"{_load_note(before, after, cpu, counted)}; budgets from the cache",
                         workers=WORKERS, submissions=size, load_before=before, load_after=after,
-                        cpu_seconds=cpu))
+                        cpu_seconds=cpu, cpu_per_submission=cpu / size, cpu_counted=counted))
         rows.append(row("grading", f"{WORKERS} workers: throughput", 60 * size / seconds, "per min",
-                        note=f"{size} graded in {seconds:.1f} s; {_load_note(before, after, cpu)}",
+                        note=f"{size} graded in {seconds:.1f} s; {_load_note(before, after, cpu, counted)}",
                         workers=WORKERS, submissions=size))
     return rows
 
