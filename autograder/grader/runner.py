@@ -73,7 +73,8 @@ from .sandbox.confine import confine
 from .sandbox.limit_checks import LimitChecks
 from .sandbox_check import LIMITS_ONLY_NOTICE, SandboxUnavailable  # noqa: F401 - callers catch it here
 from .sandbox.bounded_json import MessageRefused, check_size, decode_answer, parse_message
-from .sandbox.protocol import decode, encode
+from .sandbox.fast_encode import encode   # kinlib.serialize.encode, faster for arrays and Bones
+from .sandbox.protocol import decode
 
 PACKAGE = Path(__file__).resolve().parent
 KINLIB = PACKAGE.parents[1] / "kinlib"

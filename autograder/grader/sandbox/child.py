@@ -23,7 +23,8 @@ import numpy as np
 
 from kinlib.serialize import arrays_in
 
-from .protocol import Channel, decode, encode
+from .fast_encode import encode   # kinlib.serialize.encode, faster for arrays and Bones
+from .protocol import Channel, decode
 
 OUTPUT_LIMIT = 4000          # characters of printed output kept per case
 TRACEBACK_LIMIT = 3000
