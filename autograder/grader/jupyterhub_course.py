@@ -37,6 +37,8 @@ from pathlib import Path
 from string import Template
 
 HUB_FILES = Path(__file__).with_name("hub_files")
+GRADER_ROOT = Path(__file__).resolve().parents[2]
+"""The folder holding this grader's ``autograder`` package (and ``kinlib``)."""
 PROXY_VERSION = "5.3.0"   # configurable-http-proxy, as hub_files/proxy/package-lock.json pins it
 HUB_PORT, HUB_API_PORT, PROXY_API_PORT, FORMGRADER_PORT = 8000, 8081, 8001, 9999
 
@@ -64,14 +66,18 @@ def instructor_name() -> str:
 def service_environment(root: Path, student_bin: Path) -> dict:
     """The formgrader's environment: HOME, Jupyter, IPython and matplotlib state under the
     course's ``home/`` (as ``nbgrader_course.course_environment``), PATH with the students'
-    Python first (nbgrader runs ``alembic`` from PATH)."""
+    Python first (nbgrader runs ``alembic`` from PATH), and PYTHONPATH the folder of this
+    grader's ``autograder`` package: the course's ``nbgrader_config.py`` names the grader's
+    own autograde step (``nbgrader_test_cells.GraderCases``), which the students' Python
+    does not have (it has no ``autograder``)."""
     home = root / "home"
     return {"HOME": str(home), "JUPYTER_CONFIG_DIR": str(home / "jupyter-config"),
             "JUPYTER_DATA_DIR": str(home / "jupyter-data"),
             "JUPYTER_RUNTIME_DIR": str(home / "jupyter-runtime"), "IPYTHONDIR": str(home / "ipython"),
             "MPLCONFIGDIR": str(home / "mpl"), "XDG_CACHE_HOME": str(home / ".cache"),
             "MPLBACKEND": "Agg",
-            "PATH": os.pathsep.join([str(student_bin), "/usr/local/bin", "/usr/bin", "/bin"])}
+            "PATH": os.pathsep.join([str(student_bin), "/usr/local/bin", "/usr/bin", "/bin"]),
+            "PYTHONPATH": str(GRADER_ROOT)}
 
 
 def hub_config(root: Path, course_id: str, student_python: Path, ip: str = "127.0.0.1",
