@@ -79,3 +79,21 @@ def test_a_late_slider_echo_of_an_older_target_moves_nothing(lamp_tab):
     assert np.allclose(targets.targets, second), "a late echo moved the target back"
     slider.value = second[0, 0] - 0.02           # a real move with the mouse still counts
     assert targets.targets[0, 0] == pytest.approx(second[0, 0] - 0.02)
+
+
+def test_the_pose_tabs_slider_sends_the_pose_and_not_the_mesh():
+    from autograder import reference
+    from autograder.lab.lecture.lecture_app import _pose_tab
+    from kinlib import workbook
+
+    workbook.use(reference)
+    tab = _pose_tab(kinlib.bundled_rig("hand"), bundled=True)
+    view = tab.view
+    assert view.pose_sink is not None and not view.pose_sink.targets   # nothing to drag here
+    view.pose_sink.ready = True                                       # what the browser sends
+    rest_skin = view._position.array.copy()
+    movable = next(s for s in tab.sliders.sliders if not s.disabled)
+    movable.value = movable.max                                       # as the student moves it
+    assert np.array_equal(view._position.array, rest_skin), "the mesh was sent"
+    T = np.asarray(view.pose_sink.pose["T"]).reshape(-1, 4, 4).transpose(0, 2, 1)
+    assert np.allclose(T, view.transforms) and not np.allclose(T, np.eye(4))

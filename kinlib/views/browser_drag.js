@@ -284,10 +284,11 @@ class Drag {
 
   drawLinks() {
     const effectors = this.effectors;
-    if (!effectors) return;
+    if (!effectors || !this.targets.length) return;   // no targets (the Pose tab): no links
     if (this.lines) {
       const attribute = this.lines.obj.geometry.attributes.position;
       effectors.forEach((start, j) => {
+        if (!this.targets[j]) return;
         attribute.array.set(start, 6 * j);
         attribute.array.set(this.targets[j], 6 * j + 3);
       });
@@ -296,6 +297,7 @@ class Drag {
     }
     this.links.forEach((link, j) => {
       const start = effectors[j], end = this.targets[j];
+      if (!start || !end) return;
       link.obj.matrix.fromArray(linkMatrix(start, end));
       link.obj.matrixWorldNeedsUpdate = true;
       link.obj.visible = norm(sub(end, start)) > 1e-9;

@@ -61,8 +61,20 @@ def _name_bones(selector, rig, bundled):
     fit_menu(selector)
 
 
+def _draw_poses_in_browser(view):
+    """Let the browser draw ``view``'s poses, as the IK tab's drag does: a slider step
+    then sends the bones' transforms (a few hundred numbers), not the skinned mesh
+    (``kinlib.views.browser_drag``: a BrowserDrag with no targets to drag)."""
+    from kinlib.views.browser_drag import BrowserDrag
+
+    sink = BrowserDrag(view, np.zeros((0, 3)), handle_radius=0.0)
+    sink.observe(lambda change: change["new"] and view.redraw_in_browser(), names="ready")
+    view.pose_sink = sink
+
+
 def _pose_tab(rig, bundled=False, shown=True):
     tab = rig_demo(rig, **_view_options(shown))
+    _draw_poses_in_browser(tab.view)
     tab.view.widget.add_class("kin-view")
     for slider in tab.sliders.sliders:
         slider.add_class("kin-pose-slider")
