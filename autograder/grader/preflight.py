@@ -42,8 +42,6 @@ from __future__ import annotations
 import argparse
 import ast
 import copy
-import csv
-import io
 import json
 import re
 import sys
@@ -55,6 +53,7 @@ import nbformat
 from kinlib.assignment import ALL_FUNCTION_NAMES
 
 from .release import ASSIGNMENT
+from .spreadsheet import csv_text
 from .submission import ANSWERS_FOLDER
 
 ORIGINAL_SUFFIX = ".original"          # 05-skinning.ipynb -> 05-skinning.ipynb.original
@@ -325,11 +324,9 @@ def preflight(root, assignment: str = ASSIGNMENT) -> list[Finding]:
                 and not any(f.student == student.name for f in findings):   # set aside earlier
             notebook, _, why = (aside / WHY_FILE).read_text(encoding="utf-8").strip().partition("\t")
             findings.append(Finding(student.name, notebook, NOT_AUTOGRADED, why, str(aside)))
-    out = io.StringIO()
-    writer = csv.writer(out)
-    writer.writerow(["student", "notebook", "action", "why", "original kept as"])
-    writer.writerows([f.student, f.notebook, f.action, f.why, f.kept] for f in findings)
-    (root / REPORT).write_text(out.getvalue(), encoding="utf-8")
+    rows = [["student", "notebook", "action", "why", "original kept as"]]
+    rows += [[f.student, f.notebook, f.action, f.why, f.kept] for f in findings]
+    (root / REPORT).write_text(csv_text(rows), encoding="utf-8")   # no cell runs as a formula
     return findings
 
 

@@ -8,10 +8,8 @@ stated once, here:
 * similarity.csv (``similarity``);
 * grades.csv of nbgrader's export with the workbook's exporter, ``nbgrader
   export --exporter=autograder.grader.nbgrader_export.WorkbookExport``
-  (``nbgrader_export``).
-
-Not through it yet: ``course preflight``'s preflight.csv
-(``autograder.grader.preflight`` writes it with ``csv.writer``).
+  (``nbgrader_export``);
+* ``course preflight``'s preflight.csv (``preflight``).
 
 The attack (OWASP "CSV injection"): a text that reaches a cell — a roster's
 name or section, a student's folder name — such as ``=HYPERLINK("http://x","y")``,
