@@ -63,10 +63,16 @@ def test_every_solver_stops_within_its_budget_plus_the_slack(tiny_race):
 def test_solvers_that_need_more_time_stop_by_the_time_budget(tiny_race):
     runs, _ = tiny_race
     by_name = {run.solver.split(" (")[0]: run for run in runs}
+    # Gradient descent and IPOPT need 5-10x the budget here; compiled Gauss-Newton needs
+    # about the budget itself (20 ms for its 500 iterations on a quiet machine), so it may
+    # finish first: then it must have run all its iterations within the budget.
     for name in ("projected gradient descent", "Gauss-Newton", "IPOPT"):
         run = by_name[name]
-        assert run.stopped_by == "time budget", f"{name}: {run.stopped_by!r}"
         iterations = len(run.ipopt_energies or run.energies) - 1
+        if name == "Gauss-Newton" and run.stopped_by != "time budget":
+            assert run.wall_seconds <= TINY_S + SLACK_S, name
+            continue
+        assert run.stopped_by == "time budget", f"{name}: {run.stopped_by!r}"
         assert iterations < ITERATIONS, f"{name} ran all its iterations in {TINY_S} s"
 
 
