@@ -11,7 +11,11 @@ LOCK   := requirements/test.txt
 # JupyterLab bound to localhost; as root (a container) it needs --allow-root.
 LAB    := $(BIN)/jupyter lab --ServerApp.ip=127.0.0.1 $(if $(filter 0,$(shell id -u)),--allow-root)
 
-.PHONY: lab demo notebooks test data golden optima visible release grade bench clean-venv lock
+.PHONY: help lab demo notebooks test data golden optima visible release grade bench clean-venv lock
+
+## help: every target with what it does (this list)
+help:
+	@sed -n 's/^## //p' $(firstword $(MAKEFILE_LIST))
 
 # pip installs exactly the lock (--require-hashes: each file checked; --no-deps: nothing
 # resolved on the day), then this project from the folder with the locked setuptools.
@@ -92,15 +96,16 @@ $(BENCH_STAMP): requirements/bench.txt $(STAMP)
 	touch $(BENCH_STAMP)
 
 ## bench: every benchmark with its target in one run (one table, build/bench/bench.json; ~10 min);
-## installs the bench extra first (Robotics Toolbox, Pinocchio: the peers of bench_peers.py)
+##        installs the bench extra first (Robotics Toolbox, Pinocchio: the peers of bench_peers.py)
 bench: $(BENCH_STAMP)
 	bash .ci/system-packages.sh
 	$(BIN)/python tests/benchmarks/run_all.py
 
+## clean-venv: remove the venv (the next target builds it again from the lock)
 clean-venv:
 	rm -rf $(VENV)
 
-## gifs: the README's GIFs in docs/gifs (kinlib.export_gif with the reference; matplotlib, no browser)
+## gifs: the GIFs of docs/lecturer.md in docs/gifs (kinlib.export_gif with the reference; matplotlib, no browser)
 .PHONY: gifs
 gifs: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m autograder.lab.readme_gifs docs/gifs
