@@ -12,7 +12,7 @@ refuses memfd_create instead.
 Each attack: the hostile function fails with the clear message or the
 refusal, its neighbour in the same submission keeps full marks, and no
 cgroup of this grader is left afterwards (``no_cgroup_left``, for every
-test here; the leak checks of test_grader_hostile apply too). The attacks
+test here; the leak checks of test_hostile_* apply too). The attacks
 run with a small address space (512 MB, so a 608 MB cgroup limit) to stay
 cheap: what they try to hold is well over it either way. The cgroup tests
 need a grader that can make cgroups (root here; mandatory in CI, which
@@ -35,9 +35,9 @@ from autograder.grader import sandbox_check
 from autograder.grader.cases import DEFAULT_SEED, cases_for
 from autograder.grader.sandbox import memory_cgroup
 from conftest import REPO, require
-from test_grader_hostile import (HANG, NEIGHBOUR, QUICK_HANG, assert_full,  # noqa: F401
-                                 assert_zero, bubblewrap, cases_of, feedback, grade, hostile,
-                                 limits_only, nothing_leaks)
+from hostile_submissions import (HANG, NEIGHBOUR, QUICK_HANG, assert_full,  # noqa: F401
+                                   assert_zero, bubblewrap, cases_of, feedback, grade, hostile,
+                                   limits_only, nothing_leaks)
 from test_sandbox_confinement import decode
 
 SMALL = dataclasses.replace(HANG, memory_bytes=512 * 2**20)   # cgroup limit: 512 + 64 + 32 = 608 MB

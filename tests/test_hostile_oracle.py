@@ -25,7 +25,7 @@ from autograder import reference
 from autograder.grader import nbgrader_checks
 from conftest import REPO
 from kinlib.assignment import ALL_FUNCTION_NAMES
-from test_grader_hostile import NEIGHBOUR, assert_full, assert_zero, feedback, grade, hostile
+from hostile_submissions import NEIGHBOUR, assert_full, assert_zero, feedback, grade, hostile
 
 
 def imported_functions(name: str) -> set[str]:

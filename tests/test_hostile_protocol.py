@@ -24,7 +24,7 @@ from autograder.grader.sandbox.bounded_json import (BONE_VALUES, MessageRefused,
                                                     parse_message)
 from autograder.grader.sandbox.protocol import (MAX_MESSAGE_BYTES, MAX_MESSAGE_DEPTH, MAX_MESSAGE_VALUES,
                                                 encode)
-from test_grader_hostile import NEIGHBOUR, assert_full, cases_of, grade, hostile
+from hostile_submissions import NEIGHBOUR, assert_full, cases_of, grade, hostile
 
 PEAK_MB = 200   # a bound on the grader's peak memory during one case, far below the 1.4 GB of old
 EULER_IDS = [case.id for case in cases_for("euler_angles_to_transform")]

@@ -13,7 +13,7 @@ import math
 import pytest
 
 from autograder.grader.sandbox.limit_checks import LimitChecks
-from test_grader_hostile import NEIGHBOUR, assert_full, cases_of, grade, hostile
+from hostile_submissions import NEIGHBOUR, assert_full, cases_of, grade, hostile
 
 FLOOD = '''
 _honest_transformed_tips = transformed_tips

@@ -21,8 +21,8 @@ import pytest
 
 import autograder.grader.runner as runner
 from conftest import REPO, require
-from test_grader_hostile import (HANG, NEIGHBOUR, assert_full, assert_zero, bubblewrap,  # noqa: F401
-                                 cases_of, grade, hostile, limits_only, nothing_leaks)
+from hostile_submissions import (HANG, NEIGHBOUR, assert_full, assert_zero, bubblewrap,  # noqa: F401
+                                   cases_of, grade, hostile, limits_only, nothing_leaks)
 from autograder.grader.grade import grade_submission
 
 PROBE = '''
