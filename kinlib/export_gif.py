@@ -5,24 +5,13 @@
     from kinlib.export_gif import export_gif
     export_gif(rig, poses, "wave.gif", fps=20)      # poses: (n, 3m) angles
 
-``poses`` is anything that gives one pose per frame: a keyframe animation
-sampled at ``n`` times, or the angle history of an IK session
-(``demo = ik_demo(rig)``; drag the targets; then
-``export_gif(rig, demo.history, "ik.gif")``).
-
-Each frame is posed with the student's functions, as in the 3D views:
-``forward_kinematics`` and ``linear_blend_skinning`` through
-``kinlib.workbook.try_call`` (so ``use(autograder.reference)`` makes it
-use the reference), or kinlib's dual-quaternion skinning with
-``skinning="dqs"``. The skin is drawn as flat-shaded triangles coloured by
-the weights, the bones as lines from tail to tip (dots at the tails). The
-camera and the axis bounds are the same for every frame: a box round
-everything any frame shows, with equal units on the three axes.
-
-The GIF is written by matplotlib's ``PillowWriter``. Pillow merges two
-identical consecutive frames into one frame shown twice as long, so a GIF
-of poses that repeat in a row has fewer frames than ``poses`` (it plays
-the same).
+``poses`` gives one pose per frame: a sampled keyframe animation, or an IK
+session's ``ik_demo(rig).history``. Each frame is posed with the student's
+functions, as in the 3D views (``kinlib.workbook.try_call``), or with
+dual-quaternion skinning (``skinning="dqs"``). The camera and bounds are the
+same for every frame. Pillow merges identical consecutive frames, so a GIF
+may have fewer frames than ``poses`` (it plays the same).
+Design notes: docs/internals.md, section kinlib/export_gif.py.
 """
 from __future__ import annotations
 

@@ -6,22 +6,13 @@ Each autograded test cell of the workbook is::
     from kinlib.hidden_checks import hidden_checks
     hidden_checks("forward_kinematics", forward_kinematics)
 
-The cell is the same in the course's source notebooks, in the student release
-and in what the student hands in, so nbgrader's checksum of it (taken when the
-TA runs ``nbgrader generate_assignment``) matches the student's copy and
-``nbgrader autograde`` logs no "checksum has changed" for a cell nobody
-touched. The grader's cases are not here: when the TA autogrades, the
-course's nbgrader puts the grader's call into the cell in place of this one
-(a cell the student edited is first put back as released).
-
-* **On the student's machine** the call prints one line saying the grader's
-  cases run when the TA grades, and returns None. Nothing is graded here and
-  nothing here can give points: the cases, their expected values and the
-  reference solutions never leave the TA.
-* **While nbgrader autogrades** (``NBGRADER_EXECUTION=autograde``) the call
-  only runs if the course's nbgrader did not put the grader's call in (a
-  course set up without it): it raises RuntimeError, so the cell scores 0 and
-  says why, never the full points nbgrader gives a cell that prints nothing.
+The cell is the same everywhere, so nbgrader's checksum matches an untouched
+copy; when the TA autogrades, the course's nbgrader puts the grader's call in
+its place. On the student's machine the call prints one line and returns
+None: the cases and the reference never leave the TA. While nbgrader
+autogrades (``NBGRADER_EXECUTION=autograde``) it raises RuntimeError, so a
+course set up without the grader's call scores the cell 0 and says why.
+Design notes: docs/internals.md, section kinlib/hidden_checks.py.
 """
 from __future__ import annotations
 

@@ -1,12 +1,9 @@
 """Random skeletons and poses, for testing kinematics code.
 
-A random skeleton looks like a course rig, only stranger: a forest of bones
-(one root or several), each child's rest tail on its parent's rest tip,
-random directions and twists, some zero-length bones, a mix of joint limits
-(free, hinges, fixed joints, one-sided limits) and, by default, its bones in
-a random order so that a parent may come after its child. Frames, angles and
-limits follow ``kinlib.conventions``.
-
+A random skeleton looks like a course rig, only stranger: a forest of bones,
+each child's rest tail on its parent's rest tip, some zero-length bones,
+mixed joint limits and, by default, bones in a random order (a parent may
+come after its child). Frames, angles and limits follow ``kinlib.conventions``.
 Every function takes a ``numpy.random.Generator`` first, so a seed
 reproduces everything::
 
@@ -18,9 +15,8 @@ reproduces everything::
     >>> A.shape
     (15,)
 
-One function per step, so each can be used (and read) on its own:
-``random_parents`` -> ``random_lengths`` -> ``random_rest_frames`` ->
-``random_joint_limits`` -> ``random_weight_indices`` -> ``permute_bones``.
+One function per step: ``random_parents`` -> ``random_lengths`` -> ``random_rest_frames``
+-> ``random_joint_limits`` -> ``random_weight_indices`` -> ``permute_bones``.
 """
 from __future__ import annotations
 

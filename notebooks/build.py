@@ -3,28 +3,14 @@
     python notebooks/build.py          # writes notebooks/source/*.ipynb and notebooks/demo/{demo,lecture}.ipynb
     python notebooks/build.py --check  # exit 1 if a committed notebook is stale
 
-Each notebook is written as a plain text file in ``notebooks/text/`` (easy
-to review), made of cells that start with a line ``%% KIND [ARGS]``:
-
-``%% md``                     a markdown cell
-``%% code``                   a code cell (read-only for nbgrader)
-``%% answer NAME``            the answer cell of assignment function NAME:
-                              ``@student``, the signature and docstring of the
-                              spec, and the reference's body as the solution
-                              (between nbgrader's solution markers)
-``%% check NAME``             the visible check of NAME (kinlib.checks)
-``%% tests NAME``             the autograded cell of NAME, worth the function's
-                              points: the grader's cases, put in at autograde
-                              (``autograder.grader.nbgrader_test_cells``)
-``%% question ID POINTS``     a question answered in markdown (graded by hand):
-                              ``**the question** the model answer``; it becomes a
-                              read-only cell with the question and the answer cell.
-                              In the bonus notebook the question says it is a bonus
-                              one, and its ID must start with ``bonus-``
-
-The cells themselves (metadata, grade ids, the answers' solutions taken from
-``autograder/reference/NAME.py``) come from ``autograder.grader.workbook_cells``, the
-one builder of the workbook's cells. The built notebooks have no outputs.
+Each notebook is a plain text file in ``notebooks/text/`` (easy to review),
+made of cells that start with a line ``%% KIND [ARGS]``: ``%% md``, ``%% code``,
+``%% answer NAME`` (the spec's signature and docstring, the reference's body
+as the solution), ``%% check NAME`` (the visible check), ``%% tests NAME``
+(the autograded cell), ``%% question ID POINTS`` (graded by hand; ``bonus-``
+IDs in the bonus notebook). The cells themselves come from
+``autograder.grader.workbook_cells``. The built notebooks have no outputs.
+Design notes: docs/internals.md, section notebooks/build.py.
 """
 from __future__ import annotations
 

@@ -1,33 +1,15 @@
 """setup.sh and run_autograder in a clean Debian root, as Gradescope runs them.
 
-Two roots made by ``debootstrap --variant=minbase`` of the host's Debian
-release, as root:
-
-* **no Python at all**: the zip built by ``python -m autograder.grader.gradescope.build``
-  unpacked in /autograder/source, ``setup.sh`` run there, ``run_autograder``
-  copied to /autograder, then a full-marks and a broken submission graded
-  from /autograder/submission into /autograder/results/results.json;
-* **Debian's python3.11 without its venv module**: ``setup.sh --plan``,
-  i.e. up to its choice of interpreter and packages (the full install and
-  two gradings there too would double the cost of this module, over six
-  minutes on a busy 2-core machine, to test what the first root tests).
-
-Cost, measured on a shared 2-core machine: the first run on a clone 4:47 wall
-at load 6-9 (debootstrap about 2 minutes, setup.sh 87 s, each grading about
-22 s); it keeps each root as a tar in build/clean-root/, so a later run
-unpacks it in seconds (2:34 at load 6).
-
-Mounts: each root lives in a tmpfs of a mount namespace of its own
-(``unshare --mount --pid --kill-child``), entered by ``pivot_root`` as a
-container does (see ``GRADESCOPE_IN_A_FRESH_ROOT``). When the namespace's
-processes end, however they end (a time-out kills them all), the tmpfs,
-/proc, /dev and every other mount in it go: nothing is left mounted under
-the clone, and nothing is deleted through a mount. ``mounts_under`` checks it
-after every run.
-
-Needs root, Linux, debootstrap, unshare, pivot_root and the Debian mirror
-the host's apt uses, plus PyPI: mandatory when CI=true (.ci/system-packages.sh
-installs debootstrap), skipped with a reason elsewhere.
+Two roots made by ``debootstrap --variant=minbase`` of the host's release:
+**no Python at all** (the zip of ``python -m autograder.grader.gradescope.build``
+set up by ``setup.sh``, then a full-marks and a broken submission graded into
+/autograder/results/results.json) and **Debian's python3.11 without venv**
+(``setup.sh --plan`` only). Each root lives in a tmpfs of its own mount
+namespace, so nothing is left mounted when its processes end
+(``mounts_under`` checks). Roots are kept as tars in build/clean-root/.
+Needs root, Linux, debootstrap, unshare, pivot_root, the Debian mirror and
+PyPI: mandatory when CI=true, skipped with a reason elsewhere.
+Design notes (cost, mounts): docs/internals.md, section tests/test_gradescope_clean_root.py.
 """
 import json
 import os

@@ -2,23 +2,17 @@
 
 * The grade has two parts, named alike in every output: the automatic score
   (the ten functions, 100 points) and the written questions (graded by hand
-  in nbgrader; their points summed from the notebooks' question cells, never
-  typed). results.json, the CLI's table and grades.csv, summary's lms.csv and
-  nbgrader's export (``autograder.grader.nbgrader_export``) each say both.
+  in nbgrader; their points summed from the notebooks' question cells).
 * A function still the released stub: in nbgrader's test cell one line and
-  no case built (no reference run, no calibration); in summary a "not
-  written" count apart from wrong answers.
+  no case built; in summary a "not written" count apart from wrong answers.
 * summary's late penalty reads the workbook's ``timestamp.txt``, never the
   bonus's.
 
-That the automatic score is equal in the CLI, nbgrader and Gradescope for
-the same honest submission, nbgrader's export of both parts
-(``nbgrader export --exporter=autograder.grader.nbgrader_export.WorkbookExport``)
-and what a blank submission's autograded cells print are checked on the real
-nbgrader course of tests/test_student_robot.py (one course for all its tests:
-a gradebook alone costs nbgrader about 9 s of CPU); the CPU a blank
+The equality of the score across the CLI, nbgrader and Gradescope is checked
+on the real nbgrader course of tests/test_student_robot.py; the CPU a blank
 submission's test cells cost is measured by
 tests/benchmarks/bench_blank_autograde.py.
+Design notes: docs/internals.md, section tests/test_one_scale.py.
 """
 import csv
 import inspect

@@ -1,27 +1,16 @@
 """The path a student really walks, graded by every front end.
 
-From a fresh student release (``build_release``, what ``make release`` makes):
-
-* **alice** fills in every answer cell with an independent correct solution
-  (tests/submissions/base_solution.py), adds scratch cells that use demo
-  variables and one that raises, runs every notebook in order in a kernel
-  (so ``my-answers/`` is written by the notebooks) and saves them with
-  their outputs and ``.ipynb_checkpoints/``;
-* **bob** is alice with one bug put into his ``forward_kinematics`` answer
-  cell, notebook 03 run again;
-* **blank** hands in the release untouched.
-
-Each is graded by the CLI and by a real nbgrader course in which every
-student has a Unix account of their own (made with ``useradd`` as root,
-removed afterwards): the course and its exchange are what ``course init``
-makes, the instructor (root) releases, each student fetches and submits as
-themselves with no student id given (nbgrader takes it from the account),
-the instructor collects and autogrades. Gradescope's ``run_autograder`` on a
-fake ``/autograder`` grades alice (its own path: the zip, the layout;
-bob and blank add nothing there that the CLI and nbgrader do not check).
-The scores agree function by function: alice 100 everywhere, bob loses
-points on forward_kinematics only, blank 0 with one "not written yet" line
-per function. Without root the nbgrader tests skip (under CI=true they fail).
+From a fresh student release (``build_release``): **alice** fills in every
+answer with an independent correct solution and runs every notebook,
+scratch cells and all; **bob** is alice with one bug in
+``forward_kinematics``; **blank** hands in the release untouched. Each is
+graded by the CLI and by a real nbgrader course with a Unix account per
+student (``useradd`` as root, removed afterwards); Gradescope's
+``run_autograder`` grades alice. The scores agree function by function:
+alice 100 everywhere, bob loses points on forward_kinematics only, blank 0
+with one "not written yet" line per function. Without root the nbgrader
+tests skip (under CI=true they fail).
+Design notes: docs/internals.md, section tests/test_student_robot.py.
 """
 import csv
 import json

@@ -1,28 +1,19 @@
 """The workbook's notebooks run as a student runs them: blank (as released) and filled in.
 
-Used by tests/test_notebooks_run.py (each notebook runs to its end both ways)
-and tests/benchmarks/bench_workbook.py (how long each Run All takes).
+Used by tests/test_notebooks_run.py and tests/benchmarks/bench_workbook.py.
 
 ``student_copy(path, variant)``
-    The notebook as a student has it. nbgrader's own preprocessors make it, in
-    this process (no nbgrader command to start): ``ClearHiddenTests`` always
-    (the grader's cases are hidden in a release), and for ``"blank"``
-    ``ClearSolutions`` too (each answer cell ``# YOUR CODE HERE`` /
-    ``raise NotImplementedError()``, each written answer "YOUR ANSWER HERE").
-    ``"filled"`` keeps the answers of the source: the reference, as a student
-    who wrote every function runs it.
+    The notebook as a student has it, made by nbgrader's preprocessors in
+    this process: ``"blank"`` (as released) or ``"filled"`` (the reference's
+    answers).
 ``run_in_one_kernel(paths, variant, answers, environment)``
-    Run several notebooks one after the other in one kernel (one start, its
-    imports shared), as "Run All" would run each. Before each, a cell clears
-    what the last one left (its names with ``%reset -f``, its widgets, the
-    functions registered with kinlib.workbook) and points
-    ``$KINLIB_ANSWERS`` at ``answers``, so a notebook gets from the earlier
-    ones only what a student's gets: the files in ``my-answers``. After
-    each, a probe cell records what its demos show (``PROBE``). Returns one
-    ``Run`` per notebook.
+    Several notebooks one after the other in one kernel, each starting clean
+    but for ``my-answers`` (``$KINLIB_ANSWERS``); one ``Run`` per notebook,
+    with what its demos show (``PROBE``).
 ``run_alone(path, variant, answers, environment)``
-    Run All in a kernel of its own, timed from the kernel's start: what a
-    student waits for.
+    Run All in a kernel of its own, timed from the kernel's start.
+
+Design notes: docs/internals.md, section tests/workbook_runs.py.
 """
 from __future__ import annotations
 

@@ -1,32 +1,14 @@
 """The reference's CPU times per case, kept on disk between grading runs on one machine.
 
-Measuring the budgets (``budgets.calibrate``) grades the reference on every
-case in the sandbox: several seconds, and before this cache every run of
-the grader paid them again (a one-submission CLI run graded twice). What
-was measured is kept in
-
-    $XDG_CACHE_HOME/kinematics-workbook/budgets/<function>-<key>.json
-
-(``~/.cache`` without XDG_CACHE_HOME), one file per assignment function,
-written atomically (``batch.write_atomically``). The key is a hash of
-everything the reference's CPU time depends on (``fingerprint``):
-
-* the grader's version (``batch.grader_version``: its code and kinlib's),
-* the function's cases (a digest of the exact payloads the child receives,
-  so the seed and the course's rigs are in it),
-* the machine: its CPU model and count (/proc/cpuinfo, the CPUs this process
-  may use), the architecture, and the sandbox mode (bubblewrap or limits-only),
-* the Python and numpy versions, and the interpreter the children run.
-
-When any of them changes, the key does, and the budgets are measured again;
-so they are when the file is unreadable, is not what this module writes, or
-lacks a case. ``--recalibrate`` (``recalibrate=True``) measures again
-whatever the cache holds.
-
-Why this is honest: a budget is ``FLOOR + FACTOR x`` the reference's CPU
-time (2 s + 10 x), generous enough that a measurement from a quieter or
-busier moment of the same machine gives the same marks. A measurement from
-another machine (another CPU) is never used: the CPU is in the key.
+``budgets.calibrate`` grades the reference on every case (several seconds);
+what it measured is kept in
+``$XDG_CACHE_HOME/kinematics-workbook/budgets/<function>-<key>.json``
+(``~/.cache`` without XDG_CACHE_HOME), one file per function, written
+atomically. The key (``fingerprint``) hashes everything the time depends on:
+the grader's version, the function's cases, the CPU, the sandbox mode, Python
+and numpy. Any change, an unreadable file or a missing case means measuring
+again; so does ``--recalibrate``. A measurement from another CPU is never used.
+Design notes: docs/internals.md, section autograder/grader/budget_cache.py.
 """
 from __future__ import annotations
 

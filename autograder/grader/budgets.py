@@ -1,25 +1,15 @@
 """CPU budgets of the grading cases, measured on this machine when grading starts.
 
-A case's budget is ``FLOOR + FACTOR x`` the CPU time the reference needs for
-that case, measured here, in the same sandbox and the same way a submission
-is measured (``runner.CaseMeter``: the child's processes, read by the
-grader from /proc, plus the grader's own work for the case, such as the
-energies a line search calls). CPU time does not grow when other work
-keeps the machine busy, so neither do the budgets nor a submission's use of
-them: a correct submission gets the same marks on an idle laptop, a shared
-server at load 15 or a throttled Gradescope container. Wall-clock limits
-remain only as a guard against hangs (``Limits.wall_guard``: ten times the
-budget, at least 30 s), and hitting one is never a zero (see runner).
-
-``budgets_for(functions, seed)`` measures once per machine and keeps what
-it measured on disk (``autograder.grader.budget_cache``: keyed by the grader's
-version, the cases, the CPU, Python and numpy; measured again when any of
-them changes, or with ``recalibrate=True``, the CLI's ``--recalibrate``),
-and once per process in memory; ``calibrate`` is the measurement itself.
-Each Budget says when its reference time was measured and whether it came
-from the cache (``provenance``: what results.json reports).
-``reference_program()`` is the reference written out as one student-style
-submission.
+A case's budget is ``FLOOR + FACTOR x`` the reference's CPU time for that
+case, measured here, in the same sandbox and the same way as a submission
+(``runner.CaseMeter``). CPU time does not grow with the machine's load, so
+a correct submission gets the same marks anywhere; wall-clock limits only
+guard against hangs (``Limits.wall_guard``), never a zero.
+``budgets_for(functions, seed)`` measures once per machine (cached on disk by
+``autograder.grader.budget_cache``) and once per process; ``calibrate`` is the
+measurement; each Budget's ``provenance`` says when and whether cached.
+``reference_program()`` is the reference as one student-style submission.
+Design notes: docs/internals.md, section autograder/grader/budgets.py.
 """
 from __future__ import annotations
 

@@ -1,87 +1,22 @@
 """nbgrader's front end: the grader's cases, run in the notebook's own kernel.
 
-At ``nbgrader autograde`` each test cell of the workbook runs, for its
-assignment function::
+At ``nbgrader autograde`` each test cell of the workbook ends with::
 
-    # forward_kinematics: the grader's cases (12 points)
-    import importlib
     importlib.import_module("autograder.grader.nbgrader_checks").points("forward_kinematics", forward_kinematics)
 
-put into the cell by autograde itself (``nbgrader_test_cells.GraderCases``,
-configured by ``course init``); the released cell only calls
-``kinlib.hidden_checks``, which grades nothing, so nbgrader's checksum of it
-matches an untouched copy. (``autograder.grader.workbook_cells`` builds the
-cells, with every other cell of the workbook's notebooks: ``grade=True``,
-``points=POINTS[name]``.)
-
-Partial credit
---------------
-nbgrader 0.9 scores a grade cell from its outputs (``nbgrader.utils.
-determine_grade``): an error, or anything written to stderr, gives 0; an
-``execute_result`` that reads as one number gives that many points; no result
-gives full points. ``points()`` is the cell's last expression and returns
-the function's score, so the cell is worth exactly what the CLI gives the
-function. The equality is by construction, not by calibration:
-
-* the cases are the same objects (``cases_for(name, seed)``, same seed);
-* each case's reply is built by the sandbox child's own ``run_case``, and every
-  value crosses the same JSON encoding the sandbox's channel uses (callables
-  included, both ways), so the function sees copies exactly as it would there;
-* replies are judged by ``grade.judge`` (the CLI's judge);
-* the score is summed and rounded like ``Report.by_function`` (same order,
-  ``round(..., 6)``), and nbgrader stores the float it reads back from its
-  ``repr``, which round-trips exactly.
-
-Unwritten functions
--------------------
-A function the submission does not define, or whose answer cell is still
-the released stub (its body only raises NotImplementedError), scores 0 at
-once: ``points()`` prints one line for it (``forward_kinematics: 0 / 12
-points: forward_kinematics is not written yet: ...``), not one per case, and
-builds no case, runs no reference and times nothing (``function_problem``
-says why before anything is built; building the cases alone computes the
-reference's expected values, up to a second of CPU for
-projected_gradient_descent). A blank submission's test cell then costs the
-import of this module at most. ``run_cases`` still returns one result per
-case, for callers that want them.
-
-``points()`` never raises for a wrong answer (that would give 0 for the cell)
-and keeps everything the student's code prints (stdout and stderr, warnings
-too) out of the cell's output, as the child does, so a stray warning cannot
-zero the cell. ``check()`` is the all-or-nothing variant: it raises
-AssertionError naming the failed cases (for cells worth all or nothing, or a
-student's own test cell).
-
-What is not the sandbox
------------------------
-These cells start no sandbox of their own: the function runs in the kernel
-nbgrader started, which already ran the whole notebook. That kernel is the
-sandbox: ``course init`` makes nbgrader's autograde use the kernelspec
-``kinematics-sandbox`` (``autograder.grader.sandbox_kernel``: ipykernel in
-bubblewrap, no network, nothing of the course or $HOME in view), and refuses
-without bubblewrap as the CLI does. It does not hide the reference from the
-student's code in the same kernel (docs/security.md). The
-limits the sandbox enforces are imitated only in part: each case gets a CPU
-budget by the CLI's rule (``autograder.grader.budgets``: FLOOR + FACTOR x the
-reference's CPU time for the case, the reference timed in this kernel, the
-same way, by ``budgets_in_process``), counted in this process's CPU time
-(ITIMER_PROF when ``points`` runs in the main thread, which is where a kernel
-runs cells; checked after the call elsewhere), and the CLI's wall-clock hang
-guard; a case stopped by the guard with budget left runs again, and if it
-still cannot finish, ``points`` raises "not graded: the grading machine was
-too busy — regrade" (nbgrader has no ungraded cell, so the cell errors and
-shows why). After cases over budget, the rest of the function's cases are
-skipped once they used 20 s of CPU, as the runner does; memory and file-size
-limits do not apply, and nbgrader's own per-cell timeout
-(``ExecutePreprocessor.timeout``) still applies and gives 0 for the cell. Two more differences can make scores differ, for
-submissions that do odd things: the kernel ran every cell of the notebook,
-while the CLI keeps only definitions (imports, defs, classes, assignments that
-call nothing), so a function that relies on a global computed by a call sees
-it here but not there; a KeyboardInterrupt (nbgrader's timeout) is not
-caught, so the cell fails; and the kernel can import ``autograder`` (the
-reference included), which the sandboxed child cannot, so a notebook that
-imports the reference scores here and gets 0 from the CLI. The CLI is the
-authority where the two differ.
+put there by autograde itself (``nbgrader_test_cells.GraderCases``, set up by
+``course init``; the released cell only calls ``kinlib.hidden_checks``).
+``points(name, function)`` returns the function's score (a float), the cell's
+last expression, so the cell is worth exactly what the CLI gives: same cases
+(``cases_for(name, seed)``), same reply encoding, same judge (``grade.judge``),
+same rounding. It never raises for a wrong answer and keeps the student's
+output out of the cell. A function not written yet (missing, or still the
+stub) scores 0 at once with one line, and no case is built.
+``check(name, function)`` is the all-or-nothing variant (AssertionError);
+``run_cases`` returns one ``CaseResult`` per case. The kernel is the sandbox
+(``autograder.grader.sandbox_kernel``); CPU budgets follow the CLI's rule
+(``budgets_in_process``). The CLI is the authority where the two differ.
+Design notes: docs/internals.md, section autograder/grader/nbgrader_checks.py.
 """
 from __future__ import annotations
 

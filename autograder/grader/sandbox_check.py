@@ -1,24 +1,15 @@
 """Is there a working sandbox here? If not: why, what to do, and the opt-in.
 
 Student code is graded only inside bubblewrap (``runner``). Where bwrap is
-missing, or is installed but cannot make its namespaces (Ubuntu 24.04's
-AppArmor rule for unprivileged user namespaces, ``kernel.unprivileged_userns_clone
-= 0``, a Docker container without the privileges), nothing is graded,
-unless the TA asks for grading with resource limits only: ``--unsandboxed``
-on the CLI, or ``KIN_SANDBOX=limits-only`` in the environment. Then every
-output says so (``LIMITS_ONLY_NOTICE``: the table, each results.json,
-Gradescope's student output).
-
-``probe()`` runs bwrap once with the options the runner needs and keeps its
-stderr; ``explain(probe)`` is the message for a TA: what failed, the
-probe's own error, the likely cause and the command that fixes it, and the
-opt-in. ``memory_report()`` says how the memory of all of a submission's
-processes together is bounded here (``sandbox/memory_cgroup.py``): a cgroup
-per child, or, where none can be made, why, and the fallback.
-
-``python -m autograder.grader.sandbox_check`` prints both, with the sandbox
-description every results.json carries (exit status 5 where nothing would
-be graded, as the CLI's). Standard library only.
+missing or cannot make its namespaces, nothing is graded unless the TA asks
+for limits only (``--unsandboxed`` or ``KIN_SANDBOX=limits-only``); then every
+output says so (``LIMITS_ONLY_NOTICE``). ``probe()`` runs bwrap once with the
+runner's options; ``explain(probe)`` is the message for a TA (what failed,
+the cause, the fix, the opt-in); ``memory_report()`` says how a submission's
+memory is bounded (``sandbox/memory_cgroup.py``). ``python -m
+autograder.grader.sandbox_check`` prints both (exit 5 where nothing would be
+graded). Standard library only.
+Design notes: docs/internals.md, section autograder/grader/sandbox_check.py.
 """
 from __future__ import annotations
 

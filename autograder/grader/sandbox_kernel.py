@@ -1,60 +1,21 @@
 """The kernel ``nbgrader autograde`` runs submissions in: ipykernel inside bubblewrap.
 
-nbgrader executes every submitted notebook in a Jupyter kernel as the TA's
-user (root on many course servers): without this module an answer cell
-``os.system("echo pwned > /root/FILE")`` ran as the TA. ``course init``
-installs a kernelspec (``install_kernelspec``, named ``KERNEL_NAME``) whose
-command is this launcher::
+nbgrader runs every submitted notebook in a kernel as the TA's user (often
+root). ``course init`` installs a kernelspec (``install_kernelspec``, named
+``KERNEL_NAME``) whose command is this launcher::
 
     python -m autograder.grader.sandbox_kernel --mode bubblewrap -f {connection_file}
 
-and makes nbgrader use it (``config_lines``: ``c.Execute.kernel_name``, and
-the IPC transport below). The launcher runs as the TA, outside the sandbox; it
-starts ipykernel inside the grader's own bubblewrap sandbox
-(``autograder.grader.runner``): no network, no capabilities, the system and
-the Python installation read-only, a private /tmp, its own process tree,
-a clean environment, and as a uid of its own with the grader's seccomp
-filter when the TA is root (``grader_child.confine``, as the grading child).
-The kernel sees read-only: the notebook's folder (its working directory:
-the student's submission, with ``my-answers/``), ``kinlib``, ``autograder``
-and the repository's ``data/``, and the course's rigs. Nothing else of the
-TA's machine: not the course folder, the gradebook, the exchange, other
-submissions or $HOME.
-
-The reference is in view
-------------------------
-The hidden test cells run in the same kernel as the student's code and call
-``autograder.grader.nbgrader_checks``, which needs the reference solutions
-and the grader's cases: so ``autograder`` is bound into the sandbox, and the
-student's code can read it too. This sandbox protects the TA's machine (no
-writes outside it, no network, not the TA's uid); it does not hide the
-reference the way the CLI's child does. The CLI's (and Gradescope's) grade
-is the one to trust where that matters (docs/security.md).
-
-The kernel's sockets
---------------------
-With the network namespace the kernel cannot reach the host's loopback, so
-the kernel talks to nbgrader over Unix sockets (``c.KernelManager.transport
-= "ipc"``), whose paths are ``IP-PORT`` for the ``ip`` prefix nbgrader's
-KernelManager writes into the connection file (``c.KernelManager.ip``,
-``ipc_prefix(course)``: a folder of the course shared by every kernel).
-Each kernel gets a private folder of its own instead, made by the launcher
-next to the prefix, bound into the sandbox at ``INSIDE``; the kernel gets a
-copy of the connection file whose ``ip`` points there, and the launcher links
-each ``IP-PORT`` to the socket in the private folder, where nbgrader then
-connects. So a kernel sees its own sockets and key and no other kernel's
-(two TAs autograding at once, or the TA's own kernels). The launcher waits
-for the sandbox, then removes the folder and the links.
-
-Without bubblewrap
-------------------
-``course init`` refuses (exit 5, ``sandbox_check``'s reason and fix) unless
-the TA asks for limits-only (``--unsandboxed`` or ``KIN_SANDBOX=limits-only``,
-as the CLI). The kernelspec then says ``--mode limits-only``: the kernel runs
-as the TA with the resource limits alone (``KERNEL_LIMITS``), and the
-course's README says so. A kernelspec made for bubblewrap never falls back:
-where bwrap stops working, the kernel does not start and nbgrader grades
-nothing.
+and makes nbgrader use it (``config_lines``). The launcher starts ipykernel in
+the grader's own bubblewrap sandbox: no network, the system read-only, its own
+uid and seccomp filter when the TA is root. The kernel sees, read-only, the
+notebook's folder, ``kinlib``, ``autograder``, ``data/`` and the course's rigs;
+nothing else of the TA's machine. It talks to nbgrader over Unix sockets in a
+private folder per kernel (``ipc_prefix``, ``INSIDE``).
+Assumed: bubblewrap works (``sandbox_check``); otherwise ``course init``
+refuses unless the TA asks for ``--mode limits-only`` (``KERNEL_LIMITS``).
+It does not hide the reference from the student's code (docs/security.md).
+Design notes: docs/internals.md, section autograder/grader/sandbox_kernel.py.
 """
 from __future__ import annotations
 

@@ -1,42 +1,17 @@
 """Similarity hints between submissions: for a human to read, never a verdict, never scored.
 
 ``python -m autograder summary OUT`` compares the answers of every pair of
-graded submissions, function by function, and lists the pairs whose answer
-to some function is much alike in ``OUT/similarity.csv`` and in its report.
-Nothing here changes a score: two students may well write the same short
-function on their own, and a TA reads both answers before thinking anything.
+graded submissions, function by function, and lists the much-alike pairs in
+``OUT/similarity.csv`` and its report. Nothing here changes a score.
 
-The method (winnowing, Schleimer, Wilkerson and Aiken, SIGMOD 2003, the one
-MOSS uses), for each answer function:
-
-1. **the answer** — the last top-level ``def NAME`` the grader would load
-   from the submission (``read_submission``: the notebook's answer cell,
-   else ``my-answers/NAME.py``, else another cell), re-read from the source
-   path its results.json names;
-2. **normalised tokens** — Python's ``tokenize``; comments, blank lines and
-   the docstring dropped; every name the function binds (its parameters,
-   variables, loop and comprehension targets, nested functions) becomes
-   ``V``, every number ``N`` and every string ``S``; keywords, operators,
-   attribute names (``.rest_T``) and global names (``np``, ``len``) stay.
-   Renaming variables or re-spacing changes nothing; the structure must
-   match;
-3. **fingerprints** — a stable hash (BLAKE2b, so the same on every run) of
-   each run of ``K`` = 8 tokens, and of each window of ``W`` = 4
-   consecutive hashes the smallest: any run of
-   ``K + W - 1`` = 11 tokens two answers share gives both the same
-   fingerprint;
-4. **boilerplate** — the fingerprints of the released stub of the function
-   (its signature, ``raise NotImplementedError()``) are dropped, and so are
-   those found in more than ``COMMON`` = 10 submissions' answers to that
-   function (MOSS's ``-m``: what many write is the natural way, not a
-   copy). An answer with fewer than ``MIN_FINGERPRINTS`` = 8 left is too
-   short to tell anything and is not compared;
-5. **score** — for each pair the Jaccard index of their fingerprint sets,
-   ``|A ∩ B| / |A ∪ B|``, from 0 (nothing shared) to 1 (the same tokens);
-   a pair is listed for every function at or above ``THRESHOLD`` = 0.6.
-
-All pairs are compared (O(n²) set intersections per function); the order of
-everything is fixed (names sorted), so two runs give the same file.
+The method is winnowing (Schleimer, Wilkerson and Aiken 2003, as MOSS):
+``normalised_tokens`` (names bound by the function become ``V``, numbers ``N``,
+strings ``S``), ``fingerprints`` of runs of ``K`` tokens in windows of ``W``,
+the released stub's and common (``COMMON``) fingerprints dropped, and a pair
+listed by ``similar_pairs`` where the Jaccard index is at least ``THRESHOLD``.
+All pairs are compared (O(n²)); the order is fixed, so two runs give the
+same file.
+Design notes: docs/internals.md, section autograder/grader/similarity.py.
 """
 from __future__ import annotations
 

@@ -1,33 +1,15 @@
 """CSV files a TA opens in a spreadsheet: no cell of them runs as a formula.
 
-Every CSV file the grader writes goes through ``csv_text``, so the rule is
-stated once, here:
-
-* grades.csv of ``python -m autograder grade`` (``cli``);
-* ``summary``'s lms.csv, lms-canvas.csv and lms-moodle.csv (``summary``);
-* similarity.csv (``similarity``);
-* grades.csv of nbgrader's export with the workbook's exporter, ``nbgrader
-  export --exporter=autograder.grader.nbgrader_export.WorkbookExport``
-  (``nbgrader_export``);
-* ``course preflight``'s preflight.csv (``preflight``).
-
-The attack (OWASP "CSV injection"): a text that reaches a cell — a roster's
-name or section, a student's folder name — such as ``=HYPERLINK("http://x","y")``,
-``+cmd|' /C calc'!A0`` or ``@SUM(1)`` is a formula to Excel, LibreOffice and
-Google Sheets, which run it when the file is opened (a link that sends the
-sheet away, a command on old Excel).
-
+Every CSV file the grader writes (grades.csv, summary's lms*.csv,
+similarity.csv, nbgrader's export, preflight.csv) goes through ``csv_text``.
+The attack is OWASP's "CSV injection": a text cell such as
+``=HYPERLINK("http://x","y")`` runs as a formula when the file is opened.
 The rule: a **text** cell whose first character is one of ``FORMULA_STARTS``
-(``=``, ``+``, ``-``, ``@``, tab and carriage return, as OWASP lists them;
-line feed and NUL too) is written with a ``'`` in front, which the
-spreadsheet reads as "this is text" and does not show. Any other text is
-written as it is. A **number** (int or float: a score, days late) is
-written as a number, never changed: scores stay numbers a spreadsheet can
-add up (a ``-0.0`` or a negative number is a number, not a formula). A cell
-that is neither is written as its ``str``, as text.
-
-Reading such a file back with the csv module gives the ``'`` too: a program
-that imports it takes the text after it.
+is written with a ``'`` in front; any other text as it is. A **number** (int
+or float) is written as a number, never changed (``-0.0`` is a number). Any
+other cell is written as its ``str``, as text. Reading the file back with the
+csv module gives the ``'`` too.
+Design notes: docs/internals.md, section autograder/grader/spreadsheet.py.
 """
 from __future__ import annotations
 

@@ -1,45 +1,16 @@
 """Turn a submission (.py, .ipynb, or a folder of them) into the statements to load.
 
-What is taken, and why
-----------------------
-A student's notebook holds much more than answers: set-up cells, 3D views,
-plots, IK demos, scratch cells that use variables of earlier cells. None of
-that may run while grading (it would be slow, and a demo variable that is
-not there would break loading), so from a notebook the grader takes:
-
-* **answer cells** — nbgrader ``solution`` code cells, and any code cell
-  that defines a function under ``@student``: their imports, definitions
-  (functions, classes), assignments and ``if``/``try`` blocks. Bare
-  expressions (``print(...)``, ``check(...)``, a view) and loops are left out.
-* **every other code cell** — only imports, helper functions and classes,
-  and constants made of numbers, numpy and math (``TOL = 1e-9``,
-  ``DEG = np.pi / 180``; see ``CONSTANT_NAMES``). A definition there of
-  an assignment function's own name counts only when nothing else defines
-  it (a notebook without answer cells, say): the answer cell is the answer.
-
-A ``.py`` file is read like an answer cell. An answer that is still the
-released stub (its body only raises ``NotImplementedError``) defines
-nothing: the function is "not written yet".
-
-``my-answers/`` and what wins
------------------------------
-``@student`` saves each function the student ran to ``my-answers/NAME.py``.
-In a folder submission those files are a fallback. Where a notebook of
-the folder cannot be read (truncated in transit, say) and ``my-answers/``
-stands in for its functions, the submission says so (``Source.fell_back``,
-a warning starting with ``FELL_BACK``; the CLI's table marks the row). For
-each function the first of these that has it wins:
-
-1. an answer cell (or ``.py`` file) of the submission, the last one in path
-   and cell order — **the notebook wins** over ``my-answers/``, even where
-   they differ: the notebook is what the student handed in and sees;
-2. ``my-answers/NAME.py`` (the first found, in path order);
-3. a definition in another code cell (the last one).
-
-Each statement is loaded on its own, in order (``Statement``); the child
-records which ones failed, so a failure costs only the functions the failed
-statement defines, and the feedback names the notebook and cell. Nothing
-here executes the submission's code.
+From a notebook the grader takes the answer cells' imports, definitions,
+assignments and ``if``/``try`` blocks, and from every other code cell only
+imports, helper functions, classes and numeric constants (``CONSTANT_NAMES``);
+bare expressions and loops are left out. A ``.py`` file reads like an answer
+cell; an answer still the released stub defines nothing ("not written yet").
+For each function the first that has it wins: an answer cell (the last one;
+the notebook wins over ``my-answers/``), then ``my-answers/NAME.py``, then a
+definition in another cell. A fallback to ``my-answers/`` is reported
+(``Source.fell_back``). Each ``Statement`` is loaded on its own, so a failure
+costs only the functions it defines. Nothing here executes the code.
+Design notes: docs/internals.md, section autograder/grader/submission.py.
 """
 from __future__ import annotations
 

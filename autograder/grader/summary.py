@@ -1,61 +1,20 @@
 """A class at a glance: ``python -m autograder summary OUT``.
 
 Reads every ``OUT/<name>/results.json`` (and ``not-graded.json``) a batch
-wrote and prints:
+wrote and prints: how many were graded, not graded and failed by the grader;
+the scale (the automatic score out of 100; the written questions are graded
+by hand in nbgrader); per function the "not written" count, the mean score
+and the full marks; the cases failed most often with their most common
+feedback line; cases out of CPU budget; with ``--due`` the late submissions
+and their penalty; a histogram of the scores (also ``OUT/summary.png``).
 
-* how many submissions were graded, not graded (the machine was too busy)
-  and failed by the grader;
-* the scale: the automatic score out of 100, and the written questions,
-  graded by hand in nbgrader and not here (``autograder.grader.written``);
-* per function: how many had not written it yet (the released stub,
-  results.json's ``extra_data.not_written``), and among those who had, the
-  mean score and how many got full marks;
-* the cases failed most often, each with the most common first line of
-  its feedback (what went wrong, in one line); a function not written is no
-  failed case (it is counted in the table above instead);
-* cases that ran out of their CPU budget;
-* with ``--due``: how many were late, the mean penalty, and each late
-  submission with its days late and its score after the penalty;
-* a histogram of the automatic scores (also drawn to ``OUT/summary.png``).
-
-It also writes ``OUT/lms.csv`` (``student,automatic_score,automatic_max_score``:
-one row per graded submission, for a learning platform's grade import) and,
-with ``--lms canvas`` or ``--lms moodle`` and a ``--roster``, the same scores
-in that platform's import format (``OUT/lms-canvas.csv``,
-``OUT/lms-moodle.csv``; see ``--help`` for what the roster holds). These carry
-the automatic score only: the written questions are a grade item of their
-own, graded by hand in nbgrader, whose export
-(``nbgrader export --exporter=autograder.grader.nbgrader_export.WorkbookExport``)
-writes both parts under the same column names. With ``--due`` and
-``--late-penalty`` it adds when each was submitted, the days late (started
-days) and the score after the penalty (a percentage of the score per day, at
-most all of it); a submission without a time is not penalised and says so.
-The time is nbgrader's ``timestamp.txt`` of the workbook: in the
-submission's folder, or in its ``workbook/`` folder (``--by-student
-submitted``: ``submitted/<student>/workbook/timestamp.txt``), never the
-bonus's (``submitted/<student>/bonus/`` is the second assignment, handed in
-at its own time).
-
-Similar answers (``OUT/similarity.csv`` and a section of the report) are
-hints for a human to read, never a verdict and never scored: each pair of
-submissions whose answer to some function is much alike after variable
-names, literals, comments and the released stub are taken out
-(autograder/grader/similarity.py says how). The answers are read again from the
-submission each results.json names (``extra_data.source``); one whose source
-is gone is listed as not compared.
-
-Nothing here changes results.json or grades.csv.
-
-What it reads is checked before it is trusted (docs/security.md, "Exports"):
-the roster, each results.json and timestamp.txt are read only as regular
-files of bounded size (``input_files.read_text``: a symlink to /dev/zero, a
-FIFO or a 2 GB file is an error naming it, not a hang or a MemoryError),
-and every parse error names the file, line and column. A results.json
-that cannot be read is left out with a warning; so is a timestamp.txt (that
-submission is then not penalised, and the warning says so). Every CSV it
-writes goes through ``spreadsheet.csv_text``: a text cell that a
-spreadsheet would run as a formula (``=HYPERLINK(...)``, ``+cmd|...``,
-``@SUM(1)``, ``-2+3``) gets a ``'`` in front; scores stay numbers.
+It writes ``OUT/lms.csv`` (the automatic score per graded submission), with
+``--lms canvas|moodle`` and ``--roster`` that platform's import file, and
+``OUT/similarity.csv``: hints for a human, never a verdict nor scored
+(``autograder.grader.similarity``). Nothing here changes results.json or
+grades.csv. Every file read is bounded and checked (``input_files``), every
+CSV written goes through ``spreadsheet.csv_text`` (no cell runs as a formula).
+Design notes: docs/internals.md, section autograder/grader/summary.py.
 """
 from __future__ import annotations
 

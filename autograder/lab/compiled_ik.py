@@ -1,24 +1,16 @@
 """An IKProblem whose residual and Jacobian are CasADi Functions built once.
 
-``IKProblem`` (``autograder.lab.solvers``) evaluates the residual with the
-reference FK and the Jacobian with ``analytic_jacobian``: clear, but each call
-walks the Python objects of every bone again (copy_skeleton_at, 4x4 products
-one at a time). ``CompiledIKProblem`` is the same problem, numerically the
-same to rounding (tested to 1e-12), with the tips built once symbolically
-(``autograder.lab.symbolic_fk.symbolic_tips``) and turned into two CasADi Functions
+``CompiledIKProblem`` is ``IKProblem`` (``autograder.lab.solvers``), the same
+to rounding (tested to 1e-12), with the tips built once symbolically
+(``autograder.lab.symbolic_fk.symbolic_tips``) as two CasADi Functions::
 
     tips(A)            -> x(A)               (3k,)
     tips_jacobian(A)   -> x(A), dx/dA(A)     (3k,), (3k, 3m)
 
-which CasADi evaluates on its own virtual machine, without Python in the
-loop. The targets are not baked in (``r = x - q`` is one numpy subtraction),
-so the Functions are kept per (skeleton, b) in a small cache and reused when
-only the targets move, as in the drag-to-IK demo.
-
-The solvers (gradient_descent, gauss_newton, levenberg_marquardt) take any
-IKProblem, so they run unchanged on this one. Within one iteration they ask
-for the residual, the Jacobian and the energy at the same angles; the last
-evaluation is remembered, so it is computed once.
+The targets are not baked in, so the Functions are cached per (skeleton, b)
+and reused when only the targets move. The solvers run unchanged on it; the
+last evaluation is remembered, so one iteration computes it once.
+Design notes: docs/internals.md, section autograder/lab/compiled_ik.py.
 """
 from __future__ import annotations
 

@@ -2,23 +2,13 @@
 IPOPT (bundled with the casadi wheel) minimises the energy within the limits.
 
 This lives with the TAs: a symbolic forward kinematics is the FK solution.
-Judge the answer by its residual and KKT values, not by IPOPT's status
-alone: on an unreachable target IPOPT reports success at the best point on
-the limits, which is right, but so it does when stuck.
-
-Time budgets: building IPOPT's problem (the symbolic FK, its derivatives and
-the ``nlpsol``) costs 35-280 ms per skeleton on the bundled rigs, more than
-most solves, so it is built once per (skeleton, effectors), with the targets
-as a parameter, and kept (``ipopt_solver``; the lecture's race builds it
-before its solvers start; a first ``solve_exact_ik`` on a skeleton pays for
-it and says how much: ``ExactIK.build_seconds``).
-``solve_exact_ik(..., max_seconds=s)`` stops IPOPT once ``s`` seconds have
-passed since the call began (build included), after the iteration running
-then: IPOPT's own ``max_wall_time`` and ``max_cpu_time`` are fixed when the
-nlpsol is built, so they hold only the cap ``MAX_SOLVE_S`` of any one solve,
-and the deadline of each call goes to IPOPT through its iteration callback
-(``Deadline``), which ends the solve with "User_Requested_Stop"; no start
-begins after the deadline.
+Judge the answer by its residual and KKT values, not by IPOPT's status: it
+reports success at the best point on the limits, and also when stuck.
+IPOPT's problem is built once per (skeleton, effectors), the targets a
+parameter (``ipopt_solver``; ``ExactIK.build_seconds`` says what it cost).
+``solve_exact_ik(..., max_seconds=s)`` stops IPOPT ``s`` seconds after the call
+began (build included), through its iteration callback (``Deadline``).
+Design notes: docs/internals.md, section autograder/lab/exact_ik.py.
 """
 from __future__ import annotations
 

@@ -1,31 +1,13 @@
 """Keyframe interpolation beyond Catmull-Rom, for the lecturer (it contains
 the Catmull-Rom solution as a special case, so it stays on the TA side).
 
-Conventions as ``catmull_rom_interpolation``: keys ``(t_i, p_i)`` at
-strictly increasing times, tangents in units per second, cubic Hermite on
-each segment with the tangents scaled by the segment's length ``h``, the
-end keys held outside the key range.
-
-Kochanek-Bartels (TCB)
-----------------------
-With the one-sided slopes ``s_l = (p_i - p_{i-1}) / Δl`` and
-``s_r = (p_{i+1} - p_i) / Δr`` (``Δl = t_i - t_{i-1}``, ``Δr = t_{i+1} - t_i``),
-the tangents leaving and entering key i are
-
-    m_out = 2 (A Δl s_l + B Δr s_r) / (Δl + Δr),  A = (1-T)(1+B')(1+C)/2,  B = (1-T)(1-B')(1-C)/2
-    m_in  = 2 (C' Δl s_l + D Δr s_r) / (Δl + Δr), C' = (1-T)(1+B')(1-C)/2, D = (1-T)(1-B')(1+C)/2
-
-for tension T, bias B' and continuity C. At T = C = B' = 0 every
-coefficient is 1/2 and both tangents are ``(p_{i+1} - p_{i-1}) / (t_{i+1} - t_{i-1})``:
-Catmull-Rom exactly. At the first and last key the one-sided slope times
-(1 - T) is used, as Catmull-Rom uses the one-sided slope.
-
-Rotations by quaternions
-------------------------
-``slerp_rotation`` turns each key's Euler angles into a unit quaternion and
-interpolates between neighbouring keys along the great circle (the shorter
-way round), so a bone turns about one fixed axis at constant speed between
-two keys, whatever the Euler angles do.
+Conventions as ``catmull_rom_interpolation``: keys ``(t_i, p_i)`` at strictly
+increasing times, cubic Hermite on each segment, the end keys held outside.
+``linear_interpolation``, ``kochanek_bartels(keyframes, t, tension,
+continuity, bias)`` (TCB; all zero is Catmull-Rom exactly) and
+``slerp_rotation`` (each key's Euler angles as a unit quaternion, turned along
+the great circle: one fixed axis at constant speed between two keys).
+Design notes (the TCB formulas): docs/internals.md, section autograder/lab/interpolation.py.
 """
 from __future__ import annotations
 

@@ -1,47 +1,14 @@
 """The kinematic Jacobian J = dx/dA four ways: finite differences (the
 assignment's), analytic, forward-mode and reverse-mode differentiation.
 
-Units are length per degree, as in the assignment. All four agree to
-rounding (1e-9 and better, tested) except finite differences, whose error is
-about eps·|x|/h ≈ 2e-9·|x| (tested within 1e-6·|x|).
-
-Analytic
---------
-Let bone j sit above effector b (j = b included). Write its pose as
-``T_j = P_j · R_j(θ) · Q_j`` with ``P_j = T_parent(j) · rest_T_j`` and
-``Q_j = rest_T_j⁻¹``. Everything below j moves with it:
-``T_b = T_j · (T_j⁻¹ T_b)``, so an angle θ_jk of bone j changes the tip
-``x_b = T_b · y_b`` (``y_b = rest_T_b · (ℓ_b, 0, 0, 1)``) by
-
-    ∂x_b/∂θ_jk = P_j · ∂R_j/∂θ_jk · Q_j · T_j⁻¹ · x_b.
-
-With ``R = Rx(θ3) Rz(θ2) Rx(θ1)`` and ``dRw(φ)/dφ = c · Rw(φ) · Kw`` (``Kw``
-the cross-product matrix of axis w, ``c = π/180`` per degree):
-
-    ∂R/∂θ1 = c · Rx(θ3) Rz(θ2) Rx(θ1) Kx
-    ∂R/∂θ2 = c · Rx(θ3) Rz(θ2) Kz Rx(θ1)
-    ∂R/∂θ3 = c · Kx Rx(θ3) Rz(θ2) Rx(θ1)
-
-One pass over the bones gives every T; each column then costs a few 4x4
-products per effector: O(m · k) work for m bones and k effectors.
-
-The code is ``autograder.reference.analytic_jacobian`` (the grader's
-gauss_newton_step cases use it too, and the grader never imports the lab).
-
-Forward mode
-------------
-Our own: push tangents ``dT_i/dA`` (3m of them at once) down the tree with
-the product rule, ``dT_i = dT_parent · M_i + T_parent · dM_i`` where
-``M_i = rest_T_i R_i rest_T_i⁻¹`` and ``dM_i`` is non-zero only for bone i's
-own three angles. O(m²): each bone carries 3m tangents.
-
-Reverse mode
-------------
-CasADi's: the tips are built symbolically (``autograder.lab.symbolic_fk``) and
-``jtimes(x, A, V, True)`` computes ``Jᵀ V`` by reverse sweeps, one per row
-of J; we chose CasADi here because a hand-written tape would add nothing
-to what the forward-mode code already teaches, and CasADi's reverse mode is
-the one IPOPT uses.
+Units are length per degree, as in the assignment; J has shape (3k, 3m) for
+k effectors and m bones. All four agree to rounding (1e-9 and better, tested)
+except finite differences (error about 2e-9·|x|, tested within 1e-6·|x|).
+The analytic one is ``autograder.reference.analytic_jacobian`` (the grader
+uses it too, and never imports the lab); forward mode pushes tangents down
+the tree (O(m²)); reverse mode is CasADi's ``jtimes`` on the symbolic tips
+(``autograder.lab.symbolic_fk``).
+Design notes (the derivations): docs/internals.md, section autograder/lab/jacobians.py.
 """
 from __future__ import annotations
 

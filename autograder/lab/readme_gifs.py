@@ -5,22 +5,15 @@
     python -m autograder.lab.readme_gifs            # writes docs/gifs/*.gif (make gifs)
     python -m autograder.lab.readme_gifs some/dir   # elsewhere
 
-``GIFS`` names each GIF and the function that makes its frames; each
-returns ``(rig, poses, options)``, the arguments of ``export_gif``. Everything
-is deterministic (no random numbers, no clock), so regenerating gives the
-same frame count and size (tests/test_export_gif.py checks this against the
-committed files; the bytes may differ between matplotlib versions).
-
-hand-keyframes.gif
-    The hand's keyframe animation (``rig.fk_anim``), Catmull-Rom, 12 fps.
-tentacle-twist-lbs.gif, tentacle-twist-dqs.gif
-    The tentacle lying flat, one joint in the middle twisted from 0 to 180°:
-    linear blend skinning collapses there (the candy wrapper), dual
-    quaternions keep the volume.
-lamp-ik.gif
-    An IK session on the desk lamp recorded by ``ik_demo(...).history``:
-    the target is moved round a circle, 5 steps of projected gradient
-    descent per move.
+``GIFS`` names each GIF and the function that makes its frames; each returns
+``(rig, poses, options)``, the arguments of ``export_gif``. Everything is
+deterministic, so regenerating gives the same frame count and size
+(tests/test_export_gif.py). The GIFs: hand-keyframes.gif (the hand's
+Catmull-Rom keyframes), tentacle-twist-lbs.gif and tentacle-twist-dqs.gif
+(one joint twisted to 180°: linear blend skinning collapses, dual quaternions
+keep the volume), lamp-ik.gif (the lamp's target moved round a circle, 5 steps
+of projected gradient descent per move).
+Design notes: docs/internals.md, section autograder/lab/readme_gifs.py.
 """
 from __future__ import annotations
 

@@ -2,32 +2,12 @@
 (raced against the exact optimum, IPOPT, in ``race.py``).
 
 All work on an ``IKProblem``: the energy ``E(A) = ||r(A)||²`` with residual
-``r(A) = x(A) - q`` (tips minus targets), its Jacobian ``J = dr/dA``
-(analytic, ``autograder.reference.analytic_jacobian``) and the projection onto the limits.
-
-Gauss-Newton replaces the Hessian of E by ``2 JᵀJ``: the step solves
-``min ||J dz + r||`` (least norm, ``lstsq``), then the assignment's line
-search (from max_step = 1, the full Gauss-Newton step) and the projection.
-Near a singular configuration (an arm stretched towards a target out of
-reach) JᵀJ is nearly singular and the steps become huge and useless: the
-line search halves them to nothing and the method stalls.
-
-Levenberg-Marquardt blends in gradient descent: ``(JᵀJ + λ I) dz = -Jᵀ r``
-(solved as the least-squares problem ``min ||J dz + r||² + λ ||dz||²``).
-Damping rule: start at λ = 1e-3 · max diag(JᵀJ); after each line search
-from max_step = 1, a full step (σ = 1) divides λ by 3, a shortened step
-multiplies it by 2, and no step at all multiplies it by 10 and tries again.
-Large λ gives short gradient steps, small λ Gauss-Newton steps.
-
-The limits: angles held on a limit that the gradient pushes against are
-left out of the solve (``free_angles``), and the step is kept inside the
-box by an active set (``bounded_step``): an angle whose step would cross
-its limit stops on it and the others are re-solved. Levenberg-Marquardt
-stops at a KKT point (``projected_gradient_norm`` below ``tolerance``).
-From the rest pose that point can be a constrained local minimum (on the
-hand and the lamps many joints then sit on limits), so
-``levenberg_marquardt(..., starts=n)`` keeps the best of n starts, the same
-starts IPOPT gets (``random_starts``).
+``r(A) = x(A) - q`` (tips minus targets, shape (3k,)), its Jacobian
+``J = dr/dA`` (3k, 3m; ``autograder.reference.analytic_jacobian``) and the
+projection onto the limits. ``gradient_descent``, ``gauss_newton`` and
+``levenberg_marquardt(..., starts=n)`` return a ``Run``; angles on a limit
+are held by ``free_angles`` and ``bounded_step``.
+Design notes (the damping rule, the limits): docs/internals.md, section autograder/lab/solvers.py.
 """
 from __future__ import annotations
 

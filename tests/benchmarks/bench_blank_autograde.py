@@ -2,26 +2,14 @@
 
 Run with ``python tests/benchmarks/bench_blank_autograde.py [--quick]`` (about
 4 minutes on a quiet 2-core machine; ``make bench`` runs it with the others).
-Prints a table and writes build/bench/blank_autograde.json.
-
-A course is made as tests/test_release.py makes one (``generate_assignment`` on
-notebooks/source), the release is handed in untouched as ``blank``, and
-``nbgrader autograde workbook`` grades it: its wall time, the CPU time of
-nbgrader and of every kernel it started, and how many lines of its log say
-"checksum" (target 0: an untouched test cell matches the checksum nbgrader
-stored; it was one warning per test cell while the release stripped a hidden
-part). Then each autograded notebook is run
-again in a fresh kernel, as nbgrader ran it (``NBGRADER_EXECUTION=autograde``,
-this checkout on the path), with the kernel's CPU time read before and after
-each cell, which splits the CPU into kernel start-up, demo and set-up cells,
-and the hidden test cells. The target (issue 25): an unwritten function's
-test cell costs at most 1 s of CPU (it was 0.1-0.8 s, and 2.5 s of wall on a
-loaded machine, while its cases were still built for nothing: the reference's
-expected values, e.g. projected_gradient_descent's runs).
-
+Prints a table and writes build/bench/blank_autograde.json: the wall and CPU
+time of ``nbgrader autograde`` on a course made as tests/test_release.py
+makes one, its "checksum" log lines (target 0), and each notebook's CPU split
+into kernel start-up, demo and set-up cells, and the hidden test cells.
+Target (issue 25): an unwritten function's test cell costs at most 1 s of CPU.
 ``--quick`` skips nbgrader and measures only each unwritten function's
-``nbgrader_checks.points`` in a fresh process (the import of the grader
-included in the first), as a kernel calls it.
+``nbgrader_checks.points`` in a fresh process, as a kernel calls it.
+Design notes: docs/internals.md, section tests/benchmarks/bench_blank_autograde.py.
 """
 from __future__ import annotations
 

@@ -4,30 +4,15 @@ Run with ``python tests/benchmarks/bench_ik.py [--quick]`` (a minute or
 two; ``make bench`` runs it with the others). Prints a table and writes
 build/bench/ik.json. Rows (format in bench_rows.py):
 
-1. from rest to a reachable target, for projected gradient descent (PGD),
-   Gauss-Newton (GN), Levenberg-Marquardt (LM) and IPOPT on each bundled
-   rig and on the course's rigs when ../shared/course-data is there:
-   iterations and wall time until the energy E < 1e-10, or '-' with the
-   final E. Targets are the tips of a seeded random pose within the limits
-   (so E = 0 is reachable); the effectors are the rig's ik_constraints, or
-   its leaf bones when it has none. GN and LM "(compiled)" are
-   ``autograder.lab.native``: the whole solve in one compiled call (prepared
-   once per rig, timed on its own row); GN and LM also on the plain
-   ``IKProblem`` for comparison (as many iterations as the compiled solve,
-   whose steps are the same, tested). PGD runs on
-   ``autograder.lab.compiled_ik.CompiledIKProblem`` (CasADi-compiled residual
-   and Jacobian, build timed on its own row), up to 20000 iterations or
-   5 s. IPOPT's time includes building its symbolic problem, as a user of
-   it pays it;
+1. from rest to a reachable target, PGD, GN, LM (plain and compiled) and
+   IPOPT on each rig: iterations and wall time until E < 1e-10;
 2. the lamps: the best solver from rest to E < 1e-10 (target <= 5 ms);
-3. the warm-start step on the hand: from the solved pose of the
-   workbook's hand-reachable scene, one target moved by 1 cm, five
-   iterations (target <= 0.3 ms CPU with the compiled Levenberg-Marquardt,
-   the solver of the drag-to-IK demo; PGD hardly lowers E in five).
+3. the warm-start step on the hand: one target moved by 1 cm, five
+   iterations (target <= 0.3 ms CPU with the compiled Levenberg-Marquardt).
 
 Times are the least of a few repeats (PGD and IPOPT: one run); the warm
-start's are CPU times of this thread (``time.thread_time``: the kernel side,
-without the widgets).
+start's are this thread's CPU times (``time.thread_time``).
+Design notes (targets, effectors, what is timed): docs/internals.md, section tests/benchmarks/bench_ik.py.
 """
 import argparse
 import re

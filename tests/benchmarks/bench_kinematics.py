@@ -4,23 +4,15 @@ Run with ``python tests/benchmarks/bench_kinematics.py [--quick]`` (about
 30 s; ``make bench`` runs it with the others). Prints a table and writes
 build/bench/kinematics.json. Rows (see bench_rows.py for the format):
 
-1. reference ``forward_kinematics``, microseconds per call, on each bundled
-   rig; FK over N = 1000 poses at once with
-   ``autograder.lab.batched.forward_kinematics_batched`` (checked equal to the
-   reference to 1e-12 first), microseconds per pose;
-2. numpy's copy bandwidth (``np.copyto`` of 200 MB, bytes read + written),
-   then linear blend skinning on 10k, 100k and 1M random vertices with the
-   hand's 20 bones, dense weights and 4 influences per vertex: the
-   reference, ``batched.BoneMajorSkin`` (weights stored bone-major once)
-   and ``batched.linear_blend_skinning_sparse`` / ``batched.SparseSkin`` (k
-   indices and weights per vertex, per call / set up once), in bytes per second (V and the weights read, U written).
-   Target for the two fast paths: at 1M vertices >= 0.3x the copy bandwidth;
-3. the kernel-side cost of ``RigView.show_pose`` on the hand (pose ->
-   buffers, the reference plugged in).
+1. reference ``forward_kinematics`` per call on each rig, and batched FK
+   (``autograder.lab.batched``) per pose over 1000 poses;
+2. numpy's copy bandwidth, then linear blend skinning on 10k to 1M vertices
+   (the reference, ``BoneMajorSkin``, the sparse paths), in bytes per second;
+   target for the two fast paths: at 1M vertices >= 0.3x the copy bandwidth;
+3. the kernel-side cost of ``RigView.show_pose`` on the hand.
 
-Skinning times are the least of several runs (the run other work on the
-machine disturbed least); the reference's small ``V @ R.T`` products run on
-BLAS threads, which a busy core slows down.
+Skinning times are the least of several runs.
+Design notes: docs/internals.md, section tests/benchmarks/bench_kinematics.py.
 """
 import argparse
 import sys

@@ -1,30 +1,17 @@
 """Benchmark: drag-to-IK on the lecture page, kernel side (target >= 20 updates/s).
 
-One update is what a mouse move over the IK tab costs the kernel: the
-Picker's ``point`` changes, the chosen target moves there, three warm-started
-Levenberg-Marquardt iterations run (``autograder.lab.lecture.ik_tab``'s
-default, on ``CompiledIKProblem``), and the view's buffers are reassigned (mesh positions and
-normals, bone matrices, dots, target lines) together with the status line.
-The hand starts half-way between its joint limits, its targets on that
-pose's effectors; the mouse goes round a circle of radius 1 cm through the
-first target, in the plane facing the camera, in 50 moves (after 5 moves of
-warm-up). The largest effector-to-target distance seen on the way is
-reported too: how well three iterations per move keep up.
-
-Measured twice:
-
-* in a real IPython kernel (jupyter_client), so that every widget change is
-  serialised and sent on the kernel's sockets as it would be to a browser
-  (no browser listens: its drawing is not the kernel's cost);
-* in this process, where ipywidgets has no comm to send on: the Python
-  side alone, for profiling.
-
-The lecture page as a whole (race time per rig, page ready and
-slider-to-canvas latency in Voila + Chromium) is measured by
-bench_lecture_page.py, whose rows ``measure()`` adds.
+One update is what a mouse move over the IK tab costs the kernel: the chosen
+target moves, three warm-started Levenberg-Marquardt iterations run
+(``autograder.lab.lecture.ik_tab``'s default) and the view's buffers are
+reassigned. The mouse goes round a 1 cm circle on the hand in 50 moves; the
+largest effector-to-target distance seen is reported too. Measured in a real
+IPython kernel (every widget change serialised and sent) and in this process
+(the Python side alone). The page as a whole is bench_lecture_page.py's,
+whose rows ``measure()`` adds.
 
 Run: ``python tests/benchmarks/bench_lecture.py`` (about 2 minutes with the
 browser rows); ``make bench`` imports ``measure()``.
+Design notes: docs/internals.md, section tests/benchmarks/bench_lecture.py.
 """
 from __future__ import annotations
 

@@ -2,37 +2,16 @@
 
 Run with ``python tests/benchmarks/bench_peers.py [--quick]`` (``make bench``
 runs it with the others). The peers come from the optional ``bench`` extra
-(``pip install -e .[bench]``: roboticstoolbox-python, pin); without them
-their rows say so and ours are still measured.
-
-The same rigs are rebuilt as the peers' models: per bone three revolute
-joints x, z, x (twist θ3 first from the parent's side, as T_i = T_parent ·
-rest_T_i · Rx(θ3) Rz(θ2) Rx(θ1) · rest_T_i⁻¹), the rest transforms as fixed
-placements, each effector's tip as a frame at (length, 0, 0) after its last
-joint; angles in radians there. An angle whose limits are equal (a locked
-joint) is a fixed rotation in the Robotics Toolbox chain (its ik_LM would
-move it and then reject the solution) and a zero Jacobian column in the
-Pinocchio loop. Before any timing, the models' tips are asserted equal to
-our FK (``reference.transformed_tips``) on 100 random poses within the limits.
-
-Per rig, 100 reachable targets (the tips of seeded random poses within the
-limits), from the rest pose, to E = ||x − q||² < 1e-10 (metres²), limits on:
-
-- ours: ``autograder.lab.native`` Levenberg-Marquardt with ``MULTI_START`` (up to
-  16 starts, a start given up when it stalls above the goal), one compiled
-  call per solve; also Gauss-Newton with the same multi-start;
-- Robotics Toolbox ``ETS.ik_LM`` (C++; Chan's damping, its own random
-  restarts, joint_limits=True), tol = 5e-11 (its E is ½‖e‖²), mask xyz;
-  single effector only (it cannot solve the hand);
-- Pinocchio: C++ FK and frame Jacobians in the damped-least-squares loop of
-  its documentation (step 1, damping 1e-6, clamped to the limits, 200
-  iterations), from rest only.
-
-Rows: median CPU time per solve (``time.thread_time``, this thread's: the
-machine is shared, and numpy's idle BLAS threads would count in the
-process's time), success rate, median iterations, and ours ÷ Robotics Toolbox.
-Targets: ours ≤ RTB on robot-arm and desk-lamp, ≤ 0.5 × RTB on the tentacle,
-the hand ≤ 5 ms, success 100 %.
+(``pip install -e .[bench]``); without them their rows say so.
+The same rigs are rebuilt as the peers' models (three revolute joints x, z, x
+per bone), their tips asserted equal to our FK first. Per rig, 100 reachable
+targets from the rest pose to E < 1e-10, limits on: ours
+(``autograder.lab.native`` LM and GN with ``MULTI_START``), Robotics Toolbox
+``ETS.ik_LM`` (single effector only) and Pinocchio's damped least squares.
+Rows: median CPU time per solve (``time.thread_time``), success rate, median
+iterations, ours ÷ Robotics Toolbox. Targets: ours ≤ RTB on robot-arm and
+desk-lamp, ≤ 0.5 × RTB on the tentacle, the hand ≤ 5 ms, success 100 %.
+Design notes (the models, the peers' settings): docs/internals.md, section tests/benchmarks/bench_peers.py.
 """
 from __future__ import annotations
 

@@ -1,28 +1,19 @@
 """Build test submissions from the corpus in this folder.
 
-Every submission starts from the text of ``base_solution.py`` (a correct
-solution of the ten assignment functions). Each file of the corpus opens with
-a docstring ``\"\"\"target: <function_name>. <description>\"\"\"`` and is one
-of two kinds:
+Every submission starts from ``base_solution.py`` (a correct solution of the
+ten functions). Each corpus file opens with ``\"\"\"target: <function_name>.
+<description>\"\"\"`` and is either
 
-* a *patch* (every file in ``mutants/``): after the docstring only ::
-
-      FIND = \"\"\"<lines of base_solution.py>\"\"\"
-      REPLACE = \"\"\"<what they become>\"\"\"
-
-  or, for a bug that needs several edits, ``PATCHES = [(find, replace), ...]``,
-  all string literals. The submission is the base text with each ``find``
-  replaced by its ``replace``, in order; each ``find`` must occur exactly once
-  in the base (and in the text patched so far). A mutant is one bug in the
-  base's own code, so the patch shows the bug and nothing else.
-* a *snippet* (every file in ``alternatives/``): imports and one ``def`` of
-  the target, appended to the base text after ``"\\n\\n"`` (the later ``def``
-  wins): a whole function written in another way.
-
-Mutants must differ from the spec, alternatives agree with the reference.
+* a *patch* (``mutants/``): ``FIND = \"\"\"...\"\"\"`` and ``REPLACE = \"\"\"...\"\"\"``
+  (or ``PATCHES = [(find, replace), ...]``), string literals only; each
+  ``find`` must occur exactly once; mutants must differ from the spec; or
+* a *snippet* (``alternatives/``): imports and one ``def`` of the target,
+  appended to the base (the later ``def`` wins); alternatives agree with the
+  reference.
 
 Only the standard library is used here, so a grader can import this file
 without importing the submissions.
+Design notes: docs/internals.md, section tests/submissions/build.py.
 """
 from __future__ import annotations
 

@@ -5,36 +5,16 @@ Run from the repository root, either way::
     .venv/bin/python -m tests.submissions.check_corpus
     .venv/bin/python tests/submissions/check_corpus.py [--scale N] [-v] [NAME ...]
 
-For every file of the corpus (``mutants/*.py``: patches of base_solution.py;
-``alternatives/*.py``: functions appended to it; see build.py) the full
-submission (``build.submission_text``) is executed into a fresh dict;
-the assignment names the target builds on are swapped for the reference ones
-(``autograder.reference.BUILDS_ON``), as the grader does, and the snippet's target
-function is compared with the reference on a fixed battery of inputs (the
-same for every snippet with that target). The base solution itself is
-checked too, function by function, both in isolation and with its own
-functions calling each other ("chained").
-
-Each battery case records what a submission may be judged on: return values
-(shape and numbers), exceptions (by type), side effects (inputs changed,
-arrays shared with inputs, a new array returned) and time (every case runs
-under a timer, so an endless loop is reported as "timed out").
-
-Tolerances (absolute): 1e-10 for everything except the kinematic Jacobian,
-1e-6. A forward difference with h = 1e-7 carries a rounding error of about
-eps * |x| / h ~ 2e-16 * |x| / 1e-7 = 2e-9 |x| per entry (|x| reaches ~10 on
-the random skeletons), plus its truncation error h/2 * |x''| ~ 1e-11 |x|
-(x'' per degree² is (pi/180)² times a length); so two correct Jacobians,
-computed with other rounding or by another correct method (central
-differences, analytically), differ by up to ~1e-8, while every bug in the
-corpus changes the Jacobian by > 1e-3. 1e-6 is also the grader's golden
-tolerance. The IK gradient 2 J^T r inherits this: 1e-10 when J comes from
-the reference (isolated), 1e-5 when the base's own chain computes it.
-Line-search steps are compared exactly (they are max_step / 2^k), allowing
-what the spec allows: any cap on halvings from 30 to 100.
-
-Prints one line per snippet, "agrees (max diff ...)" or "differs (how)";
-exits 1 if a mutant agrees or an alternative (or the base) differs.
+Every file of the corpus (``mutants/*.py``, ``alternatives/*.py``; see build.py)
+becomes a full submission (``build.submission_text``), its target's
+dependencies swapped for the reference's (``autograder.reference.BUILDS_ON``),
+and its target is compared with the reference on a fixed battery of inputs:
+return values, exceptions, side effects and time. The base solution is
+checked too, isolated and "chained". Tolerances: 1e-10, except 1e-6 for the
+kinematic Jacobian (1e-5 for the chained IK gradient); line-search steps
+exactly. Prints one line per snippet, "agrees (max diff ...)" or "differs
+(how)"; exits 1 if a mutant agrees or an alternative (or the base) differs.
+Design notes (why these tolerances): docs/internals.md, section tests/submissions/check_corpus.py.
 """
 from __future__ import annotations
 

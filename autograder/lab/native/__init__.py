@@ -1,54 +1,21 @@
 """IK in one compiled call: Gauss-Newton and Levenberg-Marquardt in C.
 
-``autograder.lab.solvers`` is the readable version: one Python function per idea
-(free_angles, bounded_step, the line search, the damping rule). Each of its
-iterations makes a few hundred Python calls, which costs 0.5-1 ms; the
-arithmetic itself (FK, Jacobian, a small least-squares solve) is a few
-microseconds. Here the same algorithm, step for step, runs in C
-(``ik_solve.c``), the whole solve (every iteration, every start) in one call,
-FK and the Jacobian inside it. Tests (tests/test_native_ik.py) check that it
-takes the same iterates as ``solvers.gauss_newton`` and
-``solvers.levenberg_marquardt`` to 1e-10 on every bundled and course rig.
-
-One line for a caller (the lecture page's drag and race)::
+The same algorithm as ``autograder.lab.solvers``, step for step, runs in C
+(``ik_solve.c``): the whole solve, FK and Jacobian included, in one call.
+tests/test_native_ik.py checks it takes the same iterates to 1e-10::
 
     from autograder.lab.native import solve
     run = solve(rig.skeleton, effectors, targets, z0, method="LM", iterations=5)
     run.angles, run.energy, run.energies, run.seconds     # a solvers.Run
 
-or, where the code already holds an ``IKProblem``, the drop-ins
-``native.gauss_newton(problem, iterations, z0)`` and
-``native.levenberg_marquardt(problem, iterations, z0, starts=...)`` with the
-signatures of the solvers in ``autograder.lab.solvers`` (ik_tab's SOLVERS can
-take them as they are).
-
-``solve`` keeps the prepared skeleton (``NativeIK``) per (skeleton, effectors),
-so moving the targets costs nothing more than the solve. A ``NativeIK`` reuses
-its buffers: one solve at a time on it (a lock makes a second thread wait).
-
-What the C is given is checked first (``checks.py``: every argument, with
-errors that name it), and checked again by the C itself, which reads only
-private read-only arrays of the NativeIK; a solve stops at its
-``time_limit`` (10 s by default) and on Ctrl-C (``library.py`` says how).
-docs/security.md, "The compiled IK's Python API", lists the attacks this
-stops; tests/test_hostile_native_ik.py tries them.
-
-Why C and ctypes (and not numba or CasADi's generated code): one small C file
-is generic over every skeleton (the tree comes as arrays), is built once in
-under a second by the system gcc and cached (``library.py``), adds no Python
-dependency, and gives the same bits run to run. numba would add llvmlite and
-seconds of JIT start-up to every process; CasADi's code generation is per rig
-and cannot express the solver's data-dependent loops (line search halvings,
-the active set). Where no compiler is found the same calls run the Python
-solvers instead (``available()`` tells, ``library.why_not()`` says why), so
-nothing breaks: it is only slower. Students never need it.
-
-Multi-start (``starts > 1``): the rest pose first, then ``solvers.random_starts``
-with ``seed``; each start runs to its end and the next one starts only if the
-best energy so far is not below ``enough`` (``solvers.REACHED``: a reachable target). On
-reachable targets this costs nothing when the rest pose reaches them and one
-or two more starts when it stops at a limit-pinned KKT point
-(tests/benchmarks/bench_peers.py measures the success rate and the cost).
+``gauss_newton(problem, iterations, z0)`` and ``levenberg_marquardt(problem,
+iterations, z0, starts=...)`` are drop-ins for the solvers of the same name.
+``solve`` keeps the prepared skeleton (``NativeIK``) per (skeleton, effectors);
+one solve at a time per NativeIK (a lock). Arguments are checked first
+(``checks.py``); a solve stops at ``time_limit`` and on Ctrl-C (``library.py``).
+Without a C compiler the same calls run the Python solvers (``available()``,
+``library.why_not()``): only slower. Students never need it.
+Design notes: docs/internals.md, section autograder/lab/native/__init__.py.
 """
 from __future__ import annotations
 

@@ -1,31 +1,14 @@
 """The checks of what NativeIK hands to ik_solve.c, and the messages of its statuses.
 
-ik_solve.c reads its arrays through indices and trusts their sizes, so a
-wrong parent index or a negative count there is a crash, not an exception.
-Everything it is given is therefore checked twice:
-
-- here, in Python, with messages that name the argument or the bone's field
-  (``skeleton_arrays`` when a NativeIK is made, ``check_options`` and
-  ``numbers`` on every solve);
-- in ik_solve.c again, cheaply (every index, every number it reads), for the
-  arrays only this package should hold; a failure there returns a negative
-  status, which ``status_error`` turns into a ValueError.
-
-The arrays a NativeIK keeps are read-only copies (``read_only``): the C reads
-them by address on every solve, so nothing outside may change them.
-
-What the limits mean: ``xzx_min = -inf`` or ``xzx_max = +inf`` is no limit on
-that side (a Bone's default); a lower limit of +inf, an upper one of -inf,
-NaN, or lower > upper is refused (no angle could satisfy it). The angles the
-solve returns are then always finite.
-
-Caps (each a ValueError naming the argument beyond it): ``iterations`` in
-1..MAX_ITERATIONS, ``starts`` in 1..MAX_STARTS, the energies a solve records
-(``starts * (iterations + 1)``) at most MAX_RECORDED, the angles it records
-with ``record_iterates`` (that many times 3m) at most MAX_RECORDED_ANGLES,
-and the workspace of a skeleton at most ik_solve.c's MAX_WORKSPACE_DOUBLES
-(256 MiB: 400 bones and 2,000 effectors fit). ``time_limit`` (seconds,
-TIME_LIMIT by default) bounds the time of one solve.
+ik_solve.c trusts its arrays' sizes, so everything it is given is checked
+twice: here, with messages that name the argument or the bone's field
+(``skeleton_arrays``, ``check_options``, ``numbers``), and again in the C,
+whose negative statuses ``status_error`` turns into a ValueError. The arrays
+a NativeIK keeps are read-only copies (``read_only``). Limits of ``±inf``
+mean none; +inf below, -inf above, NaN or lower > upper are refused. Caps:
+``MAX_ITERATIONS``, ``MAX_STARTS``, ``MAX_RECORDED``, ``MAX_RECORDED_ANGLES``,
+ik_solve.c's MAX_WORKSPACE_DOUBLES, and ``time_limit`` (``TIME_LIMIT``).
+Design notes: docs/internals.md, section autograder/lab/native/checks.py.
 """
 from __future__ import annotations
 

@@ -1,30 +1,14 @@
 """Build ik_solve.c once with the system C compiler, cache it, load it with ctypes.
 
 ``load()`` returns the ``ctypes.PyDLL`` of ``ik_solve.c`` beside this file, or
-None when it cannot be had (no compiler, a compile error, a platform without
-shared libraries); ``why_not()`` then says why. Nothing is downloaded.
-
-The shared library is cached under the user's cache folder
-(``$KINLIB_NATIVE_CACHE``, else ``$XDG_CACHE_HOME/kinematics-workbook/native``,
-else ``~/.cache/kinematics-workbook/native``) in a file named by the SHA-256 of
-the source, the flags and the compiler's ``--version``: a changed source or
-compiler gives a new build, the same ones reuse it. The compiler is ``$CC`` or
-``gcc``. A build writes to a temporary file and renames it into place, so two
-processes building at once do not see each other's half-written file.
-
-Flags: ``-O2`` without ``-ffast-math`` and with ``-ffp-contract=off`` (no
-fused multiply-adds): every operation rounds as written, so the results are
-the same run to run and machine to machine with the same compiler.
-``KINLIB_NATIVE=0`` in the environment turns the library off (the Python
-solvers are used instead; tests use it to check that fallback).
-
-Why ``PyDLL`` (called with the GIL held) and not ``CDLL``: ik_solve gets
-Python's own ``PyEval_SaveThread``, ``PyEval_RestoreThread`` and
-``PyErr_CheckSignals`` (``python_hooks()``). It releases the GIL while it
-computes, as CDLL would, and takes it back for a moment about every
-millisecond of work to run Python's signal handlers, so that Ctrl-C (a
-KeyboardInterrupt) stops a long solve; ctypes then raises the exception the
-handler set, which it does only for a PyDLL.
+None when it cannot be had (no compiler, a compile error, no shared
+libraries); ``why_not()`` then says why. Nothing is downloaded. The build is
+cached under ``$KINLIB_NATIVE_CACHE`` (else the user's cache folder) by the
+SHA-256 of source, flags and compiler (``$CC`` or ``gcc``), written to a
+temporary file and renamed. Flags keep every operation rounding as written
+(``-O2``, ``-ffp-contract=off``, no ``-ffast-math``). ``KINLIB_NATIVE=0`` turns
+it off. A PyDLL, so that Ctrl-C stops a long solve (``python_hooks()``).
+Design notes: docs/internals.md, section autograder/lab/native/library.py.
 """
 from __future__ import annotations
 
