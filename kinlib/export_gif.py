@@ -11,7 +11,7 @@ functions, as in the 3D views (``kinlib.workbook.try_call``), or with
 dual-quaternion skinning (``skinning="dqs"``). The camera and bounds are the
 same for every frame. Pillow merges identical consecutive frames, so a GIF
 may have fewer frames than ``poses`` (it plays the same).
-Design notes: docs/internals.md, section kinlib/export_gif.py.
+Design notes (in the course repository, not the release): docs/internals.md, section kinlib/export_gif.py.
 """
 from __future__ import annotations
 

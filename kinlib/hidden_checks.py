@@ -12,7 +12,7 @@ its place. On the student's machine the call prints one line and returns
 None: the cases and the reference never leave the TA. While nbgrader
 autogrades (``NBGRADER_EXECUTION=autograde``) it raises RuntimeError, so a
 course set up without the grader's call scores the cell 0 and says why.
-Design notes: docs/internals.md, section kinlib/hidden_checks.py.
+Design notes (in the course repository, not the release): docs/internals.md, section kinlib/hidden_checks.py.
 """
 from __future__ import annotations
 

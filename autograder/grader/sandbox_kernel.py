@@ -12,8 +12,8 @@ uid and seccomp filter when the TA is root. The kernel sees, read-only, the
 notebook's folder, ``kinlib``, ``autograder``, ``data/`` and the course's rigs;
 nothing else of the TA's machine. It talks to nbgrader over Unix sockets in a
 private folder per kernel (``ipc_prefix``, ``INSIDE``).
-Assumed: bubblewrap works (``sandbox_check``); otherwise ``course init``
-refuses unless the TA asks for ``--mode limits-only`` (``KERNEL_LIMITS``).
+Assumed: bubblewrap works (``sandbox_check``); otherwise ``course init`` refuses
+unless the TA asks for limits only (``--unsandboxed``: ``--mode limits-only``).
 It does not hide the reference from the student's code (docs/security.md).
 Design notes: docs/internals.md, section autograder/grader/sandbox_kernel.py.
 """
