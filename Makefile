@@ -65,12 +65,12 @@ optima: $(STAMP)
 
 ## visible: recompute the visible cases students check themselves with (kinlib/visible_cases.json)
 visible: $(STAMP)
-	$(BIN)/python -m autograder.grader.visible write
+	$(BIN)/python -m autograder.distribute.visible write
 
 ## release: the student bundle in build/release (nbgrader strips the solutions; no autograder);
 ##          COURSE_DATA=DIR bundles the course's rigs from DIR as course-data/ (where allowed)
 release: $(STAMP)
-	$(BIN)/python -m autograder.grader.release --out build/release $(if $(COURSE_DATA),--course-data "$(COURSE_DATA)")
+	$(BIN)/python -m autograder.distribute.release --out build/release $(if $(COURSE_DATA),--course-data "$(COURSE_DATA)")
 
 ## course: an nbgrader course folder for the workbook, e.g. make course DIR=~/course
 ##         (EXCHANGE=/srv/nbgrader/exchange on a server where each student has an account;
@@ -108,14 +108,14 @@ gifs: $(STAMP)
 ## gradescope: the Gradescope autograder, build/autograder.zip (setup.sh, run_autograder, the source)
 .PHONY: gradescope
 gradescope: $(STAMP)
-	$(BIN)/python -m autograder.grader.gradescope.build --out build/ $(if $(UNSANDBOXED),--unsandboxed)
+	$(BIN)/python -m autograder.distribute.gradescope.build --out build/ $(if $(UNSANDBOXED),--unsandboxed)
 
 ## gradescope-check: Gradescope's run_autograder here, on one submission (SUBMISSION=FILE_OR_FOLDER):
 ##                   the zip built and unpacked as Gradescope does; results in build/gradescope-check/
 .PHONY: gradescope-check
 gradescope-check: $(STAMP)
 	@test -n "$(SUBMISSION)" || { echo "make gradescope-check SUBMISSION=FILE_OR_FOLDER (what the student uploads)" >&2; exit 2; }
-	$(BIN)/python -m autograder.grader.gradescope.check "$(SUBMISSION)"
+	$(BIN)/python -m autograder.distribute.gradescope.check "$(SUBMISSION)"
 
 ## lock: resolve every dependency anew (newest allowed by pyproject.toml, for Python 3.11 and
 ##       newer on every platform) into uv.lock, and export the files installs read:
@@ -131,9 +131,9 @@ lock: $(UV)
 lock-export: $(UV)
 	$(UV) export --quiet --frozen --no-emit-project --no-dev --extra test --group build -o requirements/test.txt
 	$(UV) export --quiet --frozen --no-emit-project --no-dev --extra test --extra bench --group build -o requirements/bench.txt
-	$(UV) export --quiet --frozen --no-emit-project --no-default-groups --only-group workbook --only-group build -o autograder/grader/release_files/requirements.txt
+	$(UV) export --quiet --frozen --no-emit-project --no-default-groups --only-group workbook --only-group build -o autograder/distribute/release_files/requirements.txt
 	$(UV) export --quiet --frozen --no-emit-project --no-default-groups --only-group student-accounts --only-group build -o requirements/student-accounts.txt
-	$(UV) export --quiet --frozen --no-emit-project --no-default-groups --only-group gradescope -o autograder/grader/gradescope/requirements.txt
+	$(UV) export --quiet --frozen --no-emit-project --no-default-groups --only-group gradescope -o autograder/distribute/gradescope/requirements.txt
 $(UV):
 	$(PYTHON) -m venv build/uv-$(UV_VERSION)
 	build/uv-$(UV_VERSION)/bin/python -m pip install --quiet uv==$(UV_VERSION)

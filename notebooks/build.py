@@ -23,7 +23,7 @@ to review), made of cells that start with a line ``%% KIND [ARGS]``:
                               one, and its ID must start with ``bonus-``
 
 The cells themselves (metadata, grade ids, the answers' solutions taken from
-``autograder/reference/NAME.py``) come from ``autograder.grader.workbook_cells``, the
+``autograder/reference/NAME.py``) come from ``autograder.distribute.workbook_cells``, the
 one builder of the workbook's cells. The built notebooks have no outputs.
 """
 from __future__ import annotations
@@ -38,7 +38,7 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 sys.path.insert(0, str(REPO))
 
-from autograder.grader import workbook_cells as cell  # noqa: E402
+from autograder.distribute import workbook_cells as cell  # noqa: E402
 
 TEXT, SOURCE = HERE / "text", HERE / "source"
 LECTURER = ("demo", "lecture")      # stems built into notebooks/demo/: the lecturer's, not the workbook

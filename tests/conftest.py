@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from autograder.course_data import course_data_path
+from autograder.course_rigs import course_data_path
 
 REPO = Path(__file__).resolve().parents[1]
 COURSE_DATA = course_data_path()
@@ -70,7 +70,7 @@ def gradescope_zip(tmp_path_factory) -> Path:
     """build/autograder.zip as a TA builds it, without the course rigs (so that
     it grades the same cases wherever the tests run)."""
     out = tmp_path_factory.mktemp("gradescope-build")
-    done = subprocess.run([sys.executable, "-m", "autograder.grader.gradescope.build", "--out", str(out),
+    done = subprocess.run([sys.executable, "-m", "autograder.distribute.gradescope.build", "--out", str(out),
                            "--without-course-data"], cwd=REPO, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     assert "autograder.zip" in done.stdout and "course rigs: not bundled" in done.stdout

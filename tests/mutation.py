@@ -95,7 +95,7 @@ class Mutant:
         """The changed module as a student's submission (.py) would hold it.
 
         Without the relative imports, the stub import and ``@specified_by``,
-        as ``autograder.grader.workbook_cells.solution_source`` writes the
+        as ``autograder.grader.reference_source.solution_source`` writes the
         reference: the other assignment functions are the grader's.
         """
         tree = ast.parse(self.source)

@@ -6,7 +6,7 @@ is committed as a submission file.
 """
 from pathlib import Path
 
-from autograder.grader.workbook_cells import solution_source
+from autograder.grader.reference_source import solution_source
 from kinlib.assignment import FUNCTION_NAMES
 
 

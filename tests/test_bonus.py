@@ -11,11 +11,12 @@ from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError
 
 from autograder import reference
-from autograder.grader import cli, visible
+from autograder.distribute import visible
+from autograder.grader import cli
 from autograder.grader.cases import BONUS_POINTS, POINTS, cases_for
 from autograder.grader.grade import grade_submission
 from autograder.grader.nbgrader_checks import points
-from autograder.grader.workbook_cells import solution_source
+from autograder.grader.reference_source import solution_source
 from conftest import REPO
 from kinlib import assignment, checks, workbook
 from kinlib.assignment import BONUS_FUNCTION_NAMES, FUNCTION_NAMES
@@ -200,7 +201,7 @@ def _execute(path, tmp_path, monkeypatch, answers=None, folder=None, grader_case
 
 
 def test_release_puts_the_bonus_notebook_in_notebooks_bonus_without_solutions(tmp_path, monkeypatch):
-    from autograder.grader.release import build_release, find_solutions
+    from autograder.distribute.release import build_release, find_solutions
 
     bundle = build_release(tmp_path / "bundle")
     released = bundle / "notebooks" / "bonus" / NOTEBOOK.name

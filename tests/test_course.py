@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from autograder.grader.course import autograde_timeout, make_student_python, open_python, student_packages
+from autograder.distribute.course import autograde_timeout, make_student_python, open_python, student_packages
 from conftest import REPO
 
 
@@ -95,7 +95,7 @@ def test_a_bad_base_python_stops_course_init_before_it_makes_anything(tmp_path):
 
 
 def test_the_course_readme_names_the_workbooks_exporter_and_its_columns(tmp_path):
-    from autograder.grader.course import term_readme
+    from autograder.distribute.course import term_readme
     from autograder.grader.nbgrader_export import HEADER
     readme = term_readme(tmp_path, "kinematics-workbook", 600, tmp_path / "exchange")
     step = readme.split("\n7. Export:")[1].split("\n\n")[0]

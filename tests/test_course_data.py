@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-import autograder.course_data
+import autograder.course_rigs
 from kinlib import course_data
 from kinlib.course_data import (ENVIRONMENT_VARIABLE, course_data_candidates, course_data_path,
                                 course_rig_file, course_rig_missing)
@@ -80,8 +80,8 @@ def test_the_missing_message_is_one_line_naming_each_place_and_the_variable(layo
 
 
 def test_the_grader_uses_kinlibs_rule_not_a_copy_of_it():
-    assert autograder.course_data.course_data_path is course_data_path
-    assert autograder.course_data.course_data_candidates is course_data_candidates
+    assert autograder.course_rigs.course_data_path is course_data_path
+    assert autograder.course_rigs.course_data_candidates is course_data_candidates
 
 
 def test_kinlib_course_data_imports_nothing_from_autograder():

@@ -19,12 +19,13 @@ MODULES = [
     "autograder", "autograder grade", "autograder summary", "autograder cases",
     "autograder course", "autograder course init", "autograder course student-python",
     "autograder course preflight",
-    "autograder.grader.release", "autograder.grader.golden", "autograder.grader.visible",
-    "autograder.grader.gradescope.build", "autograder.grader.gradescope.check",
+    "autograder.distribute.release", "autograder.grader.golden", "autograder.distribute.visible",
+    "autograder.distribute.gradescope.build", "autograder.distribute.gradescope.check",
+    "autograder.grader.gradescope.build",   # the old command, kept by a shim (issue 28)
     "autograder.lab.ik_optima", "autograder.lab.readme_gifs", "autograder.lab.lecture.serve",
     "data.generate_rigs",
 ]
-SCRIPTS = ["autograder/grader/gradescope/setup.sh", "autograder/grader/gradescope/run_autograder"]
+SCRIPTS = ["autograder/distribute/gradescope/setup.sh", "autograder/distribute/gradescope/run_autograder"]
 
 
 def _help(command: list[str], folder) -> subprocess.CompletedProcess:

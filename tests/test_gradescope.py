@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from autograder.grader.cases import POINTS
-from autograder.grader.gradescope import build, check
+from autograder.distribute.gradescope import build, check
 from kinlib.assignment import FUNCTION_NAMES
 
 REPO = Path(__file__).resolve().parents[1]
@@ -43,7 +43,7 @@ def zip_path(gradescope_zip):
 
 def test_by_default_the_zip_grades_the_cases_the_cli_grades_here(tmp_path):
     from autograder.grader.cases import common
-    done = subprocess.run([sys.executable, "-m", "autograder.grader.gradescope.build", "--out", str(tmp_path)],
+    done = subprocess.run([sys.executable, "-m", "autograder.distribute.gradescope.build", "--out", str(tmp_path)],
                           cwd=REPO, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     with zipfile.ZipFile(tmp_path / "autograder.zip") as archive:
@@ -85,7 +85,7 @@ def test_the_zip_installs_the_lock_of_pyprojects_dependencies_less_the_jupyter_s
     with zipfile.ZipFile(zip_path) as archive:
         shipped = archive.read("requirements.txt")
     # the export of that group (tests/test_lock.py: every pin locked, with hashes)
-    assert shipped == (REPO / "autograder" / "grader" / "gradescope" / "requirements.txt").read_bytes()
+    assert shipped == (REPO / "autograder" / "distribute" / "gradescope" / "requirements.txt").read_bytes()
     assert b"--hash=sha256:" in shipped
 
 
@@ -209,7 +209,7 @@ def test_setup_plan_changes_nothing(tmp_path):
                                   '[ "${*##* }" = bubblewrap ] && echo "  Candidate: 0.8.0-2"\nexit 0\n')
         (stubs / tool).chmod(0o755)
     source.mkdir()
-    shutil.copy2(REPO / "autograder" / "grader" / "gradescope" / "setup.sh", source / "setup.sh")
+    shutil.copy2(REPO / "autograder" / "distribute" / "gradescope" / "setup.sh", source / "setup.sh")
     scratch = tmp_path / "tmp"
     scratch.mkdir()
     env = dict(os.environ, PATH=f"{stubs}:{os.environ['PATH']}", TMPDIR=str(scratch))

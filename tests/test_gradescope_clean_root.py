@@ -3,7 +3,7 @@
 Two roots made by ``debootstrap --variant=minbase`` of the host's Debian
 release, as root:
 
-* **no Python at all**: the zip built by ``python -m autograder.grader.gradescope.build``
+* **no Python at all**: the zip built by ``python -m autograder.distribute.gradescope.build``
   unpacked in /autograder/source, ``setup.sh`` run there, ``run_autograder``
   copied to /autograder, then a full-marks and a broken submission graded
   from /autograder/submission into /autograder/results/results.json;

@@ -28,7 +28,7 @@ from autograder.grader import cli
 from autograder.grader.budgets import FLOOR, budgets_for
 from autograder.grader.cases import DEFAULT_SEED, cases_for, points_of
 from autograder.grader.grade import grade_submission
-from autograder.grader.workbook_cells import solution_source
+from autograder.grader.reference_source import solution_source
 from conftest import REPO
 from kinlib.assignment import ALL_FUNCTION_NAMES, FUNCTION_NAMES
 from reference_submission import reference_submission_text

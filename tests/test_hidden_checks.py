@@ -11,7 +11,8 @@ import pytest
 from nbgrader.converters.autograde import Autograde
 from traitlets.config import Config
 
-from autograder.grader import nbgrader_checks, nbgrader_test_cells, workbook_cells
+from autograder.distribute import workbook_cells
+from autograder.grader import nbgrader_checks, nbgrader_test_cells
 from autograder.grader.cases import BONUS_POINTS, POINTS
 from autograder.grader.nbgrader_test_cells import GraderCases, autograde_source, function_of
 from kinlib.hidden_checks import hidden_checks

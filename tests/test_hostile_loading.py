@@ -22,7 +22,7 @@ import autograder.grader.runner as runner
 from autograder.grader.grade import grade_submission
 from autograder.grader.runner import Limits
 from autograder.grader.sandbox import forks
-from autograder.grader.workbook_cells import solution_source
+from autograder.grader.reference_source import solution_source
 from test_grader_hostile import NEIGHBOUR, assert_full, assert_zero, cases_of, grade, hostile
 from test_submission_loading import _answer, _write
 

@@ -29,11 +29,12 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from autograder.grader import course, runner, sandbox_check, sandbox_kernel
+from autograder.distribute import course
+from autograder.grader import runner, sandbox_check, sandbox_kernel
 from autograder.grader.cases import POINTS
-from autograder.grader.course import EXCHANGE_MODES, init_course
-from autograder.grader.nbgrader_course import course_environment, run_nbgrader
-from autograder.grader.release import ASSIGNMENT
+from autograder.distribute.course import EXCHANGE_MODES, init_course
+from autograder.distribute.nbgrader_course import course_environment, run_nbgrader
+from autograder.distribute.release import ASSIGNMENT
 from conftest import REPO, require
 from test_sandbox_fails_closed import no_bwrap  # noqa: F401 - a fixture: PATH without bwrap
 

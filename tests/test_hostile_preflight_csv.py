@@ -10,8 +10,8 @@ import csv
 
 import nbformat
 
-from autograder.grader.preflight import REPORT, preflight
-from autograder.grader.release import ASSIGNMENT
+from autograder.distribute.preflight import REPORT, preflight
+from autograder.distribute.release import ASSIGNMENT
 
 FORMULA = '=HYPERLINK("http:x","y")'
 

@@ -40,9 +40,9 @@ import pytest
 import yaml
 
 import student_robot
-from autograder.grader import jupyterhub_course
-from autograder.grader.course import STUDENT_LOCK, closed_folders, init_course, make_student_python
-from autograder.grader.release import BONUS_ASSIGNMENT, STUDENT_FILES
+from autograder.distribute import jupyterhub_course
+from autograder.distribute.course import STUDENT_LOCK, closed_folders, init_course, make_student_python
+from autograder.distribute.release import BONUS_ASSIGNMENT, STUDENT_FILES
 from conftest import REPO, require
 
 COURSE = "kinematics-workbook"

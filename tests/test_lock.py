@@ -22,13 +22,13 @@ from packaging.version import Version
 
 from conftest import REPO
 
-RELEASE_FILES = REPO / "autograder" / "grader" / "release_files"
+RELEASE_FILES = REPO / "autograder" / "distribute" / "release_files"
 EXPORTS = {
     "requirements/test.txt": (["project", "test", "build"]),
     "requirements/bench.txt": (["project", "test", "bench", "build"]),
-    "autograder/grader/release_files/requirements.txt": (["workbook", "build"]),
+    "autograder/distribute/release_files/requirements.txt": (["workbook", "build"]),
     "requirements/student-accounts.txt": (["student-accounts", "build"]),
-    "autograder/grader/gradescope/requirements.txt": (["gradescope"]),
+    "autograder/distribute/gradescope/requirements.txt": (["gradescope"]),
 }
 
 

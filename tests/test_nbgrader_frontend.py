@@ -10,8 +10,8 @@ import pytest
 
 from autograder.grader import nbgrader_checks
 from autograder.grader.cases import POINTS
-from autograder.grader import workbook_cells
-from autograder.grader.workbook_cells import solution_source
+from autograder.distribute import workbook_cells
+from autograder.grader.reference_source import solution_source
 from kinlib.assignment import FUNCTION_NAMES
 
 LINE_SEARCH_BUG = ("line_search", "< energy", "<= energy")

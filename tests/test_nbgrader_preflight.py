@@ -24,11 +24,12 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from autograder.grader import preflight, sandbox_check
+from autograder.distribute import preflight
+from autograder.grader import sandbox_check
 from autograder.grader.cases import POINTS
-from autograder.grader.course import init_course
-from autograder.grader.nbgrader_course import course_environment, run_nbgrader
-from autograder.grader.release import ASSIGNMENT
+from autograder.distribute.course import init_course
+from autograder.distribute.nbgrader_course import course_environment, run_nbgrader
+from autograder.distribute.release import ASSIGNMENT
 from autograder.grader.submission import FELL_BACK
 from conftest import REPO, require
 import student_robot
@@ -257,7 +258,7 @@ def test_the_clis_table_marks_a_row_graded_from_my_answers():
 
 
 def test_the_course_readme_names_the_preflight_before_autograde_and_what_to_do_on_a_new_release(tmp_path):
-    from autograder.grader.course import term_readme
+    from autograder.distribute.course import term_readme
     text = term_readme(tmp_path, "kinematics-workbook", 120, tmp_path)
     assert text.index("course preflight --assignment workbook") < text.index("nbgrader autograde workbook")
     assert "preflight.csv" in text

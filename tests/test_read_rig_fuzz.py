@@ -42,7 +42,7 @@ VARIANTS = 2000
 def sources() -> list[Path]:
     """The rig .json files to mutate: data/ and, when present, the course's."""
     found = [REPO / "data" / f"{name}.json" for name in ("robot-arm", "desk-lamp", "hand", "tentacle")]
-    from autograder.course_data import course_data_path
+    from autograder.course_rigs import course_data_path
 
     course = course_data_path()
     found += sorted(course.glob("*.json")) if course.is_dir() else []

@@ -14,8 +14,8 @@ from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError
 
 from autograder.grader.cases import POINTS
-from autograder.grader.nbgrader_course import course_environment, run_nbgrader, write_course_config
-from autograder.grader.release import (build_release, changed_test_cells, find_solutions, main,
+from autograder.distribute.nbgrader_course import course_environment, run_nbgrader, write_course_config
+from autograder.distribute.release import (build_release, changed_test_cells, find_solutions, main,
                                        validated_course_data)
 from conftest import COURSE_DATA, REPO, require
 from kinlib.course_data import COURSE_RIGS, course_rig_missing
@@ -228,7 +228,7 @@ def test_the_set_up_cell_runs_where_only_the_release_is_installed(bundle):
 
 
 def test_the_behaviour_scan_finds_an_answer_whatever_its_name(bundle, tmp_path):
-    from autograder.grader.release import find_answers_by_behaviour
+    from autograder.distribute.release import find_answers_by_behaviour
     assert find_answers_by_behaviour(bundle) == []
     copy = shutil.copytree(bundle, tmp_path / "copy", ignore=shutil.ignore_patterns("data", "notebooks"))
     shutil.copytree(bundle / "data", copy / "data")
@@ -349,7 +349,7 @@ def _plain_commands(readme_text: str, language: str) -> list[str]:
     return [line.strip() for line in block.splitlines() if line.strip()]
 
 
-README_TEXT = (REPO / "autograder" / "grader" / "release_files" / "README.md").read_text()
+README_TEXT = (REPO / "autograder" / "distribute" / "release_files" / "README.md").read_text()
 
 
 def test_the_windows_commands_are_the_linux_ones_with_windows_paths():

@@ -21,7 +21,7 @@ import pytest
 
 import autograder.grader.runner as runner
 from autograder.grader import budgets, cli, sandbox_check
-from autograder.grader.gradescope import build
+from autograder.distribute.gradescope import build
 from autograder.grader.grade import grade_submission
 from conftest import REPO, require
 from reference_submission import write_reference_submission

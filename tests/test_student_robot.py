@@ -41,9 +41,9 @@ import pytest
 
 import student_robot
 from autograder.grader.cases import POINTS
-from autograder.grader.course import EXCHANGE_MODES, closed_folders, init_course
-from autograder.grader.nbgrader_course import course_environment, run_nbgrader
-from autograder.grader.release import ASSIGNMENT, build_release
+from autograder.distribute.course import EXCHANGE_MODES, closed_folders, init_course
+from autograder.distribute.nbgrader_course import course_environment, run_nbgrader
+from autograder.distribute.release import ASSIGNMENT, build_release
 from conftest import REPO, require
 
 COURSE = "kinematics-workbook"
@@ -106,7 +106,7 @@ def _cli(students, out: Path) -> dict:
 
 def _gradescope(students, root: Path, course_data: Path) -> dict:
     """``{student: results.json}`` from run_autograder on a fake /autograder per student."""
-    build = subprocess.run([sys.executable, "-m", "autograder.grader.gradescope.build", "--out", str(root),
+    build = subprocess.run([sys.executable, "-m", "autograder.distribute.gradescope.build", "--out", str(root),
                             "--course-data", str(course_data)], cwd=REPO, capture_output=True,
                            text=True, timeout=300)
     assert build.returncode == 0, build.stderr

@@ -6,7 +6,8 @@ import pytest
 
 from autograder.grader.grade import grade_submission
 from autograder.grader.submission import SubmissionError, read_submission
-from autograder.grader.workbook_cells import answer_id, solution_source
+from autograder.distribute.workbook_cells import answer_id
+from autograder.grader.reference_source import solution_source
 
 EULER = solution_source("euler_angles_to_transform")
 STUB = '''@student

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from autograder import reference
-from autograder.grader import visible
+from autograder.distribute import visible
 from kinlib import checks, workbook
 from kinlib.assignment import FUNCTION_NAMES
 from submissions import build
@@ -85,7 +85,7 @@ def test_the_currency_check_allows_last_bits_and_finds_a_real_change():
     import copy
     import json
 
-    from autograder.grader import visible
+    from autograder.distribute import visible
     committed = json.loads(visible.VISIBLE_FILE.read_text())
     assert visible.differences(committed, committed) == []
     last_bits, changed = copy.deepcopy(committed), copy.deepcopy(committed)

@@ -2,9 +2,14 @@
 
 The grading cases (``cases/``), the sandboxed child and the process that runs
 it (``sandbox/``, ``runner.py``), what is taken from a submission
-(``submission.py``), the three front ends (the CLI ``cli.py``/``grade.py``,
-nbgrader ``nbgrader_checks.py``/``course.py``, Gradescope ``gradescope/``), the
-student release (``release.py``) and the computed reference outputs
-(``golden/``, ``visible.py``). It uses ``autograder.reference`` and
-``autograder.course_data``; it never imports ``autograder.lab``.
+(``submission.py``), the front ends' marking (the CLI ``cli.py``/``grade.py``,
+nbgrader's autograde step ``nbgrader_test_cells.py``/``nbgrader_checks.py``/
+``sandbox_kernel.py``, Gradescope's ``results.json`` ``gradescope_tests.py``),
+the reports on marks (``summary.py``, ``similarity.py``, ``nbgrader_export.py``)
+and the reference's outputs the tests check (``golden/``). What makes, ships
+and collects a course (the release, the nbgrader course, Gradescope's zip,
+the notebooks' cells, the visible cases) is ``autograder.distribute``, which
+may import this package; this package never imports it, nor
+``autograder.lab``. It uses ``autograder.reference`` and
+``autograder.course_rigs``.
 """

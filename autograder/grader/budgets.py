@@ -73,7 +73,7 @@ class Budget:
 
 def reference_program() -> str:
     """The reference of every assignment function (bonus too) as one .py submission."""
-    from .workbook_cells import solution_source
+    from .reference_source import solution_source
     return "\n\n".join(solution_source(name) for name in ALL_FUNCTION_NAMES)
 
 

@@ -448,11 +448,14 @@ def list_cases(args) -> int:
     return 0
 
 
-def _course(argv) -> int:
-    """``course.main``, imported only for the course commands: it brings nbformat and
-    its schema validator (over a CPU second), which grading never needs."""
-    from . import course
-    return course.main(argv)
+def _course_elsewhere(argv) -> int:
+    """``course`` is listed here for ``--help``, but it makes a course, which is
+    ``autograder.distribute.course``'s, and the grader never imports
+    ``autograder.distribute``: ``python -m autograder`` (``autograder/__main__.py``)
+    sends it there before this CLI runs."""
+    print("python -m autograder course: run it as `python -m autograder course ...` "
+          "(autograder.distribute.course), not through autograder.grader.cli", file=sys.stderr)
+    return 2
 
 
 def main(argv=None) -> int:
@@ -496,7 +499,7 @@ def main(argv=None) -> int:
     course_parser = commands.add_parser("course", add_help=False,
                                         help="course init DIR: an nbgrader course for the workbook")
     course_parser.add_argument("rest", nargs=argparse.REMAINDER)
-    course_parser.set_defaults(run=lambda args: _course(args.rest))
+    course_parser.set_defaults(run=lambda args: _course_elsewhere(args.rest))
     cases_parser = commands.add_parser("cases", help="list the cases and their points")
     cases_parser.add_argument("--seed", type=int, default=DEFAULT_SEED)
     cases_parser.set_defaults(run=list_cases)
@@ -506,7 +509,7 @@ def main(argv=None) -> int:
     if argv[:1] == ["summary"]:
         return summary.main(argv[1:])
     if argv[:1] == ["course"]:
-        return _course(argv[1:])
+        return _course_elsewhere(argv[1:])
     args = parser.parse_args(argv)
     if getattr(args, "workers", 1) < 1:
         parser.error("--workers must be at least 1")

@@ -41,7 +41,7 @@ from .budgets import FACTOR, FLOOR, Budget, budgets_for, provenance
 from .gradescope_tests import gradescope_rows
 from .runner import (BUSY, LIMITS_ONLY_NOTICE, FunctionRun, Limits, run_function, sandbox_description,
                      sandbox_mode)
-from .release import BONUS_ASSIGNMENT
+from .assignment_names import BONUS_ASSIGNMENT
 from .sandbox import forks
 from .submission import Source, Statement, SubmissionError, read_submission
 from .written import scale_text, written_json, written_max_score, written_text

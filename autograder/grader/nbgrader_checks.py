@@ -10,7 +10,7 @@ assignment function::
 put into the cell by autograde itself (``nbgrader_test_cells.GraderCases``,
 configured by ``course init``); the released cell only calls
 ``kinlib.hidden_checks``, which grades nothing, so nbgrader's checksum of it
-matches an untouched copy. (``autograder.grader.workbook_cells`` builds the
+matches an untouched copy. (``autograder.distribute.workbook_cells`` builds the
 cells, with every other cell of the workbook's notebooks: ``grade=True``,
 ``points=POINTS[name]``.)
 

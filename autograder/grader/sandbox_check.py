@@ -128,7 +128,7 @@ def causes(root: bool | None = None) -> list[str]:
             "container with `--security-opt seccomp=unconfined --security-opt apparmor=unconfined` "
             "(and, for a grader that is root in it, `--cap-add SYS_ADMIN`), or grade with "
             "limits only. On Gradescope, whose containers you cannot start yourself: build the "
-            "zip with `python -m autograder.grader.gradescope.build --unsandboxed` "
+            "zip with `python -m autograder.distribute.gradescope.build --unsandboxed` "
             "(README, \"Gradescope\")")
     return found
 

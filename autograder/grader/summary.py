@@ -75,7 +75,7 @@ from kinlib.assignment import FUNCTION_NAMES
 from . import similarity
 from .batch import write_atomically
 from .input_files import InputFileError, read_text
-from .release import ASSIGNMENT
+from .assignment_names import ASSIGNMENT
 from .spreadsheet import csv_text
 from .submission import SubmissionError, read_submission
 from .written import AUTOMATIC_COLUMNS, written_max_score, written_text

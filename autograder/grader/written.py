@@ -41,7 +41,7 @@ import functools
 import json
 from pathlib import Path
 
-from .release import ASSIGNMENT, BONUS_ASSIGNMENT
+from .assignment_names import ASSIGNMENT, BONUS_ASSIGNMENT
 
 NOTEBOOKS = Path(__file__).resolve().parents[2] / "notebooks"
 FOLDERS = {ASSIGNMENT: NOTEBOOKS / "source", BONUS_ASSIGNMENT: NOTEBOOKS / "bonus"}

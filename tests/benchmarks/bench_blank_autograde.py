@@ -67,7 +67,7 @@ print(json.dumps(seconds))
 
 
 def _environment(root: Path) -> dict:
-    from autograder.grader.nbgrader_course import course_environment
+    from autograder.distribute.nbgrader_course import course_environment
     env = course_environment(root)
     env["PYTHONPATH"] = os.pathsep.join([str(REPO), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
     return env
@@ -80,7 +80,7 @@ def _children_cpu() -> float:
 
 def autograde_blank(root: Path) -> dict:
     """Make the course, hand in the release untouched, autograde it: wall and CPU seconds."""
-    from autograder.grader.nbgrader_course import run_nbgrader, write_course_config
+    from autograder.distribute.nbgrader_course import run_nbgrader, write_course_config
     env = _environment(root)
     write_course_config(root, COURSE, timeout=600)
     shutil.copytree(REPO / "notebooks" / "source", root / "source" / "workbook")

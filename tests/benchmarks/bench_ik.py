@@ -45,7 +45,7 @@ import kinlib  # noqa: E402
 from autograder.lab import native  # noqa: E402
 from autograder import reference  # noqa: E402
 from autograder.lab.compiled_ik import CompiledIKProblem  # noqa: E402
-from autograder.course_data import course_data_path  # noqa: E402
+from autograder.course_rigs import course_data_path  # noqa: E402
 from autograder.lab.exact_ik import ipopt  # noqa: E402
 from autograder.lab.solvers import (IKProblem, gauss_newton, gradient_descent,  # noqa: E402
                                     levenberg_marquardt)

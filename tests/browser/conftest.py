@@ -66,7 +66,7 @@ def chromium() -> Path:
 @pytest.fixture(scope="session")
 def workspace(tmp_path_factory, chromium) -> Path:
     """A temp folder with ``notebooks/`` (a copy) and ``answers/`` (seeded with the reference)."""
-    from autograder.grader.workbook_cells import solution_source
+    from autograder.grader.reference_source import solution_source
     from kinlib.assignment import FUNCTION_NAMES
 
     root = tmp_path_factory.mktemp("browser-workspace")

@@ -14,7 +14,7 @@ import numpy as np
 
 import kinlib
 from kinlib.checked_array import checked_array
-from autograder.course_data import course_data_path
+from autograder.course_rigs import course_data_path
 from autograder.grader.sandbox.protocol import decode, encode
 
 COURSE_DATA = course_data_path()   # read once, on import (tests set it to another folder)
@@ -211,7 +211,7 @@ def raises(exception_name: str):
 
 # ---- tolerances ----------------------------------------------------------------
 # The rule, stated once for every case module (and the visible checks,
-# autograder/grader/visible.py, which read the same values):
+# autograder/distribute/visible.py, which read the same values):
 #
 #   Each case module defines RELATIVE_TOLERANCE, argued where it is defined.
 #   A case's tolerance is absolute: RELATIVE_TOLERANCE x scale, where the

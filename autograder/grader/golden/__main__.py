@@ -3,7 +3,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from ...course_data import DEFAULT_COURSE_DATA
+from ...course_rigs import DEFAULT_COURSE_RIGS
 from .cases import GOLDEN_FILE, REPO, compare, compute_all, load, save
 
 
@@ -14,7 +14,7 @@ def main(argv=None) -> int:
                     "them with the committed file (check).")
     parser.add_argument("action", choices=["write", "check"])
     parser.add_argument("--course-data", type=Path,
-                        default=DEFAULT_COURSE_DATA,
+                        default=DEFAULT_COURSE_RIGS,
                         help="folder with the course rigs (default: ../shared/course-data)")
     parser.add_argument("--file", type=Path, default=GOLDEN_FILE, help="the golden .npz")
     args = parser.parse_args(argv)

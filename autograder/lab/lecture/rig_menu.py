@@ -17,7 +17,7 @@ import numpy as np
 
 import kinlib
 
-from ...course_data import ENVIRONMENT_VARIABLE, course_data_path
+from ...course_rigs import ENVIRONMENT_VARIABLE, course_data_path
 
 CACHE_VARIABLE = "KINLIB_CACHE"
 

@@ -19,25 +19,23 @@ other code             ``NOTEBOOK-N``              read-only
 =====================  ==========================  ==========================================
 
 The answers' solutions come from ``autograder/reference/NAME.py`` at build
-time (``answer_source``), so the reference is written once;
-``solution_source`` is the same reference as a student's ``.py`` file.
+time (``answer_source``, through ``autograder.grader.reference_source``), so
+the reference is written once; ``reference_source.solution_source`` is the
+same reference as a student's ``.py`` file.
 """
 from __future__ import annotations
 
-import ast
 import inspect
 import re
 import textwrap
-from pathlib import Path
 
 import nbformat
 
 from kinlib import assignment
 from kinlib.assignment import ALL_FUNCTION_NAMES
 
-from .cases import BONUS_POINTS, POINTS, points_of
-
-REFERENCE_DIR = Path(__file__).resolve().parents[1] / "reference"
+from ..grader.cases import BONUS_POINTS, POINTS, points_of
+from ..grader.reference_source import reference_body
 
 
 def answer_id(name: str) -> str:
@@ -66,24 +64,6 @@ def with_nbgrader(cell, grade_id: str, *, solution=False, grade=False, locked=Fa
 
 # ---- the reference, as students write it ----------------------------------------
 
-def reference_body(name: str) -> str:
-    """The body of the reference function, with its module's helpers nested in it."""
-    _known(name, "reference_body")
-    source = (REFERENCE_DIR / f"{name}.py").read_text()
-    tree = ast.parse(source)
-    lines = source.splitlines()
-    helpers, body = [], None
-    for node in tree.body:
-        if isinstance(node, ast.FunctionDef) and node.name == name:
-            start = node.body[0].lineno
-            body = textwrap.dedent("\n".join(lines[start - 1:node.end_lineno]))
-        elif isinstance(node, ast.FunctionDef):
-            helpers.append(textwrap.dedent("\n".join(lines[node.lineno - 1:node.end_lineno])))
-        elif isinstance(node, ast.Assign):
-            helpers.append("\n".join(lines[node.lineno - 1:node.end_lineno]))
-    return "\n\n".join(helpers + [body])
-
-
 def answer_source(name: str) -> str:
     """An answer cell: ``@student``, the stub's signature and docstring (the spec),
     and the reference's body between nbgrader's solution markers."""
@@ -93,23 +73,6 @@ def answer_source(name: str) -> str:
     body = textwrap.indent(reference_body(name), "    ")
     return (f"@student\n{signature}\n{docstring}\n"
             f"    ### BEGIN SOLUTION\n{body}\n    ### END SOLUTION")
-
-
-_DROPPED = re.compile(r"^(from \.\S* import .*|from kinlib\.assignment import \w+ as _stub"
-                      r"|@specified_by\(.*\))$")
-
-
-def solution_source(name: str) -> str:
-    """The reference of ``name`` as a student's ``.py`` file would have it.
-
-    ``autograder/reference/<name>.py`` without its relative imports, the stub
-    import and the ``@specified_by`` decorator: the other assignment functions
-    are then called by their global names.
-    """
-    _known(name, "solution_source")
-    text = (REFERENCE_DIR / f"{name}.py").read_text(encoding="utf-8")
-    kept = [line for line in text.splitlines() if not _DROPPED.match(line)]
-    return re.sub(r"\n{3,}", "\n\n\n", "\n".join(kept)).strip() + "\n"
 
 
 # ---- cells ----------------------------------------------------------------------

@@ -26,7 +26,7 @@ makes DIR a course folder nbgrader can run from:
   (``--unsandboxed`` or ``KIN_SANDBOX=limits-only``): then the kernel has the
   resource limits alone, and the course's README says so;
 * ``DIR/README.md``: a term's commands, from release to export, with the
-  pre-flight (``autograder.grader.preflight``) right before ``nbgrader autograde``
+  pre-flight (``autograder.distribute.preflight``) right before ``nbgrader autograde``
   and what to do when the release changes after students fetched it;
 * with ``--student-python PYDIR`` (or ``$STUDENT_PYTHON``, which ``make course
   STUDENT_PYTHON=PYDIR`` sets), a Python every student account can run: a venv
@@ -67,7 +67,8 @@ from pathlib import Path
 
 from kinlib.assignment import ALL_FUNCTION_NAMES
 
-from . import jupyterhub_course, preflight, sandbox_check, sandbox_kernel
+from ..grader import sandbox_check, sandbox_kernel
+from . import jupyterhub_course, preflight
 from .nbgrader_course import course_environment, jupyter_data_dir, run_nbgrader, write_course_config
 from .release import ASSIGNMENT, BONUS_ASSIGNMENT, REPO, STUDENT_FILES
 
@@ -179,8 +180,8 @@ def autograde_timeout(seed: int | None = None) -> int:
     """Seconds for nbgrader's per-cell timeout: the largest sum of one function's case
     budgets (CPU seconds, measured here), five times over for a busy machine, plus two
     minutes for the kernel's own calibration and start-up; a whole number of minutes."""
-    from .budgets import budgets_for
-    from .cases import DEFAULT_SEED
+    from ..grader.budgets import budgets_for
+    from ..grader.cases import DEFAULT_SEED
     budgets = budgets_for(ALL_FUNCTION_NAMES, DEFAULT_SEED if seed is None else seed)
     per_function = {}
     for case_id, budget in budgets.items():

@@ -53,8 +53,8 @@ import nbformat
 from kinlib.assignment import ALL_FUNCTION_NAMES
 
 from .release import ASSIGNMENT
-from .spreadsheet import csv_text
-from .submission import ANSWERS_FOLDER
+from ..grader.spreadsheet import csv_text
+from ..grader.submission import ANSWERS_FOLDER
 
 ORIGINAL_SUFFIX = ".original"          # 05-skinning.ipynb -> 05-skinning.ipynb.original
 NOT_AUTOGRADED_SUFFIX = ".not-autograded"

@@ -1,6 +1,6 @@
 """Gradescope's autograder, run here on one submission: ``make gradescope-check SUBMISSION=PATH``.
 
-    python -m autograder.grader.gradescope.check PATH [--zip ZIP] [--results FILE]
+    python -m autograder.distribute.gradescope.check PATH [--zip ZIP] [--results FILE]
 
 does what Gradescope does with ``autograder.zip``, on this machine and with
 this Python (not the image's: ``setup.sh`` is not run):
@@ -80,7 +80,7 @@ def summary(results: dict) -> str:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m autograder.grader.gradescope.check",
+    parser = argparse.ArgumentParser(prog="python -m autograder.distribute.gradescope.check",
                                      description=__doc__.split("\n\n")[0],
                                      epilog="make gradescope-check SUBMISSION=PATH runs this.")
     parser.add_argument("submission", type=Path, metavar="PATH",

@@ -1,6 +1,6 @@
 """The visible checks students run: the grader's visible cases, answers included.
 
-``python -m autograder.grader.visible write`` evaluates the reference on every
+``python -m autograder.distribute.visible write`` evaluates the reference on every
 case marked visible whose arguments are plain data (or toy energies that
 describe themselves) and writes ``kinlib/visible_cases.json`` (the ten
 functions) and ``kinlib/visible_bonus_cases.json`` (the bonus functions of
@@ -25,8 +25,8 @@ from kinlib.assignment import BONUS_FUNCTION_NAMES, FUNCTION_NAMES
 from kinlib.serialize import encode
 
 from .. import reference
-from .budgets import FACTOR, FLOOR
-from .cases import MODULES, cases_for
+from ..grader.budgets import FACTOR, FLOOR
+from ..grader.cases import MODULES, cases_for
 
 VISIBLE_FILE = Path(__file__).resolve().parents[2] / "kinlib" / "visible_cases.json"
 BONUS_FILE = VISIBLE_FILE.with_name("visible_bonus_cases.json")
@@ -119,7 +119,7 @@ def _text(cases) -> str:
 
 def main(argv=None) -> int:
     import argparse
-    parser = argparse.ArgumentParser(prog="python -m autograder.grader.visible",
+    parser = argparse.ArgumentParser(prog="python -m autograder.distribute.visible",
                                      description="Recompute the visible cases students check "
                                                  "themselves with (write), or compare them with "
                                                  "the committed files (check, the default).")
@@ -135,7 +135,7 @@ def main(argv=None) -> int:
                 for problem in differences(json.loads(path.read_text()) if path.is_file() else None,
                                            json.loads(text))]
     print("visible cases are up to date" if not problems else
-          "visible cases differ: run python -m autograder.grader.visible write\n" + "\n".join(problems[:20]))
+          "visible cases differ: run python -m autograder.distribute.visible write\n" + "\n".join(problems[:20]))
     return 0 if not problems else 1
 
 

@@ -52,7 +52,7 @@ def write_course_config(root: Path, course_id: str, timeout: int = 120, exchange
     autograde kernel (``sandbox_kernel.config_lines``; none: the notebooks' own).
     Autograde puts the grader's call into each test cell
     (``nbgrader_test_cells.config_lines``)."""
-    from .nbgrader_test_cells import config_lines
+    from ..grader.nbgrader_test_cells import config_lines
     if exchange is None:
         exchange = root / "exchange"
         exchange.mkdir(parents=True, exist_ok=True)

@@ -1,6 +1,6 @@
 """make release: the student bundle, built by nbgrader, with no solution in it.
 
-    python -m autograder.grader.release --out build/release
+    python -m autograder.distribute.release --out build/release
 
 1. ``nbgrader generate_assignment`` on the workbook's source notebooks (in a
    throw-away course folder) strips the solutions. The test cells have no
@@ -13,7 +13,7 @@
    released into ``notebooks/bonus/`` so the workbook's own 100 points and
    notebooks stay as they are.
 2. The bundle gets the released notebooks, ``kinlib``, ``data/``, and the
-   student's own files: every file of ``autograder/grader/release_files/``
+   student's own files: every file of ``autograder/distribute/release_files/``
    (README, pyproject.toml, environment.yml, Makefile, and any lock file put there). ``autograder`` is never copied.
 3. ``find_solutions`` scans every file of the bundle for lines of the
    reference solutions and for nbgrader's solution and hidden-test markers
@@ -47,11 +47,10 @@ from kinlib import RigError, read_rig
 from kinlib.assignment import ALL_FUNCTION_NAMES
 from kinlib.course_data import COURSE_RIGS, RELEASE_COURSE_DATA
 
+from ..grader.assignment_names import ASSIGNMENT, BONUS_ASSIGNMENT
 from .nbgrader_course import run_nbgrader, write_course_config
 
 REPO = Path(__file__).resolve().parents[2]
-ASSIGNMENT = "workbook"
-BONUS_ASSIGNMENT = "bonus"
 STUDENT_FILES = Path(__file__).with_name("release_files")
 MARKERS = ("BEGIN SOLUTION", "END SOLUTION", "BEGIN HIDDEN TESTS", "nbgrader_checks")
 WINDOW = 3   # consecutive lines of a reference solution that count as a leak
@@ -294,7 +293,7 @@ def build_release(out: Path, course_data=None) -> Path:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m autograder.grader.release", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m autograder.distribute.release", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=REPO / "build" / "release")
     parser.add_argument("--course-data", metavar="DIR", default=os.environ.get("COURSE_DATA") or None,

@@ -1,8 +1,10 @@
-"""Where the course's own rigs are, for the TA's side: kinlib's rule, not a second one.
+"""Where the course rigs are, for the TA's side: kinlib's rule, not a second one.
 
-The course gives three rigs (robot-arm, ikea-lamp, chimpanzee-hand) that may
-not be copied into the repository. The rule that finds them is defined once,
-in ``kinlib.course_data`` (students' notebooks use it too; kinlib never imports
+"Course rigs" are the course's own three rigs (robot-arm, ikea-lamp,
+chimpanzee-hand), which may not be copied into the repository; "course"
+alone means the nbgrader course (``autograder.distribute.course``). The rule
+that finds them is defined once, in ``kinlib.course_data`` (students'
+notebooks import it by that name, so it keeps it; kinlib never imports
 autograder): ``$KINLIB_COURSE_DATA`` when it is set, else ``course-data/``
 beside ``kinlib/`` (a release built with ``make release COURSE_DATA=DIR``),
 else ``../shared/course-data`` beside the repository. The grader's cases
@@ -16,8 +18,8 @@ from __future__ import annotations
 from kinlib.course_data import (COURSE_RIGS, ENVIRONMENT_VARIABLE, SHARED_COURSE_DATA,
                                 course_data_candidates, course_data_path)
 
-DEFAULT_COURSE_DATA = SHARED_COURSE_DATA
+DEFAULT_COURSE_RIGS = SHARED_COURSE_DATA
 """The shared folder beside the repository (it may not exist)."""
 
-__all__ = ["COURSE_RIGS", "ENVIRONMENT_VARIABLE", "DEFAULT_COURSE_DATA", "course_data_candidates",
+__all__ = ["COURSE_RIGS", "ENVIRONMENT_VARIABLE", "DEFAULT_COURSE_RIGS", "course_data_candidates",
            "course_data_path"]
