@@ -27,7 +27,7 @@ import tempfile
 from functools import lru_cache
 from pathlib import Path
 
-PACKAGE = Path(__file__).resolve().parents[1]   # autograder/: grader, lab and reference
+PACKAGE = Path(__file__).resolve().parents[1]   # autograder/: grader, distribute, lab and reference
 SAFE = re.compile(r"[^A-Za-z0-9_-]+")
 
 
