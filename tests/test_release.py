@@ -16,7 +16,7 @@ from nbclient.exceptions import CellExecutionError
 from autograder.grader.cases import POINTS
 from autograder.distribute.nbgrader_course import course_environment, run_nbgrader, write_course_config
 from autograder.distribute.release import (build_release, changed_test_cells, find_solutions, main,
-                                       validated_course_data)
+                                       validated_course_rigs)
 from conftest import COURSE_DATA, REPO, require
 from kinlib.course_data import COURSE_RIGS, course_rig_missing
 
@@ -293,7 +293,7 @@ def _bad_course_data(tmp_path, kind):
 def test_bad_course_data_is_refused_before_building_naming_the_folder(kind, said, tmp_path, capsys, monkeypatch):
     folder = _bad_course_data(tmp_path, kind)
     with pytest.raises(ValueError, match="course data") as raised:
-        validated_course_data(folder)
+        validated_course_rigs(folder)
     assert str(folder) in str(raised.value) and said in str(raised.value)
     # The command line, as `make release COURSE_DATA=DIR` runs it (make puts COURSE_DATA in
     # the recipe's environment), stops with status 2 and that message, and builds nothing.
@@ -304,7 +304,7 @@ def test_bad_course_data_is_refused_before_building_naming_the_folder(kind, said
 
 def test_a_folder_with_every_rig_is_accepted(tmp_path):
     folder = _bad_course_data(tmp_path, "good")
-    assert validated_course_data(folder) == folder.resolve()
+    assert validated_course_rigs(folder) == folder.resolve()
 
 
 def _chimpanzee_cell(bundle):

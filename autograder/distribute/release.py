@@ -192,7 +192,7 @@ def find_answers_by_behaviour(bundle: Path) -> list[str]:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def validated_course_data(folder) -> Path:
+def validated_course_rigs(folder) -> Path:
     """``folder`` if it holds every course rig (``COURSE_RIGS``) as ``read_rig`` reads them.
 
     Parameters
@@ -228,7 +228,7 @@ def validated_course_data(folder) -> Path:
     return given.resolve()
 
 
-def bundle_course_data(folder: Path, out: Path) -> list[str]:
+def bundle_course_rigs(folder: Path, out: Path) -> list[str]:
     """Copy the regular, non-hidden files of ``folder`` into ``out/course-data`` (mode 644);
     returns their names."""
     target = out / RELEASE_COURSE_DATA.name
@@ -251,7 +251,7 @@ def build_release(out: Path, course_data=None) -> Path:
         The bundle's folder (removed first if it exists).
     course_data : str or Path or None
         A folder with the course's rigs to bundle as ``out/course-data``
-        (``validated_course_data``); None bundles none.
+        (``validated_course_rigs``); None bundles none.
 
     Returns
     -------
@@ -259,7 +259,7 @@ def build_release(out: Path, course_data=None) -> Path:
         ``out``.
     """
     out = Path(out)
-    course_data = None if course_data is None else validated_course_data(course_data)
+    course_data = None if course_data is None else validated_course_rigs(course_data)
     with tempfile.TemporaryDirectory(prefix="kin-release-") as folder:
         root = Path(folder)
         write_course_config(root, "kinematics-workbook")
@@ -285,7 +285,7 @@ def build_release(out: Path, course_data=None) -> Path:
         if path.is_file() and not path.name.startswith("."):
             shutil.copy(path, out / path.name)
     if course_data is not None:
-        bundle_course_data(course_data, out)
+        bundle_course_rigs(course_data, out)
     problems = find_solutions(out) + find_answers_by_behaviour(out)
     if problems:
         raise RuntimeError("the release contains solution material:\n" + "\n".join(problems))
@@ -302,7 +302,7 @@ def main(argv=None) -> int:
                              "course allows handing them to students")
     args = parser.parse_args(argv)
     try:
-        course_data = None if args.course_data is None else validated_course_data(args.course_data)
+        course_data = None if args.course_data is None else validated_course_rigs(args.course_data)
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2

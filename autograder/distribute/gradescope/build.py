@@ -131,7 +131,7 @@ def build(out, repo: Path = REPO, course_data: Path | None = None, unsandboxed: 
     return target
 
 
-def cli_course_data() -> Path | None:
+def cli_course_rigs() -> Path | None:
     """The course rigs the CLI grades with here (bundled by default), or None."""
     from autograder.grader.cases import common
     return common.COURSE_DATA if common.COURSE_DATA.is_dir() else None
@@ -157,7 +157,7 @@ def main(argv=None) -> int:
         parser.error(f"--course-data: no such folder {args.course_data}")
     course_data = args.course_data
     if course_data is None and not args.without_course_data:
-        course_data = cli_course_data()
+        course_data = cli_course_rigs()
     target = build(args.out, course_data=course_data, unsandboxed=args.unsandboxed)
     with zipfile.ZipFile(target) as archive:
         count = len(archive.infolist())

@@ -95,7 +95,7 @@ def main(argv=None) -> int:
     if args.zip is not None and not zipfile.is_zipfile(args.zip):
         parser.error(f"--zip: not a zip file: {args.zip}")
     with tempfile.TemporaryDirectory(prefix="kin-gradescope-check-") as folder:
-        zip_path = args.zip or build.build(Path(folder) / "zip", course_data=build.cli_course_data())
+        zip_path = args.zip or build.build(Path(folder) / "zip", course_data=build.cli_course_rigs())
         root = unpack(zip_path, Path(folder) / "autograder")
         _copy_submission(args.submission, root / "submission")
         done = run_autograder(root, capture=False)
