@@ -9,7 +9,7 @@ made of cells that start with a line ``%% KIND [ARGS]``: ``%% md``, ``%% code``,
 as the solution), ``%% check NAME`` (the visible check), ``%% tests NAME``
 (the autograded cell), ``%% question ID POINTS`` (graded by hand; ``bonus-``
 IDs in the bonus notebook). The cells themselves come from
-``autograder.grader.workbook_cells``. The built notebooks have no outputs.
+``autograder.distribute.workbook_cells``. The built notebooks have no outputs.
 Design notes: docs/internals.md, section notebooks/build.py.
 """
 from __future__ import annotations
@@ -24,7 +24,7 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 sys.path.insert(0, str(REPO))
 
-from autograder.grader import workbook_cells as cell  # noqa: E402
+from autograder.distribute import workbook_cells as cell  # noqa: E402
 
 TEXT, SOURCE = HERE / "text", HERE / "source"
 LECTURER = ("demo", "lecture")      # stems built into notebooks/demo/: the lecturer's, not the workbook

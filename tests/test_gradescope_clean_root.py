@@ -1,7 +1,7 @@
 """setup.sh and run_autograder in a clean Debian root, as Gradescope runs them.
 
 Two roots made by ``debootstrap --variant=minbase`` of the host's release:
-**no Python at all** (the zip of ``python -m autograder.grader.gradescope.build``
+**no Python at all** (the zip of ``python -m autograder.distribute.gradescope.build``
 set up by ``setup.sh``, then a full-marks and a broken submission graded into
 /autograder/results/results.json) and **Debian's python3.11 without venv**
 (``setup.sh --plan`` only). Each root lives in a tmpfs of its own mount

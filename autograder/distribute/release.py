@@ -1,6 +1,6 @@
 """make release: the student bundle, built by nbgrader, with no solution in it.
 
-    python -m autograder.grader.release --out build/release
+    python -m autograder.distribute.release --out build/release
 
 1. ``nbgrader generate_assignment`` on the workbook's source notebooks (in a
    throw-away course folder) strips the solutions. The test cells have no
@@ -13,7 +13,7 @@
    released into ``notebooks/bonus/`` so the workbook's own 100 points and
    notebooks stay as they are.
 2. The bundle gets the released notebooks, ``kinlib``, ``data/``, and the
-   student's own files: every file of ``autograder/grader/release_files/``
+   student's own files: every file of ``autograder/distribute/release_files/``
    (README, pyproject.toml, environment.yml, Makefile, and any lock file put there). ``autograder`` is never copied.
 3. ``find_solutions`` scans every file of the bundle for lines of the
    reference solutions and for nbgrader's solution and hidden-test markers
@@ -47,11 +47,10 @@ from kinlib import RigError, read_rig
 from kinlib.assignment import ALL_FUNCTION_NAMES
 from kinlib.course_data import COURSE_RIGS, RELEASE_COURSE_DATA
 
+from ..grader.assignment_names import ASSIGNMENT, BONUS_ASSIGNMENT
 from .nbgrader_course import run_nbgrader, write_course_config
 
 REPO = Path(__file__).resolve().parents[2]
-ASSIGNMENT = "workbook"
-BONUS_ASSIGNMENT = "bonus"
 STUDENT_FILES = Path(__file__).with_name("release_files")
 MARKERS = ("BEGIN SOLUTION", "END SOLUTION", "BEGIN HIDDEN TESTS", "nbgrader_checks")
 WINDOW = 3   # consecutive lines of a reference solution that count as a leak
@@ -193,7 +192,7 @@ def find_answers_by_behaviour(bundle: Path) -> list[str]:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def validated_course_data(folder) -> Path:
+def validated_course_rigs(folder) -> Path:
     """``folder`` if it holds every course rig (``COURSE_RIGS``) as ``read_rig`` reads them.
 
     Parameters
@@ -229,7 +228,7 @@ def validated_course_data(folder) -> Path:
     return given.resolve()
 
 
-def bundle_course_data(folder: Path, out: Path) -> list[str]:
+def bundle_course_rigs(folder: Path, out: Path) -> list[str]:
     """Copy the regular, non-hidden files of ``folder`` into ``out/course-data`` (mode 644);
     returns their names."""
     target = out / RELEASE_COURSE_DATA.name
@@ -252,7 +251,7 @@ def build_release(out: Path, course_data=None) -> Path:
         The bundle's folder (removed first if it exists).
     course_data : str or Path or None
         A folder with the course's rigs to bundle as ``out/course-data``
-        (``validated_course_data``); None bundles none.
+        (``validated_course_rigs``); None bundles none.
 
     Returns
     -------
@@ -260,7 +259,7 @@ def build_release(out: Path, course_data=None) -> Path:
         ``out``.
     """
     out = Path(out)
-    course_data = None if course_data is None else validated_course_data(course_data)
+    course_data = None if course_data is None else validated_course_rigs(course_data)
     with tempfile.TemporaryDirectory(prefix="kin-release-") as folder:
         root = Path(folder)
         write_course_config(root, "kinematics-workbook")
@@ -286,7 +285,7 @@ def build_release(out: Path, course_data=None) -> Path:
         if path.is_file() and not path.name.startswith("."):
             shutil.copy(path, out / path.name)
     if course_data is not None:
-        bundle_course_data(course_data, out)
+        bundle_course_rigs(course_data, out)
     problems = find_solutions(out) + find_answers_by_behaviour(out)
     if problems:
         raise RuntimeError("the release contains solution material:\n" + "\n".join(problems))
@@ -294,7 +293,7 @@ def build_release(out: Path, course_data=None) -> Path:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m autograder.grader.release", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m autograder.distribute.release", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=REPO / "build" / "release")
     parser.add_argument("--course-data", metavar="DIR", default=os.environ.get("COURSE_DATA") or None,
@@ -303,7 +302,7 @@ def main(argv=None) -> int:
                              "course allows handing them to students")
     args = parser.parse_args(argv)
     try:
-        course_data = None if args.course_data is None else validated_course_data(args.course_data)
+        course_data = None if args.course_data is None else validated_course_rigs(args.course_data)
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2

@@ -1,6 +1,6 @@
 """Gradescope's autograder, run here on one submission: ``make gradescope-check SUBMISSION=PATH``.
 
-    python -m autograder.grader.gradescope.check PATH [--zip ZIP] [--results FILE]
+    python -m autograder.distribute.gradescope.check PATH [--zip ZIP] [--results FILE]
 
 does what Gradescope does with ``autograder.zip``, on this machine and with
 this Python (not the image's: ``setup.sh`` is not run):
@@ -80,7 +80,7 @@ def summary(results: dict) -> str:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m autograder.grader.gradescope.check",
+    parser = argparse.ArgumentParser(prog="python -m autograder.distribute.gradescope.check",
                                      description=__doc__.split("\n\n")[0],
                                      epilog="make gradescope-check SUBMISSION=PATH runs this.")
     parser.add_argument("submission", type=Path, metavar="PATH",
@@ -95,7 +95,7 @@ def main(argv=None) -> int:
     if args.zip is not None and not zipfile.is_zipfile(args.zip):
         parser.error(f"--zip: not a zip file: {args.zip}")
     with tempfile.TemporaryDirectory(prefix="kin-gradescope-check-") as folder:
-        zip_path = args.zip or build.build(Path(folder) / "zip", course_data=build.cli_course_data())
+        zip_path = args.zip or build.build(Path(folder) / "zip", course_data=build.cli_course_rigs())
         root = unpack(zip_path, Path(folder) / "autograder")
         _copy_submission(args.submission, root / "submission")
         done = run_autograder(root, capture=False)
