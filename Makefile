@@ -55,6 +55,11 @@ notebooks: $(STAMP)
 data: $(STAMP)
 	$(BIN)/python -m data.generate_rigs
 
+## readme-tables: rewrite README.md's tables of the assignment functions from kinlib/assignment/functions.py
+.PHONY: readme-tables
+readme-tables: $(STAMP)
+	$(BIN)/python -m kinlib.assignment.readme_tables
+
 ## golden: regenerate the reference outputs in autograder/grader/golden/
 golden: $(STAMP)
 	$(BIN)/python -m autograder.grader.golden write

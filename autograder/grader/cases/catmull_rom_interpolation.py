@@ -34,7 +34,6 @@ from autograder import reference
 
 from .common import Case, bundled, close_to, raises, scale_of
 
-POINTS = 12
 # The rule: autograder/grader/cases/common.py, "tolerances"; s is the largest angle
 # returned. Angles up to a few hundred degrees through a cubic: rounding ~1e-13 s;
 # 1e-9 s accepts any arrangement of the Hermite basis and fails wrong tangents.

@@ -22,7 +22,6 @@ from kinlib.serialize import BONE_FIELDS
 
 from .common import Case, Reply, bone_place, bundled, raises, random_pose
 
-POINTS = 6
 # The rule: autograder/grader/cases/common.py, "tolerances". Exact: a copy's fields
 # equal the input's (and bone i's angles are A[3i:3i+3]) bit for bit.
 RELATIVE_TOLERANCE = 0.0

@@ -25,7 +25,6 @@ from kinlib.random_skeleton import random_skeleton
 from .common import (Case, Reply, angle_label, bundled, course, course_rng,
                      first_difference, posed, random_pose)
 
-POINTS = 10
 # The rule: autograder/grader/cases/common.py, "tolerances"; one value for each of the
 # three callables. s is the largest tip or target coordinate.
 # f: a sum of squares of positions of size s, computed from the reference

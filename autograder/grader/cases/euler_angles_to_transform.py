@@ -19,7 +19,6 @@ from autograder import reference
 from .common import Case, close_to
 from .mistakes import euler_angles_to_transform_mistakes
 
-POINTS = 8
 # The rule: autograder/grader/cases/common.py, "tolerances". Entries are cosines and
 # sines (size <= 1), so the scale is 1: rounding of an alternative but correct
 # construction stays below 1e-15; 1e-12 leaves room and still fails any real

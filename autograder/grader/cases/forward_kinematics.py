@@ -23,7 +23,6 @@ from .common import (Case, bone_label, bundled, close_to, course, course_rng, fi
                      random_pose, scale_of, shuffled)
 from .mistakes import forward_kinematics_mistakes
 
-POINTS = 12
 # The rule: autograder/grader/cases/common.py, "tolerances"; the scale s is that of
 # the translations. T holds rotations (entries <= 1) and translations up to s:
 # products of ~depth 4x4 matrices round to about depth * 1e-16 * s, so an

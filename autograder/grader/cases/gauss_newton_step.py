@@ -26,7 +26,6 @@ from autograder.reference.analytic_jacobian import analytic_jacobian
 
 from .common import Case, bundled, close_to, posed, raises, random_pose, scale_of
 
-POINTS = 4
 # The rule: autograder/grader/cases/common.py, "tolerances"; s is the step's own
 # scale (the docstring above argues the value).
 RELATIVE_TOLERANCE = 1e-8

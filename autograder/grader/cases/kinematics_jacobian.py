@@ -21,7 +21,6 @@ from .common import (Case, bundled, close_to, course, course_rng, first_wrong_co
                      scale_of)
 from .mistakes import kinematics_jacobian_mistakes
 
-POINTS = 10
 # The rule: autograder/grader/cases/common.py, "tolerances"; s is the effectors' tips'.
 # The reference uses forward differences with h = 1e-7°. Against the exact
 # derivative it is off by truncation (h/2 · |x''| ≤ 1e-7/2 · (π/180)² · s ≈

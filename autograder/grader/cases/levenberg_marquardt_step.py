@@ -26,7 +26,6 @@ from autograder import reference
 from .common import Case, close_to, raises, scale_of
 from .gauss_newton_step import conditioned
 
-POINTS = 6
 # The rule: autograder/grader/cases/common.py, "tolerances"; s is the step's own
 # scale (the docstring above argues the value).
 RELATIVE_TOLERANCE = 1e-8

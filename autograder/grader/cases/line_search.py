@@ -28,7 +28,6 @@ from kinlib.toy_energies import Box, Quadratic
 
 from .common import Case, Reply, bundled, posed, random_pose
 
-POINTS = 12
 # The rule: autograder/grader/cases/common.py, "tolerances". Exact: σ is one of the
 # candidates max_step / 2^k, compared as it is.
 RELATIVE_TOLERANCE = 0.0

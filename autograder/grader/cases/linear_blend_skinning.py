@@ -22,7 +22,6 @@ from .common import (Case, bundled, close_to, course, course_rng, first_wrong_ve
                      scale_of)
 from .mistakes import linear_blend_skinning_mistakes
 
-POINTS = 10
 # The rule: autograder/grader/cases/common.py, "tolerances"; s is the skinned vertices' scale.
 RELATIVE_TOLERANCE = 1e-9   # sums of a few products of size s: rounding ~1e-15 s
 

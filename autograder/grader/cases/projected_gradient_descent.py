@@ -21,7 +21,6 @@ from kinlib.toy_energies import Box, Quadratic
 
 from .common import Case, Reply, angle_label, bundled, first_difference, posed, random_pose, scale_of
 
-POINTS = 12
 # The rule: autograder/grader/cases/common.py, "tolerances"; s is the largest angle of
 # the expected z. Both sides take the same steps (the line search and the
 # gradient are the grader's), so the path agrees to rounding; 1e-9 · s degrees.

@@ -20,7 +20,6 @@ from .common import (Case, bundled, close_to, course, course_rng, first_wrong_ti
                      scale_of, tip_label)
 from .mistakes import transformed_tips_mistakes
 
-POINTS = 8
 # The rule: autograder/grader/cases/common.py, "tolerances"; the scale s is the tips'.
 RELATIVE_TOLERANCE = 1e-9   # as forward_kinematics: positions of size s to 1e-9 s
 
