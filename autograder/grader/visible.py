@@ -38,12 +38,11 @@ def relative_tolerance(name: str) -> float:
     autograder/grader/cases/common.py, "tolerances"); a case's tolerance here is it
     times max(1, the largest |expected|).
 
-    A visible case carries one tolerance: where the module has one per quantity
-    (end_effectors_objective_and_gradient), the largest (grad_f's 1e-6; the
-    check compares proj_z exactly all the same).
+    A visible case carries one tolerance: the largest of the module's, one per
+    output (end_effectors_objective_and_gradient has three: grad_f's 1e-6 is
+    taken; the check compares proj_z exactly all the same).
     """
-    tolerance = MODULES[name].RELATIVE_TOLERANCE
-    return max(tolerance.values()) if isinstance(tolerance, dict) else tolerance
+    return max(MODULES[name].RELATIVE_TOLERANCE.values())
 
 
 class NotDescribable(Exception):

@@ -37,7 +37,7 @@ from .common import Case, bundled, close_to, raises, scale_of
 # The rule: autograder/grader/cases/common.py, "tolerances"; s is the largest angle
 # returned. Angles up to a few hundred degrees through a cubic: rounding ~1e-13 s;
 # 1e-9 s accepts any arrangement of the Hermite basis and fails wrong tangents.
-RELATIVE_TOLERANCE = 1e-9
+RELATIVE_TOLERANCE = {"xzx": 1e-9}
 
 
 def _label(index):
@@ -48,7 +48,7 @@ def _case(name, keyframes, t, note, visible=True):
     expected = reference.catmull_rom_interpolation(keyframes, t)
     return Case(id=f"catmull_rom_interpolation/{name}", function="catmull_rom_interpolation",
                 args=(keyframes, float(t)), note=note, visible=visible,
-                check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), _label))
+                check=close_to(expected, RELATIVE_TOLERANCE["xzx"] * scale_of(expected), _label))
 
 
 def _random_keys(rng, n):

@@ -213,14 +213,16 @@ def raises(exception_name: str):
 # The rule, stated once for every case module (and the visible checks,
 # autograder/grader/visible.py, which read the same values):
 #
-#   Each case module defines RELATIVE_TOLERANCE, argued where it is defined.
-#   A case's tolerance is absolute: RELATIVE_TOLERANCE x scale, where the
-#   scale is ``scale_of(what the module names)``, i.e. max(1, its largest
+#   Each case module defines RELATIVE_TOLERANCE, one shape everywhere: a dict
+#   {output: relative tolerance}, one entry per output the cases compare,
+#   named as the function's docstring names it ("T", "tips", "sigma"; f,
+#   grad_f and proj_z for end_effectors_objective_and_gradient), each argued
+#   in the comment above it, where it is set.
+#   A case's tolerance is absolute: RELATIVE_TOLERANCE[output] x scale, where
+#   the scale is ``scale_of(what the module names)``, i.e. max(1, its largest
 #   magnitude): the result itself, or its translations, or the tips. A module
 #   whose entries cannot exceed 1 (rotations) uses the scale 1. 0.0 means
 #   exact (a copy's fields, a step size that must be one of the candidates).
-#   A function returning several quantities has one value per quantity, a
-#   dict by their names (end_effectors_objective_and_gradient: f, grad_f, proj_z).
 
 def scale_of(*arrays) -> float:
     """1 or the largest magnitude in ``arrays``: tolerances are relative to it (the rule above)."""

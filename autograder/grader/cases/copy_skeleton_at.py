@@ -24,7 +24,7 @@ from .common import Case, Reply, bone_place, bundled, raises, random_pose
 
 # The rule: autograder/grader/cases/common.py, "tolerances". Exact: a copy's fields
 # equal the input's (and bone i's angles are A[3i:3i+3]) bit for bit.
-RELATIVE_TOLERANCE = 0.0
+RELATIVE_TOLERANCE = {"skeleton": 0.0}
 
 
 def skeleton_equals(expected):

@@ -23,7 +23,7 @@ from .mistakes import euler_angles_to_transform_mistakes
 # sines (size <= 1), so the scale is 1: rounding of an alternative but correct
 # construction stays below 1e-15; 1e-12 leaves room and still fails any real
 # mistake (the smallest one here, a 1e-7° angle in radians, differs by 1e-9).
-RELATIVE_TOLERANCE = 1e-12
+RELATIVE_TOLERANCE = {"transform": 1e-12}
 
 FIXED = {
     "zero": [0, 0, 0],
@@ -48,7 +48,7 @@ def cases(rng):
         xzx = np.asarray(xzx, dtype=float)
         result.append(Case(
             id=f"euler_angles_to_transform/{name}", function="euler_angles_to_transform",
-            args=(xzx,), check=close_to(reference.euler_angles_to_transform(xzx), RELATIVE_TOLERANCE, label,
+            args=(xzx,), check=close_to(reference.euler_angles_to_transform(xzx), RELATIVE_TOLERANCE["transform"], label,
                            mistakes=euler_angles_to_transform_mistakes),
             visible=not name.startswith("random"), note=f"xzx = {np.round(xzx, 6).tolist()} degrees"))
     return result

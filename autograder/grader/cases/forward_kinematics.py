@@ -28,14 +28,14 @@ from .mistakes import forward_kinematics_mistakes
 # products of ~depth 4x4 matrices round to about depth * 1e-16 * s, so an
 # absolute 1e-9 * s accepts any correct evaluation order and rejects bugs,
 # which move bones by far more than a nanometre per metre.
-RELATIVE_TOLERANCE = 1e-9
+RELATIVE_TOLERANCE = {"T": 1e-9}
 
 
 def _case(name, skeleton, note, visible=True):
     expected = reference.forward_kinematics(skeleton)
     return Case(id=f"forward_kinematics/{name}", function="forward_kinematics",
                 args=(skeleton,), note=note, visible=visible,
-                check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected[:, :3, 3]), bone_label,
+                check=close_to(expected, RELATIVE_TOLERANCE["T"] * scale_of(expected[:, :3, 3]), bone_label,
                                mistakes=forward_kinematics_mistakes, where=first_wrong_bone(skeleton)))
 
 

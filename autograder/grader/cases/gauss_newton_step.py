@@ -28,7 +28,7 @@ from .common import Case, bundled, close_to, posed, raises, random_pose, scale_o
 
 # The rule: autograder/grader/cases/common.py, "tolerances"; s is the step's own
 # scale (the docstring above argues the value).
-RELATIVE_TOLERANCE = 1e-8
+RELATIVE_TOLERANCE = {"dz": 1e-8}
 
 
 def conditioned(rng, rows, columns, zero_columns=()):
@@ -50,7 +50,7 @@ def _case(name, J, r, note, visible=True):
     expected = reference.gauss_newton_step(J, r)
     return Case(id=f"gauss_newton_step/{name}", function="gauss_newton_step", args=(J, r),
                 note=note, visible=visible,
-                check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), _label))
+                check=close_to(expected, RELATIVE_TOLERANCE["dz"] * scale_of(expected), _label))
 
 
 def cases(rng):

@@ -27,7 +27,7 @@ from .mistakes import kinematics_jacobian_mistakes
 # 1.5e-11 s) plus rounding (≈ eps · s / h ≈ 2e-9 s). An absolute 1e-6 · s
 # therefore accepts forward, central and analytic Jacobians alike, while a
 # Jacobian in radians (57× too big) or with a stale perturbation fails.
-RELATIVE_TOLERANCE = 1e-6
+RELATIVE_TOLERANCE = {"J": 1e-6}
 
 
 def _label(b):
@@ -44,7 +44,7 @@ def _case(name, skeleton, b, note, visible=True):
     scale = scale_of(reference.transformed_tips(skeleton, b))
     return Case(id=f"kinematics_jacobian/{name}", function="kinematics_jacobian",
                 args=(skeleton, b), note=note, visible=visible,
-                check=close_to(expected, RELATIVE_TOLERANCE * scale, _label(b),
+                check=close_to(expected, RELATIVE_TOLERANCE["J"] * scale, _label(b),
                                mistakes=kinematics_jacobian_mistakes, where=first_wrong_column(skeleton, b)))
 
 

@@ -28,7 +28,7 @@ from .gauss_newton_step import conditioned
 
 # The rule: autograder/grader/cases/common.py, "tolerances"; s is the step's own
 # scale (the docstring above argues the value).
-RELATIVE_TOLERANCE = 1e-8
+RELATIVE_TOLERANCE = {"dz": 1e-8}
 
 
 def _label(index):
@@ -39,7 +39,7 @@ def _case(name, J, r, damping, note, visible=True):
     expected = reference.levenberg_marquardt_step(J, r, damping)
     return Case(id=f"levenberg_marquardt_step/{name}", function="levenberg_marquardt_step",
                 args=(J, r, damping), note=note, visible=visible,
-                check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), _label))
+                check=close_to(expected, RELATIVE_TOLERANCE["dz"] * scale_of(expected), _label))
 
 
 def cases(rng):

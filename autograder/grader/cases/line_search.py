@@ -30,7 +30,7 @@ from .common import Case, Reply, bundled, posed, random_pose
 
 # The rule: autograder/grader/cases/common.py, "tolerances". Exact: σ is one of the
 # candidates max_step / 2^k, compared as it is.
-RELATIVE_TOLERANCE = 0.0
+RELATIVE_TOLERANCE = {"sigma": 0.0}
 MOST_HALVINGS = 100
 
 

@@ -23,7 +23,7 @@ from .common import (Case, bundled, close_to, course, course_rng, first_wrong_ve
 from .mistakes import linear_blend_skinning_mistakes
 
 # The rule: autograder/grader/cases/common.py, "tolerances"; s is the skinned vertices' scale.
-RELATIVE_TOLERANCE = 1e-9   # sums of a few products of size s: rounding ~1e-15 s
+RELATIVE_TOLERANCE = {"U": 1e-9}   # sums of a few products of size s: rounding ~1e-15 s
 
 
 def _label(index):
@@ -34,7 +34,7 @@ def _case(name, V, skeleton, T, W, note, visible=True):
     expected = reference.linear_blend_skinning(V, skeleton, T, W)
     return Case(id=f"linear_blend_skinning/{name}", function="linear_blend_skinning",
                 args=(V, skeleton, T, W), note=note, visible=visible,
-                check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), _label,
+                check=close_to(expected, RELATIVE_TOLERANCE["U"] * scale_of(expected), _label,
                                mistakes=linear_blend_skinning_mistakes, where=first_wrong_vertex(skeleton, W)))
 
 

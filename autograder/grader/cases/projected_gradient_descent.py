@@ -24,11 +24,11 @@ from .common import Case, Reply, angle_label, bundled, first_difference, posed, 
 # The rule: autograder/grader/cases/common.py, "tolerances"; s is the largest angle of
 # the expected z. Both sides take the same steps (the line search and the
 # gradient are the grader's), so the path agrees to rounding; 1e-9 · s degrees.
-RELATIVE_TOLERANCE = 1e-9
+RELATIVE_TOLERANCE = {"z": 1e-9}
 
 
 def path_check(f, proj_z, z0, expected):
-    tolerance = RELATIVE_TOLERANCE * scale_of(expected)
+    tolerance = RELATIVE_TOLERANCE["z"] * scale_of(expected)
 
     def check(reply: Reply, case):
         if reply.error:

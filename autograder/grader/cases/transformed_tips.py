@@ -21,7 +21,7 @@ from .common import (Case, bundled, close_to, course, course_rng, first_wrong_ti
 from .mistakes import transformed_tips_mistakes
 
 # The rule: autograder/grader/cases/common.py, "tolerances"; the scale s is the tips'.
-RELATIVE_TOLERANCE = 1e-9   # as forward_kinematics: positions of size s to 1e-9 s
+RELATIVE_TOLERANCE = {"tips": 1e-9}   # as forward_kinematics: positions of size s to 1e-9 s
 
 
 def _case(name, skeleton, b, note, visible=True):
@@ -29,7 +29,7 @@ def _case(name, skeleton, b, note, visible=True):
     expected = reference.transformed_tips(skeleton, b)
     return Case(id=f"transformed_tips/{name}", function="transformed_tips", args=(skeleton, b),
                 note=note, visible=visible,
-                check=close_to(expected, RELATIVE_TOLERANCE * scale_of(expected), tip_label(b),
+                check=close_to(expected, RELATIVE_TOLERANCE["tips"] * scale_of(expected), tip_label(b),
                                mistakes=transformed_tips_mistakes, where=first_wrong_tip(skeleton, b)))
 
 
