@@ -5,9 +5,11 @@ Run it from the repository's root::
     python -m data.generate_rigs            # writes into data/
     python -m data.generate_rigs --out DIR  # writes into DIR
 
-Each rig is written with ``kinlib.write_rig`` as ``NAME.json`` (skeleton,
-animation, IK effectors), ``NAME.ply`` (binary mesh) and ``NAME.dmat``
-(skinning weights). The generator is deterministic: it uses no randomness
+Each rig of ``kinlib.BUNDLED_RIGS`` is built by the function of its name
+(``desk-lamp``: ``desk_lamp()``) and written with ``kinlib.write_rig`` as
+``NAME.json`` (skeleton, animation, IK effectors, and each bone's ``name``
+from ``BONE_NAMES``, which the lecture page's menus show), ``NAME.ply``
+(binary mesh) and ``NAME.dmat`` (skinning weights). The generator is deterministic: it uses no randomness
 and no clock, so running it twice writes byte-identical files, and the
 files in ``data/`` can always be rebuilt from this script alone.
 
@@ -28,13 +30,15 @@ How a rig is built (conventions in ``kinlib.conventions``):
 from __future__ import annotations
 
 import argparse
+import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from kinlib import Bone, Rig, children, write_rig
+from kinlib import BUNDLED_RIGS, Bone, Rig, children, write_rig
+from kinlib.write_rig import _one_item_per_line   # write_rig's layout, kept for the names
 
 DATA_DIR = Path(__file__).resolve().parent
 
@@ -527,6 +531,9 @@ def hand():
                ik_constraints=fingertips, name="hand")
 
 
+TENTACLE_BONES = 24
+
+
 def tentacle():
     """A tentacle rising from the ground: a chain of 24 bones.
 
@@ -536,7 +543,7 @@ def tentacle():
     wave of bends travelling up the tentacle, already under way at t = 0;
     the IK effector is the tip of the last bone.
     """
-    bone_count, first_length, ratio = 24, 0.075, 0.92
+    bone_count, first_length, ratio = TENTACLE_BONES, 0.075, 0.92
     lengths = [first_length * ratio**j for j in range(bone_count)]
     skeleton = []
     chain = add_chain(skeleton, -1, UP, lengths, Z_AXIS,
@@ -559,8 +566,29 @@ def tentacle():
                ik_constraints=[chain[-1]], name="tentacle")
 
 
-# File name of each rig and the function that builds it.
-RIGS = {"robot-arm": robot_arm, "desk-lamp": desk_lamp, "hand": hand, "tentacle": tentacle}
+# File name of each rig (kinlib.BUNDLED_RIGS, the one list) and the function that builds it,
+# named after it.
+RIGS = {name: globals()[name.replace("-", "_")] for name in BUNDLED_RIGS}
+
+# Each rig's bone names, in the order its function adds the bones.
+BONE_NAMES = {
+    "robot-arm": ("pedestal", "turntable", "shoulder", "elbow", "wrist roll", "wrist pitch", "tool"),
+    "desk-lamp": ("base", "lower arm", "upper arm", "head"),
+    # the wrist, the thumb's three bones, then per finger its metacarpal (0, in the palm)
+    # and its three phalanges (3 is the fingertip)
+    "hand": (("wrist", "thumb 1", "thumb 2", "thumb 3")
+             + tuple(f"{finger} {j}" for finger in FINGERS for j in range(4))),
+    "tentacle": tuple(f"segment {i + 1}" for i in range(TENTACLE_BONES)),
+}
+
+
+def write_names(path: Path, names) -> None:
+    """Add ``name`` to every bone of the rig file ``path`` (as write_rig lays it out)."""
+    doc = json.loads(path.read_text(encoding="utf-8"))
+    if len(names) != len(doc["bones"]):
+        raise ValueError(f"{path.name}: BONE_NAMES has {len(names)} names for {len(doc['bones'])} bones")
+    doc["bones"] = [{"name": label, **bone} for label, bone in zip(names, doc["bones"])]
+    path.write_text(_one_item_per_line(doc) + "\n", encoding="utf-8")
 
 
 def generate(out_dir=DATA_DIR):
@@ -569,7 +597,9 @@ def generate(out_dir=DATA_DIR):
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     for name, build in RIGS.items():
-        written += write_rig(out_dir / f"{name}.json", build())
+        files = write_rig(out_dir / f"{name}.json", build())
+        write_names(files[0], BONE_NAMES[name])
+        written += files
     return written
 
 

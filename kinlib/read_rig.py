@@ -7,9 +7,14 @@ The JSON file (paths inside it are relative to the JSON file)::
      "bones": [{"parent_id": -1, "weight_id": 0, "length": 0.5,
                 "rest_T": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]],
                 "xzx_min": [0,0,0], "xzx_max": [0,0,0],   # optional, degrees
-                "xzx": [0,0,0]}, ...],                    # optional, degrees
+                "xzx": [0,0,0],                           # optional, degrees
+                "name": "elbow"}, ...],                   # optional: every bone or none
      "fk_animation": [{"bone_id": 2, "keys": [{"t": 0, "xzx": [0,0,0]}, ...]}],
      "ik_constraints": 4}                     # or a list [4, 8, ...]; optional
+
+A bone's ``name`` (the project's rigs have them, data/generate_rigs.py; the
+course's do not) is a label for menus: when one bone has it, every bone must,
+each a different non-empty line of text (``read_bone_names``).
 
 Missing limits are ``-inf`` / ``+inf``; limits written as ``±1e10`` (the
 course's "no limit", see kinlib.conventions) are read as they are.
@@ -37,6 +42,7 @@ MAX_RIG_FILE_BYTES = 64 * 2**20
 # JSON integers longer than this are read as ±inf (so a field that must be
 # finite says so, naming itself); Python refuses int() of > 4300 digits.
 MAX_INTEGER_DIGITS = 400
+MAX_BONE_NAME_LENGTH = 80
 
 
 def read_rig(path, weights: str = "required") -> Rig:
@@ -69,6 +75,7 @@ def read_rig(path, weights: str = "required") -> Rig:
     doc = _read_document(path, name)
     skeleton = [_bone(b, f"{name}: bones[{i}]")
                 for i, b in enumerate(_list(_key(doc, "bones", name), f"{name}: bones"))]
+    _bone_names(doc["bones"], name)   # checked here, read by read_bone_names
     mesh_file = path.parent / _file_entry(_key(doc, "model", name), f"{name}: model")
     V, F = _read_part(read_mesh, mesh_file, f"{name}: model.file")
     W = _read_weights(doc, path, name, mesh_file, len(V), weights)
@@ -82,6 +89,28 @@ def read_rig(path, weights: str = "required") -> Rig:
                fk_anim=_read_fk_animation(doc, name, len(skeleton)),
                ik_constraints=_read_ik_constraints(doc, name, len(skeleton)),
                name=path.stem, path=path)
+
+
+def read_bone_names(path) -> tuple[str, ...] | None:
+    """The bones' names in a rig file (``bones[i].name``), or None where it has none.
+
+    Parameters
+    ----------
+    path : str or Path
+        The rig's ``.json`` file.
+
+    Raises
+    ------
+    RigError
+        If the file is not a rig's JSON object with a list ``bones``, or only
+        some bones have a name, or a name is not a non-empty line of text of
+        at most ``MAX_BONE_NAME_LENGTH`` characters, or two bones have the
+        same name.
+    """
+    path = Path(path)
+    name = file_label(path)
+    doc = _read_document(path, name)
+    return _bone_names(_list(_key(doc, "bones", name), f"{name}: bones"), name)
 
 
 # ---- the parts of a rig file, in the order read_rig reads them ---------------
@@ -98,6 +127,30 @@ def _read_document(path: Path, name: str) -> dict:
     if not isinstance(doc, dict):
         raise RigError(f"{name}: expected a JSON object at the top level")
     return doc
+
+
+def _bone_names(bones: list, name: str) -> tuple[str, ...] | None:
+    """Every bone's ``name``, or None where no bone has one (the rule: read_bone_names)."""
+    named = [i for i, bone in enumerate(bones) if isinstance(bone, dict) and "name" in bone]
+    if not named:
+        return None
+    if len(named) != len(bones):
+        missing = next(i for i in range(len(bones)) if i not in set(named))
+        raise RigError(f"{name}: bones[{missing}].name: missing, but bones[{named[0]}] has one "
+                       "(names are given for every bone or for none)")
+    names = []
+    for i, bone in enumerate(bones):
+        label = bone["name"]
+        where = f"{name}: bones[{i}].name"
+        if not isinstance(label, str) or not label.strip():
+            raise RigError(f"{where}: expected a non-empty text, got {_describe(label)}")
+        if len(label) > MAX_BONE_NAME_LENGTH or not label.isprintable():
+            raise RigError(f"{where}: expected one line of at most {MAX_BONE_NAME_LENGTH} printable "
+                           f"characters, got {_describe(label)}")
+        if label in names:
+            raise RigError(f"{where}: {label!r} is already the name of bones[{names.index(label)}]")
+        names.append(label)
+    return tuple(names)
 
 
 def _read_weights(doc: dict, path: Path, name: str, mesh_file: Path, vertices: int,

@@ -14,11 +14,13 @@ import pytest
 
 from autograder.reference import (catmull_rom_interpolation, forward_kinematics,
                                   linear_blend_skinning, transformed_tips)
+import kinlib
 from kinlib import children, read_rig, validate_skeleton
+from kinlib.read_rig import read_bone_names
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = REPO / "data"
-RIG_NAMES = ("robot-arm", "desk-lamp", "hand", "tentacle")
+RIG_NAMES = kinlib.BUNDLED_RIGS
 RIG_FILES = sorted(f"{name}.{ext}" for name in RIG_NAMES for ext in ("json", "ply", "dmat"))
 ANIMATED = ("robot-arm", "hand", "tentacle")
 
@@ -398,8 +400,19 @@ def test_animation_between_the_keys_stays_within_the_joint_limits(rigs, name):
 
 
 def test_kinlib_bundled_rigs_names_exactly_the_generated_rigs():
-    import kinlib
     from data.generate_rigs import RIGS
     assert tuple(RIGS) == kinlib.BUNDLED_RIGS
     for name in kinlib.BUNDLED_RIGS:
         assert len(kinlib.bundled_rig(name).skeleton) > 0
+
+
+def test_every_generated_bone_has_a_distinct_name_and_the_hands_follow_its_fingers(rigs):
+    from data.generate_rigs import FINGERS
+    for name, rig in rigs.items():
+        names = read_bone_names(DATA / f"{name}.json")
+        assert names is not None and len(names) == len(rig.skeleton) == len(set(names)), name
+    hand = read_bone_names(DATA / "hand.json")
+    for finger in FINGERS:   # metacarpal 0 in the palm, then the phalanges, each the child of the one before
+        bones = [hand.index(f"{finger} {j}") for j in range(4)]
+        assert [rigs["hand"].skeleton[b].parent_index for b in bones[1:]] == bones[:3], finger
+    assert hand[rigs["hand"].skeleton[hand.index("thumb 1")].parent_index] == "wrist"

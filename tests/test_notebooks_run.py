@@ -182,21 +182,23 @@ def _cell_printing(run, pattern):
 
 def test_the_plotted_curve_is_the_wrist_bend_the_text_names(runs):
     """Issue 27, spot 4: the text said "wrist (bone 5) ... bend" while the plot showed bone 1, θ1."""
-    from autograder.lab.lecture.bone_names import OURS
+    from kinlib.read_rig import read_bone_names
     from kinlib.views.pose_sliders import ANGLE_NAMES
+
+    names = {rig: read_bone_names(REPO / "data" / f"{rig}.json") for rig in ("robot-arm", "hand")}
 
     run = runs("filled")["04-keyframes"]
     k = _cell_printing(run, r"^plotted: bone \d+, θ\d")
     bone, angle, low, high = re.match(r"plotted: bone (\d+), θ(\d), \d+ keys from (\S+)° to (\S+)°",
                                       run.printed(k)).groups()
     text = run.cells[k - 1].source
-    assert "wrist" in OURS["robot-arm"][int(bone)] and "wrist" in text
+    assert "wrist" in names["robot-arm"][int(bone)] and "wrist" in text
     assert ANGLE_NAMES[int(angle) - 1].endswith("bend") and "bends" in text
     assert float(low) < float(high)                     # the angle moves over its keys
     assert "plt.ylabel(f\"bone {bone}, θ{angle + 1}" in run.cells[k].source   # the plot's own label
     edited = _cell_printing(run, r"^bone \d+, θ2 at t = ")
     finger = int(re.match(r"bone (\d+)", run.printed(edited)).group(1))
-    assert OURS["hand"][finger].startswith("thumb") and "thumb" in run.cells[edited - 1].source
+    assert names["hand"][finger].startswith("thumb") and "thumb" in run.cells[edited - 1].source
 
 
 def test_the_twist_demo_opens_on_the_twisted_bone_of_the_volume_measurement(runs):
