@@ -1,4 +1,4 @@
-"""The ten stubs and the ten reference solutions share one specification."""
+"""The stubs and the reference solutions of the assignment functions share one specification."""
 import inspect
 
 import numpy as np
@@ -10,7 +10,7 @@ from kinlib import assignment
 from kinlib.assignment._not_written import NOTEBOOKS
 
 NAMES = assignment.FUNCTION_NAMES
-ARGS = {  # smallest valid arguments for each stub
+ARGS = {  # smallest valid arguments of a stub (a function not here: its first case's arguments)
     "euler_angles_to_transform": ([0, 0, 0],),
     "forward_kinematics": ([kinlib.Bone()],),
     "transformed_tips": ([kinlib.Bone()], [0]),
@@ -24,9 +24,17 @@ ARGS = {  # smallest valid arguments for each stub
 }
 
 
-def test_there_are_exactly_the_ten_assignment_functions():
-    assert len(NAMES) == 10 == len(set(NAMES)) == len(NOTEBOOKS)
-    assert set(NAMES) == set(reference.__all__) == set(NOTEBOOKS) == set(ARGS)
+def smallest_arguments(name):
+    """``ARGS[name]``, or the arguments of ``name``'s first grading case."""
+    if name in ARGS:
+        return ARGS[name]
+    from autograder.grader.cases import cases_for
+    return cases_for(name)[0].args
+
+
+def test_the_stubs_references_and_notebooks_are_of_the_same_functions():
+    assert len(NAMES) == len(set(NAMES)) == len(NOTEBOOKS)
+    assert set(NAMES) == set(reference.__all__) == set(NOTEBOOKS) >= set(ARGS)
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -41,12 +49,12 @@ def test_reference_has_the_stubs_signature_and_docstring(name):
 @pytest.mark.parametrize("name", NAMES)
 def test_stub_raises_not_implemented_naming_its_notebook(name):
     with pytest.raises(NotImplementedError, match=NOTEBOOKS[name]):
-        getattr(assignment, name)(*ARGS[name])
+        getattr(assignment, name)(*smallest_arguments(name))
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_reference_runs_on_the_smallest_arguments(name):
-    getattr(reference, name)(*ARGS[name])
+    getattr(reference, name)(*smallest_arguments(name))
 
 
 def test_kinlib_does_not_import_the_reference():

@@ -3,8 +3,10 @@
 One row per function, in the order a student meets them (the assignment's
 functions first, then the bonus ones of notebook 08). The order is part of the
 grade: the grader seeds each function's random cases with its place in
-``FUNCTIONS``, so a new function goes at the end of its part (see
-docs/add-an-assignment-function.md).
+``FUNCTIONS``, so a new function is added at the end, after the bonus ones,
+and changes no other function's cases (docs/add-an-assignment-function.md).
+Lists of one part (``FUNCTION_NAMES``: the assignment's) keep the table's
+order.
 
 Read from here, never typed again:
 
@@ -115,9 +117,8 @@ def check(functions=FUNCTIONS) -> None:
     """Raise ValueError if the table contradicts itself.
 
     Names are unique, the assignment's points add up to ``ASSIGNMENT_TOTAL``,
-    the bonus functions come after the assignment's (the grader seeds cases
-    by place), and ``builds_on`` names only functions of the table, never the
-    function itself.
+    and ``builds_on`` names only functions of the table, never the function
+    itself.
     """
     names = [function.name for function in functions]
     if len(set(names)) != len(names):
@@ -126,10 +127,6 @@ def check(functions=FUNCTIONS) -> None:
     if total != ASSIGNMENT_TOTAL:
         raise ValueError(f"kinlib/assignment/functions.py: the assignment's points add up to {total}, "
                          f"not {ASSIGNMENT_TOTAL}")
-    bonus = [function.bonus for function in functions]
-    if bonus != sorted(bonus):
-        raise ValueError("kinlib/assignment/functions.py: a bonus function comes before an "
-                         "assignment function in FUNCTIONS")
     for function in functions:
         unknown = [other for other in function.builds_on if other not in names or other == function.name]
         if unknown:

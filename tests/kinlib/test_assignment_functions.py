@@ -14,7 +14,8 @@ from kinlib.assignment._not_written import message
 def test_every_list_of_the_functions_is_the_tables_in_its_order():
     names = [f.name for f in functions.FUNCTIONS]
     assert list(assignment.ALL_FUNCTION_NAMES) == names
-    assert list(assignment.FUNCTION_NAMES) + list(assignment.BONUS_FUNCTION_NAMES) == names
+    assert list(assignment.FUNCTION_NAMES) == [f.name for f in functions.FUNCTIONS if not f.bonus]
+    assert list(assignment.BONUS_FUNCTION_NAMES) == [f.name for f in functions.FUNCTIONS if f.bonus]
     assert reference.__all__ == list(assignment.FUNCTION_NAMES)
     assert list(cases.POINTS) == list(assignment.FUNCTION_NAMES)
     assert list(cases.BONUS_POINTS) == list(assignment.BONUS_FUNCTION_NAMES)
@@ -43,8 +44,6 @@ def test_a_table_that_contradicts_itself_is_refused_naming_the_file():
         functions.check([dataclasses.replace(first, points=first.points + 1), *rest])
     with pytest.raises(ValueError, match="functions.py.*twice"):
         functions.check([first, first, *rest])
-    with pytest.raises(ValueError, match="functions.py.*bonus function comes before"):
-        functions.check([*reversed(functions.FUNCTIONS)])
     with pytest.raises(ValueError, match="functions.py.*builds_on names"):
         functions.check([dataclasses.replace(first, builds_on=("no_such_function",)), *rest])
 

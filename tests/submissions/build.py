@@ -21,8 +21,8 @@ of two kinds:
 
 Mutants must differ from the spec, alternatives agree with the reference.
 
-Only the standard library is used here, so a grader can import this file
-without importing the submissions.
+Only the standard library (and kinlib's list of the assignment functions) is
+used here, so a grader can import this file without importing the submissions.
 """
 from __future__ import annotations
 
@@ -30,15 +30,11 @@ import ast
 import re
 from pathlib import Path
 
+from kinlib.assignment import FUNCTION_NAMES   # kinlib/assignment/functions.py
+
 HERE = Path(__file__).resolve().parent
 BASE = HERE / "base_solution.py"
 KINDS = ("mutants", "alternatives")
-FUNCTION_NAMES = (
-    "euler_angles_to_transform", "forward_kinematics", "transformed_tips",
-    "catmull_rom_interpolation", "linear_blend_skinning", "copy_skeleton_at",
-    "end_effectors_objective_and_gradient", "kinematics_jacobian",
-    "line_search", "projected_gradient_descent",
-)
 PATCH_NAMES = ("FIND", "REPLACE", "PATCHES")
 _DOCSTRING = re.compile(r"\Atarget:\s*(?P<target>\w+)\.\s+(?P<description>\S.*)\Z", re.S)
 
@@ -151,7 +147,7 @@ def _parse(snippet_path: str | Path) -> re.Match:
                          f"<description>', got {docstring!r}")
     if match["target"] not in FUNCTION_NAMES:
         raise ValueError(f"{path}: target {match['target']!r} is not one of the "
-                         f"ten functions {FUNCTION_NAMES}")
+                         f"assignment functions {FUNCTION_NAMES}")
     return match
 
 
