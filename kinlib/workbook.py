@@ -35,7 +35,7 @@ import textwrap
 from pathlib import Path
 
 from . import assignment
-from .assignment import ALL_FUNCTION_NAMES   # the ten and the two bonus ones
+from .assignment import ALL_FUNCTION_NAMES   # the assignment's and the bonus ones (assignment/functions.py)
 
 _solutions: dict = {}
 

@@ -11,7 +11,7 @@ from kinlib.assignment import FUNCTION_NAMES
 
 
 def reference_submission_text() -> str:
-    """The ten reference functions in one module, calling each other by name."""
+    """The reference of every assignment function (no bonus) in one module, calling each other by name."""
     return "\n\n".join(solution_source(name) for name in FUNCTION_NAMES)
 
 

@@ -13,7 +13,7 @@ import pytest
 from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError
 
-from autograder.grader.cases import POINTS
+from autograder.grader.cases import BONUS_POINTS, POINTS
 from autograder.grader.nbgrader_course import course_environment, run_nbgrader, write_course_config
 from autograder.grader.release import (build_release, changed_test_cells, find_solutions, main,
                                        validated_course_data)
@@ -91,7 +91,7 @@ def test_released_test_cells_are_the_source_cells_so_nbgraders_checksums_match(b
                     == compute_checksum(released), (path.name, grade_id)
                 assert "hidden_checks(" in released.source and "HIDDEN" not in released.source
                 compared += 1
-    assert compared == len(POINTS) + 2   # the ten and the two bonus functions
+    assert compared == len(POINTS) + len(BONUS_POINTS)   # the assignment's and the bonus functions
 
 
 def test_a_hidden_part_stripped_from_a_test_cell_is_found(bundle, tmp_path):

@@ -3,7 +3,7 @@
 A submission's grade has two parts, reported apart and never added up by
 the grader:
 
-* **automatic**: the ten functions' cases, 100 points (``cases.POINTS``),
+* **automatic**: the assignment functions' cases, 100 points (``cases.POINTS``),
   graded by every front end alike (the CLI, nbgrader's test cells,
   Gradescope);
 * **written questions**: the workbook's questions answered in markdown,

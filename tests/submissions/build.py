@@ -1,7 +1,7 @@
 """Build test submissions from the corpus in this folder.
 
 Every submission starts from the text of ``base_solution.py`` (a correct
-solution of the ten assignment functions). Each file of the corpus opens with
+solution of the assignment functions). Each file of the corpus opens with
 a docstring ``\"\"\"target: <function_name>. <description>\"\"\"`` and is one
 of two kinds:
 
