@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 from conftest import REPO
 
+from autograder.grader.visible import differences
 from autograder.grader.workbook_cells import solution_source
 
 NAME = "scaled_lengths"
@@ -180,3 +181,14 @@ def test_the_grader_grades_it_and_the_function_beside_it_keeps_its_points(tree):
     right, wrong = report["reports"]["right.py"], report["reports"]["wrong.py"]
     assert right[NAME] == [2, 2] and wrong[NAME] == [0, 2]
     assert right["euler_angles_to_transform"] == wrong["euler_angles_to_transform"] == [8, 8]
+
+
+def test_make_visible_adds_its_cases_and_leaves_every_other_functions_as_they_were(tree):
+    done = _run(tree, "-m", "autograder.grader.visible", "write")
+    assert done.returncode == 0, done.stderr[-2000:]
+    visible = json.loads((tree / "kinlib" / "visible_cases.json").read_text())
+    committed = json.loads((REPO / "kinlib" / "visible_cases.json").read_text())
+    assert [case["id"] for case in visible.pop(NAME)] == ["random-0", "random-1"]
+    # line_search's points moved to the new function; its cases (seeded by place) did not,
+    # nor any other's (equal up to the last bits, as `make visible`'s own check allows)
+    assert visible.keys() == committed.keys() and differences(committed, visible) == []
