@@ -247,11 +247,11 @@ def ready(*names: str) -> bool:
     if autograding():
         print(f"this cell is {AUTOGRADING_MESSAGE}")
         return False
-    from .assignment._not_written import BONUS_NOTEBOOKS, NOTEBOOKS
+    from .assignment.functions import BY_NAME
 
     not_yet = missing(*names)
     for name in not_yet:
-        notebook = {**NOTEBOOKS, **BONUS_NOTEBOOKS}[name]
+        notebook = BY_NAME[name].notebook
         print(f"this cell needs {name}, which is not written yet: fill it in in notebooks/{notebook}, "
               "then run this cell again")
     return not not_yet

@@ -48,7 +48,8 @@ def cases(rng):
         xzx = np.asarray(xzx, dtype=float)
         result.append(Case(
             id=f"euler_angles_to_transform/{name}", function="euler_angles_to_transform",
-            args=(xzx,), check=close_to(reference.euler_angles_to_transform(xzx), RELATIVE_TOLERANCE["transform"], label,
-                           mistakes=euler_angles_to_transform_mistakes),
+            args=(xzx,), check=close_to(reference.euler_angles_to_transform(xzx),
+                                        RELATIVE_TOLERANCE["transform"], label,
+                                        mistakes=euler_angles_to_transform_mistakes),
             visible=not name.startswith("random"), note=f"xzx = {np.round(xzx, 6).tolist()} degrees"))
     return result
