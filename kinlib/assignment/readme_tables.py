@@ -12,12 +12,11 @@ import inspect
 import sys
 from pathlib import Path
 
-from .functions import AssignmentFunction, assignment_functions, bonus_functions
+from .functions import AssignmentFunction, assignment_functions
 
 README = Path(__file__).resolve().parents[2] / "README.md"
 TABLE_MARKERS = {
     "functions-table": ("<!-- functions-table:start -->", "<!-- functions-table:end -->"),
-    "points-table": ("<!-- points-table:start -->", "<!-- points-table:end -->"),
 }
 
 
@@ -28,21 +27,13 @@ def _call(function: AssignmentFunction) -> str:
 
 
 def functions_table() -> str:
-    """The README's table of the assignment functions: call, notebook and what it returns."""
-    rows = ["| function | notebook | returns |", "|---|---|---|"]
-    rows += [f"| `{_call(f)}` | {Path(f.notebook).stem[:2]} | {f.returns} |" for f in assignment_functions()]
+    """The README's table of the assignment's functions (no bonus): call, what it returns, points."""
+    rows = ["| function | returns | points |", "|---|---|---|"]
+    rows += [f"| `{_call(f)}` | {f.returns} | {f.points} |" for f in assignment_functions()]
     return "\n".join(rows)
 
 
-def points_table() -> str:
-    """The README's points table: the assignment's functions, then the bonus ones."""
-    rows = ["| function | points |", "|---|---|"]
-    rows += [f"| {f.name} | {f.points} |" for f in assignment_functions()]
-    rows += [f"| {f.name} (bonus, notebook 08) | {f.points} |" for f in bonus_functions()]
-    return "\n".join(rows)
-
-
-TABLES = {"functions-table": functions_table, "points-table": points_table}
+TABLES = {"functions-table": functions_table}
 
 
 def with_tables(text: str, source: str = "README.md") -> str:

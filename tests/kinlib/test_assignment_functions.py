@@ -52,12 +52,13 @@ def test_the_readmes_tables_are_written_from_the_table():
     text = (REPO / "README.md").read_text(encoding="utf-8")
     assert readme_tables.with_tables(text) == text, "README.md is stale: run make readme-tables"
     for function in functions.FUNCTIONS:
-        assert f"| {function.name}" in text and f"| {function.points} |" in text
+        if not function.bonus:
+            assert f"| `{function.name}(" in text and f"| {function.points} |" in text
 
 
 def test_a_stale_readme_table_is_rewritten_and_missing_markers_are_named():
     text = (REPO / "README.md").read_text(encoding="utf-8")
-    stale = text.replace("| euler_angles_to_transform | 8 |", "| euler_angles_to_transform | 9 |")
+    stale = text.replace("| (4,4) | 8 |", "| (4,4) | 9 |")
     assert stale != text and readme_tables.with_tables(stale) == text
-    with pytest.raises(ValueError, match="README.md: the markers <!-- points-table:start -->"):
-        readme_tables.with_tables(text.replace("<!-- points-table:start -->", ""))
+    with pytest.raises(ValueError, match="README.md: the markers <!-- functions-table:start -->"):
+        readme_tables.with_tables(text.replace("<!-- functions-table:start -->", ""))
