@@ -1,7 +1,7 @@
 """Build test submissions from the corpus in this folder.
 
 Every submission starts from ``base_solution.py`` (a correct solution of the
-ten functions). Each corpus file opens with ``\"\"\"target: <function_name>.
+assignment functions). Each corpus file opens with ``\"\"\"target: <function_name>.
 <description>\"\"\"`` and is either
 
 * a *patch* (``mutants/``): ``FIND = \"\"\"...\"\"\"`` and ``REPLACE = \"\"\"...\"\"\"``
@@ -11,8 +11,8 @@ ten functions). Each corpus file opens with ``\"\"\"target: <function_name>.
   appended to the base (the later ``def`` wins); alternatives agree with the
   reference.
 
-Only the standard library is used here, so a grader can import this file
-without importing the submissions.
+Only the standard library and kinlib's list of the functions are used here, so a
+grader can import this file without importing the submissions.
 Design notes: docs/internals.md, section tests/submissions/build.py.
 """
 from __future__ import annotations
@@ -21,15 +21,11 @@ import ast
 import re
 from pathlib import Path
 
+from kinlib.assignment import FUNCTION_NAMES   # kinlib/assignment/functions.py
+
 HERE = Path(__file__).resolve().parent
 BASE = HERE / "base_solution.py"
 KINDS = ("mutants", "alternatives")
-FUNCTION_NAMES = (
-    "euler_angles_to_transform", "forward_kinematics", "transformed_tips",
-    "catmull_rom_interpolation", "linear_blend_skinning", "copy_skeleton_at",
-    "end_effectors_objective_and_gradient", "kinematics_jacobian",
-    "line_search", "projected_gradient_descent",
-)
 PATCH_NAMES = ("FIND", "REPLACE", "PATCHES")
 _DOCSTRING = re.compile(r"\Atarget:\s*(?P<target>\w+)\.\s+(?P<description>\S.*)\Z", re.S)
 
@@ -142,7 +138,7 @@ def _parse(snippet_path: str | Path) -> re.Match:
                          f"<description>', got {docstring!r}")
     if match["target"] not in FUNCTION_NAMES:
         raise ValueError(f"{path}: target {match['target']!r} is not one of the "
-                         f"ten functions {FUNCTION_NAMES}")
+                         f"assignment functions {FUNCTION_NAMES}")
     return match
 
 
