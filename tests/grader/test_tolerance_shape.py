@@ -4,7 +4,7 @@ import ast
 import pytest
 from conftest import REPO
 
-from autograder.grader import visible
+from autograder.distribute import visible
 from autograder.grader.cases import MODULES
 
 
