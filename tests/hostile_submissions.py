@@ -25,6 +25,7 @@ from pathlib import Path
 import pytest
 
 import autograder.grader.runner as runner
+from autograder.grader.sandbox import bubblewrap as bwrap   # the probed bwrap (_BWRAP) lives there
 from autograder.grader.budgets import budgets_for
 from autograder.grader.cases import DEFAULT_SEED
 from autograder.grader.grade import grade_submission
@@ -196,5 +197,5 @@ def bubblewrap():
 def limits_only(monkeypatch):
     """The fallback: as if bubblewrap were missing (restored after the test)."""
     monkeypatch.setenv("KIN_SANDBOX", "limits-only")
-    monkeypatch.setattr(runner, "_BWRAP", "unknown")
+    monkeypatch.setattr(bwrap, "_BWRAP", "unknown")
     assert runner.sandbox_mode() == "limits-only"

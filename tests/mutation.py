@@ -385,13 +385,13 @@ def cases_built_once():
 
     ``nbgrader_checks.run_cases`` builds the cases (and so computes the
     reference's answers) on every call; the CLI builds them once per batch
-    (``grade._cases_of``), since grading never changes a case. Here the
+    (``judging.cases_of``), since grading never changes a case. Here the
     in-process runner does the same, so that hundreds of mutants are graded
     in a couple of minutes; the cases, the running and the judging are the
     runner's own.
     """
-    from autograder.grader import grade, nbgrader_checks
-    with mock.patch.object(nbgrader_checks, "cases_for", grade._cases_of):
+    from autograder.grader import judging, nbgrader_checks
+    with mock.patch.object(nbgrader_checks, "cases_for", judging.cases_of):
         yield
 
 

@@ -12,7 +12,7 @@ import pytest
 
 from autograder.grader import batch, budget_cache, budgets
 from autograder.grader.cases import DEFAULT_SEED
-from autograder.grader.grade import _cases_of
+from autograder.grader.judging import cases_of
 
 FUNCTION = "euler_angles_to_transform"   # the cheapest function's cases to build
 
@@ -28,7 +28,7 @@ def measured(tmp_path, monkeypatch):
     def calibrate(functions, seed, limits=None):
         calls.append((tuple(functions), seed))
         return {case.id: budgets.Budget.from_reference(0.01)
-                for name in functions for case in _cases_of(name, seed)}
+                for name in functions for case in cases_of(name, seed)}
 
     monkeypatch.setattr(budgets, "calibrate", calibrate)
     return calls
@@ -59,7 +59,7 @@ def test_the_cache_file_is_in_xdg_cache_home_and_names_its_key(measured, tmp_pat
     assert stored["key"]["grader_version"] == batch.grader_version()
     assert stored["key"]["seed"] == DEFAULT_SEED
     assert set(stored["key"]["machine"]) >= {"cpu_model", "cpu_count", "python", "numpy"}
-    assert set(stored["reference_seconds"]) == {case.id for case in _cases_of(FUNCTION, DEFAULT_SEED)}
+    assert set(stored["reference_seconds"]) == {case.id for case in cases_of(FUNCTION, DEFAULT_SEED)}
 
 
 @pytest.mark.parametrize("change", ["grader_version", "seed", "cpu_model", "cpu_count", "python",

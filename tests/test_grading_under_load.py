@@ -23,6 +23,7 @@ import time
 import pytest
 
 import autograder.grader.budgets as budgets
+import autograder.grader.limits as limits_module   # the wall guard's constants
 import autograder.grader.runner as runner
 from autograder.grader import cli
 from autograder.grader.budgets import FLOOR, budgets_for
@@ -165,8 +166,8 @@ def sleeping_counts_as_busy(monkeypatch):
     wall guard: a sleep then stands for a process that waits for a CPU."""
     budgets_for(ALL_FUNCTION_NAMES, DEFAULT_SEED)   # measured first, with the real guards
     monkeypatch.setattr(runner, "IDLE_SHARE", 2.0)
-    monkeypatch.setattr(runner, "MIN_WALL_GUARD", 1.0)
-    monkeypatch.setattr(runner, "WALL_FACTOR", 0.0)
+    monkeypatch.setattr(limits_module, "MIN_WALL_GUARD", 1.0)
+    monkeypatch.setattr(limits_module, "WALL_FACTOR", 0.0)
 
 
 def test_a_case_stopped_by_the_wall_guard_runs_again(tmp_path, sleeping_counts_as_busy):

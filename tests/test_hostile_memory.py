@@ -31,6 +31,7 @@ from pathlib import Path
 import pytest
 
 import autograder.grader.runner as runner
+from autograder.grader.sandbox import bubblewrap as bwrap   # the probed bwrap (_BWRAP) lives there
 from autograder.grader import sandbox_check
 from autograder.grader.cases import DEFAULT_SEED, cases_for
 from autograder.grader.sandbox import memory_cgroup
@@ -209,7 +210,7 @@ def euler_angles_to_transform(xzx):
 def test_no_cgroup_is_left_after_a_child_killed_on_timeout(tmp_path, monkeypatch, cgroup, mode):
     if mode == "limits-only":
         monkeypatch.setenv("KIN_SANDBOX", "limits-only")
-        monkeypatch.setattr(runner, "_BWRAP", "unknown")
+        monkeypatch.setattr(bwrap, "_BWRAP", "unknown")
     else:
         require(runner.bubblewrap_works(), "bubblewrap is not available")
     made = []

@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 
 import autograder.grader.runner as runner
+from autograder.grader.sandbox import bubblewrap as bwrap   # the probed bwrap (_BWRAP) lives there
 from autograder.grader.runner import Limits
 from hostile_submissions import (  # noqa: F401 (fixtures are used by name)
     HANG, MARKER, NEIGHBOUR, assert_full, assert_zero, bubblewrap, calibrated, cases_of,
@@ -124,7 +125,7 @@ def test_filling_ram_backed_files_is_bounded(tmp_path, bubblewrap):
     text = cases_of(report, "euler_angles_to_transform")[0].feedback
     written = json.loads(text.split("FILLED ", 1)[1].split("\n", 1)[0])
     assert written["/dev"] == written["/"] == written["/sandbox"] == 0
-    if runner.bwrap_sizes_tmpfs(runner._BWRAP):   # bubblewrap >= 0.7 (else: 2 GB, the probe's cap)
+    if bwrap.bwrap_sizes_tmpfs(bwrap._BWRAP):   # bubblewrap >= 0.7 (else: 2 GB, the probe's cap)
         assert written["/tmp"] <= limits.tmp_bytes
         assert written["/dev/shm"] <= 2**20
     assert written["memfd"] <= limits.open_files * limits.file_bytes

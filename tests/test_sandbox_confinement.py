@@ -20,6 +20,8 @@ import struct
 import pytest
 
 import autograder.grader.runner as runner
+from autograder.grader.sandbox import bubblewrap as bwrap   # the probed bwrap (_BWRAP) lives there
+from autograder.grader.sandbox import seccomp
 from conftest import REPO, require
 from hostile_submissions import (HANG, NEIGHBOUR, assert_full, assert_zero, bubblewrap,  # noqa: F401
                                    cases_of, grade, hostile, limits_only, nothing_leaks)
@@ -164,7 +166,7 @@ def test_limits_only_the_child_cannot_signal_the_grader(tmp_path, limits_only):
 def test_the_base_solution_still_scores_100(tmp_path, monkeypatch, mode):
     if mode == "limits-only":
         monkeypatch.setenv("KIN_SANDBOX", "limits-only")
-        monkeypatch.setattr(runner, "_BWRAP", "unknown")
+        monkeypatch.setattr(bwrap, "_BWRAP", "unknown")
     else:
         require(runner.bubblewrap_works() and runner.sandbox_mode() == "bubblewrap",
                 "bubblewrap is not available")
@@ -193,14 +195,14 @@ def test_the_filter_checks_the_architecture_first_and_kills_any_other(machine, a
 def test_no_filter_is_claimed_for_an_unknown_architecture(monkeypatch):
     assert runner.seccomp_filter(machine="riscv64") is None
     monkeypatch.setattr(platform, "machine", lambda: "riscv64")
-    monkeypatch.setattr(runner, "seccomp_works", lambda: runner.seccomp_filter() is not None)
+    monkeypatch.setattr(bwrap, "seccomp_works", lambda: runner.seccomp_filter() is not None)
     assert "no seccomp filter (unknown architecture riscv64)" in runner.sandbox_description()
 
 
 def test_the_filter_denies_every_listed_syscall_of_each_architecture():
     for machine, (_, numbers) in runner.SECCOMP_ARCHES.items():
         denied = {k for op, _, _, k in decode(runner.seccomp_filter(machine=machine)) if op == 0x15}
-        missing = [name for name in runner._DENIED if name in numbers and numbers[name] not in denied]
+        missing = [name for name in seccomp._DENIED if name in numbers and numbers[name] not in denied]
         assert missing == [], (machine, missing)
         # numbers are distinct within an architecture (a typo would alias two syscalls)
         assert len(set(numbers.values())) == len(numbers), machine

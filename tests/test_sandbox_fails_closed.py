@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 
 import autograder.grader.runner as runner
+from autograder.grader.sandbox import bubblewrap as bwrap   # the probed bwrap (_BWRAP) lives there
 from autograder.grader import budgets, cli, sandbox_check
 from autograder.distribute.gradescope import build
 from autograder.grader.grade import grade_submission
@@ -36,7 +37,7 @@ def no_bwrap(tmp_path, monkeypatch):
     empty.mkdir()
     monkeypatch.setenv("PATH", str(empty))
     monkeypatch.delenv("KIN_SANDBOX", raising=False)
-    monkeypatch.setattr(runner, "_BWRAP", "unknown")
+    monkeypatch.setattr(bwrap, "_BWRAP", "unknown")
     return os.environ.copy()
 
 
@@ -50,7 +51,7 @@ def refusing_bwrap(tmp_path, monkeypatch):
     fake.chmod(0o755)
     monkeypatch.setenv("PATH", f"{folder}:/usr/bin:/bin")
     monkeypatch.delenv("KIN_SANDBOX", raising=False)
-    monkeypatch.setattr(runner, "_BWRAP", "unknown")
+    monkeypatch.setattr(bwrap, "_BWRAP", "unknown")
     return os.environ.copy()
 
 

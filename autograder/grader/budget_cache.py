@@ -20,6 +20,9 @@ import sys
 import time
 from pathlib import Path
 
+from .sandbox.bubblewrap import sandbox_mode
+from .sandbox_check import SandboxUnavailable
+
 FORMAT = "kinematics-workbook budgets 1"   # what the files say they are
 
 
@@ -50,7 +53,6 @@ def machine() -> dict:
         usable = len(os.sched_getaffinity(0))
     except (AttributeError, OSError):
         usable = os.cpu_count()
-    from .runner import SandboxUnavailable, sandbox_mode
     try:
         sandbox = sandbox_mode()
     except SandboxUnavailable:   # nothing is graded then; the key need not be usable

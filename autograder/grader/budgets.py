@@ -20,7 +20,15 @@ from pathlib import Path
 
 from kinlib.assignment import ALL_FUNCTION_NAMES
 
+from .. import reference
 from . import budget_cache
+from .cases import common
+from .judging import cases_of, judge
+from .limits import Limits
+from .reference_source import solution_source
+from .runner import run_function
+from .sandbox import forks
+from .submission import read_submission
 
 FACTOR = 10.0      # a submission may take ten times the reference's CPU time ...
 FLOOR = 2.0        # ... plus two CPU seconds (first-call imports, Python loops on small inputs:
@@ -63,7 +71,6 @@ class Budget:
 
 def reference_program() -> str:
     """The reference of every assignment function (bonus too) as one .py submission."""
-    from .reference_source import solution_source
     return "\n\n".join(solution_source(name) for name in ALL_FUNCTION_NAMES)
 
 
@@ -78,9 +85,6 @@ def budgets_for(functions, seed: int, limits=None, recalibrate: bool = False) ->
     (``calibrate``) and written there; kept in memory for the rest of the
     process either way. ``recalibrate``: measure again, whatever either holds.
     """
-    from .cases import common
-    from .grade import _cases_of
-
     def memo_key(name):
         return (name, seed, str(common.COURSE_DATA))
 
@@ -88,7 +92,7 @@ def budgets_for(functions, seed: int, limits=None, recalibrate: bool = False) ->
     keys = {}
     to_measure = []
     for name in missing:
-        cases = _cases_of(name, seed)
+        cases = cases_of(name, seed)
         keys[name] = budget_cache.fingerprint(name, [case.payload() for case in cases], seed)
         stored = None if recalibrate else budget_cache.load(keys[name], [case.id for case in cases])
         if stored is None:
@@ -130,10 +134,6 @@ def calibrate(functions, seed: int, limits=None) -> dict[str, Budget]:
     still hits its wall guard after ATTEMPTS tries (the machine is too busy
     to grade at all).
     """
-    from .grade import submission_sandbox
-    from .runner import Limits
-    from .submission import read_submission
-
     limits = limits or Limits()
     measured = {}
     with tempfile.TemporaryDirectory(prefix="kin-calibrate-") as folder:
@@ -141,19 +141,15 @@ def calibrate(functions, seed: int, limits=None) -> dict[str, Budget]:
         source.write_text(reference_program(), encoding="utf-8")
         program = Path(folder) / "reference.json"   # the statements, as grade_submission hands them over
         program.write_text(read_submission(source).to_json(), encoding="utf-8")
-        with submission_sandbox(program, limits) as sandbox:   # as a submission is graded
+        with forks.submission_sandbox(program, limits) as sandbox:   # as a submission is graded
             _time_functions(functions, seed, limits, program, sandbox, measured)
     return measured
 
 
 def _time_functions(functions, seed, limits, program, sandbox, measured):
     """``calibrate``'s measurement of ``functions`` into ``measured``, in ``sandbox``."""
-    from .grade import _cases_of, judge
-    from .. import reference
-    from .runner import run_function
-
     for name in functions:
-        cases = _cases_of(name, seed)
+        cases = cases_of(name, seed)
         by_id = {case.id: case for case in cases}
         references = reference.served_while_grading(name)   # as grade_submission
         todo = list(cases)

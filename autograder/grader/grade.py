@@ -26,7 +26,6 @@ CPU budgets were used: measured now, or cached on this machine (and when):
 """
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import tempfile
 import time
@@ -36,9 +35,10 @@ from pathlib import Path
 from kinlib.assignment import ALL_FUNCTION_NAMES, BONUS_FUNCTION_NAMES, FUNCTION_NAMES
 
 from .. import reference
-from .cases import DEFAULT_SEED, Case, cases_for, decode_reply
+from .cases import DEFAULT_SEED, Case
 from .budgets import FACTOR, FLOOR, Budget, budgets_for, provenance
 from .gradescope_tests import gradescope_rows
+from .judging import cases_of, judge
 from .runner import (BUSY, LIMITS_ONLY_NOTICE, FunctionRun, Limits, run_function, sandbox_description,
                      sandbox_mode)
 from .assignment_names import BONUS_ASSIGNMENT
@@ -368,34 +368,6 @@ def _scores_json(totals: dict[str, tuple[float, float]]) -> dict[str, dict[str, 
     return {name: {"score": score, "max_score": most} for name, (score, most) in totals.items()}
 
 
-def judge(case, message: dict | None, error: str | None) -> tuple[bool, str]:
-    """Run a case's check on what came back; a check that fails is a failed case."""
-    try:
-        passed, feedback = case.check(decode_reply(message, error), case)
-    except Exception as problem:  # noqa: BLE001 - garbage answers must not crash grading
-        return False, f"the answer could not be checked: {type(problem).__name__}: {problem}"
-    return bool(passed), str(feedback)
-
-
-_CASES = {}
-
-
-def _cases_of(name: str, seed: int):
-    """``cases_for(name, seed)``, built once per process (and course-data folder).
-
-    Building the cases computes the reference's expected values (about a
-    second for all twelve functions); a batch reuses them. Grading never
-    changes a Case: its arguments reach the child as JSON, and ``payload``
-    registers the same callables under the same ids every time.
-    """
-    from .cases import common
-
-    key = (name, seed, str(common.COURSE_DATA))
-    if key not in _CASES:
-        _CASES[key] = cases_for(name, seed)
-    return _CASES[key]
-
-
 def time_feedback(case_run, budget: Budget | None) -> str:
     """What a case that ran out of CPU budget is told: the budget and the reference's time."""
     text = (f"used up its CPU budget: stopped at {case_run.cpu_seconds:.3g} s of CPU time, "
@@ -433,15 +405,6 @@ def case_result(case: Case, run: FunctionRun, budget: Budget | None) -> CaseResu
                       **timing)
 
 
-def submission_sandbox(statements: Path, limits: Limits):
-    """The one sandbox a submission's functions are graded in (``sandbox/forks.py``: a
-    child forked per function), where each child can have a uid of its own; else a
-    context of None: each function's child starts a sandbox of its own."""
-    if forks.available():
-        return forks.SubmissionSandbox(statements, limits)
-    return contextlib.nullcontext()
-
-
 def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
                      functions=FUNCTION_NAMES, bonus=None, budgets: dict | None = None) -> Report:
     """Grade the submission at ``path`` (.py, .ipynb or a folder of them).
@@ -460,7 +423,7 @@ def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
     mode = sandbox_mode()   # raises SandboxUnavailable: no sandbox and no opt-in, no grade
     report = Report(submission=str(path), seed=seed, sandbox=sandbox_description(),
                     limits_only=mode == "limits-only")
-    all_cases = {name: _cases_of(name, seed) for name in (*functions, *bonus)}
+    all_cases = {name: cases_of(name, seed) for name in (*functions, *bonus)}
     if budgets is None:
         budgets = budgets_for((*functions, *bonus), seed)
     report.budgets = provenance({case.id: budgets[case.id] for cases in all_cases.values()
@@ -472,7 +435,7 @@ def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
         report.warnings.append(str(error))
     report.warnings += source.warnings
     with tempfile.TemporaryDirectory(prefix="kin-submission-") as folder, \
-            submission_sandbox(Path(folder) / "submission.json", limits) as sandbox:
+            forks.submission_sandbox(Path(folder) / "submission.json", limits) as sandbox:
         program = Program(Path(folder) / "submission.json", list(source.statements), report.warnings)
         program.write()
         for name in (*functions, *bonus):

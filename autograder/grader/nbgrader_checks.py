@@ -8,7 +8,7 @@ put there by autograde itself (``nbgrader_test_cells.GraderCases``, set up by
 ``course init``; the released cell only calls ``kinlib.hidden_checks``).
 ``points(name, function)`` returns the function's score (a float), the cell's
 last expression, so the cell is worth exactly what the CLI gives: same cases
-(``cases_for(name, seed)``), same reply encoding, same judge (``grade.judge``),
+(``cases_for(name, seed)``), same reply encoding, same judge (``judging.judge``),
 same rounding. It never raises for a wrong answer and keeps the student's
 output out of the cell. A function not written yet (missing, or still the
 stub) scores 0 at once with one line, and no case is built.
@@ -37,8 +37,10 @@ from kinlib.assignment import ALL_FUNCTION_NAMES
 
 from .. import reference
 from .cases import DEFAULT_SEED, cases_for, points_of
-from .grade import CaseResult, judge
-from .runner import BUSY, Callables, Limits, interval_timer
+from .budgets import CALIBRATION_BUDGET, Budget
+from .grade import CaseResult, time_feedback
+from .judging import judge
+from .runner import BUSY, Callables, CaseRun, Limits, interval_timer
 from .sandbox.child import TRACEBACK_LIMIT, CappedWriter, Link, Remote, _one_line, run_case
 from .sandbox.protocol import decode, encode
 from .submission import is_stub
@@ -204,7 +206,6 @@ def budgets_in_process(function_name: str, seed: int = DEFAULT_SEED) -> dict:
     """``{case id: Budget}``: the reference's CPU time per case, measured here
     (in this kernel, the way ``run_cases`` measures a submission), once per
     process; the budget is ``budgets.FLOOR + budgets.FACTOR x`` it, as the CLI's."""
-    from .budgets import CALIBRATION_BUDGET, Budget
     key = (function_name, seed)
     if key not in _BUDGETS:
         cases = cases_for(function_name, seed)
@@ -300,8 +301,6 @@ def _case_result(function_name: str, case, passed: bool, feedback: str, output: 
 def _run_and_judge(function_name: str, function, case, link, references, budget,
                    limits: Limits):
     """``(CaseResult, stop)``: ``case`` run within ``budget`` (a wall stop once more) and judged."""
-    from .grade import time_feedback
-    from .runner import CaseRun
     seconds_allowed = budget.seconds if budget else limits.case_cpu_seconds
     writer = CappedWriter()
     case_start = time.monotonic()

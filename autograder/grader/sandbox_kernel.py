@@ -35,7 +35,10 @@ from pathlib import Path
 from kinlib.course_data import ENVIRONMENT_VARIABLE as COURSE_DATA_VARIABLE
 from kinlib.course_data import course_data_path
 
-from . import runner, sandbox_check
+from . import sandbox_check
+from .limits import Limits
+from .sandbox import bubblewrap, seccomp
+from .sandbox_check import SandboxUnavailable
 
 KERNEL_NAME = "kinematics-sandbox"
 DISPLAY_NAME = "Python 3 (kinematics workbook, sandboxed for autograding)"
@@ -45,7 +48,7 @@ INSIDE = "/sandbox/kernel"                   # the kernel's private folder, insi
 # The kernel imports ipykernel, numpy and the grader, runs a whole notebook and keeps
 # a dozen threads (each with a malloc arena): more room than one grading child. Seen
 # here: 1.2 GB of address space and 170 MB resident at most, for notebooks 05 and 07.
-KERNEL_LIMITS = dataclasses.replace(runner.Limits(), memory_bytes=4 * 2**30, open_files=1024,
+KERNEL_LIMITS = dataclasses.replace(Limits(), memory_bytes=4 * 2**30, open_files=1024,
                                     processes=256)
 # A Unix socket's path holds at most 107 bytes (sun_path); nbgrader connects to IP-PORT.
 SOCKET_PATH_BYTES = 107
@@ -123,26 +126,26 @@ def config_lines(jupyter_data: Path, prefix: Path) -> str:
 
 def _bwrap() -> str:
     """bwrap's path; SandboxUnavailable (why, and the fix) where it does not work."""
-    if not runner.bubblewrap_works():
-        raise runner.SandboxUnavailable(sandbox_check.explain(runner._PROBE))
-    return runner._BWRAP
+    if not bubblewrap.bubblewrap_works():
+        raise SandboxUnavailable(sandbox_check.explain(bubblewrap._PROBE))
+    return bubblewrap._BWRAP
 
 
 def _accepts(bwrap: str, *options: str) -> bool:
-    return runner._bwrap_accepts(bwrap, *options)
+    return bubblewrap._bwrap_accepts(bwrap, *options)
 
 
 def _sized(bwrap: str, limit: int) -> list[str]:
     """``--size LIMIT`` for the next --tmpfs, where this bwrap has it."""
-    return ["--size", str(limit)] if runner.bwrap_sizes_tmpfs(bwrap) else []
+    return ["--size", str(limit)] if bubblewrap.bwrap_sizes_tmpfs(bwrap) else []
 
 
 def _mount_point_folders(targets) -> list[str]:
-    return runner._mount_point_folders(targets)
+    return bubblewrap._mount_point_folders(targets)
 
 
 def _base_environment(python_path: str) -> dict:
-    return runner._child_environment(python_path)
+    return bubblewrap._child_environment(python_path)
 
 
 # ---- the sandbox ------------------------------------------------------------------
@@ -156,19 +159,19 @@ class Confinement:
     uid : int
         Its own uid (root grader), or -1: the TA's, in a user namespace.
     seccomp : bytes or None
-        The grader's seccomp filter (``runner.seccomp_filter``), where it works.
+        The grader's seccomp filter (``sandbox/seccomp.py``), where it works.
     """
     uid: int
     seccomp: bytes | None
 
 
 def confinement(bwrap: str) -> Confinement:
-    """As ``runner._bwrap_command`` decides it: a random uid above SANDBOX_UID_BASE when
+    """As ``bubblewrap._bwrap_command`` decides it: a random uid above SANDBOX_UID_BASE when
     the TA is root and bwrap can open its mount points (--perms), and the filter."""
-    # (not runner.sandbox_uid(): that one follows KIN_SANDBOX, and this kernel is bubblewrap's)
+    # (not bubblewrap.sandbox_uid(): that one follows KIN_SANDBOX, and this kernel is bubblewrap's)
     own = os.geteuid() == 0 and _accepts(bwrap, "--perms", "1777", "--tmpfs", "/tmp")
-    uid = runner.SANDBOX_UID_BASE + secrets.randbelow(2**29) if own else -1
-    return Confinement(uid, runner.seccomp_filter() if runner.seccomp_works() else None)
+    uid = bubblewrap.SANDBOX_UID_BASE + secrets.randbelow(2**29) if own else -1
+    return Confinement(uid, seccomp.seccomp_filter() if seccomp.seccomp_works() else None)
 
 
 def read_only_folders(cwd: Path) -> list[Path]:
@@ -186,7 +189,7 @@ def read_only_folders(cwd: Path) -> list[Path]:
 
 
 def kernel_environment() -> dict:
-    """The kernel's environment: the grading child's (``runner._child_environment``),
+    """The kernel's environment: the grading child's (``bubblewrap._child_environment``),
     the grader and this checkout on its path, IPython's and matplotlib's state in the
     private /tmp, the course's rigs where the TA's side finds them, and ``PASSED_VARIABLES``."""
     env = _base_environment(os.pathsep.join([str(REPO), "/sandbox/lib"]))
@@ -220,7 +223,7 @@ def bwrap_command(bwrap: str, private: Path, cwd: Path, who: Confinement,
     kernel_arguments : list of str
         Arguments for ipykernel after ``-f INSIDE/connection.json``.
 
-    The options are the grading child's (``runner._bwrap_command``, whose comments
+    The options are the grading child's (``bubblewrap._bwrap_command``, whose comments
     say why each is there); the kernel differs in its binds and command only.
     """
     perms = ["--perms", "1777"] if _accepts(bwrap, "--perms", "1777", "--tmpfs", "/tmp") else []
@@ -249,7 +252,7 @@ def bwrap_command(bwrap: str, private: Path, cwd: Path, who: Confinement,
             command += ["--ro-bind", str(top), str(top)]
     folders = read_only_folders(cwd)
     binds = [("--ro-bind", str(folder), str(folder)) for folder in folders]
-    binds += [("--ro-bind", str(runner.CHILD_PACKAGE), "/sandbox/lib/grader_child"),
+    binds += [("--ro-bind", str(bubblewrap.CHILD_PACKAGE), "/sandbox/lib/grader_child"),
               ("--bind", str(private), INSIDE)]
     if perms:   # bwrap makes missing mount points mode 0700: closed to the kernel's uid
         command += [option for folder in _mount_point_folders([target for _, _, target in binds])
@@ -408,7 +411,7 @@ def main(argv=None) -> int:
     except KernelSetupError as error:
         print(f"error: the sandboxed kernel did not start: {error}", file=sys.stderr)
         return 5
-    except runner.SandboxUnavailable as error:   # fail closed: no kernel, no grade
+    except SandboxUnavailable as error:   # fail closed: no kernel, no grade
         print(f"error: the sandboxed kernel did not start: {error} (for nbgrader, that opt-in is "
               "made once, by `course init --unsandboxed`: this course's kernel is bubblewrap's)",
               file=sys.stderr)

@@ -4,7 +4,7 @@ Starting a grading child costs bubblewrap, a Python and the imports of numpy
 and kinlib, about a tenth of a CPU second, twelve times per submission. A
 ``SubmissionSandbox`` starts bubblewrap once per submission with the zygote
 (``sandbox/zygote.py``), which imports them once and forks a fresh child for
-each function; ``child(limits)`` is that child, a ``runner.Child`` to the
+each function; ``child(limits)`` is that child, a ``child_process.Child`` to the
 runner (the same pipes, protocol, meters and limits).
 
 What stays as it was for each function: its own process, forked from the
@@ -17,7 +17,7 @@ When a function is done (``Child.kill``) the zygote ends every process of
 that uid and removes its files in /tmp and /dev/shm, so nothing one
 function's code leaves behind reaches the next (SysV message queues and
 semaphores and POSIX message queues, which would outlive it in the shared
-IPC namespace, are refused by the filter: ``runner.seccomp_filter``).
+IPC namespace, are refused by the filter: ``sandbox/seccomp.py``).
 What the functions of one submission now share: bubblewrap's namespaces, the
 /tmp size limit and the memory cgroup (one at a time, so a function still has
 the memory it had). When anything goes wrong with the zygote (no answer, the
@@ -30,12 +30,12 @@ as before.
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import os
 import secrets
 import select
-import signal
 import socket
 import subprocess
 import sys
@@ -43,13 +43,23 @@ import tempfile
 import time
 from pathlib import Path
 
-from .. import runner
-from ..runner import SANDBOX_UID_BASE, Child, ProcessTreeClock, exit_text
-from . import memory_cgroup
+from ..child_process import Child, _set_limits, end_process_group, exit_text
+from ..cpu_meter import ProcessTreeClock
+from . import bubblewrap, memory_cgroup
+from .bubblewrap import SANDBOX_UID_BASE, _bwrap_accepts, _bwrap_command, _child_environment
 from .limit_checks import LimitChecks
 
 FORK_SECONDS = 30.0   # how long the zygote may take to start, fork or end a child
 SANDBOX_CPU_SECONDS = 24 * 3600   # RLIMIT_CPU of the zygote; each child lowers its own
+
+
+def submission_sandbox(statements: Path, limits):
+    """The one sandbox a submission's functions are graded in (a ``SubmissionSandbox``: a
+    child forked per function), where each child can have a uid of its own (``available``);
+    else a context of None: each function's child starts a sandbox of its own."""
+    if available():
+        return SubmissionSandbox(statements, limits)
+    return contextlib.nullcontext()
 
 
 def available() -> bool:
@@ -60,11 +70,11 @@ def available() -> bool:
     child would then fail on its first import; there each child starts as before,
     and fails at once with "permission denied" (``sandbox_check.cause_of``).
     """
-    if runner.sandbox_mode() != "bubblewrap" or runner.sandbox_uid() is None:
+    if bubblewrap.sandbox_mode() != "bubblewrap" or bubblewrap.sandbox_uid() is None:
         return False
     if not _children_can_run_python():
         return False
-    return runner._bwrap_accepts(runner._BWRAP, "--perms", "1777", "--tmpfs", "/tmp")
+    return _bwrap_accepts(bubblewrap._BWRAP, "--perms", "1777", "--tmpfs", "/tmp")
 
 
 def _children_can_run_python() -> bool:
@@ -122,15 +132,15 @@ class SubmissionSandbox:
         limits = dataclasses.replace(self.limits, cpu_seconds=SANDBOX_CPU_SECONDS)
         self.memory = memory_cgroup.create(limits.submission_memory_bytes, limits.processes)
         self.control, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
-        command = runner._bwrap_command(self.submission, (theirs.fileno(),), limits,
+        command = _bwrap_command(self.submission, (theirs.fileno(),), limits,
                                         memory_cgroup=self.memory is not None, zygote=True)
         self.stderr = tempfile.TemporaryFile()
         try:
             self.process = subprocess.Popen(
                 self.memory.wrap(command) if self.memory else command,
-                env=runner._child_environment("/sandbox/lib"), pass_fds=(theirs.fileno(),),
+                env=_child_environment("/sandbox/lib"), pass_fds=(theirs.fileno(),),
                 stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=self.stderr,
-                cwd=tempfile.gettempdir(), preexec_fn=runner._set_limits(limits, True, self.memory),
+                cwd=tempfile.gettempdir(), preexec_fn=_set_limits(limits, True, self.memory),
                 close_fds=True)
         except BaseException:
             if self.memory:
@@ -178,15 +188,7 @@ class SubmissionSandbox:
         """End the sandbox and everything in it (nothing if it is not running)."""
         if self.process is None:
             return
-        try:
-            os.killpg(self.process.pid, signal.SIGKILL)
-        except (ProcessLookupError, PermissionError):
-            pass
-        try:
-            self.process.kill()
-        except ProcessLookupError:
-            pass
-        self.process.wait()
+        end_process_group(self.process)
         if self.memory:
             self.memory.remove()
         self.control.close()
@@ -201,7 +203,7 @@ class SubmissionSandbox:
 
 
 class ForkedChild(Child):
-    """A grading child forked by the zygote: a ``runner.Child`` without a sandbox of its own.
+    """A grading child forked by the zygote: a ``child_process.Child`` without a sandbox of its own.
 
     ``kill`` asks the zygote to end the child's uid; the sandbox itself stays for
     the next function unless the zygote fails to answer or the memory limit was hit.
@@ -272,5 +274,5 @@ class ForkedChild(Child):
 
 
 def _sandbox_uid() -> int:
-    """A random uid of the children's range (``runner.SANDBOX_UID_BASE``), one per child."""
+    """A random uid of the children's range (``bubblewrap.SANDBOX_UID_BASE``), one per child."""
     return SANDBOX_UID_BASE + secrets.randbelow(2**29)
