@@ -55,22 +55,21 @@ def _bwrap_accepts(path: str, *options: str) -> bool:
 
 
 # ---- defence in depth: a uid of its own (the seccomp filter: seccomp.py) --------------
-#
-# The child never runs as root: when the grader is root, each child gets a
-# uid of its own, SANDBOX_UID_BASE + a number unique among the live
-# children, with no passwd entry, no groups and no files. So it cannot write
-# anything only root may write (/proc/sys, the grader's files), cannot signal
-# the grader or another child, and RLIMIT_NPROC, which Linux does not enforce
-# for root, bounds its processes and threads (a fork bomb): that is the pids
-# limit (and pids.max of the child's cgroup, where the grader can make one:
-# sandbox/memory_cgroup.py, whose memory limit counts all its processes together).
-# When the grader is not root, the child keeps the grader's uid (and
-# RLIMIT_NPROC counts all of that user's processes).
 SANDBOX_UID_BASE = 2**30
 
 
 def sandbox_uid() -> int | None:
-    """The base of the children's uids when the grader is root, else None (see SANDBOX_UID_BASE).
+    """The base of the children's uids when the grader is root, else None.
+
+    The child never runs as root: when the grader is root, each child gets a
+    uid of its own, SANDBOX_UID_BASE + a number unique among the live
+    children, with no passwd entry, no groups and no files. So it cannot write
+    anything only root may write (/proc/sys, the grader's files), cannot signal
+    the grader or another child, and RLIMIT_NPROC, which Linux does not enforce
+    for root, bounds its processes and threads (a fork bomb; and pids.max of the
+    child's cgroup where the grader can make one, ``memory_cgroup.py``). When the
+    grader is not root, the child keeps the grader's uid (and RLIMIT_NPROC counts
+    all of that user's processes).
 
     Limits-only mode needs the Python installation, numpy and kinlib
     readable by other users on the host (bubblewrap binds them, so there
@@ -209,35 +208,40 @@ def _bwrap_command(submission: Path, fds, limits: Limits, memory_cgroup: bool = 
     """The bwrap command line of a child (``memory_cgroup``: it will run in a memory
     cgroup, so the seccomp filter may let memfd_create through; ``zygote``: the
     submission's zygote, ``sandbox/forks.py``, which keeps the sandbox's root uid
-    and gives each child it forks a uid of its own)."""
-    # --cap-drop ALL: started by root, bwrap would otherwise leave the child
-    # every capability in its namespaces, and with CAP_SYS_ADMIN the child can
-    # remount the read-only binds writable (mount(MS_REMOUNT | MS_BIND)) and
-    # write the grader's own files (autograder/grader/sandbox, kinlib) on the host.
-    # --remount-ro /proc: the child may be uid 0 of the host (a grader run as
-    # root with a bwrap older than 0.5, see below), and the kernel
-    # lets uid 0 write /proc/sys by file mode alone, capabilities or not
-    # (kernel.core_pattern = "|program" runs a program as root on the host);
-    # bwrap covers /proc/sys only if access(W_OK) on the folder succeeds, and
-    # the folder is mode 0555, so it may not. A read-only /proc also keeps the
-    # child from writing a uid_map for a nested user namespace.
-    # --size, and --remount-ro for / and /dev: every tmpfs is RAM of the host;
-    # the child may write only /tmp and /dev/shm, each up to a size.
+    and gives each child it forks a uid of its own).
+
+    Notes
+    -----
+    --cap-drop ALL: started by root, bwrap would otherwise leave the child
+    every capability in its namespaces, and with CAP_SYS_ADMIN the child can
+    remount the read-only binds writable (mount(MS_REMOUNT | MS_BIND)) and
+    write the grader's own files (autograder/grader/sandbox, kinlib) on the host.
+    --remount-ro /proc: the child may be uid 0 of the host (a grader run as
+    root with a bwrap older than 0.5, see below), and the kernel
+    lets uid 0 write /proc/sys by file mode alone, capabilities or not
+    (kernel.core_pattern = "|program" runs a program as root on the host);
+    bwrap covers /proc/sys only if access(W_OK) on the folder succeeds, and
+    the folder is mode 0555, so it may not. A read-only /proc also keeps the
+    child from writing a uid_map for a nested user namespace.
+    --size, and --remount-ro for / and /dev: every tmpfs is RAM of the host;
+    the child may write only /tmp and /dev/shm, each up to a size.
+
+    The child's own uid (``sandbox_uid``): bwrap itself stays root to
+    set up the mounts; grader_child.confine, first in the sandbox, switches
+    to the uid (for that alone it keeps CAP_SETUID and CAP_SETGID, which go
+    with the switch) and loads the seccomp filter before it execs the child.
+    The uid is random: the child's pid is not known yet, and bubblewrap's
+    pid namespace hides it. Without root, bwrap makes a user namespace; with
+    --disable-userns the child cannot make another one.
+    As root, no user namespace (--unshare-all would make one mapping uid 0
+    to the host's 0, where the switch is impossible): the other namespaces
+    one by one, and new ones are the seccomp filter's to refuse.
+    The child's uid owns no folder: /tmp and /dev/shm must be open to all
+    (sticky), and so must the mount points bwrap makes (bubblewrap >= 0.5).
+    """
     def size(limit):   # for the next --tmpfs
         return ["--size", str(limit)] if bwrap_sizes_tmpfs(_BWRAP) else []
 
-    # The child's own uid (see SANDBOX_UID_BASE): bwrap itself stays root to
-    # set up the mounts; grader_child.confine, first in the sandbox, switches
-    # to the uid (for that alone it keeps CAP_SETUID and CAP_SETGID, which go
-    # with the switch) and loads the seccomp filter before it execs the child.
-    # The uid is random: the child's pid is not known yet, and bubblewrap's
-    # pid namespace hides it. Without root, bwrap makes a user namespace; with
-    # --disable-userns the child cannot make another one.
-    # As root, no user namespace (--unshare-all would make one mapping uid 0
-    # to the host's 0, where the switch is impossible): the other namespaces
-    # one by one, and new ones are the seccomp filter's to refuse.
-    # The child's uid owns no folder: /tmp and /dev/shm must be open to all
-    # (sticky), and so must the mount points bwrap makes (bubblewrap >= 0.5).
     perms = (["--perms", "1777"] if _bwrap_accepts(_BWRAP, "--perms", "1777", "--tmpfs", "/tmp")
              else [])
     uid, caps, unshare = sandbox_uid() if perms else None, [], ["--unshare-all"]
