@@ -58,6 +58,25 @@ class Bone:
         self.xzx_min = _vector3(self.xzx_min, -np.inf)
         self.xzx_max = _vector3(self.xzx_max, np.inf)
 
+    @classmethod
+    def trusted(cls, parent_index: int, weight_index: int, rest_T: np.ndarray, length: float,
+                xzx: np.ndarray, xzx_min: np.ndarray, xzx_max: np.ndarray) -> "Bone":
+        """A Bone of fields already in the form ``__post_init__`` gives them, unchecked.
+
+        Only for data the grader built itself, where the checks already ran
+        once: the sandboxed child decoding a bone the grader sent
+        (``autograder/grader/sandbox/fast_decode.py``). The caller promises
+        ints for the indices, a float length, and float64 arrays of shapes
+        (4, 4) and (3,) that nothing else holds. Everything else (a
+        student's code above all, and whatever the child sends the grader)
+        builds ``Bone(...)``, which checks and copies.
+        """
+        bone = object.__new__(cls)
+        bone.parent_index, bone.weight_index = parent_index, weight_index
+        bone.rest_T, bone.length = rest_T, length
+        bone.xzx, bone.xzx_min, bone.xzx_max = xzx, xzx_min, xzx_max
+        return bone
+
     def copy(self) -> "Bone":
         """A deep copy (no array is shared with this bone)."""
         return Bone(self.parent_index, self.weight_index, self.rest_T.copy(),

@@ -11,7 +11,12 @@ While one function is graded, the assignment functions it builds on
 proxies that ask the grader to run the reference version (so a bug costs
 points only where it is); the others stay the submission's own, so none can
 answer for the function graded. Callables passed to the function (the energy
-``f`` of a line search, say) are proxies too.
+``f`` of a line search, say) are proxies too. A proxy the submission passes on
+to a served function goes back as the grader's own id (``Link.register``):
+the grader then calls its own function directly, which is what the proxy
+would have done, one round trip through this process sooner. The grader
+accepts its own ids as callables from the child anyway (``runner._serve_call``),
+so this gives a hostile child nothing it could not already send.
 """
 import os
 import signal
@@ -23,8 +28,9 @@ import numpy as np
 
 from kinlib.serialize import arrays_in
 
+from .fast_decode import decode   # kinlib.serialize.decode, faster for the grader's Bones
 from .fast_encode import encode   # kinlib.serialize.encode, faster for arrays and Bones
-from .protocol import Channel, decode
+from .protocol import Channel
 
 OUTPUT_LIMIT = 4000          # characters of printed output kept per case
 TRACEBACK_LIMIT = 3000
@@ -79,6 +85,12 @@ class Link:
         self.local = {}   # callables the child passed to the grader, by id
 
     def register(self, function) -> str:
+        """The id the grader calls ``function`` by: a grader function's own id (a proxy
+        passed on, such as the energy ``f`` a projected gradient descent hands to the
+        served line search, is then called where it lives, without a round trip
+        through this process per call), else a new ``child:N``."""
+        if type(function) is Remote and function._link is self:
+            return function._id
         key = f"child:{len(self.local)}"
         self.local[key] = function
         return key
