@@ -30,6 +30,7 @@ When a child exits by itself, its uid's processes are ended at once, so that
 its pipes close and the grader sees it gone. Anything the zygote does not
 understand ends it, and with it the sandbox (bubblewrap's pid namespace).
 """
+import gc
 import json
 import os
 import runpy
@@ -176,4 +177,8 @@ def serve(control: socket.socket):
 
 
 if __name__ == "__main__":
+    # The imports' objects move to the collector's permanent generation: a fork's first
+    # collection no longer walks them, which wrote to (and so copied) every one of their
+    # pages, in every child and clean-up helper (0.1 CPU s a submission).
+    gc.freeze()
     serve(socket.socket(fileno=int(sys.argv[1])))
