@@ -234,7 +234,7 @@ class ForkedChild(Child):
         self.process = sandbox.process
         os.set_blocking(self._to_child, False)
         self._pending = bytearray()
-        self.clock = ProcessTreeClock(sandbox.process.pid)   # the zygote waits meanwhile
+        self.clock = SandboxClock(sandbox.process.pid, self.memory)   # the zygote waits meanwhile
         self.watch = None
         self.checks = LimitChecks()
 
@@ -269,6 +269,31 @@ class ForkedChild(Child):
             return
         if self.memory and self.memory.exhausted():   # its count stays: a new cgroup next time
             self.sandbox.close()
+
+
+class SandboxClock(ProcessTreeClock):
+    """``runner.ProcessTreeClock`` of a sandbox whose processes all sit in one memory cgroup.
+
+    The processes are found again every second; the cgroup lists them in one
+    file (``memory_cgroup.SubmissionCgroup.pids``), where the parent clock
+    reads the stat file of every process on the machine (some 150 files,
+    3 ms, about twenty times per submission). Every process of the sandbox is
+    in the cgroup: bubblewrap joins it before it execs, its descendants are
+    born in it, and none can leave it (no capabilities, no /sys). Without a
+    cgroup, or if it lists nothing, the parent's scan of /proc.
+    """
+
+    def __init__(self, root: int, memory):
+        super().__init__(root)
+        self.memory = memory
+
+    def _rescan(self):
+        pids = set(self.memory.pids()) if self.memory is not None else set()
+        if not pids:
+            super()._rescan()
+            return
+        self.pids = pids | {self.root}
+        self._scanned = time.monotonic()
 
 
 def _sandbox_uid() -> int:
