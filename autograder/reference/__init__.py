@@ -55,7 +55,17 @@ BUILDS_ON = {
 
 
 def served_while_grading(name: str) -> dict:
-    """``{function name: reference}`` the child may call while ``name`` is graded (``BUILDS_ON``)."""
+    """``{function name: reference}`` the child may call while ``name`` is graded (``BUILDS_ON``).
+
+    ``kinematics_jacobian`` is served as ``_served_jacobian.kinematics_jacobian``:
+    the reference's numbers bit for bit, without recomputing the bones a
+    perturbed angle does not move.
+    """
     import sys
+
+    from ._served_jacobian import kinematics_jacobian as served_jacobian
     module = sys.modules[__name__]
-    return {other: getattr(module, other) for other in BUILDS_ON[name]}
+    served = {other: getattr(module, other) for other in BUILDS_ON[name]}
+    if "kinematics_jacobian" in served:
+        served["kinematics_jacobian"] = served_jacobian
+    return served

@@ -1,0 +1,77 @@
+"""``kinematics_jacobian`` as the grader serves it: the reference's numbers, bit for bit, faster.
+
+The reference (``kinematics_jacobian.py``, the students' reading) perturbs
+one angle at a time and runs forward kinematics on a copy of the whole
+skeleton: 3m + 1 forward kinematics of m bones each. Perturbing an angle of
+bone k changes the transforms of k and of the bones below it only; every
+other bone's transform is computed from the same numbers by the same
+operations, so it comes out as the same bits. This computes every bone's
+transform once, and for each column only bone k's subtree again, with the
+reference's own operations in the reference's order
+(``euler_angles_to_transform``, ``rigid_inverse``, the same products, the
+same tips, the same difference quotient). So every entry is the
+reference's (``tests/grader/test_served_jacobian.py`` compares them bit for
+bit on every grading case and on random skeletons).
+
+A skeleton whose parent indices are not all -1 or a bone's index goes to
+the reference itself, whatever it does with it.
+
+Used only where the grader serves ``kinematics_jacobian`` to a submission
+(``served_while_grading``), in the grader's process: a submission that
+calls it waits less, and the grader spends less.
+"""
+import numpy as np
+
+from kinlib.assignment.kinematics_jacobian import H
+
+from .euler_angles_to_transform import euler_angles_to_transform
+from .forward_kinematics import forward_kinematics, rigid_inverse
+from .kinematics_jacobian import kinematics_jacobian as reference_kinematics_jacobian
+
+
+def _tips(T, skeleton, b):
+    """``transformed_tips`` of the skeleton whose transforms are ``T`` (the same expression)."""
+    tips = [(T[i] @ skeleton[i].rest_T @ [skeleton[i].length, 0, 0, 1])[:3]
+            for i in np.asarray(b, dtype=int).reshape(-1)]
+    return np.concatenate(tips) if tips else np.zeros(0)
+
+
+def _subtrees(skeleton) -> list[list[int]]:
+    """``_subtrees(skeleton)[k]``: bone k and the bones below it, parents before children."""
+    children = [[] for _ in skeleton]
+    for i, bone in enumerate(skeleton):
+        if bone.parent_index != -1:
+            children[bone.parent_index].append(i)
+    subtrees = []
+    for k in range(len(skeleton)):
+        order = [k]
+        for i in order:   # the list grows while we walk it: breadth first
+            order.extend(children[i])
+        subtrees.append(order)
+    return subtrees
+
+
+def kinematics_jacobian(skeleton, b):
+    """The reference ``kinematics_jacobian(skeleton, b)``, bit for bit."""
+    m = len(skeleton)
+    if any(not -1 <= bone.parent_index < m for bone in skeleton):
+        return reference_kinematics_jacobian(skeleton, b)
+    a = np.concatenate([bone.xzx for bone in skeleton])
+    T = forward_kinematics(skeleton)   # raises for a cycle, as the reference's first call does
+    x = _tips(T, skeleton, b)
+    J = np.zeros((x.size, a.size))
+    rotations = [euler_angles_to_transform(bone.xzx) for bone in skeleton]
+    inverses = [rigid_inverse(bone.rest_T) for bone in skeleton]
+    subtrees = _subtrees(skeleton)
+    for j in range(a.size):
+        a_plus_h = a.copy()
+        a_plus_h[j] += H
+        k = j // 3
+        posed = T.copy()
+        for i in subtrees[k]:
+            bone = skeleton[i]
+            rotation = euler_angles_to_transform(a_plus_h[3 * k:3 * k + 3].copy()) if i == k else rotations[i]
+            parent_T = np.eye(4) if bone.parent_index == -1 else posed[bone.parent_index]
+            posed[i] = parent_T @ bone.rest_T @ rotation @ inverses[i]
+        J[:, j] = (_tips(posed, skeleton, b) - x) / H
+    return J
