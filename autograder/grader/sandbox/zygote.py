@@ -17,11 +17,13 @@ reads its job), then waits on CONTROL_FD, a unix socket to the grader, for
   groups; the filter stays) and runs the grading child on the two pipes as
   ``python -m grader_child.child`` would (``__main__``, a module of its own).
   Reply ``{"type": "forked"}``.
-* ``{"type": "end"}``: the child's uid is made to end all its processes
-  (a helper that becomes U and kill(-1)s), the child is reaped, and the
-  files U left in /tmp and /dev/shm are removed, so nothing one function's
-  code left behind reaches the next function's child (each is a fresh fork
-  of this process, which the children cannot touch: another uid). Reply
+* ``{"type": "end"}``: the child is reaped (a child still running after
+  EXIT_WAIT_SECONDS, as a child that said "done" seldom is, is ended first
+  by its uid: a helper that becomes U and kill(-1)s), then the helper ends
+  every process U still has, and the files U left in /tmp and /dev/shm are
+  removed, so nothing one function's code left behind reaches the next
+  function's child (each is a fresh fork of this process, which the
+  children cannot touch: another uid). Reply
   ``{"type": "ended", "status": wait status or None}``.
 * ``{"type": "status"}``: ``{"type": "status", "status": ...}``, the child's
   wait status once it exited (within a second), else None.
@@ -51,6 +53,7 @@ from .confine import confine
 POLL_SECONDS = 0.05
 WRITABLE = ("/tmp", "/dev/shm")   # the only places a child can write (bubblewrap's tmpfs)
 RLIMIT_CPU = 0   # resource.RLIMIT_CPU on Linux (resource is imported by the fork only)
+EXIT_WAIT_SECONDS = 0.02   # at "end": how long a child that is exiting by itself may take
 
 
 def _send(control: socket.socket, message: dict):
@@ -128,6 +131,18 @@ def _end_uid(uid: int):
     os.waitpid(helper, 0)
 
 
+def _exit_status(fork: int, seconds: float):
+    """The wait status of ``fork`` if it exits within ``seconds`` (it is reaped), else None."""
+    end = time.monotonic() + seconds
+    while True:
+        done, status = os.waitpid(fork, os.WNOHANG)
+        if done:
+            return status
+        if time.monotonic() >= end:
+            return None
+        time.sleep(0.001)
+
+
 def serve(control: socket.socket):
     pending = bytearray()
     fork = uid = status = None
@@ -164,10 +179,12 @@ def serve(control: socket.socket):
                     time.sleep(0.01)
             _send(control, {"type": "status", "status": status})
         elif kind == "end" and fork is not None:
-            _end_uid(uid)
-            if status is None:
+            if status is None:   # most children are exiting by themselves (after "done")
+                status = _exit_status(fork, EXIT_WAIT_SECONDS)
+            if status is None:   # still running: end it so that it can be reaped
+                _end_uid(uid)
                 _, status = os.waitpid(fork, 0)
-            _end_uid(uid)   # what it forked while it was ended
+            _end_uid(uid)   # what it started (or forked while it was ended), and its files
             _send(control, {"type": "ended", "status": status})
             fork = uid = status = None
         else:
