@@ -16,17 +16,21 @@ bit on every grading case and on random skeletons).
 A skeleton whose parent indices are not all -1 or a bone's index goes to
 the reference itself, whatever it does with it.
 
-Used only where the grader serves ``kinematics_jacobian`` to a submission
-(``served_while_grading``), in the grader's process: a submission that
-calls it waits less, and the grader spends less.
+Used only in the grader's process: where it serves ``kinematics_jacobian`` to a
+submission (``served_while_grading``), and inside the ``grad_f`` it hands to a
+submission's gradient descent (``end_effectors_objective_and_gradient`` below).
 """
 import numpy as np
 
 from kinlib.assignment.kinematics_jacobian import H
 
+from .copy_skeleton_at import copy_skeleton_at
+from .end_effectors_objective_and_gradient import (
+    end_effectors_objective_and_gradient as reference_objective_and_gradient)
 from .euler_angles_to_transform import euler_angles_to_transform
 from .forward_kinematics import forward_kinematics, rigid_inverse
 from .kinematics_jacobian import kinematics_jacobian as reference_kinematics_jacobian
+from .transformed_tips import transformed_tips
 
 
 def _tips(T, skeleton, b):
@@ -75,3 +79,24 @@ def kinematics_jacobian(skeleton, b):
             posed[i] = parent_T @ bone.rest_T @ rotation @ inverses[i]
         J[:, j] = (_tips(posed, skeleton, b) - x) / H
     return J
+
+
+def end_effectors_objective_and_gradient(skeleton, b, xb0):
+    """The reference's ``(f, grad_f, proj_z)``, with ``grad_f`` on this Jacobian: the same bits.
+
+    The energies the grader hands to a submission's gradient descent
+    (``cases/projected_gradient_descent.py``) are the reference's; only the
+    Jacobian inside ``grad_f`` is computed the faster way above, so every
+    gradient is the reference's bit for bit (``test_served_jacobian.py``).
+    """
+    f, _, proj_z = reference_objective_and_gradient(skeleton, b, xb0)
+    skeleton = [bone.copy() for bone in skeleton]   # as the reference keeps its own copy
+    b = np.asarray(b, dtype=int).reshape(-1)
+    xb0 = np.asarray(xb0, dtype=float).reshape(-1).copy()
+
+    def grad_f(A):
+        posed = copy_skeleton_at(skeleton, A)
+        J = kinematics_jacobian(posed, b)
+        return 2 * J.T @ (transformed_tips(posed, b) - xb0)
+
+    return f, grad_f, proj_z

@@ -62,3 +62,22 @@ def test_the_served_jacobian_is_what_the_grader_serves():
     served = reference.served_while_grading("end_effectors_objective_and_gradient")
     assert served["kinematics_jacobian"] is served_jacobian
     assert served["transformed_tips"] is reference.transformed_tips
+
+
+def test_the_energies_handed_to_gradient_descent_are_the_references_bit_for_bit():
+    """The PGD cases' (f, grad_f, proj_z) use the served Jacobian inside grad_f: the same bits."""
+    from autograder.reference._served_jacobian import end_effectors_objective_and_gradient as served
+    from kinlib.bundled_rigs import bundled_rig
+
+    rng = np.random.default_rng(7)
+    for name in ("desk-lamp", "hand"):
+        rig = bundled_rig(name)
+        b = rig.ik_constraints
+        target = rng.normal(size=3 * len(b))
+        want = reference.end_effectors_objective_and_gradient(rig.skeleton, b, target)
+        got = served(rig.skeleton, b, target)
+        for _ in range(3):
+            A = rng.uniform(-60, 60, size=3 * len(rig.skeleton))
+            assert got[0](A) == want[0](A)
+            assert got[1](A).tobytes() == want[1](A).tobytes()
+            assert got[2](A).tobytes() == want[2](A).tobytes()

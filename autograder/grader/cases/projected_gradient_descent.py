@@ -16,6 +16,8 @@ likely next to each, and the case that separates them:
 import numpy as np
 
 from autograder import reference
+from autograder.reference._served_jacobian import (
+    end_effectors_objective_and_gradient as served_energy)
 from kinlib.checked_array import checked_array
 from kinlib.toy_energies import Box, Quadratic
 
@@ -63,7 +65,8 @@ def _case(name, f, grad_f, proj_z, max_iters, z0, note, visible=True):
 def _ik(rng, rig, offset=0.0):
     b = rig.ik_constraints
     target = reference.transformed_tips(posed(rig.skeleton, random_pose(rng, rig.skeleton)), b) + offset
-    return reference.end_effectors_objective_and_gradient(rig.skeleton, b, target)
+    # The reference's energy; its grad_f's Jacobian the grader's faster one, bit for bit.
+    return served_energy(rig.skeleton, b, target)
 
 
 def cases(rng):
