@@ -37,7 +37,8 @@ def test_app_builds_four_tabs_for_every_bundled_rig(no_course_data):
     for name in kinlib.BUNDLED_RIGS:
         app.rig_select.value = name
         assert app.tabs.titles == ("Pose", "Keyframes", "IK", "Race")
-        assert app.tabs.children == (app.pose, app.keyframes, app.ik, app.race)
+        built = (app.pose, app.keyframes, app.ik, app.race)     # each built when asked for
+        assert app.tabs.children == built
         assert app.pose.view.rig.name == app.ik.view.rig.name == kinlib.bundled_rig(name).name
 
 

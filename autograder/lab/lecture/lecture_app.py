@@ -13,6 +13,7 @@ from kinlib.workbook import use
 
 from .bone_names import bone_names
 from .ik_tab import ik_tab
+from .lazy_tabs import LazyTabs
 from .race_tab import race_tab
 from .rig_menu import rig_menu
 from .style import beside, fit_menu, style_widget, view_size
@@ -30,15 +31,6 @@ FIRST_RIG = "hand"      # shown first: a tree, weights, keyframes and five effec
 TWIST_PRESET = {"rig": "tentacle", "bone": 11, "twist": 160.0}
 """The tentacle's candy-wrapper preset: one joint twisted far beyond its 30° limit,
 where linear blend skinning pinches the tube and dual quaternions keep it round."""
-
-
-def _close(widget):
-    """Close a widget and the boxes inside it, so the browser drops their views
-    (and the pictures their WebGL contexts) when the tabs are rebuilt."""
-    for child in getattr(widget, "children", ()):
-        if isinstance(child, widgets.Widget):
-            _close(child)
-    widget.close()
 
 
 def _view_options(shown=True):
@@ -153,7 +145,9 @@ def lecture_app(course_data=None):
         ``.entries`` (list of ``RigEntry``), ``.message`` (HTML: notes,
         unreadable rigs), ``.show_controls``, ``.grid``, ``.axes`` (toggles
         of the header), and the current rig's ``.pose``, ``.keyframes``,
-        ``.ik``, ``.race`` tabs (None while an unreadable rig is chosen).
+        ``.ik``, ``.race`` tabs (None while an unreadable rig is chosen). A tab
+        is built when first shown, or first asked for from code (``lazy_tabs``):
+        the page opens with only the shown tab's widgets.
 
     Raises
     ------
@@ -178,6 +172,22 @@ def lecture_app(course_data=None):
     app.axes.observe(lambda _change: _show_helpers(app), names="value")
     _show_rig(app, by_key[app.rig_select.value], notes)
     return app
+
+
+class LecturePage(widgets.VBox):
+    """The page's VBox (see ``lecture_app``). Its ``.pose``, ``.keyframes``, ``.ik`` and
+    ``.race`` are the current rig's tabs, each built when first shown or asked for
+    (``rig_tabs``: a ``LazyTabs``, None while an unreadable rig is chosen)."""
+
+    rig_tabs = None
+
+    def _tab(self, i):
+        return None if self.rig_tabs is None else self.rig_tabs.page(i)
+
+    pose = property(lambda self: self._tab(0), doc="The Pose tab (built if it was not).")
+    keyframes = property(lambda self: self._tab(1), doc="The Keyframes tab (built if it was not).")
+    ik = property(lambda self: self._tab(2), doc="The IK tab (built if it was not).")
+    race = property(lambda self: self._tab(3), doc="The Race tab (built if it was not).")
 
 
 def _page(entries, first_key):
@@ -208,7 +218,7 @@ def _page(entries, first_key):
     header = widgets.HBox([title, select, show_controls, grid, axes],
                           layout=widgets.Layout(align_items="center", flex_flow="row wrap"))
     header.add_class("kin-header")
-    app = widgets.VBox([style_widget(), header, intro, message, tabs])
+    app = LecturePage([style_widget(), header, intro, message, tabs])
     app.add_class("kin-app")
     app.rig_select, app.tabs, app.entries, app.message = select, tabs, entries, message
     app.show_controls, app.grid, app.axes = show_controls, grid, axes
@@ -217,50 +227,67 @@ def _page(entries, first_key):
 
 
 def _show_rig(app, entry, notes):
-    """Rebuild the tabs for ``entry``'s rig, or say it cannot be read; close the old tabs.
-    ``notes(extra)`` is the message line's text."""
-    tabs = app.tabs
-    old = tuple(tabs.children)
+    """Show ``entry``'s rig in the tabs, or say it cannot be read; close the old tabs.
+    ``notes(extra)`` is the message line's text. Only the shown tab is built now; the
+    others when first shown or asked for (``lazy_tabs``)."""
+    tabs, old = app.tabs, app.rig_tabs
+    if old is not None:
+        old.stop()
     if entry.rig is None:
-        app.pose = app.keyframes = app.ik = app.race = None
+        app.rig_tabs = None
         tabs.children, tabs.titles = (), ()
         tabs.layout.display = "none"            # no empty frame under the message
         app.message.value = notes(f"{entry.label}: choose another rig")
     else:
-        app.pose, app.keyframes, app.ik, app.race = _rig_tabs(entry, app.show_controls.value)
         selected = tabs.selected_index
-        tabs.children = (app.pose, app.keyframes, app.ik, app.race)
+        app.rig_tabs = _rig_tabs(entry, lambda: app.show_controls.value,
+                                 on_built=lambda _i, _page: _show_helpers(app), tabs=tabs)
         tabs.layout.display = None
         tabs.titles = TAB_TITLES
         tabs.selected_index = selected if selected is not None else 0
+        app.rig_tabs.page(tabs.selected_index)  # built even if the index did not change
         app.message.value = notes()
-        _show_helpers(app)
-    for tab in old:
-        _close(tab)
+    if old is not None:
+        old.close()
 
 
-def _rig_tabs(entry, shown=True):
-    """The Pose, Keyframes, IK and Race tabs of ``entry``'s (readable) rig, their pictures
-    sized for the controls panel ``shown`` or hidden."""
+def _rig_tabs(entry, shown, on_built, tabs):
+    """The Pose, Keyframes, IK and Race tabs of ``entry``'s (readable) rig in ``tabs``
+    (a ``LazyTabs``: each built when first needed), their pictures sized for the
+    controls panel shown or hidden as ``shown()`` says when they are built."""
     rig, bundled = entry.rig, entry.key in kinlib.BUNDLED_RIGS
-    ik = ik_tab(rig, **_view_options(shown))
-    legend = widgets.HTML(MARKER_LEGEND)
-    legend.add_class("kin-marker-legend")
-    ik.controls.children = (legend,) + tuple(ik.controls.children)
-    ik.targets.effector_selector.options = [
-        (label, j) for j, label in enumerate(
-            bone_names(ik.rig, bundled)[b] for b in np.asarray(ik.rig.ik_constraints))]
-    fit_menu(ik.targets.effector_selector)
-    pose, keyframes = _pose_tab(rig, bundled, shown), _keyframes_tab(rig, shown)
-    race = race_tab(ik.rig, lambda: ik.targets.targets)   # the IK tab's targets, then
-    return pose, keyframes, ik, race
+
+    def ik_page():
+        ik = ik_tab(rig, **_view_options(shown()))
+        legend = widgets.HTML(MARKER_LEGEND)
+        legend.add_class("kin-marker-legend")
+        ik.controls.children = (legend,) + tuple(ik.controls.children)
+        ik.targets.effector_selector.options = [
+            (label, j) for j, label in enumerate(
+                bone_names(ik.rig, bundled)[b] for b in np.asarray(ik.rig.ik_constraints))]
+        fit_menu(ik.targets.effector_selector)
+        return ik
+
+    def race_page():
+        ik = lazy.page(2)
+        return race_tab(ik.rig, lambda: ik.targets.targets)   # the IK tab's targets, then
+
+    lazy = LazyTabs(tabs, [lambda: _pose_tab(rig, bundled, shown()),
+                           lambda: _keyframes_tab(rig, shown()), ik_page, race_page],
+                    on_built=on_built)
+    return lazy
+
+
+def _built_views(app):
+    """The current rig's tabs built so far that have a picture (Pose, Keyframes, IK)."""
+    pages = {} if app.rig_tabs is None else app.rig_tabs.built
+    return [page for i, page in sorted(pages.items()) if i < 3]
 
 
 def _show_helpers(app):
     """The floor grid and axes of every view as the header's checkboxes say."""
-    for tab in (app.pose, app.keyframes, app.ik):
-        if tab is not None:
-            tab.view.grid.visible, tab.view.axes.visible = app.grid.value, app.axes.value
+    for tab in _built_views(app):
+        tab.view.grid.visible, tab.view.axes.visible = app.grid.value, app.axes.value
 
 
 def _show_controls(app, shown: bool):
@@ -269,9 +296,8 @@ def _show_controls(app, shown: bool):
     on a 1920x1080 screen, rather than a smaller canvas stretched by CSS (blurred)."""
     (app.remove_class if shown else app.add_class)("kin-hide-controls")
     width, height = view_size(shown)
-    for tab in (app.pose, app.keyframes, app.ik):
-        if tab is not None:
-            renderer = tab.view.renderer
-            with renderer.hold_sync():
-                renderer.width, renderer.height = width, height
-            tab.view.camera.aspect = width / height
+    for tab in _built_views(app):
+        renderer = tab.view.renderer
+        with renderer.hold_sync():
+            renderer.width, renderer.height = width, height
+        tab.view.camera.aspect = width / height
