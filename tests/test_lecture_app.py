@@ -38,7 +38,7 @@ def test_app_builds_four_tabs_for_every_bundled_rig(no_course_data):
         app.rig_select.value = name
         assert app.tabs.titles == ("Pose", "Keyframes", "IK", "Race")
         built = (app.pose, app.keyframes, app.ik, app.race)     # each built when asked for
-        assert app.tabs.children == built
+        assert tuple(box.children[0] for box in app.tabs.children) == built     # in its tab's box
         assert app.pose.view.rig.name == app.ik.view.rig.name == kinlib.bundled_rig(name).name
 
 
@@ -69,7 +69,7 @@ def test_choosing_a_rig_rebuilds_the_tabs_and_closes_the_old_ones(no_course_data
     app.rig_select.value = "hand"
     old_pose, old_renderer = app.pose, app.pose.view.renderer
     app.rig_select.value = "desk-lamp"
-    assert app.pose is not old_pose and app.tabs.children[0] is app.pose
+    assert app.pose is not old_pose and app.tabs.children[0].children == (app.pose,)
     assert app.pose.view.rig.name == kinlib.bundled_rig("desk-lamp").name
     assert old_pose.comm is None and old_renderer.comm is None      # closed
 

@@ -107,12 +107,15 @@ class PoseSliders(QuietChanges):
                                   for a, (lo, hi) in zip(stacked_angles(skeleton), ranges)])
         self._angles = self._initial.copy()
 
+        # One Layout and one style for all the sliders: each is a widget model of its own
+        # that the browser receives when the page opens (3m sliders, 2 models each saved).
+        layout, style = widgets.Layout(width="30em"), widgets.SliderStyle(description_width="5em")
         self.sliders = []
         for index, ((lo, hi), value) in enumerate(zip(ranges, self._initial)):
             slider = widgets.FloatSlider(
                 value=value, min=lo, max=hi, step=0.5, description=ANGLE_NAMES[index % 3],
                 disabled=lo == hi, continuous_update=True, readout_format=".1f",
-                style={"description_width": "5em"}, layout=widgets.Layout(width="30em"))
+                style=style, layout=layout)
             slider.add_class("kin-pose-slider")   # a hook for the browser tests
             slider.observe(partial(self._slider_moved, index), names="value")
             self.sliders.append(slider)

@@ -1,7 +1,7 @@
 """ik_tab: press on an IK target and drag it; the pose follows, solved in the background.
 
 The view and the targets are kinlib's (``RigView``, ``IKTargets`` with
-``press_to_drag``: pressing the mouse on a blue target drags it over a plane
+``press_to_drag``: pressing the mouse on a blue ring (a target) drags it over a plane
 through it that faces the camera; pressing anywhere else turns the camera).
 This tab adds the solver: for the newest target, ``iterations`` iterations of
 Levenberg-Marquardt (default), Gauss-Newton or projected gradient descent
@@ -55,7 +55,8 @@ DEFAULT_SOLVER = "Levenberg-Marquardt"
 DEFAULT_ITERATIONS = 3
 DRAW_INTERVAL_S = 0.15
 FOLLOW_UP_S = 0.15
-HINT = "press on a blue target and drag it; press anywhere else to turn the camera"
+HINT = ("press on a blue ring (a target) and drag it; its orange dot follows; press anywhere "
+        "else to turn the camera")
 
 
 def status_text(distance: float, energy: float, solver: str, iterations: int, ms: float) -> str:
@@ -80,6 +81,21 @@ def effectors_for(rig):
     return with_effectors, (f"This rig names no IK effectors (its file has no ik_constraints), so "
                             f"the tip of every last bone of a chain is one here: bone"
                             f"{'s' * (len(leaves) != 1)} {', '.join(map(str, leaves))}.")
+
+
+def rest_pose(rig) -> np.ndarray:
+    """The IK tab's first pose of ``rig`` (with its effectors, ``effectors_for``): the
+    angles (3m,) nearest 0 within the joint limits."""
+    m, effectors = len(rig.skeleton), np.asarray(rig.ik_constraints, dtype=int).reshape(-1)
+    return IKProblem(rig.skeleton, effectors, np.zeros(3 * len(effectors))).project(np.zeros(3 * m))
+
+
+def rest_targets(rig) -> np.ndarray:
+    """Where the IK tab's targets start (k, 3): ``rig``'s effectors in ``rest_pose``
+    (what the race takes while the IK tab was never shown)."""
+    from autograder import reference
+    posed = reference.copy_skeleton_at(rig.skeleton, rest_pose(rig))
+    return reference.transformed_tips(posed, np.asarray(rig.ik_constraints)).reshape(-1, 3)
 
 
 def solve_move(problem, solver: str, iterations: int, angles):
@@ -157,8 +173,8 @@ def ik_tab(rig, *, solver: str = DEFAULT_SOLVER, iterations: int = DEFAULT_ITERA
     rig, note_text = effectors_for(rig)
     view = RigView(rig, **view_options)
     view.widget.add_class("kin-view")
-    m, effectors = len(rig.skeleton), np.asarray(rig.ik_constraints, dtype=int).reshape(-1)
-    rest = IKProblem(rig.skeleton, effectors, np.zeros(3 * len(effectors))).project(np.zeros(3 * m))
+    effectors = np.asarray(rig.ik_constraints, dtype=int).reshape(-1)
+    rest = rest_pose(rig)
     solver_menu, steps, status, note = _controls(solver, iterations, note_text)
     drawing = threading.Lock()        # one solve-and-draw at a time (worker or slider)
     last_draw = [0.0]

@@ -9,11 +9,14 @@ a hidden tab that was built costs as much as a shown one.
 ::
 
     lazy = LazyTabs(tabs, [build_pose, build_keyframes, build_ik, build_race])
-    lazy.page(2)          # the IK tab: built now if it was not, and put in place
+    lazy.page(2)          # the IK tab: built now if it was not, and put in its box
 
-Until a page is built its place holds a short "building" note. Building one
-tab may ask for another (the Race tab races to the IK tab's targets: its
-builder calls ``lazy.page(2)``).
+Each of the Tab's children is a box (``holders``) that gets its page when the
+page is built, a short "building" note until then: the Tab's children never
+change, so the browser keeps the views of the other tabs (replacing a child
+of an ipywidgets Tab re-creates the views from there on, and Lumino's tab bar
+then chose another tab, which built another page, which replaced another
+child...).
 """
 from __future__ import annotations
 
@@ -28,39 +31,49 @@ class LazyTabs:
     Parameters
     ----------
     tabs : ipywidgets.Tab
-        Its children are replaced: a placeholder per page, then each built page
-        in its place.
+        Its children become ``holders``: a box per page, which gets the page when
+        it is built.
     builders : sequence of callables
         ``builders[i]()`` returns page ``i`` (a widget). Called at most once.
     on_built : callable, optional
-        ``on_built(i, page)`` after page ``i`` was built and put in place.
+        ``on_built(i, page)`` after page ``i`` was built (before it is shown).
+    now : iterable of int
+        The pages to build at once, before the Tab gets its boxes (no note
+        flashes by where a page is shown).
 
     Attributes
     ----------
     built : dict
         ``{index: page}`` of the pages built so far.
+    holders : list of ipywidgets.VBox
+        The Tab's children: page ``i`` (or the note) is ``holders[i].children[0]``.
     """
 
-    def __init__(self, tabs, builders, on_built=None):
+    def __init__(self, tabs, builders, on_built=None, now=()):
         self.tabs, self.builders, self.on_built = tabs, list(builders), on_built
         self.built = {}
-        self.placeholders = [widgets.HTML(PLACEHOLDER) for _ in self.builders]
-        tabs.children = tuple(self.placeholders)
+        for i in now:
+            self._build(i)
+        self.holders = [widgets.VBox([self.built[i] if i in self.built else widgets.HTML(PLACEHOLDER)])
+                        for i in range(len(self.builders))]
+        tabs.children = tuple(self.holders)
         tabs.observe(self._shown, names="selected_index")
 
     def page(self, i: int):
-        """Page ``i``, built (and put in the Tab in its placeholder's place) if it was not."""
+        """Page ``i``, built (and put in its box, in place of the note) if it was not."""
         if i not in self.built:
-            page = self.builders[i]()
-            if i in self.built:                 # its builder built it (asked for itself)
-                return self.built[i]
-            self.built[i] = page
-            children = list(self.tabs.children)
-            children[i] = page
-            self.tabs.children = tuple(children)
-            if self.on_built is not None:
-                self.on_built(i, page)
+            self._build(i)
+            note = self.holders[i].children
+            self.holders[i].children = (self.built[i],)
+            for widget in note:
+                widget.close()
         return self.built[i]
+
+    def _build(self, i):
+        page = self.builders[i]()
+        self.built.setdefault(i, page)          # (its builder may have asked for itself)
+        if self.on_built is not None:
+            self.on_built(i, page)
 
     def _shown(self, change):
         if change["new"] is not None and 0 <= change["new"] < len(self.builders):
@@ -74,9 +87,9 @@ class LazyTabs:
             pass
 
     def close(self):
-        """Stop building and close the pages built and the placeholders."""
+        """Stop building and close the pages built, their boxes and the notes."""
         self.stop()
-        for widget in list(self.built.values()) + self.placeholders:
+        for widget in self.holders:
             _close(widget)
 
 

@@ -12,7 +12,7 @@ from kinlib.views import animation_demo, rig_demo
 from kinlib.workbook import use
 
 from .bone_names import bone_names
-from .ik_tab import ik_tab
+from .ik_tab import effectors_for, ik_tab, rest_targets
 from .lazy_tabs import LazyTabs
 from .race_tab import race_tab
 from .rig_menu import rig_menu
@@ -147,7 +147,8 @@ def lecture_app(course_data=None):
         of the header), and the current rig's ``.pose``, ``.keyframes``,
         ``.ik``, ``.race`` tabs (None while an unreadable rig is chosen). A tab
         is built when first shown, or first asked for from code (``lazy_tabs``):
-        the page opens with only the shown tab's widgets.
+        the page opens with the shown tab's widgets and the Race tab's (small;
+        a race builds the IK tab for its targets if it was not).
 
     Raises
     ------
@@ -228,8 +229,8 @@ def _page(entries, first_key):
 
 def _show_rig(app, entry, notes):
     """Show ``entry``'s rig in the tabs, or say it cannot be read; close the old tabs.
-    ``notes(extra)`` is the message line's text. Only the shown tab is built now; the
-    others when first shown or asked for (``lazy_tabs``)."""
+    ``notes(extra)`` is the message line's text. Only the shown tab and the (small) Race
+    tab are built now; the others when first shown or asked for (``lazy_tabs``)."""
     tabs, old = app.tabs, app.rig_tabs
     if old is not None:
         old.stop()
@@ -239,22 +240,23 @@ def _show_rig(app, entry, notes):
         tabs.layout.display = "none"            # no empty frame under the message
         app.message.value = notes(f"{entry.label}: choose another rig")
     else:
-        selected = tabs.selected_index
+        selected = tabs.selected_index if tabs.selected_index is not None else 0
         app.rig_tabs = _rig_tabs(entry, lambda: app.show_controls.value,
-                                 on_built=lambda _i, _page: _show_helpers(app), tabs=tabs)
+                                 on_built=lambda _i, page: _follow_helpers(app, page), tabs=tabs,
+                                 now=(selected,))
         tabs.layout.display = None
         tabs.titles = TAB_TITLES
-        tabs.selected_index = selected if selected is not None else 0
-        app.rig_tabs.page(tabs.selected_index)  # built even if the index did not change
+        tabs.selected_index = selected
         app.message.value = notes()
     if old is not None:
         old.close()
 
 
-def _rig_tabs(entry, shown, on_built, tabs):
+def _rig_tabs(entry, shown, on_built, tabs, now=(0,)):
     """The Pose, Keyframes, IK and Race tabs of ``entry``'s (readable) rig in ``tabs``
-    (a ``LazyTabs``: each built when first needed), their pictures sized for the
-    controls panel shown or hidden as ``shown()`` says when they are built."""
+    (a ``LazyTabs``: each built when first needed; the tabs ``now`` and the Race tab
+    at once), their pictures sized for the controls panel shown or hidden as
+    ``shown()`` says when they are built."""
     rig, bundled = entry.rig, entry.key in kinlib.BUNDLED_RIGS
 
     def ik_page():
@@ -269,12 +271,15 @@ def _rig_tabs(entry, shown, on_built, tabs):
         return ik
 
     def race_page():
-        ik = lazy.page(2)
-        return race_tab(ik.rig, lambda: ik.targets.targets)   # the IK tab's targets, then
+        # The race (small, built up front) takes the IK tab's targets; while that tab
+        # was never shown nobody moved them from where they start: rest_targets.
+        raced = effectors_for(rig)[0]
+        return race_tab(raced, lambda: (lazy.built[2].targets.targets if 2 in lazy.built
+                                        else rest_targets(raced)))
 
     lazy = LazyTabs(tabs, [lambda: _pose_tab(rig, bundled, shown()),
                            lambda: _keyframes_tab(rig, shown()), ik_page, race_page],
-                    on_built=on_built)
+                    on_built=on_built, now=sorted({*now, 3}))
     return lazy
 
 
@@ -287,6 +292,12 @@ def _built_views(app):
 def _show_helpers(app):
     """The floor grid and axes of every view as the header's checkboxes say."""
     for tab in _built_views(app):
+        _follow_helpers(app, tab)
+
+
+def _follow_helpers(app, tab):
+    """The floor grid and axes of ``tab``'s view (if it has one) as the header says."""
+    if hasattr(tab, "view"):
         tab.view.grid.visible, tab.view.axes.visible = app.grid.value, app.axes.value
 
 
