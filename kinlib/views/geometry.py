@@ -194,7 +194,7 @@ def largest_turn(bone) -> float:
     return float(min(np.radians(largest), np.pi)) if np.isfinite(largest) else float(np.pi)
 
 
-def reach_radius(skeleton, points, moves, centre) -> float:
+def reach_radius(skeleton, points, moves, centre, weights=None) -> float:
     """The radius of a sphere round ``centre`` that holds every place each of ``points``
     can reach in any pose within the skeleton's joint limits.
 
@@ -206,6 +206,12 @@ def reach_radius(skeleton, points, moves, centre) -> float:
     moves : (n, m) bool array
         ``moves[i, b]``: bone ``b`` moves point ``i`` (a row of False: it never moves).
     centre : (3,) float array
+    weights : (n, m) float array, optional
+        ``weights[i, b]``: how much bone ``b`` weighs on point ``i`` in linear blend
+        skinning (tails and tips: 1 on their bone). Where a row is ≥ 0 and sums to 1,
+        the point's bound is the weighted mean of its bones' bounds rather than the
+        largest of them (see below): a vertex that a far finger bone moves by a
+        hundredth of its weight no longer counts as carried by that finger.
 
     Returns
     -------
@@ -231,12 +237,20 @@ def reach_radius(skeleton, points, moves, centre) -> float:
     ``j_i`` (at most ``α_i``, ``largest_turn``), ``T_b p = G_1 ⋯ G_k p`` and, the
     ``G`` being isometries, ``|T_b p - p| ≤ Σ_i |G_i p - p| ≤ Σ_i 2 sin(α_i / 2) |p - j_i|``:
     ``p`` stays in that ball round its rest place. Each point takes the smaller of the two.
+    With ``weights``: a skinned vertex is ``Σ_b w_b T_b p`` and, by the triangle inequality,
+    ``|Σ_b w_b T_b p - centre| ≤ Σ_b w_b |T_b p - centre|``, each term at most bone ``b``'s
+    bound for ``p``: the weighted mean of the bounds holds, and is smaller than the largest.
     """
     points = np.asarray(points, dtype=float).reshape(-1, 3)
     centre = np.asarray(centre, dtype=float)
     chains = _pivots_and_chains(skeleton)
     radius = 0.0
     moves = np.asarray(moves, dtype=bool).reshape(len(points), len(chains))
+    blended = np.zeros(len(points), dtype=bool)
+    if weights is not None:
+        weights = np.where(moves, np.asarray(weights, dtype=float).reshape(moves.shape), 0.0)
+        blended = (weights >= 0).all(axis=1) & (np.abs(weights.sum(axis=1) - 1) <= 1e-6)
+        mean = np.zeros(len(points))
     for b, (pivots, length, turn) in enumerate(chains):
         mine = np.flatnonzero(moves[:, b])
         if not len(mine):
@@ -250,7 +264,12 @@ def reach_radius(skeleton, points, moves, centre) -> float:
             moved = (to_pivots * (2 * np.sin(turn / 2))).sum(axis=1)
             rest = np.linalg.norm(points[mine] - centre, axis=1)
             reach = np.minimum(chain, rest + moved)
-        radius = max(radius, float(reach.max()))
+        if weights is not None:
+            mean[mine] += weights[mine, b] * reach
+            reach = reach[~blended[mine]]    # the others count by their mean, below
+        radius = max(radius, float(reach.max(initial=0.0)))
+    if blended.any():
+        radius = max(radius, float(mean[blended].max()))
     still = ~moves.any(axis=1)
     if still.any():
         radius = max(radius, float(np.linalg.norm(points[still] - centre, axis=1).max()))

@@ -174,16 +174,16 @@ class RigView(MessageLabel):
     def _reach(self, skeleton, everything, centre):
         """``geometry.reach_radius`` of the rest skin, tails and tips (``everything``'s rows)."""
         n, m = len(self._V), len(skeleton)
-        moves = np.zeros((len(everything), m), dtype=bool)
+        weights = np.zeros((len(everything), m))
         if self.rig.W is not None and n:        # a vertex moves with each bone weighing on it
             W = np.asarray(self.rig.W, dtype=float)
             for b, bone in enumerate(skeleton):
                 if 0 <= bone.weight_index < W.shape[1]:
-                    moves[:n, b] = W[:, bone.weight_index] != 0
+                    weights[:n, b] = W[:, bone.weight_index]
         if m and len(everything) >= n + 2 * m:  # each bone's tail and tip move with it
-            moves[n:n + m] |= np.eye(m, dtype=bool)
-            moves[n + m:n + 2 * m] |= np.eye(m, dtype=bool)
-        return max(reach_radius(skeleton, everything, moves, centre), self.scale)
+            weights[n:n + m] += np.eye(m)
+            weights[n + m:n + 2 * m] += np.eye(m)
+        return max(reach_radius(skeleton, everything, weights != 0, centre, weights), self.scale)
 
     def _make_objects(self, skeleton, show_mesh, colour, mesh_opacity, everything, radius):
         """The rig's objects: ``mesh``, ``bone_meshes``, dots, lines, links, ``grid``, ``axes``."""
