@@ -19,7 +19,10 @@ Rows (``measure()``, imported by bench_lecture.measure):
   page opened once the preheated kernel has run the notebook);
 * slider-to-canvas: a pose slider stepped with End/Home until the canvas's
   pixels change (median of 5), less the median time of one screenshot (the loop
-  can only see a change through one);
+  can only see a change through one); and the same step timed inside the page
+  (``slider_in_page_rows``): key press -> the kernel's pose message -> the frame
+  drawn (the scene's render hook, then ``gl.finish()``: SwiftShader has
+  rasterised it), without the screenshots' quantisation;
 * drag in the browser (kinlib.views.browser_drag), on the bundled hand and the
   course's IKEA lamp: the mouse pressed on a target and circled for 4 s —
   canvas redraws per second (the scene's render hook), mouse moves taken per
@@ -281,36 +284,120 @@ def browser_rows() -> list[dict]:
                 enabled = [i for i in range(sliders.count())
                            if not sliders.nth(i).locator(".noUi-target[disabled]").count()]
                 handle = sliders.nth(enabled[0]).locator(".noUi-handle")
-                latencies = []
+                latencies, look = [], grab
                 for k in range(6):
-                    before = grab()
+                    before = look()
                     handle.focus()
                     start = time.monotonic()
                     page.keyboard.press("End" if k % 2 == 0 else "Home")
-                    while changed(before, grab()) < 200:
+                    while changed(before, after := look()) < 200:
                         if time.monotonic() - start > 60:
                             break
                     latencies.append(time.monotonic() - start)
-                latency = statistics.median(latencies[1:])
+                    if k == 1:      # the End -> Home step covers both poses: look only there
+                        look = _clipped_grab(page, before, after) or grab
+                latency = statistics.median(latencies[2:])
                 # The loop sees a change only after a screenshot: take one's median time
                 # away (measured now, on a still picture), so the row is press -> canvas.
                 shots = []
                 for _ in range(5):
                     begin = time.monotonic()
-                    grab()
+                    look()
                     shots.append(time.monotonic() - begin)
                 shot = statistics.median(shots)
                 net = max(0.0, latency - shot)
                 rows.append(row("lecture", "slider-to-canvas: pose slider key press -> canvas changed",
                                 1e3 * net, "ms", target=f"<= {SLIDER_TARGET_MS:g} ms",
                                 met=1e3 * net <= SLIDER_TARGET_MS,
-                                note=f"median of 5, less one screenshot's median time ({1e3 * shot:.0f} "
-                                     f"ms; {1e3 * latency:.0f} ms with it); {_load()}"))
+                                note=f"median of 4, less one screenshot's median time ({1e3 * shot:.0f} "
+                                     f"ms; {1e3 * latency:.0f} ms with it; screenshots of the part "
+                                     f"of the canvas the step changes{'' if look is not grab else ' (whole canvas)'}"
+                                     f"); {_load()}"))
+                rows += slider_in_page_rows(page, handle)
                 rows += drag_rows(page, grab)
                 context.close()
         finally:
             server.stop()
     return rows
+
+
+def _clipped_grab(page, before, after, pad=16):
+    """A grab of only the part of the Pose view's canvas where ``before`` and ``after``
+    differ (padded by ``pad`` pixels), or None if they do not differ: a smaller
+    screenshot is quicker, so the loop above sees the change sooner after it came."""
+    import numpy as np
+
+    from browser.pixels import TOLERANCE, decode_png
+
+    rows, cols = np.nonzero(np.abs(before.astype(int) - after.astype(int)).max(axis=2) > TOLERANCE)
+    box = page.locator(".kin-view:visible canvas").first.bounding_box()
+    if not len(rows) or box is None:
+        return None
+    scale = before.shape[1] / box["width"]               # image pixels per CSS pixel
+    x0, x1 = max(cols.min() - pad, 0) / scale, min(cols.max() + pad, before.shape[1]) / scale
+    y0, y1 = max(rows.min() - pad, 0) / scale, min(rows.max() + pad, before.shape[0]) / scale
+    clip = {"x": box["x"] + x0, "y": box["y"] + y0, "width": x1 - x0, "height": y1 - y0}
+    return lambda: decode_png(page.screenshot(clip=clip))
+
+
+IN_PAGE_HOOKS = """(d) => {
+  window.kinSlider = [];
+  const mark = (what) => window.kinSlider.push([what, performance.now()]);
+  const key = () => mark("key"), pose = () => mark("pose"), drawn = () => {
+    const renderer = d.views.length && d.views[0].renderer;
+    if (renderer && renderer.getContext) renderer.getContext().finish();
+    mark("drawn");
+  };
+  document.addEventListener("keydown", key, true);
+  d.model.on("change:pose", pose);
+  d.sceneModel.on("afterRender", drawn);
+  window.kinSliderOff = () => {
+    document.removeEventListener("keydown", key, true);
+    d.model.off("change:pose", pose);
+    d.sceneModel.off("afterRender", drawn);
+  };
+}"""
+"""Marks, in ``window.kinSlider``, each key press, pose message from the kernel and frame
+drawn (after ``gl.finish()``: SwiftShader has rasterised it) of the Pose tab's view;
+``window.kinSliderOff()`` takes the hooks away (the drag rows must not wait for gl.finish)."""
+
+
+def slider_in_page_rows(page, handle) -> list[dict]:
+    """The pose slider's step timed inside the page: key press -> pose message -> frame
+    drawn (median of 5 steps, End/Home), no screenshot in the loop."""
+    from browser.test_lecture_drag import drag_of
+
+    index = drag_of(page)
+    page.evaluate(f"(() => ({IN_PAGE_HOOKS})(window.kinBrowserDrags[{index}]))()")
+    to_pose, to_drawn = [], []
+    for k in range(6):
+        handle.focus()
+        page.evaluate("window.kinSlider = []")
+        page.keyboard.press("End" if k % 2 == 0 else "Home")
+        deadline = time.monotonic() + 30                # a hang guard; we wait for the state
+        marks = []
+        while time.monotonic() < deadline:
+            marks = page.evaluate("window.kinSlider")
+            pose = next((t for what, t in marks if what == "pose"), None)
+            if pose is not None and any(what == "drawn" and t >= pose for what, t in marks):
+                break
+            time.sleep(0.02)
+        key = next((t for what, t in marks if what == "key"), None)
+        pose = next((t for what, t in marks if what == "pose"), None)
+        drawn = next((t for what, t in marks if what == "drawn" and pose is not None and t >= pose), None)
+        if k and None not in (key, pose, drawn):        # the first step warms up
+            to_pose.append(pose - key)
+            to_drawn.append(drawn - key)
+    page.evaluate("window.kinSliderOff()")
+    if not to_drawn:
+        return [row("lecture", "slider-to-canvas in the page: key press -> frame drawn", None, "ms",
+                    note="no pose message or frame seen")]
+    drawn_ms, pose_ms = statistics.median(to_drawn), statistics.median(to_pose)
+    return [row("lecture", "slider-to-canvas in the page: key press -> frame drawn (gl.finish)",
+                drawn_ms, "ms", target=f"<= {SLIDER_TARGET_MS:g} ms", met=drawn_ms <= SLIDER_TARGET_MS,
+                note=f"median of {len(to_drawn)}: {pose_ms:.0f} ms to the kernel's pose message, "
+                     f"{drawn_ms - pose_ms:.0f} ms from it to the frame rasterised; "
+                     f"largest {max(to_drawn):.0f} ms; {_load()}")]
 
 
 DRAG_S = 4.0
