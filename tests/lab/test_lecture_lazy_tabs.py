@@ -85,3 +85,19 @@ def test_a_rig_chosen_on_the_ik_tab_opens_with_its_ik_tab_built_only(app):
 
 def test_the_ik_hint_names_the_targets_by_their_blue_ring():
     assert "blue ring" in HINT and "blue target" not in HINT
+
+
+def test_the_other_tabs_are_built_once_the_browser_has_drawn_the_shown_one(app):
+    assert set(app.rig_tabs.built) == {0, 3}          # no browser yet: nothing said it drew
+    app.rig_tabs.built[0].view.pose_sink.ready = True   # what the Pose view's JavaScript says
+    assert set(app.rig_tabs.built) == {0, 1, 2, 3}
+    assert [box.children[0] for box in app.tabs.children] == [app.pose, app.keyframes, app.ik, app.race]
+    assert app.tabs.selected_index == 0
+
+
+def test_a_rig_chosen_before_the_browser_drew_builds_nothing_more_for_the_old_one(app):
+    old_tabs, old_sink = app.rig_tabs, app.rig_tabs.built[0].view.pose_sink
+    app.rig_select.value = "desk-lamp"
+    old_sink.ready = True                              # late news from the old picture
+    assert set(old_tabs.built) == {0, 3}
+    assert set(app.rig_tabs.built) == {0, 3}

@@ -52,6 +52,7 @@ class LazyTabs:
     def __init__(self, tabs, builders, on_built=None, now=()):
         self.tabs, self.builders, self.on_built = tabs, list(builders), on_built
         self.built = {}
+        self._stopped = False
         for i in now:
             self._build(i)
         self.holders = [widgets.VBox([self.built[i] if i in self.built else widgets.HTML(PLACEHOLDER)])
@@ -60,14 +61,15 @@ class LazyTabs:
         tabs.observe(self._shown, names="selected_index")
 
     def page(self, i: int):
-        """Page ``i``, built (and put in its box, in place of the note) if it was not."""
-        if i not in self.built:
+        """Page ``i``, built (and put in its box, in place of the note) if it was not
+        (None if it was not and ``stop`` was called)."""
+        if i not in self.built and not self._stopped:
             self._build(i)
             note = self.holders[i].children
             self.holders[i].children = (self.built[i],)
             for widget in note:
                 widget.close()
-        return self.built[i]
+        return self.built.get(i)
 
     def _build(self, i):
         page = self.builders[i]()
@@ -75,12 +77,20 @@ class LazyTabs:
         if self.on_built is not None:
             self.on_built(i, page)
 
+    def build_the_rest(self):
+        """Build every page not built yet (each put in its box)."""
+        for i in range(len(self.builders)):
+            if self._stopped:
+                return
+            self.page(i)
+
     def _shown(self, change):
-        if change["new"] is not None and 0 <= change["new"] < len(self.builders):
+        if not self._stopped and change["new"] is not None and 0 <= change["new"] < len(self.builders):
             self.page(change["new"])
 
     def stop(self):
         """Build no more pages (the Tab is about to get another rig's)."""
+        self._stopped = True
         try:
             self.tabs.unobserve(self._shown, names="selected_index")
         except ValueError:                      # stopped already

@@ -248,8 +248,27 @@ def _show_rig(app, entry, notes):
         tabs.titles = TAB_TITLES
         tabs.selected_index = selected
         app.message.value = notes()
+        _build_the_rest_once_drawn(app.rig_tabs, app.rig_tabs.built[selected])
     if old is not None:
         old.close()
+
+
+def _build_the_rest_once_drawn(lazy, shown_page):
+    """Build ``lazy``'s other tabs once the browser has drawn ``shown_page`` (its view's
+    pose sink says ``ready``), so they are there when the lecturer turns to them but
+    do not hold up the first picture. A page without such a view: at once. Without
+    a browser (tests, nbclient) nothing says ready, and tabs are built when shown."""
+    sink = getattr(getattr(shown_page, "view", None), "pose_sink", None)
+    if sink is None:
+        lazy.build_the_rest()
+        return
+
+    def drawn(change):
+        if change["new"]:
+            sink.unobserve(drawn, names="ready")
+            lazy.build_the_rest()
+
+    sink.observe(drawn, names="ready")
 
 
 def _rig_tabs(entry, shown, on_built, tabs, now=(0,)):
