@@ -274,7 +274,7 @@ class ForkedChild(Child):
 
 
 class SandboxClock(ProcessTreeClock):
-    """``runner.ProcessTreeClock`` of a sandbox whose processes all sit in one memory cgroup.
+    """``cpu_meter.ProcessTreeClock`` of a sandbox whose processes all sit in one memory cgroup.
 
     The processes are found again every second; the cgroup lists them in one
     file (``memory_cgroup.SubmissionCgroup.pids``), where the parent clock
