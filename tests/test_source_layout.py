@@ -45,6 +45,9 @@ LAZY_IMPORTS = {
     ("autograder.grader.cli", "kinlib.assignment"): FOUND_LOCAL,
     ("autograder.grader.sandbox.child", "kinlib.assignment"):
         "the child's stubs module, imported in the sandbox only to put the proxies in it",
+    ("autograder.reference", "autograder.reference._served_jacobian"):
+        "only while grading: served_while_grading hands it to the child",
+    ("autograder.lab.lecture.ik_tab", "autograder.reference"): FOUND_LOCAL,
     ("autograder.lab.jacobians", "autograder.lab.symbolic_fk"): "symbolic_fk needs CasADi, optional",
     ("autograder.lab.lecture.lecture_app", "kinlib.views.browser_drag"): "the browser's widgets, only when drawn",
     ("autograder.lab.readme_gifs", "kinlib.views"): "matplotlib and the widgets, only for the GIFs",
