@@ -9,6 +9,7 @@
   imports ``autograder.lab``.
 """
 import ast
+import functools
 import subprocess
 from pathlib import Path
 
@@ -110,6 +111,7 @@ def imports_of(path: Path) -> list[tuple[str, bool]]:
             if module.split(".")[0] in ("autograder", "kinlib")]
 
 
+@functools.lru_cache(maxsize=None)   # read once for the tests below
 def autograder_imports() -> dict[str, list[tuple[str, bool]]]:
     return {module_name(path): imports_of(path)
             for path in sorted((REPO / "autograder").rglob("*.py"))}
