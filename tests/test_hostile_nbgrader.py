@@ -31,7 +31,7 @@ import pytest
 
 from autograder.distribute import course
 from autograder.grader import runner, sandbox_check, sandbox_kernel
-from autograder.grader.sandbox import bubblewrap as bwrap
+from autograder.grader.sandbox import bubblewrap
 from autograder.grader.cases import POINTS
 from autograder.distribute.course import EXCHANGE_MODES, init_course
 from autograder.distribute.nbgrader_course import course_environment, run_nbgrader
@@ -171,7 +171,7 @@ def test_the_kernels_sandbox_has_every_hardening_option_of_the_grading_childs(tm
     command): it must not lose an option the grading child has."""
     require(sandbox_check.probe().works, "bubblewrap does not work here")
     bwrap = sandbox_kernel._bwrap()
-    child = bwrap._bwrap_command(tmp_path / "submission.json", (3, 4), runner.Limits())
+    child = bubblewrap._bwrap_command(tmp_path / "submission.json", (3, 4), runner.Limits())
     kernel = sandbox_kernel.bwrap_command(bwrap, tmp_path, tmp_path, sandbox_kernel.confinement(bwrap), [])
     binding = {"--ro-bind", "--bind", "--setenv", "--dir", "--perms", "--symlink", "--chdir", "--size"}
 
