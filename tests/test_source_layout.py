@@ -18,9 +18,7 @@ from conftest import REPO
 MAX_LINES = 600
 
 # Tracked files over MAX_LINES that this layout's issue did not split, each with why.
-TOO_LONG_FOR_NOW = {
-    "data/generate_rigs.py": "the rigs' generator: a split of its own is pending (issue 28)",
-}
+TOO_LONG_FOR_NOW: dict[str, str] = {}
 
 # (importing module, imported module): why it is imported inside a function. No
 # circle among them: test_no_import_circle_among_autograder_modules counts these too.
