@@ -25,7 +25,7 @@ from .limits import Limits
 from .sandbox import memory_cgroup
 from .sandbox.bounded_json import MessageRefused, check_size, parse_message
 from .sandbox.bubblewrap import (_bwrap_command, _child_environment, _open_to_sandbox_uid,
-                                 sandbox_mode, sandbox_uid)
+                                 compile_child_code, sandbox_mode, sandbox_uid)
 from .sandbox.confine import confine
 from .sandbox.limit_checks import LimitChecks
 from .sandbox.seccomp import grader_pids, seccomp_filter, seccomp_works
@@ -90,6 +90,7 @@ class Child:
         fds = (to_child_r, from_child_w)
         self._marker = None
         own_uid = True
+        compile_child_code()
         if sandbox_mode() == "bubblewrap":
             command = _bwrap_command(submission, fds, limits, memory_cgroup=self.memory is not None)
             # bwrap itself gets a clean environment too: its process is pid 1 in

@@ -12,6 +12,7 @@ confined the submissions here (docs/security.md, "The sandbox").
 """
 from __future__ import annotations
 
+import compileall
 import functools
 import os
 import platform
@@ -201,6 +202,23 @@ def _child_environment(python_path: str) -> dict:
         if name in os.environ:
             env[name] = os.environ[name]
     return env
+
+
+@functools.lru_cache(maxsize=None)
+def compile_child_code() -> None:
+    """Byte-compile kinlib and the child package once per grader, where they are writable.
+
+    The sandbox is read-only and its Python writes no bytecode, so a module the
+    grader never imports itself (the child, the zygote) would be compiled from
+    source again in every child: about a second per submission on a fresh
+    clone. Compiled here, every child loads it. A read-only install compiles
+    nothing and the children compile, as before.
+    """
+    for folder in (KINLIB, CHILD_PACKAGE):
+        try:
+            compileall.compile_dir(folder, quiet=2, workers=1)
+        except OSError:   # not ours to write: the children compile, as they did before
+            pass
 
 
 def _bwrap_command(submission: Path, fds, limits: Limits, memory_cgroup: bool = False,

@@ -46,7 +46,8 @@ from pathlib import Path
 from ..child_process import Child, _set_limits, end_process_group, exit_text
 from ..cpu_meter import ProcessTreeClock
 from . import bubblewrap, memory_cgroup
-from .bubblewrap import SANDBOX_UID_BASE, _bwrap_accepts, _bwrap_command, _child_environment
+from .bubblewrap import (SANDBOX_UID_BASE, _bwrap_accepts, _bwrap_command, _child_environment,
+                         compile_child_code)
 from .limit_checks import LimitChecks
 
 FORK_SECONDS = 30.0   # how long the zygote may take to start, fork or end a child
@@ -132,6 +133,7 @@ class SubmissionSandbox:
         limits = dataclasses.replace(self.limits, cpu_seconds=SANDBOX_CPU_SECONDS)
         self.memory = memory_cgroup.create(limits.submission_memory_bytes, limits.processes)
         self.control, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_STREAM)
+        compile_child_code()
         command = _bwrap_command(self.submission, (theirs.fileno(),), limits,
                                         memory_cgroup=self.memory is not None, zygote=True)
         self.stderr = tempfile.TemporaryFile()
