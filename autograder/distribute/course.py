@@ -3,53 +3,20 @@
     python -m autograder course init DIR [--course-id ID] [--exchange PATH] [--unsandboxed] [--jupyterhub]
                                                               (make course DIR=...)
     python -m autograder course preflight [--assignment ID]   (before nbgrader autograde)
+    python -m autograder course student-python PYDIR
 
-makes DIR a course folder nbgrader can run from:
-
-* ``nbgrader_config.py``: the course id, the gradebook, the exchange
-  (``DIR/exchange``, or ``--exchange PATH``, e.g. /srv/nbgrader/exchange on a
-  shared server) and an autograde cell timeout derived from the grader's own CPU budgets
-  (``autograde_timeout``), so a slow but correct submission is never dropped
-  by nbgrader's default 30 s;
-* the two assignments, ``workbook`` (notebooks 01–07, 100 points) and
-  ``bonus`` (notebook 08), in the gradebook and in ``source/``, generated
-  (``release/``) and ready for ``nbgrader release_assignment``;
-* the exchange set up for a machine where every student has a Unix account
-  of their own, with the modes nbgrader's default exchange makes and checks
-  (``EXCHANGE_MODES``), and ``student_nbgrader_config.py`` telling students'
-  nbgrader where it is;
-* the autograde kernel: ``nbgrader autograde`` runs each notebook in ipykernel
-  inside the grader's bubblewrap sandbox (``autograder.grader.sandbox_kernel``: a
-  kernelspec in the course's Jupyter data folder, chosen by ``nbgrader_config.py``).
-  Where bubblewrap does not work, ``course init`` makes nothing and exits 5 with the
-  reason and the fix, as the CLI's ``grade`` does, unless asked for limits-only
-  (``--unsandboxed`` or ``KIN_SANDBOX=limits-only``): then the kernel has the
-  resource limits alone, and the course's README says so;
-* ``DIR/README.md``: a term's commands, from release to export, with the
-  pre-flight (``autograder.distribute.preflight``) right before ``nbgrader autograde``
-  and what to do when the release changes after students fetched it;
-* with ``--student-python PYDIR`` (or ``$STUDENT_PYTHON``, which ``make course
-  STUDENT_PYTHON=PYDIR`` sets), a Python every student account can run: a venv
-  in PYDIR with nbgrader, the workbook's packages and its ``kinlib`` (never
-  ``autograder``), built on a Python outside closed folders such as ``/root``,
-  every folder of it mode 755 (``make_student_python``). Without it, ``course
-  init`` prints the one command that makes it later:
-  ``python -m autograder course student-python PYDIR``;
-* with ``--jupyterhub``, ``DIR/jupyterhub/`` (a JupyterHub for one server, the formgrader as
-  its service) and ``DIR/kubernetes/`` (Zero to JupyterHub): ``jupyterhub_course``.
-
-While nbgrader autogrades (it sets ``NBGRADER_EXECUTION=autograde``) the
-workbook's demos, views and visible checks do not call the student's
-functions (``kinlib.workbook.autograding``): only the hidden test cells do,
-each within its CPU budget, so a slow demo cannot time out a notebook and
-drop a student's grade. Only code a student adds to scratch cells runs
-unguarded, under the cell timeout above.
-
-Everything is checked before anything is made (``init_course``): the course id
-(``check_course_id``: it becomes a folder of the exchange), the exchange
-(``check_exchange``: no symlink, no course folder there of someone else's, no
-foreign folder whose mode would have to change), the sandbox, the students'
-base Python. A refused init leaves nothing behind.
+``init_course`` makes DIR a course folder nbgrader runs from: ``nbgrader_config.py``
+(course id, gradebook, exchange, an autograde cell timeout derived from the
+grader's CPU budgets, ``autograde_timeout``); the assignments ``workbook``
+(notebooks 01–07, 100 points) and ``bonus`` (notebook 08), generated and ready
+to release; the exchange with nbgrader's modes (``EXCHANGE_MODES``); the
+sandboxed autograde kernel (``autograder.grader.sandbox_kernel``); ``DIR/README.md``
+with a term's commands; optionally the students' Python (``--student-python``,
+``make_student_python``) and a JupyterHub (``--jupyterhub``, ``jupyterhub_course``).
+Everything is checked before anything is made (course id, exchange, sandbox, base
+Python): a refused init leaves nothing behind. Where bubblewrap does not work it
+exits 5 (``NO_SANDBOX``) unless asked for limits only (``--unsandboxed``).
+Design notes: docs/internals.md, section autograder/distribute/course.py.
 """
 from __future__ import annotations
 
