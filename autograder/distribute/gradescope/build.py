@@ -1,41 +1,17 @@
 """Build Gradescope's ``autograder.zip``: ``python -m autograder.distribute.gradescope.build --out DIR``.
 
-The zip holds, at its root, ``setup.sh`` and ``run_autograder`` (mode 755)
-and the project's source: ``pyproject.toml``, the ``README.md`` it names
-(pip needs it to install the project), and ``kinlib/``, ``autograder/`` and
-``data/`` without caches. No tests, no venv, no notebooks. And
-``requirements.txt``, what ``setup.sh`` installs: this folder's
-``requirements.txt``, exported from uv.lock (``make lock-export``: every
-version pinned, with its hashes, the versions the tests ran with) for the
-``gradescope`` dependency group, which is pyproject.toml's dependencies less
-the Jupyter servers that grading never imports (``SERVER_PACKAGES``:
-JupyterLab, Voila, nbgrader), plus nbformat, which the grader reads
-notebooks with (``requirements()`` states the rule; a test holds the group to
-it). So an answer cell may import whatever the TA's CLI has (numpy, scipy,
-casadi, matplotlib, the widgets), and the image skips a hundred packages it
-does not need.
+The zip holds, at its root, ``setup.sh`` and ``run_autograder`` (mode 755), the
+project's source (``pyproject.toml``, ``README.md``, ``kinlib/``, ``autograder/``,
+``data/``, no caches, tests, venv or notebooks) and ``requirements.txt``, the
+pinned ``gradescope`` dependency group that ``setup.sh`` installs (``requirements()``
+states the rule). The zip is reproducible: the same tree gives the same bytes.
 
-The zip is reproducible: entries sorted by name, every timestamp
-1980-01-01 00:00, fixed permissions (755 for the two scripts, 644 for the
-rest), fixed compression; the same tree gives the same bytes.
-
-One rule keeps Gradescope's grades equal to the TA's CLI: **the zip grades
-the cases the CLI on this machine grades.** Where the CLI finds the course's
-rigs (``$KINLIB_COURSE_DATA`` or ``../shared/course-data``), they are bundled
-as ``course-data/`` (``run_autograder`` points the grader at them); where it
-does not, they are not. ``--course-data DIR`` names another folder;
-``--without-course-data`` leaves them out even where the CLI has them — then
-grade locally with ``KINLIB_COURSE_DATA=none`` to get the same cases. The zip
-goes to a third party: bundle the course's rigs only where the course allows
-it (the build says which it did).
-
-The sandbox: by default the zip grades only where bubblewrap works in
-Gradescope's container, and refuses each submission elsewhere (no score,
-the reason in the autograder's output for the staff). ``--unsandboxed``
-adds ``sandbox.txt`` ("limits-only"): ``run_autograder`` then grades with
-resource limits only (``KIN_SANDBOX=limits-only``) and every results.json
-says so to the student. A submission can then read the zip's files, the
-reference included, and print them in its feedback: choose it knowingly.
+The zip grades the cases the TA's CLI on this machine grades: the course's rigs
+are bundled as ``course-data/`` where the CLI finds them (``--course-data DIR``
+names another folder, ``--without-course-data`` leaves them out). By default it
+grades only where bubblewrap works in Gradescope's container; ``--unsandboxed``
+grades with resource limits only, and every results.json says so.
+Design notes: docs/internals.md, section autograder/distribute/gradescope/build.py.
 """
 from __future__ import annotations
 
