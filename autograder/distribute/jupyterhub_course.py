@@ -1,30 +1,17 @@
 """The course on JupyterHub: what ``course init DIR --jupyterhub`` adds to the course.
 
-One server (``DIR/jupyterhub/``, ``write_hub_files``):
+One server, ``DIR/jupyterhub/`` (``write_hub_files``): ``jupyterhub_config.py``
+(JupyterHub on 127.0.0.1, PAM logins, ``LocalProcessSpawner`` starting each
+student's server as their own Unix account from the students' Python), the
+formgrader as a hub service for the group ``formgrade-COURSE`` only,
+``student-config/nbgrader_config.py`` (where the exchange is) and ``proxy/``,
+configurable-http-proxy pinned to ``PROXY_VERSION`` (``install_proxy``).
 
-* ``jupyterhub_config.py``: JupyterHub (5 or 6, from the lock's ``student-accounts``
-  group) bound to 127.0.0.1, PAM logins, and ``jupyterhub.spawner.LocalProcessSpawner``
-  starting each student's ``jupyterhub-singleuser`` as their own Unix account from the
-  students' Python (``course init --student-python``). The local process spawner, not
-  systemdspawner: it is part of JupyterHub (nothing more to lock), it needs no systemd
-  (containers and CI have none), and nbgrader's exchange already relies on Unix
-  accounts and modes, which is all it gives; systemdspawner would add per-user CPU and
-  memory limits, worth it on a large class's server.
-* the formgrader as a hub service, nbgrader's documented "one shared grader" set-up:
-  ``jupyterhub-singleuser`` run by the hub in the course folder as the account that ran
-  ``course init`` (nbgrader refuses an exchange it does not own), reachable by the group
-  ``formgrade-COURSE`` only (``hub.load_roles``);
-* ``student-config/nbgrader_config.py``: where the exchange is, for every student's
-  server (the spawner sets ``JUPYTER_CONFIG_PATH`` to it);
-* ``proxy/``: ``package.json`` and ``package-lock.json`` pinning configurable-http-proxy
-  (``PROXY_VERSION``); ``npm ci`` there installs exactly that
-  (``install_proxy``), never globally.
-
-Kubernetes (``DIR/kubernetes/``, untested on a cluster): ``z2jh-values.yaml`` for the
-Zero to JupyterHub Helm chart (``check_z2jh_values`` checks the keys it must have) and
-``image/``, a repo2docker recipe for the single-user image: ``environment.yml`` (the
-Python), ``postBuild`` (``pip install --require-hashes --no-deps -r requirements.txt``:
-the lock's student-accounts set, then the workbook's ``kinlib``).
+Kubernetes, ``DIR/kubernetes/`` (``write_kubernetes_files``, untested on a
+cluster): ``z2jh-values.yaml`` for the Zero to JupyterHub Helm chart
+(``check_z2jh_values`` checks the keys it must have) and ``image/``, a
+repo2docker recipe for the single-user image.
+Design notes: docs/internals.md, section autograder/distribute/jupyterhub_course.py.
 """
 from __future__ import annotations
 
