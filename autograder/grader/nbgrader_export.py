@@ -4,38 +4,17 @@ In the course folder::
 
     nbgrader export --exporter=autograder.grader.nbgrader_export.WorkbookExport [--to grades.csv]
 
-nbgrader's own CSV exporter writes one score per student and assignment: the
-sum of every graded cell, for the workbook the ten functions' 100 points and
-the written questions' points together (110), where every other front end
-says 100. This exporter writes the two parts apart, under the column names of
-the CLI's grades.csv and ``summary``'s lms.csv (``autograder.grader.written``):
-
-=========================  ===================================================
-column                     what
-=========================  ===================================================
-assignment                 ``workbook`` or ``bonus`` (notebook 08)
-student_id, last_name,     nbgrader's student (from its gradebook)
-first_name, email
-submitted                  nbgrader's timestamp of the submission (empty: none)
-automatic_score            the graded code cells (the functions' test cells)
-automatic_max_score        their points: 100 for the workbook
-written_score              the cells graded by hand (the questions); empty
-                           while any of them is still to be graded, or with no
-                           submission, so that no platform reads a 0 nobody gave
-written_max_score          their points, as the notebooks' question cells say
-written_to_grade           how many written answers are still to be graded
-late_submission_penalty    nbgrader's own (points off its total; 0 unless the
-                           course configured a late-submission plugin)
-=========================  ===================================================
-
-A cell is automatic or by hand by nbgrader's own split (``written.is_automatic``,
-``written.is_by_hand``): a graded code cell, or a graded markdown cell or task
-cell. A student without a submission gets a row with empty scores.
-
-Every row goes through ``spreadsheet.csv_text``: a student's name that a
-spreadsheet would run as a formula gets a ``'`` in front; scores stay numbers.
-It also logs each row in the words every front end uses (``automatic 100 / 100;
-written questions 8 / 10 (by hand)``).
+nbgrader's own CSV exporter writes one score per student and assignment, the
+sum of every graded cell: for the workbook the assignment functions' 100 points
+and the written questions' points together, where every other front end says
+100. ``WorkbookExport`` writes one row per student and assignment with the two
+parts apart, under the column names of the CLI's grades.csv and ``summary``'s
+lms.csv (``automatic_score``, ``automatic_max_score``, ``written_score``,
+``written_max_score``, ``written_to_grade``, ...; ``autograder.grader.written``).
+Cells are split by nbgrader's own rule (``written.is_automatic``,
+``written.is_by_hand``); ``written_score`` stays empty while any answer is still
+to be graded. Every row goes through ``spreadsheet.csv_text``.
+Design notes: docs/internals.md, section autograder/grader/nbgrader_export.py.
 """
 from __future__ import annotations
 
