@@ -1,46 +1,21 @@
 """The grader's call, put into each test cell by ``nbgrader autograde`` (not by the release).
 
-Why not a ``### BEGIN HIDDEN TESTS`` part
------------------------------------------
-nbgrader 0.9's ``generate_assignment`` runs ``ComputeChecksums`` and
-``SaveCells`` *before* ``ClearHiddenTests``: the gradebook keeps the checksum
-of a test cell with its hidden part, and the student's copy (hidden part
-gone) never matches it. At autograde ``OverwriteCells`` then logged
-"Attribute 'checksum' for cell tests-NAME has changed!" for every test cell
-of every submission, untouched ones too, and put the hidden part back that
-way. (The checksum cannot just be taken after the clearing: ``OverwriteCells``
-restores a cell only when its checksum differs, so the hidden part would never
-come back.)
-
-So a test cell is the same in the source notebooks, the release and the
-submission (``workbook_cells.test_cell_source``)::
+A test cell is the same in the source notebooks, the release and the submission
+(``workbook_cells.test_cell_source``)::
 
     # forward_kinematics: the grader's cases (12 points)
     from kinlib.hidden_checks import hidden_checks
     hidden_checks("forward_kinematics", forward_kinematics)
 
-and nbgrader's checksum of it matches an untouched copy. A cell the student
-edited still differs: ``OverwriteCells`` warns and restores the source's
-cell, as for any read-only cell. Only then, in autograde's second pass,
-``GraderCases`` (this module; before ``Execute``) replaces each test cell's
-source with the grader's call (``autograde_source``)::
-
-    # forward_kinematics: the grader's cases (12 points)
-    import importlib
-    importlib.import_module("autograder.grader.nbgrader_checks").points("forward_kinematics", forward_kinematics)
-
-which runs the cases in the autograde kernel (``nbgrader_checks``). The
-release names no grader module (``release.MARKERS``), as before.
-
-Where the course's ``nbgrader_config.py`` lacks ``GraderCases`` (a course
-made before it, or by hand), ``kinlib.hidden_checks`` raises while nbgrader
-autogrades: every test cell scores 0 saying so, never the full points nbgrader
-gives a cell that prints nothing.
-
-``config_lines()`` is what ``nbgrader_course.write_course_config`` (and so
-``course init``) writes: nbgrader 0.9.6's ``Autograde.autograde_preprocessors``
-with ``GraderCases`` first (``AUTOGRADE_PREPROCESSORS``; a test checks that
-the rest is nbgrader's own list, so an nbgrader that changes it is noticed).
+so nbgrader's checksum of it matches an untouched copy. In autograde's second
+pass ``GraderCases`` (a preprocessor before ``Execute``) replaces each test
+cell's source with ``autograde_source(name)``, which calls
+``autograder.grader.nbgrader_checks.points``. ``config_lines()`` is what
+``autograder.distribute.nbgrader_course.write_course_config`` writes into a
+course's ``nbgrader_config.py``: nbgrader 0.9.6's autograde preprocessors with
+``GraderCases`` first (``AUTOGRADE_PREPROCESSORS``). Without it,
+``kinlib.hidden_checks`` raises while nbgrader autogrades: every test cell scores 0.
+Design notes: docs/internals.md, section autograder/grader/nbgrader_test_cells.py.
 """
 from __future__ import annotations
 
