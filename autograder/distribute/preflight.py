@@ -2,40 +2,21 @@
 
     python -m autograder course preflight [--assignment workbook]     (in the course folder)
 
-nbgrader 0.9 autogrades a student's notebooks as one unit: one notebook it
-cannot read (truncated in transit, not JSON) or whose nbgrader cells do not
-match the gradebook (a copy of an older release, whose read-only cells were
-numbered ``05-skinning-13`` by position) and it logs "Removing failed
-assignment": none of that student's notebooks is graded, no feedback, and the
-export has a hole. This step runs before it, in the course folder, and checks
-every notebook under ``submitted/<student>/<assignment>/`` against the
-release (``release/<assignment>/``, what students fetched):
+nbgrader 0.9 drops a student's whole assignment ("Removing failed assignment")
+for one notebook it cannot read or whose cells do not match the gradebook.
+``preflight(root)`` checks every notebook under ``submitted/<student>/<assignment>/``
+against the release (``release/<assignment>/``) first:
 
-* **damaged** (not JSON, or not a valid notebook for nbformat): rebuilt from
-  the released notebook with the student's answers from ``my-answers/NAME.py``
-  (which ``@student`` saved as they worked; the CLI falls back to them the
-  same way, see ``submission.py``);
-* **an older release** (its grade ids are not the release's): mapped onto the
-  current notebook, each answer cell by its function (the cell defining
-  ``@student def NAME``), each hand-graded answer by its question id;
-* in both cases the original is kept beside it (``NAME.ipynb.original``,
-  never deleted; nbgrader takes only ``*.ipynb``) and the rebuilt notebook
-  starts with a note the student's feedback shows, e.g. "notebook 05 could not
-  be read (truncated JSON at byte 1234): graded from my-answers/";
-* **nothing to recover** (a damaged notebook with answer functions of which
-  ``my-answers/`` has none): the student's folder is set aside as
-  ``<assignment>.not-autograded`` (kept, with ``PREFLIGHT.txt`` saying why),
-  so nbgrader grades the others and never exports a silent partial score.
+* **damaged** (not a valid notebook): rebuilt from the released notebook with the
+  student's answers from ``my-answers/NAME.py``;
+* **an older release** (other grade ids): mapped onto the current notebook;
+* both keep the original as ``NAME.ipynb.original`` and add a note the student's
+  feedback shows;
+* **nothing to recover**: the folder is set aside as ``<assignment>.not-autograded``
+  with ``PREFLIGHT.txt`` saying why.
 
-Everything done is listed in ``preflight.csv`` in the course folder (and
-printed): one row per notebook rebuilt or mapped, one per student not
-autograded. Running it again changes nothing more: rebuilt notebooks pass.
-
-Why a step of its own rather than a preprocessor in nbgrader's autograde
-pipeline: nbgrader reads each notebook with nbformat before any preprocessor
-runs, so a truncated notebook fails before a preprocessor could see it, and
-a failure there removes the whole student's assignment; the files themselves
-must be right before ``nbgrader autograde`` starts.
+``preflight.csv`` lists (and it prints) everything done; a second run changes nothing.
+Design notes: docs/internals.md, section autograder/distribute/preflight.py.
 """
 from __future__ import annotations
 
