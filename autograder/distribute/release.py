@@ -1,35 +1,20 @@
 """make release: the student bundle, built by nbgrader, with no solution in it.
 
-    python -m autograder.distribute.release --out build/release
+    python -m autograder.distribute.release --out build/release [--course-data DIR]
 
-1. ``nbgrader generate_assignment`` on the workbook's source notebooks (in a
-   throw-away course folder) strips the solutions. The test cells have no
-   hidden part (they call ``kinlib.hidden_checks``, which grades nothing; at
-   autograde the course's nbgrader puts the grader's call in,
-   ``nbgrader_test_cells``) and are released as they are:
-   ``changed_test_cells`` stops the build if nbgrader changed one, since
-   its stored checksum would then never match a student's copy; the
-   bonus notebook (``notebooks/bonus/``) is a second assignment, ``bonus``,
-   released into ``notebooks/bonus/`` so the workbook's own 100 points and
-   notebooks stay as they are.
-2. The bundle gets the released notebooks, ``kinlib``, ``data/``, and the
-   student's own files: every file of ``autograder/distribute/release_files/``
-   (README, pyproject.toml, environment.yml, Makefile, and any lock file put there). ``autograder`` is never copied.
-3. ``find_solutions`` scans every file of the bundle for lines of the
-   reference solutions and for nbgrader's solution and hidden-test markers
-   and the grader's module name (``MARKERS``),
-   and ``find_answers_by_behaviour`` calls every public function of the
-   bundle's ``kinlib`` on the students' visible cases: one that passes all
-   of an assignment function's cases is an answer handed out, whatever its
-   name or spelling. The build fails if either finds anything.
-4. With ``--course-data DIR`` (``make release COURSE_DATA=DIR``; the default is
-   ``$COURSE_DATA``, which that make command sets) the course's rigs in DIR are
-   copied into the bundle's ``course-data/``, where ``kinlib.course_data``
-   finds them wherever the bundle is unpacked. Only where the course allows
-   handing them to students: the build prints whether it bundled them. DIR
-   must hold every rig of ``kinlib.course_data.COURSE_RIGS``, readable by
-   ``read_rig``; otherwise the build stops before it starts, naming DIR and
-   what is missing.
+``build_release(out)``:
+
+1. runs ``nbgrader generate_assignment`` on the workbook's source notebooks and
+   the bonus notebook (assignments ``workbook`` and ``bonus``) to strip the
+   solutions; the test cells are released unchanged (``changed_test_cells``);
+2. copies the released notebooks, ``kinlib``, ``data/`` and every file of
+   ``autograder/distribute/release_files/`` (never ``autograder``);
+3. fails if ``find_solutions`` finds lines of the reference or nbgrader's markers
+   (``MARKERS``) in the bundle, or ``find_answers_by_behaviour`` finds a public
+   function of its ``kinlib`` that passes an assignment function's visible cases;
+4. with ``--course-data DIR`` (default ``$COURSE_DATA``) copies the course's rigs
+   into ``course-data/`` after checking them (``validated_course_rigs``).
+Design notes: docs/internals.md, section autograder/distribute/release.py.
 """
 from __future__ import annotations
 
