@@ -1,9 +1,7 @@
 """The workbook's notebook cells: the one builder of every cell nbgrader reads.
 
-``notebooks/build.py`` turns the text sources in ``notebooks/text/`` into
-notebooks with these cells; tests build their notebooks from the same
-sources (or grade the release made from them), so there is one set of
-grade ids and one way of writing a cell:
+``notebooks/build.py`` (from ``notebooks/text/``) and the tests build their
+notebooks with these cells: one set of grade ids, one way of writing a cell:
 
 =====================  ==========================  ==========================================
 cell                   grade id                    nbgrader
@@ -18,10 +16,7 @@ answer to question ID  ``ID``                      manually graded markdown (mod
 other code             ``NOTEBOOK-N``              read-only
 =====================  ==========================  ==========================================
 
-The answers' solutions come from ``autograder/reference/NAME.py`` at build
-time (``answer_source``, through ``autograder.grader.reference_source``), so
-the reference is written once; ``reference_source.solution_source`` is the
-same reference as a student's ``.py`` file.
+Solutions come from ``autograder/reference/NAME.py`` (``answer_source``), written once.
 """
 from __future__ import annotations
 
@@ -43,8 +38,8 @@ def answer_id(name: str) -> str:
 
 
 def tests_id(name: str) -> str:
-    """``tests-NAME`` for the ten functions, ``bonus-NAME`` for the bonus ones
-    (so that the ten's cells are exactly the ``tests-`` cells)."""
+    """``tests-NAME`` for the functions of ``POINTS``, ``bonus-NAME`` for the bonus ones
+    (so that the cells of the 100 points are exactly the ``tests-`` cells)."""
     return f"{'bonus' if name in BONUS_POINTS else 'tests'}-{name}"
 
 
