@@ -1,39 +1,19 @@
 """The two parts of a workbook's grade, and the words every front end says them in.
 
-A submission's grade has two parts, reported apart and never added up by
-the grader:
+A submission's grade has two parts, reported apart and never added up by the grader:
 
 * **automatic**: the assignment functions' cases, 100 points (``cases.POINTS``),
-  graded by every front end alike (the CLI, nbgrader's test cells,
-  Gradescope);
-* **written questions**: the workbook's questions answered in markdown,
-  graded by hand in nbgrader (its Formgrader). Their points are those of the
-  notebooks' manually graded cells, read here from the notebooks
-  (``written_max_score``), never typed: a question added to a notebook
-  counts at once.
+  graded alike by the CLI, nbgrader's test cells and Gradescope;
+* **written questions**: answered in markdown, graded by hand in nbgrader. Their
+  points are read from the notebooks' manually graded cells (``written_max_score``),
+  never typed; it is None where no notebooks are installed (Gradescope, a pip install).
 
-nbgrader's own total (the gradebook's ``max_score``) is the sum of both;
-everywhere else the automatic part is the score (Gradescope's
-``results.json``, the CLI's table and grades.csv, ``summary``'s lms.csv),
-and the written questions are named beside it, in the same words:
-``automatic 87.5 / 100; written questions: graded by hand in nbgrader (10
-points)`` where they are not graded (the CLI cannot grade them), ``automatic
-87.5 / 100; written questions 8 / 10 (by hand)`` where they are (nbgrader's
-export, ``nbgrader_export``). In CSV files the columns are
-``automatic_score``, ``automatic_max_score``, ``written_score`` and
-``written_max_score``.
-
-Which cells are which is nbgrader's own split (``code_score`` and
-``written_score`` + ``task_score`` of its gradebook): a graded code cell is
-automatic (in this workbook every one is an autograded test cell,
-``tests-NAME`` or ``bonus-NAME``, never a solution cell), a graded markdown
-cell or a task cell is graded by hand.
-
-The notebooks are the nbgrader source of each assignment: ``notebooks/source/``
-(``workbook``) and ``notebooks/bonus/`` (``bonus``, notebook 08). Where they
-are not installed (Gradescope's ``autograder.zip`` and a pip install carry no
-notebooks) the points are not known: ``written_max_score`` is None and the
-words leave the number out.
+The words: ``scale_text``, ``automatic_text`` and ``written_text``, e.g.
+``automatic 87.5 / 100; written questions 8 / 10 (by hand)``; CSV columns
+``AUTOMATIC_COLUMNS`` and ``WRITTEN_COLUMNS``. A cell's part is nbgrader's own
+split (``is_automatic``: a graded code cell; ``is_by_hand``: a graded markdown
+or task cell).
+Design notes: docs/internals.md, section autograder/grader/written.py.
 """
 from __future__ import annotations
 
