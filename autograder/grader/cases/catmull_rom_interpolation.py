@@ -1,32 +1,13 @@
 """Cases for catmull_rom_interpolation: interior, at keys, outside, few keys, errors.
 
-Each branch of the spec (the docstring of kinlib/assignment/
-catmull_rom_interpolation.py), the wrong branch most likely next to it, and
-the case that tells the two apart. The robot arm's animations loop (first key
-= last key), so the cases that decide between "the first key" and "the last
-key" use UNEVEN: five keys at uneven times from t_0 = -1 (not 0), whose first
-and last values differ in every angle and whose middle keys are not on a line.
-
-| branch | plausible wrong neighbour | separated by |
-|---|---|---|
-| no keys: ValueError | index error, or zeros | no-keys |
-| times not strictly increasing: ValueError | only decreasing times rejected (``< 0``) | times-repeated |
-| | not checked at all | times-not-increasing, times-repeated |
-| one key: its value | code that needs a second key (IndexError, a tangent of 0/0) | one-key, one-key-before-it |
-| t ≤ t_0 gives p_0 | p_last (first/last swapped), extrapolating the first cubic, wrapping | before-the-first-key-uneven, just-before-the-first-key |
-| t = t_0 exactly | (p_0 either way: ``<`` and ``<=`` agree, the cubic gives p_0 at s = 0) | at-the-first-key |
-| t ≥ t_last gives p_last | **p_0 (issue 18)**, extrapolating the last cubic, wrapping modulo the duration | at-the-last-key-uneven, just-after-the-last-key, long-after-the-last-key |
-| t = t_last exactly | ``t > t_last`` (falls into a segment that does not exist), p_0 | at-the-last-key-uneven, at-the-last-key |
-| segment t_i ≤ t < t_{i+1} | the next or previous segment (searchsorted without -1, ``i ± 1``) | uneven-interior-segment, three-keys-second-segment |
-| s = (t - t_i) / h | s = t / h (assumes t_0 = 0), h not divided | uneven-first-segment (t_0 = -1), three-keys-first-segment |
-| just inside the key range | clamping one step early (``t >= t_{last-1}``) | just-after-the-first-key, just-before-the-last-key |
-| interior tangent (p_{i+1} - p_{i-1}) / (t_{i+1} - t_{i-1}) | uniform-time tangent (p_{i+1} - p_{i-1}) / 2, the mean of the two slopes | uneven-interior-segment, linear-motion-uneven-times |
-| one-sided tangent m_0 | zero end tangent, the central formula reaching for p_{-1} (the last key) | uneven-first-segment, robot-arm-first-segment |
-| one-sided tangent m_last | zero end tangent, reaching for p_{last+1} | uneven-last-segment, robot-arm-last-segment |
-| tangents scaled by h | tangents not scaled by h | two-keys-linear (h = 2), uneven-* |
-| 2 keys: both tangents one-sided (a line) | zero tangents (a smoothstep) | two-keys-linear, two-keys-offset |
-| 3 keys: one interior tangent | end tangents taken as central | three-keys-first-segment, three-keys-second-segment |
-| exactly at an interior key | the previous segment's cubic at s = 1 (the same value) | robot-arm-at-a-key, three-keys-at-the-middle-key |
+``cases(rng)`` covers each branch of the spec (the docstring of
+kinlib/assignment/catmull_rom_interpolation.py), the wrong branch most likely
+next to it, and the case that tells the two apart. The robot arm's animations
+loop (first key = last key), so the cases that decide between "the first key"
+and "the last key" use ``UNEVEN``: five keys at uneven times from t_0 = -1
+(not 0), whose first and last values differ in every angle and whose middle
+keys are not on a line.
+Design notes: docs/internals.md, section autograder/grader/cases/catmull_rom_interpolation.py.
 """
 import numpy as np
 

@@ -1,24 +1,13 @@
 """Cases for line_search, judged by what the spec promises.
 
-Branches of the spec (kinlib/assignment/line_search.py), the wrong neighbour most
-likely next to each, and the case that separates them:
-
-| branch | plausible wrong neighbour | separated by |
-|---|---|---|
-| max_step first | halving before the first try | first-try-lowers, small-max-step |
-| max_step as given | a fixed 10000 | small-max-step |
-| strictly lower | ``<=`` (a flat step accepted) | projection-makes-it-flat |
-| after the projection | f(z + σ dz) without proj_z | projection-makes-it-flat |
-| the step is z + σ dz | σ dz (from the origin) | starts-away-from-zero |
-| halve until it lowers | the last σ tried, or max_step, when none does | uphill-direction, needs-halvings |
-| 0.0 when no σ lowers f | an endless loop | uphill-direction (time-out) |
-| a cap of 30 to 100 halvings | 20 halvings | needs-26-halvings |
-| z and dz unchanged | z updated in place | every case |
-
-The answer must be 0 or one of max_step, max_step/2, ... that strictly
-lowers f after projection, with every larger candidate not lowering it.
-Returning 0 is right only if none of the first MIN_HALVINGS + 1 candidates
-lowers f (a solver's cap may be anywhere from 30 to 100 halvings).
+``cases(rng)`` covers each branch of the spec (kinlib/assignment/line_search.py)
+with the case that separates it from its most likely wrong neighbour.
+``sigma_check`` judges a reply by the promise, not by the reference's value: the
+answer must be 0 or one of max_step, max_step/2, ... that strictly lowers f after
+projection, with every larger candidate not lowering it. Returning 0 is right
+only if none of the first MIN_HALVINGS + 1 candidates lowers f (a solver's cap
+may be anywhere from 30 to 100 halvings).
+Design notes: docs/internals.md, section autograder/grader/cases/line_search.py.
 """
 import numpy as np
 
