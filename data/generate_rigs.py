@@ -5,27 +5,14 @@ Run it from the repository's root::
     python -m data.generate_rigs            # writes into data/
     python -m data.generate_rigs --out DIR  # writes into DIR
 
-Each rig of ``kinlib.BUNDLED_RIGS`` is built by the function of its name
-(``desk-lamp``: ``desk_lamp()``) and written with ``kinlib.write_rig`` as
-``NAME.json`` (skeleton, animation, IK effectors, and each bone's ``name``
-from ``BONE_NAMES``, which the lecture page's menus show), ``NAME.ply``
-(binary mesh) and ``NAME.dmat`` (skinning weights). The generator is deterministic: it uses no randomness
-and no clock, so running it twice writes byte-identical files, and the
-files in ``data/`` can always be rebuilt from this script alone.
-
-How a rig is built (conventions in ``kinlib.conventions``):
-
-* **Bones** are added one at a time. A bone's tail is its parent's tip, its
-  canonical x-axis points along the bone and its canonical z-axis is the
-  hinge axis, so that the z-bend (the middle Euler angle) is the joint's
-  meaningful bend, e.g. a finger curling toward the palm.
-* **The mesh** is a union of closed *parts*: capsules, discs, a lamp shade
-  and an ellipsoid, all surfaces of revolution. Most parts are built in the
-  canonical frame of a bone (its x-axis is the axis of revolution) and moved
-  to the rest pose with that bone's ``rest_T``.
-* **The weights** of a vertex fall off smoothly with how much farther a bone
-  is from the vertex than the nearest bone (see ``part_weights``). Each part
-  lists the bones that may move it.
+``generate(out_dir)`` builds each rig of ``kinlib.BUNDLED_RIGS`` with the function
+of its name (``desk-lamp``: ``desk_lamp()``) and writes it with ``kinlib.write_rig``:
+``NAME.json`` (skeleton, animation, IK effectors, each bone's ``name`` from
+``BONE_NAMES``), ``NAME.ply`` (binary mesh) and ``NAME.dmat`` (skinning weights).
+It is deterministic (no randomness, no clock): two runs write byte-identical files,
+so ``data/`` can always be rebuilt from this script alone. Conventions are those
+of ``kinlib.conventions``.
+Design notes: docs/internals.md, section data/generate_rigs.py.
 """
 from __future__ import annotations
 
