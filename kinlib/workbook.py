@@ -1,7 +1,6 @@
 """How the workbook's notebooks share the functions a student writes.
 
-A student writes each assignment function in a notebook cell under the
-decorator ``@student``::
+A student writes each assignment function in a notebook cell under ``@student``::
 
     from kinlib.workbook import student
 
@@ -9,22 +8,15 @@ decorator ``@student``::
     def euler_angles_to_transform(xzx):
         ...
 
-From then on every view and later step asks ``solution(name)`` for it, so
-the student's own version is the one that runs everywhere. ``@student`` also
-saves the function's source in the answers folder (``my-answers/`` beside
-the notebooks, or ``$KINLIB_ANSWERS``); ``load_answers(globals())`` at the top
-of a later notebook brings back everything written so far. Until a function
-is written, ``solution(name)`` is the stub, whose NotImplementedError says
-which notebook to visit. An answer cell still as released (its body only
-``raise NotImplementedError()``) writes nothing: the function stays
-unwritten, and nothing is saved.
-
-A cell that calls a student's function directly starts with
-``if ready("forward_kinematics"):``: where the function is not written yet,
-``ready`` prints one line saying where to write it and the cell does nothing
-else, so "Run All" goes on to the end of the notebook.
-
-Lecturers and TAs plug in the reference with ``use(autograder.reference)``.
+From then on every view and later step asks ``solution(name)`` for it, so the
+student's own version runs everywhere. ``@student`` also saves its source in the
+answers folder (``my-answers/`` beside the notebooks, or ``$KINLIB_ANSWERS``), and
+``load_answers(globals())`` in a later notebook brings it back. Until a function is
+written (an answer cell still as released writes nothing, ``is_blank``),
+``solution(name)`` is the stub, whose NotImplementedError says which notebook to
+visit. A cell that calls a student's function starts with ``if ready(NAME):``, which
+prints where to write it, so "Run All" goes on. Lecturers and TAs plug in the
+reference with ``use(autograder.reference)``.
 """
 from __future__ import annotations
 
