@@ -211,21 +211,23 @@ def raises(exception_name: str):
 
 # ---- tolerances ----------------------------------------------------------------
 # The rule, stated once for every case module (and the visible checks,
-# autograder/distribute/visible.py, which read the same values):
-#
-#   Each case module defines RELATIVE_TOLERANCE, one shape everywhere: a dict
-#   {output: relative tolerance}, one entry per output the cases compare,
-#   named as the function's docstring names it ("T", "tips", "sigma"; f,
-#   grad_f and proj_z for end_effectors_objective_and_gradient), each argued
-#   in the comment above it, where it is set.
-#   A case's tolerance is absolute: RELATIVE_TOLERANCE[output] x scale, where
-#   the scale is ``scale_of(what the module names)``, i.e. max(1, its largest
-#   magnitude): the result itself, or its translations, or the tips. A module
-#   whose entries cannot exceed 1 (rotations) uses the scale 1. 0.0 means
-#   exact (a copy's fields, a step size that must be one of the candidates).
+# autograder/distribute/visible.py, which read the same values), is the
+# docstring of scale_of.
 
 def scale_of(*arrays) -> float:
-    """1 or the largest magnitude in ``arrays``: tolerances are relative to it (the rule above)."""
+    """1 or the largest magnitude in ``arrays``: tolerances are relative to it.
+
+    The rule: each case module defines ``RELATIVE_TOLERANCE``, one shape everywhere:
+    a dict {output: relative tolerance}, one entry per output the cases compare,
+    named as the function's docstring names it ("T", "tips", "sigma"; f, grad_f and
+    proj_z for end_effectors_objective_and_gradient), each argued in the comment
+    above it, where it is set. A case's tolerance is absolute:
+    ``RELATIVE_TOLERANCE[output] * scale``, where the scale is ``scale_of(what the
+    module names)``, i.e. max(1, its largest magnitude): the result itself, or its
+    translations, or the tips. A module whose entries cannot exceed 1 (rotations)
+    uses the scale 1. 0.0 means exact (a copy's fields, a step size that must be
+    one of the candidates).
+    """
     return max([1.0] + [float(np.max(np.abs(a), initial=0)) for a in arrays])
 
 
