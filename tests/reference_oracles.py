@@ -151,33 +151,34 @@ def coordinate_scale(skeleton, T=None):
     return max(1.0, max(np.max(np.abs(p)) for p in points))
 
 
-# --- Error budget of computed tips ------------------------------------------
-#
-# Rounding. A pose tip is a product of 4 homogeneous 4x4 matrices per bone on
-# its path from the root (T_parent, rest_T, E, inv(rest_T)) applied to a
-# point. Rotation entries are <= 1 in magnitude and translations <= X (the
-# coordinate scale), so each product adds an error of at most ~4 eps X per
-# entry (sums of 4 products, gamma_4 ~ 4 eps); along a path of D bones that is
-# ~(4D + 4) products. We allow twice that:
-#
-#     delta = 8 (4D + 4) eps X      (absolute error of one tip coordinate).
-#
-# Derivatives. As a function of one angle θ_j (degrees), with all others
-# fixed, the tip x_b turns rigidly about a fixed axis through the pose tail
-# p_j of bone j (T_j = A Rw(θ_j) B with A, B fixed; every descendant's T is
-# T_j @ fixed). So x_b(θ) = p + Rot(θ·π/180)(x_b(0) - p) and
-#
-#     |d^k x_b / dθ_j^k| <= (π/180)^k r,   r = distance of x_b from the axis
-#                                            <= |x_b - p_j| <= reach,
-#
-# with reach = max_j |x_b - p_j| (length per degree^k).
+# --- Error budget of computed tips: tip_rounding (rounding), reach (derivatives) ---
 
 def tip_rounding(skeleton, scale):
+    """Absolute rounding error allowed in one tip coordinate: 8 (4D + 4) eps X.
+
+    A pose tip is a product of 4 homogeneous 4x4 matrices per bone on its path
+    from the root (T_parent, rest_T, E, inv(rest_T)) applied to a point. Rotation
+    entries are <= 1 in magnitude and translations <= X (the coordinate scale,
+    ``scale``), so each product adds an error of at most ~4 eps X per entry (sums
+    of 4 products, gamma_4 ~ 4 eps); along a path of D bones (``depth``) that is
+    ~(4D + 4) products. We allow twice that.
+    """
     return 8 * (4 * depth(skeleton) + 4) * EPS * scale
 
 
 def reach(skeleton, b):
-    """max over bones j of |x_b - p_j| (pose tip of b, pose tail of j), >= 1e-3."""
+    """max over bones j of |x_b - p_j| (pose tip of b, pose tail of j), >= 1e-3.
+
+    It bounds the derivatives of a tip. As a function of one angle θ_j (degrees),
+    with all others fixed, the tip x_b turns rigidly about a fixed axis through
+    the pose tail p_j of bone j (T_j = A Rw(θ_j) B with A, B fixed; every
+    descendant's T is T_j @ fixed). So x_b(θ) = p + Rot(θ·π/180)(x_b(0) - p) and
+
+        |d^k x_b / dθ_j^k| <= (π/180)^k r,   r = distance of x_b from the axis
+                                               <= |x_b - p_j| <= reach
+
+    (length per degree^k).
+    """
     T = fk_by_definition(skeleton)
     tails = np.array([apply(T[j], rest_tail(bone)) for j, bone in enumerate(skeleton)])
     tips = [apply(T[i], rest_tip(skeleton[i])) for i in np.atleast_1d(b)]
