@@ -56,7 +56,7 @@ GUARDED = [REPO / "autograder" / "reference", REPO / "autograder" / "grader" / "
 # ---- building submissions ------------------------------------------------------
 
 def reference_submission() -> str:
-    """The ten reference functions as one student-style .py file (built, never committed)."""
+    """The reference functions as one student-style .py file (built, never committed)."""
     parts = ["import numpy as np",
              "from kinlib.assignment.kinematics_jacobian import H",
              "from kinlib.assignment.line_search import MAX_HALVINGS", ""]

@@ -1,5 +1,5 @@
 """The bonus functions of notebook 08 (gauss_newton_step, levenberg_marquardt_step):
-graded by the same grader as the ten, but counted apart from their 100 points."""
+graded by the same grader as the assignment functions, but counted apart from their 100 points."""
 import ast
 import csv
 import inspect

@@ -27,7 +27,7 @@ HEADER = ("import numpy as np\n"
 
 
 def reference_py() -> str:
-    """The ten reference functions as one student-style .py (calling each other by name)."""
+    """The reference functions as one student-style .py (calling each other by name)."""
     parts = [HEADER]
     for name in FUNCTION_NAMES:
         lines = (REFERENCE / f"{name}.py").read_text(encoding="utf-8").splitlines()

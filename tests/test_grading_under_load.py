@@ -93,7 +93,7 @@ def test_scores_under_load_are_the_idle_scores(tmp_path, every_core_busy, monkey
     started = time.monotonic()
     reference_path = tmp_path / "reference.py"
     reference_path.write_text(reference_submission_text())
-    report = grade_submission(reference_path, bonus=())   # the ten functions (it has no bonus)
+    report = grade_submission(reference_path, bonus=())   # the assignment functions (it has no bonus)
     failed = [(c.id, c.feedback[:200]) for c in report.cases if not c.passed]
     assert failed == [] and report.not_graded == []
     assert report.score == 100

@@ -1,7 +1,7 @@
 """One scale everywhere, unwritten functions cheap and quiet, lateness from the workbook (issue 25).
 
 * The grade has two parts, named alike in every output: the automatic score
-  (the ten functions, 100 points) and the written questions (graded by hand
+  (the assignment functions, 100 points) and the written questions (graded by hand
   in nbgrader; their points summed from the notebooks' question cells).
 * A function still the released stub: in nbgrader's test cell one line and
   no case built; in summary a "not written" count apart from wrong answers.

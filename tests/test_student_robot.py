@@ -377,7 +377,7 @@ def test_the_bonus_notebook_keeps_its_answers_with_the_others(students):
     assert (notebooks / "my-answers" / "gauss_newton_step.py").is_file()
     assert not (notebooks / "bonus" / "my-answers").exists()
     printed = "".join(o.get("text", "") for o in _outputs(students["alice"], "08", containing="load_answers("))
-    assert "loaded 10 of your functions" in printed   # it found the ten from notebooks 2 to 7
+    assert f"loaded {len(POINTS)} of your functions" in printed   # every one of notebooks 2 to 7
 
 
 def test_the_candy_wrapper_demo_twists_by_the_half_turn_it_talks_about(students):

@@ -21,8 +21,8 @@ from .written import AUTOMATIC_COLUMNS, WRITTEN_COLUMNS, written_max_score, writ
 DESCRIPTION = """\
 Grade kinematics-workbook submissions with the reference cases.
 
-A SUBMISSION is a .py file, a notebook (.ipynb) or a folder of them; the ten
-functions are found by their names. Each function is graded on its own, with
+A SUBMISSION is a .py file, a notebook (.ipynb) or a folder of them; the
+assignment functions are found by their names. Each function is graded on its own, with
 the reference standing in for the functions it builds on (never for one that
 would answer for it), in a sandboxed child process
 (bubblewrap, plus resource limits). Where bubblewrap is missing or cannot
@@ -30,14 +30,14 @@ make its sandbox here, nothing is graded (exit 5, with the reason and the
 fix) unless you ask for --unsandboxed (or KIN_SANDBOX=limits-only): resource
 limits only, and the table, each results.json and Gradescope's output say so.
 
-The score is the automatic part of the grade: the ten functions, 100
+The score is the automatic part of the grade: the assignment functions, 100
 points (the "auto" column; automatic_score in grades.csv). The workbook's
 written questions are graded by hand in nbgrader, never here: the table,
 grades.csv (written_max_score, an empty written_score) and each results.json
 name them apart, with their points summed from the notebooks' question cells
 (autograder/grader/written.py).
 
-The two bonus functions of notebook 08 are graded too and scored apart:
+The bonus functions of notebook 08 are graded too and scored apart:
 the "bonus" column (out of the bonus points), never part of the 100.
 
 Time limits are CPU budgets measured on this machine (a multiple of the
@@ -410,7 +410,7 @@ CSV_HEADER = ["submission", "source", *AUTOMATIC_COLUMNS, *FUNCTION_NAMES, "bonu
 def _write_csv(out: Path):
     """grades.csv: one row per submission folder in ``out`` (this run's and earlier
     runs' alike, so a regrade or --resume of some submissions keeps the others), in
-    name order, written atomically. ``automatic_score`` is the ten functions' score;
+    name order, written atomically. ``automatic_score`` is the assignment functions' score;
     ``written_score`` stays empty (graded by hand in nbgrader, never here) beside
     ``written_max_score``, the written questions' points (empty where the notebooks
     that say them are not installed)."""

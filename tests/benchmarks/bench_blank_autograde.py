@@ -33,7 +33,7 @@ TARGET_S = 1.0   # CPU of one unwritten function's test cell
 COURSE = "kinematics-workbook"
 PROBE = "import os as _o; print('@@CPU', sum(_o.times()[:4]))"
 
-# One process, as a kernel: each of the ten still the released stub, then its test cell's call.
+# One process, as a kernel: each assignment function still the released stub, then its test cell's call.
 IN_A_FRESH_PROCESS = """
 import inspect, json, os, sys, tempfile
 from kinlib import assignment

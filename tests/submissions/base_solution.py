@@ -1,4 +1,4 @@
-"""A correct submission of the ten assignment functions, in plain student style.
+"""A correct submission of the assignment functions, in plain student style.
 
 Written independently of autograder.reference (the grader's own solution):
 loops rather than vectorised code, np.linalg.inv for the inverse of rest_T,

@@ -67,7 +67,7 @@ def _effectors(rig) -> np.ndarray:
 
 
 def rig_cases(name: str, rig, vertex_stride: int = 1) -> dict[str, np.ndarray]:
-    """Reference outputs of all ten functions on one rig."""
+    """Reference outputs of all the assignment functions on one rig."""
     out = {}
     rng = _rng(name)
     skeleton, m = rig.skeleton, len(rig.skeleton)
