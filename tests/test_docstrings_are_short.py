@@ -52,6 +52,22 @@ FILES = [
     "tests/benchmarks/bench_blank_autograde.py",
     "tests/benchmarks/bench_kinematics.py",
     "tests/test_one_scale.py",
+    "autograder/distribute/course.py",
+    "autograder/distribute/gradescope/build.py",
+    "autograder/distribute/jupyterhub_course.py",
+    "autograder/grader/nbgrader_export.py",
+    "autograder/grader/nbgrader_test_cells.py",
+    "autograder/distribute/preflight.py",
+    "autograder/distribute/release.py",
+    "autograder/distribute/workbook_cells.py",
+    "autograder/grader/written.py",
+    "autograder/grader/cases/__init__.py",
+    "autograder/grader/cases/catmull_rom_interpolation.py",
+    "autograder/grader/cases/line_search.py",
+    "autograder/grader/cases/common.py",
+    "data/generate_rigs.py",
+    "kinlib/workbook.py",
+    "tests/reference_oracles.py",
 ]
 
 
