@@ -14,7 +14,8 @@ Rows (``measure()``, imported by bench_lecture.measure):
   times — kernels alive after each reload (target <= 2: the page's and the
   heated one), their memory, and the seconds from closing the page until its
   kernel is gone (target <= 60 s);
-* page ready: from ``page.goto`` to the first canvas showing a rig, with
+* page ready: from ``page.goto`` to the view's first frame with the rig in it
+  (seen in the page, ``FIRST_RIG_FRAME``; beside it, when a screenshot shows it), with
   ``make demo``'s options (``autograder.lab.lecture.serve.VOILA_OPTIONS``: the
   page opened once the preheated kernel has run the notebook);
 * slider-to-canvas: a pose slider stepped with End/Home until the canvas's
@@ -234,6 +235,17 @@ def wait_until_kernels_idle(server, quiet: float = 2.0, timeout: float = 300.0) 
     return False
 
 
+RIG_TRIANGLES = 1000   # a rig's skin has thousands; the markers and the floor far fewer
+FIRST_RIG_FRAME = f"""() => (window.kinBrowserDrags || []).some(d => d.views.length
+    && d.views[0].renderer && d.views[0].renderer.info
+    && d.views[0].renderer.info.render.frame > 0
+    && d.views[0].renderer.info.render.triangles >= {RIG_TRIANGLES})"""
+"""True once the shown view's three.js renderer has drawn a frame with the rig's skin in it
+(``renderer.info`` counts the last frame's triangles), checked on every animation frame:
+the time a lecturer sees the rig, without the second or more a screenshot of a WebGL
+canvas takes under SwiftShader."""
+
+
 def browser_rows() -> list[dict]:
     chromium = Path(os.environ.get("KINLIB_CHROMIUM", "/usr/bin/chromium"))
     try:
@@ -273,13 +285,19 @@ def browser_rows() -> list[dict]:
                 grab = lambda: decode_png(page.locator(".kin-view:visible canvas").first.screenshot())
                 started = time.monotonic()
                 page.goto(server.url(""), timeout=300_000)
+                page.wait_for_function(FIRST_RIG_FRAME, polling="raf", timeout=300_000)
+                ready = time.monotonic() - started
+                rows.append(row("lecture", "page ready: goto -> first frame of the rig drawn (Voila, 1920x1080)",
+                                ready, "s", target=f"<= {PAGE_TARGET_S:g} s", met=ready <= PAGE_TARGET_S,
+                                note=f"seen in the page: the view's renderer has drawn a frame of "
+                                     f"at least {RIG_TRIANGLES} triangles; {_load()}"))
                 page.locator(".kin-view:visible canvas").first.wait_for(state="visible")
                 while not_background(grab()).sum() < 3000:
                     time.sleep(0.1)
-                ready = time.monotonic() - started
-                rows.append(row("lecture", "page ready: goto -> first rig drawn (Voila, 1920x1080)",
-                                ready, "s", target=f"<= {PAGE_TARGET_S:g} s", met=ready <= PAGE_TARGET_S,
-                                note=_load()))
+                seen = time.monotonic() - started
+                rows.append(row("lecture", "page ready, seen by a screenshot: goto -> rig in the picture",
+                                seen, "s", note=f"{seen - ready:.2f} s after the frame: one screenshot of "
+                                                f"the canvas under software WebGL; {_load()}"))
                 sliders = page.locator(".kin-pose-slider:visible")
                 enabled = [i for i in range(sliders.count())
                            if not sliders.nth(i).locator(".noUi-target[disabled]").count()]
