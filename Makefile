@@ -136,7 +136,7 @@ UV         := build/uv-$(UV_VERSION)/bin/uv
 lock: $(UV)
 	$(UV) lock --upgrade
 	$(MAKE) lock-export
-## lock-export: the exported files again from uv.lock as it is (tests/test_lock.py checks they agree)
+## lock-export: the exported files again from uv.lock as it is (tests/workbook/test_lock.py checks they agree)
 .PHONY: lock-export
 lock-export: $(UV)
 	$(UV) export --quiet --frozen --no-emit-project --no-dev --extra test --group build -o requirements/test.txt

@@ -3,7 +3,7 @@
 # uv.lock (every version pinned, every file hashed). Then the repo itself, once:
 #   conda env create -f environment.yml
 #   conda run -n kinematics-workbook pip install --no-deps --no-build-isolation -e .
-# tests/test_lock.py keeps this file, pyproject.toml and the lock in agreement.
+# tests/workbook/test_lock.py keeps this file, pyproject.toml and the lock in agreement.
 name: kinematics-workbook
 channels:
   - conda-forge

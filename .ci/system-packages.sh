@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Debian packages the tests use: bubblewrap (the grader's sandbox),
 # chromium (the browser tests in tests/browser, driven by Playwright) and
-# debootstrap (tests/test_gradescope_clean_root.py builds a clean Debian root).
+# debootstrap (tests/distribute/test_gradescope_clean_root.py builds a clean Debian root).
 # Installed only where we are root and apt-get exists (a fresh CI machine);
 # elsewhere the tests that need them skip with a reason (and fail under CI=true).
 set -euo pipefail

@@ -3,7 +3,7 @@
 A *mutant* is ``autograder/reference/<name>.py`` with one small change of the
 kind a student makes. The grading cases of ``<name>`` should cost every mutant
 points; one that keeps full marks is *equivalent* (listed with its reason in
-tests/test_grading_cases_catch_mutants.py) or a hole in the cases.
+tests/grader/test_grading_cases_catch_mutants.py) or a hole in the cases.
 
     mutants(name)          every mutant of one function's reference module
     graded_score(mutant)   its score on the grader's cases, in this process

@@ -1,6 +1,6 @@
 """Independent oracles and helpers for the properties of the reference solutions.
 
-The property tests are one module per function (tests/test_reference_*.py),
+The property tests are one module per function (tests/reference/test_*.py),
 each test named after the property it checks. Skeletons come from
 ``kinlib.random_skeleton`` through ``strategies``: random forests (often
 several roots), bones in shuffled order (parents after children), zero-length

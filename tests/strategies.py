@@ -15,7 +15,7 @@ from hypothesis import settings, strategies as st
 
 from kinlib.random_skeleton import random_pose, random_skeleton
 
-# Example counts: all of tests/test_reference_*.py together stay well under
+# Example counts: all of tests/reference/test_*.py together stay well under
 # a minute. QUICK for cheap properties, SLOW for those that run forward
 # kinematics hundreds of times per example (Jacobians, line searches, IK).
 # PROPERTY_EXAMPLES_SCALE=20 (say) in the environment makes a thorough run.

@@ -1,4 +1,4 @@
-"""A student who fills in the released workbook by hand, as tests/test_student_robot.py uses it.
+"""A student who fills in the released workbook by hand, as tests/workbook/test_student_robot.py uses it.
 
 The answers come from tests/submissions/base_solution.py (and bonus/base.py),
 an independent correct solution, never from autograder.reference. Each

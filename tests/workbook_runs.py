@@ -1,6 +1,6 @@
 """The workbook's notebooks run as a student runs them: blank (as released) and filled in.
 
-Used by tests/test_notebooks_run.py and tests/benchmarks/bench_workbook.py.
+Used by tests/workbook/test_notebooks_run.py and tests/benchmarks/bench_workbook.py.
 
 ``student_copy(path, variant)``
     The notebook as a student has it, made by nbgrader's preprocessors in

@@ -12,7 +12,7 @@ the child costs that case; the child is started again for the cases after it.
 Under a root grader the children of one submission are forked in one sandbox
 (``sandbox/forks.py``; ``run_function``'s ``sandbox``).
 
-Nothing the child sends is trusted (the tests/test_hostile_*.py files): the
+Nothing the child sends is trusted (the tests/grader/test_hostile_*.py files): the
 grader's waits, writes and own work for a case end at its deadline, and the
 texts kept from the child are cut to size. docs/security.md says the rest.
 """

@@ -8,7 +8,7 @@
 ``GIFS`` names each GIF and the function that makes its frames; each returns
 ``(rig, poses, options)``, the arguments of ``export_gif``. Everything is
 deterministic, so regenerating gives the same frame count and size
-(tests/test_export_gif.py). The GIFs: hand-keyframes.gif (the hand's
+(tests/kinlib/test_export_gif.py). The GIFs: hand-keyframes.gif (the hand's
 Catmull-Rom keyframes), tentacle-twist-lbs.gif and tentacle-twist-dqs.gif
 (one joint twisted to 180°: linear blend skinning collapses, dual quaternions
 keep the volume), lamp-ik.gif (the lamp's target moved round a circle, 5 steps

@@ -28,7 +28,7 @@ __all__ = [function.name for function in FUNCTIONS if not function.bonus]   # th
 # bones returns every bone's transform, so it would grade
 # ``forward_kinematics`` without one line of it written). A call to any other
 # assignment function runs the student's own. The table is checked against the
-# reference modules' imports by ``tests/test_hostile_oracle.py``.
+# reference modules' imports by ``tests/grader/test_hostile_oracle.py``.
 BUILDS_ON = {function.name: function.builds_on for function in FUNCTIONS}
 
 

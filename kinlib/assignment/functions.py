@@ -51,7 +51,7 @@ class AssignmentFunction:
         through the ones it builds on. While it is graded the sandboxed child
         may call the reference of exactly these, and of nothing else
         (``autograder.reference.BUILDS_ON``; checked against the reference
-        modules' imports by ``tests/test_hostile_oracle.py``).
+        modules' imports by ``tests/grader/test_hostile_oracle.py``).
     bonus : bool
         True for a bonus function (notebook 08, nbgrader's second assignment
         ``bonus``): graded like the others, its points counted apart.

@@ -3,7 +3,7 @@
 Run with ``python tests/benchmarks/bench_blank_autograde.py [--quick]`` (about
 4 minutes on a quiet 2-core machine; ``make bench`` runs it with the others).
 Prints a table and writes build/bench/blank_autograde.json: the wall and CPU
-time of ``nbgrader autograde`` on a course made as tests/test_release.py
+time of ``nbgrader autograde`` on a course made as tests/distribute/test_release.py
 makes one, its "checksum" log lines (target 0), and each notebook's CPU split
 into kernel start-up, demo and set-up cells, and the hidden test cells.
 Target (issue 25): an unwritten function's test cell costs at most 1 s of CPU.

@@ -23,7 +23,7 @@
 # Each step prints its time. `setup.sh --plan` changes nothing on the machine:
 # it reads fresh package lists into a temporary folder (never apt's own), says
 # which Python it would use and what it would install, and removes the folder.
-# tests/test_gradescope_clean_root.py runs this in fresh debootstrap'd Debian
+# tests/distribute/test_gradescope_clean_root.py runs this in fresh debootstrap'd Debian
 # roots, with and without Python 3.11.
 set -euo pipefail
 plan_only=false

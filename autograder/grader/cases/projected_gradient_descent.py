@@ -11,7 +11,7 @@ likely next to each, and the case that separates them:
 | σ = line_search(f, proj_z, z, dz, 10000) | a fixed step, max_step 1 | quadratic-with-limits, lamp-* |
 | z = proj_z(z + σ dz) | no projection | quadratic-with-limits, lamp-unreachable |
 | z left unchanged, a new array returned | z updated in place | every case |
-| stop when dz is all zero or σ = 0 | (going on changes nothing: see the equivalent mutants in tests/test_grading_cases_catch_mutants.py) | already-at-the-minimum, lamp-unreachable |
+| stop when dz is all zero or σ = 0 | (going on changes nothing: see the equivalent mutants in tests/grader/test_grading_cases_catch_mutants.py) | already-at-the-minimum, lamp-unreachable |
 """
 import numpy as np
 

@@ -5,7 +5,7 @@ While a Jacobian or gradient case is graded, the child calls the grader's
 call's skeleton and answer are encoded: tens of thousands of small arrays per
 submission. ``kinlib.serialize.encode`` spends most of that time in
 ``str(array.dtype)``, which numpy builds anew each time. ``encode`` here gives
-exactly the same JSON value (``tests/test_fast_encode.py`` compares the two on
+exactly the same JSON value (``tests/grader/test_fast_encode.py`` compares the two on
 every case's arguments and the references' answers), with the dtype names
 looked up once per dtype and Bones' fields read directly; anything else goes
 to kinlib's own ``encode``.

@@ -2,7 +2,7 @@
 
 The same algorithm as ``autograder.lab.solvers``, step for step, runs in C
 (``ik_solve.c``): the whole solve, FK and Jacobian included, in one call.
-tests/test_native_ik.py checks it takes the same iterates to 1e-10::
+tests/lab/test_native_ik.py checks it takes the same iterates to 1e-10::
 
     from autograder.lab.native import solve
     run = solve(rig.skeleton, effectors, targets, z0, method="LM", iterations=5)

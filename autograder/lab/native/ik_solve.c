@@ -3,7 +3,7 @@
  *
  * The same algorithm, step for step, as autograder/lab/solvers.py (gauss_newton,
  * levenberg_marquardt, free_angles, bounded_step, projected_gradient_norm)
- * with reference.line_search; tests/test_native_ik.py checks the iterates
+ * with reference.line_search; tests/lab/test_native_ik.py checks the iterates
  * against it. Read that Python first: this file adds nothing to the method,
  * it only runs it without the interpreter (autograder/lab/native/__init__.py
  * explains why and how it is built and loaded).

@@ -1,6 +1,6 @@
 """A correct solution of the two bonus functions (notebook 08).
 
-The bonus corpus (tests/test_bonus.py) patches this text like the assignment
+The bonus corpus (tests/grader/test_bonus.py) patches this text like the assignment
 functions' corpus patches base_solution.py: mutants/ are FIND/REPLACE
 patches (one bug each), alternatives/ are snippets appended to it.
 """

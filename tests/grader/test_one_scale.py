@@ -9,10 +9,10 @@
   bonus's.
 
 The equality of the score across the CLI, nbgrader and Gradescope is checked
-on the real nbgrader course of tests/test_student_robot.py; the CPU a blank
+on the real nbgrader course of tests/workbook/test_student_robot.py; the CPU a blank
 submission's test cells cost is measured by
 tests/benchmarks/bench_blank_autograde.py.
-Design notes: docs/internals.md, section tests/test_one_scale.py.
+Design notes: docs/internals.md, section tests/grader/test_one_scale.py.
 """
 import csv
 import inspect

@@ -19,7 +19,7 @@ from autograder.grader.cases import POINTS
 from autograder.distribute.gradescope import build, check
 from kinlib.assignment import FUNCTION_NAMES
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 REFERENCE = REPO / "autograder" / "reference"
 HEADER = ("import numpy as np\n"
           "from kinlib.assignment.kinematics_jacobian import H\n"
@@ -84,7 +84,7 @@ def test_the_zip_installs_the_lock_of_pyprojects_dependencies_less_the_jupyter_s
     assert pyproject["dependency-groups"]["gradescope"] == rule   # what uv.lock resolves for the zip
     with zipfile.ZipFile(zip_path) as archive:
         shipped = archive.read("requirements.txt")
-    # the export of that group (tests/test_lock.py: every pin locked, with hashes)
+    # the export of that group (tests/workbook/test_lock.py: every pin locked, with hashes)
     assert shipped == (REPO / "autograder" / "distribute" / "gradescope" / "requirements.txt").read_bytes()
     assert b"--hash=sha256:" in shipped
 

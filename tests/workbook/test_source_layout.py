@@ -33,7 +33,7 @@ LAZY_IMPORTS = {
         "nbgrader_test_cells imports nbgrader, needed only where autograde is configured",
     ("autograder.distribute.jupyterhub_course", "autograder.distribute.release"): FOUND_LOCAL,
     ("autograder.grader.budget_cache", "autograder.grader.batch"):
-        "read at call time: tests/test_budget_cache.py changes batch.grader_version; " + FOUND_LOCAL,
+        "read at call time: tests/grader/test_budget_cache.py changes batch.grader_version; " + FOUND_LOCAL,
     ("autograder.grader.cases.common", "autograder.reference.catmull_rom_interpolation"): FOUND_LOCAL,
     ("autograder.grader.cases.common", "autograder.reference.copy_skeleton_at"): FOUND_LOCAL,
     ("autograder.grader.cases.common", "kinlib.bone"): FOUND_LOCAL,

@@ -15,7 +15,7 @@ import pytest
 from autograder.grader import summary
 from test_similarity import other_fk, own_fk, renamed
 
-REPO = summary.Path(__file__).resolve().parents[1]
+REPO = summary.Path(__file__).resolve().parents[2]
 
 
 def _run(*args, timeout=1800):

@@ -2,7 +2,7 @@
 
 The real nbgrader course (the workbook's own notebooks, released, filled in
 by a student, submitted, autograded and compared with the CLI function by
-function) is tests/test_student_robot.py.
+function) is tests/workbook/test_student_robot.py.
 """
 import sys
 

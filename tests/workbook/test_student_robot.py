@@ -10,7 +10,7 @@ student (``useradd`` as root, removed afterwards); Gradescope's
 alice 100 everywhere, bob loses points on forward_kinematics only, blank 0
 with one "not written yet" line per function. Without root the nbgrader
 tests skip (under CI=true they fail).
-Design notes: docs/internals.md, section tests/test_student_robot.py.
+Design notes: docs/internals.md, section tests/workbook/test_student_robot.py.
 """
 import csv
 import json

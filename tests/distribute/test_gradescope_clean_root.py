@@ -9,7 +9,7 @@ namespace, so nothing is left mounted when its processes end
 (``mounts_under`` checks). Roots are kept as tars in build/clean-root/.
 Needs root, Linux, debootstrap, unshare, pivot_root, the Debian mirror and
 PyPI: mandatory when CI=true, skipped with a reason elsewhere.
-Design notes (cost, mounts): docs/internals.md, section tests/test_gradescope_clean_root.py.
+Design notes (cost, mounts): docs/internals.md, section tests/distribute/test_gradescope_clean_root.py.
 """
 import json
 import os
@@ -27,7 +27,7 @@ from autograder.grader.written import written_text
 from conftest import require
 from test_gradescope import reference_py
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 CACHE = REPO / "build" / "clean-root"
 TIMEOUT = 1800            # a hang guard only: setup.sh prints its steps' times
 TMPFS_SIZE = "3g"         # the root with its venv is about 1 GB

@@ -143,7 +143,7 @@ def test_every_view_says_in_one_line_per_function_what_it_misses(name, variant, 
 def test_every_pose_demo_opens_on_a_bone_that_moves(variant, runs):
     """Issue 27, spot 3: 03's robot arm opened on bone 0, whose angles are all fixed. Each
     demo now opens on a bone that bends (a twist alone may move nothing one sees: the arm's
-    turntable spins the upright arm about itself); tests/test_views.py checks that moving
+    turntable spins the upright arm about itself); tests/kinlib/test_views.py checks that moving
     it moves the rig."""
     poses = [shown for name in NAMES for shown in _run(runs, name, variant).shown.values()
              if shown.get("kind") == "pose"]

@@ -2,8 +2,8 @@
 
 The released test cell grades nothing; ``nbgrader autograde`` puts the
 grader's call into it (``autograder.grader.nbgrader_test_cells``). The real
-nbgrader runs are in tests/test_student_robot.py (an untouched release logs no
-checksum warning, an edited test cell is put back) and tests/test_release.py
+nbgrader runs are in tests/workbook/test_student_robot.py (an untouched release logs no
+checksum warning, an edited test cell is put back) and tests/distribute/test_release.py
 (the source scores full marks, the release 0).
 """
 import nbformat

@@ -156,7 +156,7 @@ def test_compiled_solve_takes_the_python_solvers_iterates_on_shuffled_random_ske
 
 
 def test_compiled_multi_start_keeps_the_python_multi_starts_best(compiled_library):
-    # hand seed 1: from rest LM stops at a limit-pinned KKT point (tests/test_jacobians_and_solvers.py)
+    # hand seed 1: from rest LM stops at a limit-pinned KKT point (tests/lab/test_jacobians_and_solvers.py)
     rig = kinlib.bundled_rig("hand")
     b = rig.ik_constraints
     targets = reachable(rig.skeleton, b, 1)

@@ -287,7 +287,7 @@ def test_no_network_and_no_signals_to_the_grader(tmp_path, bubblewrap):
 def test_limits_only_mode_lets_the_probe_reach_the_network_but_not_the_grader(tmp_path, limits_only):
     """Not vacuous: without bubblewrap the same probe reaches the network; its
     signal is stopped by the seccomp filter (or the child's own uid) alone
-    (tests/test_sandbox_confinement.py)."""
+    (tests/grader/test_sandbox_confinement.py)."""
     received = _network_probe(tmp_path)
     assert any(r.startswith("tcp connection") for r in received), received
     if runner.seccomp_works() or runner.sandbox_uid() is not None:

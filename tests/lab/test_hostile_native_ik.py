@@ -35,7 +35,7 @@ from autograder.lab.native import NativeIK, checks, library
 from conftest import REPO, require
 from kinlib.random_skeleton import random_pose, random_skeleton
 
-SAME = 1e-10        # as tests/test_native_ik.py: angles relative to max(1, |z|)
+SAME = 1e-10        # as tests/lab/test_native_ik.py: angles relative to max(1, |z|)
 BIG_BONES, BIG_EFFECTORS = 400, 2000
 
 
@@ -440,7 +440,7 @@ def test_two_threads_solving_on_one_solver_each_get_their_own_answer(compiled_li
 
 @pytest.mark.parametrize("name", kinlib.BUNDLED_RIGS)
 def test_honest_solves_still_take_the_python_solvers_steps(compiled_library, name):
-    # (tests/test_native_ik.py compares every iterate on every rig; this is the short version
+    # (tests/lab/test_native_ik.py compares every iterate on every rig; this is the short version
     # kept beside the attacks, which must not have changed an honest answer)
     rig = kinlib.bundled_rig(name)
     b = rig.ik_constraints if rig.ik_constraints.size else np.array([len(rig.skeleton) - 1])

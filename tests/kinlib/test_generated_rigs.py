@@ -18,7 +18,7 @@ import kinlib
 from kinlib import children, read_rig, validate_skeleton
 from kinlib.read_rig import read_bone_names
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 DATA = REPO / "data"
 RIG_NAMES = kinlib.BUNDLED_RIGS
 RIG_FILES = sorted(f"{name}.{ext}" for name in RIG_NAMES for ext in ("json", "ply", "dmat"))

@@ -1,5 +1,5 @@
 """Properties of kinlib.random_skeleton: what the reference's property tests
-(tests/test_reference_*.py) rely on the generator for.
+(tests/reference/test_*.py) rely on the generator for.
 """
 import numpy as np
 from hypothesis import given

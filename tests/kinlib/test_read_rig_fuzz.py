@@ -9,7 +9,7 @@ FIFO, a directory, ``/``). Every variant must give either a Rig or a
 RigError whose message starts with the rig file's name; anything else (an
 other exception, SystemExit, a hang, a MemoryError) fails the test.
 
-The variants run in a child process (``python tests/test_read_rig_fuzz.py
+The variants run in a child process (``python tests/kinlib/test_read_rig_fuzz.py
 SEED COUNT FOLDER``) with a bound on its address space, so that a reader
 that tries to load GBs fails with MemoryError instead of slowing the
 machine, and an alarm per variant, so that a hang is reported as one.
@@ -29,7 +29,7 @@ import sys
 import traceback
 from pathlib import Path
 
-TESTS = Path(__file__).resolve().parent
+TESTS = Path(__file__).resolve().parents[1]
 REPO = TESTS.parent
 ADDRESS_SPACE = 3 * 2**30       # of the fuzzing child: numpy + meshio need ~1 GB
 VARIANT_SECONDS = 30            # a variant still reading after this is a hang

@@ -5,7 +5,7 @@ ValueError that names nothing, meshio's sys.exit(1), reads of /dev/zero
 until MemoryError, FIFOs that block for ever, an O(m·depth) validation, and
 rigs accepted silently that make IK or skinning give inf, NaN or wrong
 answers. Each must now be a RigError naming the file and the field. The
-broad search is tests/test_read_rig_fuzz.py; the IK solvers' own check of
+broad search is tests/kinlib/test_read_rig_fuzz.py; the IK solvers' own check of
 their targets is at the end.
 """
 import json
