@@ -5,24 +5,12 @@
 the Gradescope runner call this; nbgrader's test cells use the same cases
 through ``autograder.grader.nbgrader_checks``.
 
-The bonus functions (notebook 08) are graded the same way, but their
-results go to the Report's ``bonus`` part and are scored apart: ``score`` and
-``max_score`` stay the ten functions' 100 points, ``bonus_score`` and
-``bonus_max_score`` are the bonus; results.json has them under
-``extra_data["bonus"]`` and in its summary output.
+The bonus functions (notebook 08) are scored apart: ``score`` and
+``max_score`` are the assignment's 100 points, ``bonus_score`` and
+``bonus_max_score`` the bonus. The score is the automatic part of the grade;
+the written questions are graded by hand in nbgrader (``autograder.grader.written``).
 
-The score is the automatic part of the grade; the written questions are
-graded by hand in nbgrader and never here (``autograder.grader.written``).
-results.json says so in the same words as every front end: its output's
-first line is ``automatic 87.5 / 100; written questions: graded by hand in
-nbgrader (10 points)``, and ``extra_data["written_questions"]`` is
-``{"max_score": 10.0, "graded": "by hand in nbgrader"}``.
-``extra_data["not_written"]`` lists the functions still the released stub
-(``summary`` counts them apart from wrong answers), and each of them has one
-row in ``tests`` saying so, not one failed row per case
-(``autograder.grader.gradescope_tests``). ``extra_data["budgets"]`` says which
-CPU budgets were used: measured now, or cached on this machine (and when):
-``budgets.provenance``.
+Design notes: docs/internals.md, section autograder/grader/grade.py.
 """
 from __future__ import annotations
 

@@ -1,37 +1,17 @@
 """Parse one message from the sandboxed child without letting it spend the grader's memory.
 
-``json.loads`` builds one Python object per JSON value before anything can
-look at the result: a 60 MB line of ``{},{},...`` is 20 million dicts, 1.4 GB
-of the grader's memory. So the grader checks a line against the caps of
-``protocol`` before it parses it, in this order:
+``json.loads`` builds one object per JSON value before anything can look at
+the result (a 60 MB line of ``{},{},...`` is 1.4 GB of dicts), so a line is
+checked against the caps of ``protocol`` around its parse: its size
+(``check_size``, ``MAX_MESSAGE_BYTES``), an upper bound on its values counted
+in C (``count_values``, ``MAX_MESSAGE_VALUES``), then ``json.loads``, then its
+nesting depth, walked without recursion (``depth_over``, ``MAX_MESSAGE_DEPTH``).
+``parse_message(line)`` does all four; a line over a cap raises
+``MessageRefused``, whose text is the feedback the student sees. The time
+spent here counts against the case's CPU budget
+(``autograder.grader.cpu_meter.CaseMeter``).
 
-1. **size**: the reader stops collecting a line past ``MAX_MESSAGE_BYTES``
-   (``runner.Child.receive``; ``check_size`` here says so);
-2. **values**: ``count_values`` bounds the number of values the line can
-   hold from above, counting characters in C (``bytes.count``), before
-   anything is built. It must be at most ``MAX_MESSAGE_VALUES``;
-3. **parse**: ``json.loads``, whose time and memory are now bounded by 1 and 2;
-4. **depth**: the parsed value is walked without recursion and must nest
-   at most ``MAX_MESSAGE_DEPTH`` deep, so that ``kinlib.serialize.decode``
-   (recursive) and the checks never meet a nesting bomb. Anything nested
-   deeper than the interpreter's own recursion limit has already stopped
-   ``json.loads`` with RecursionError, which is refused the same way.
-
-A line over a cap raises ``MessageRefused``, whose text is the feedback the
-student sees ("the answer was 20 MB, over the grader's limit of 16 MB per
-message"). The grader counts the time of all this against the case's CPU
-budget (``runner.CaseMeter``): its thread's CPU time is part of the case's.
-
-Why the count in 2 is an upper bound: every JSON value but the outermost
-is the first item of an array (after ``[``), the value of an object's first
-member (after ``{``), or follows a ``,``. So a line holds at most
-``1 + count("[") + count("{") + count(",")`` values. Brackets and commas
-inside strings are counted too: an over-estimate by at most the length of
-the message's strings, a few KB in an honest message (the child cuts
-printed output and tracebacks to that). A ``"__bone__"`` tag counts
-``BONE_VALUES`` more: ``decode`` makes four arrays of every bone, however
-few values its JSON has (``{"__bone__": {}}`` is 16 bytes; its Bone is
-about 800 bytes of the grader's memory).
+Design notes: docs/internals.md, section autograder/grader/sandbox/bounded_json.py.
 """
 from __future__ import annotations
 

@@ -1,24 +1,17 @@
 """``kinlib.serialize.decode`` for the child's side: what the grader sent, decoded faster.
 
-While a Jacobian is graded the submission calls the grader's
-``copy_skeleton_at`` once per column, and each answer is a whole skeleton
-the child decodes: ``Bone(**fields)`` checks every field and copies every
-array that ``decode`` has just built. Those bones were Bones in the grader
-(its checks ran there), so ``decode`` here builds each one with
-``Bone.trusted``: the arrays from JSON are fresh, float64 and of the right
-shape already, and become the bone's own without another copy.
-
-The result is the same value ``kinlib.serialize.decode`` gives
-(``tests/grader/test_fast_decode.py`` compares the two on every case's
-arguments and the references' answers): a bone whose JSON is not exactly
-what ``fast_encode.encode`` writes for a Bone (an index that is not an int,
-an array of another dtype or shape, a missing field) goes through
-``Bone(**fields)`` as before, and anything but arrays, bones, lists,
-tuples, dicts and callables goes to kinlib's own ``decode``.
+``decode(value, make_callable=None)`` gives the same value as kinlib's
+``decode`` (tests/grader/test_fast_decode.py compares them), but builds each
+bone with ``Bone.trusted``, without ``Bone``'s checks and copies: those bones
+were checked Bones in the grader. A bone whose JSON is not exactly what
+``fast_encode.encode`` writes goes through ``Bone(**fields)``, and anything but
+arrays, bones, lists, tuples, dicts and callables goes to kinlib's ``decode``.
 
 Only the child uses it, on the grader's messages. The grader decodes what
 the child sends with kinlib's ``decode``: there ``Bone.__post_init__``'s
 checks are the boundary (``docs/security.md``).
+
+Design notes: docs/internals.md, section autograder/grader/sandbox/fast_decode.py.
 """
 import numpy as np
 from numpy import array as _array  # bound now: a submission that patches np.array cannot break decoding

@@ -1,32 +1,20 @@
 """The grader's side of one sandbox per submission: a zygote that forks a child per function.
 
-Starting a grading child costs bubblewrap, a Python and the imports of numpy
-and kinlib, about a tenth of a CPU second, twelve times per submission. A
-``SubmissionSandbox`` starts bubblewrap once per submission with the zygote
-(``sandbox/zygote.py``), which imports them once and forks a fresh child for
-each function; ``child(limits)`` is that child, a ``child_process.Child`` to the
-runner (the same pipes, protocol, meters and limits).
+A ``SubmissionSandbox`` (``submission_sandbox(statements, limits)``) starts
+bubblewrap once per submission with the zygote (``sandbox/zygote.py``), which
+imports numpy and kinlib once and forks a fresh child for each function;
+``child(limits)`` is that child, a ``child_process.Child`` to the runner (the
+same pipes, protocol, meters and limits). Each child still has a process and
+a random uid of its own, the seccomp filter and RLIMIT_CPU, and is forked
+before any code of the submission ran; the functions of one submission share
+bubblewrap's namespaces, the /tmp size limit and the memory cgroup. When the
+zygote fails, the sandbox is ended and the next function gets a new one.
 
-What stays as it was for each function: its own process, forked from the
-zygote's state after the imports and before any code of the submission ran
-(the zygote never runs any: each child loads the submission itself, so the
-"statement that hangs while loading" rule of ``grade.Program`` is unchanged);
-a uid of its own (random, as before), so no child can signal, trace or read
-the zygote or a later child; the seccomp filter; RLIMIT_CPU for its cases.
-When a function is done (``Child.kill``) the zygote ends every process of
-that uid and removes its files in /tmp and /dev/shm, so nothing one
-function's code leaves behind reaches the next (SysV message queues and
-semaphores and POSIX message queues, which would outlive it in the shared
-IPC namespace, are refused by the filter: ``sandbox/seccomp.py``).
-What the functions of one submission now share: bubblewrap's namespaces, the
-/tmp size limit and the memory cgroup (one at a time, so a function still has
-the memory it had). When anything goes wrong with the zygote (no answer, the
-cgroup's memory limit hit), the sandbox is ended and the next function gets
-a new one.
+Only where each child can have a uid of its own (the grader is root,
+bubblewrap >= 0.5: ``available()``); elsewhere each function gets a sandbox
+of its own.
 
-Only where each child can have a uid of its own (the grader is root, bubblewrap
->= 0.5: ``available``); elsewhere each function gets a sandbox of its own,
-as before.
+Design notes: docs/internals.md, section autograder/grader/sandbox/forks.py.
 """
 from __future__ import annotations
 

@@ -1,24 +1,14 @@
 """How often the grader checks a case's CPU budget and memory while it talks to the child.
 
-``runner.Child`` checks both each time it waits on the child's pipes and
-after each message it parses (``CaseMeter.check`` reads /proc for every
-process of the child's tree; the memory cgroup's OOM count is a file too).
-While the child sleeps the grader wakes every ``runner.POLL_SECONDS``
-(0.05 s) to check. But while it serves the child's calls into a reference
-(a Jacobian case calls ``transformed_tips`` hundreds of times) it waited
-and parsed thousands of times a second, and the checks cost a fifth of a
-CPU second per submission, reading numbers that change once a clock tick
-(/proc counts CPU time in ticks of 0.01 s).
+``LimitChecks.due()`` says whether ``CHECK_SECONDS`` (0.01 s, one tick of
+/proc's CPU times) have passed since the last check.
+``autograder.grader.child_process.Child`` asks it each time it waits on the
+child's pipes and after each message it parses, so a child that calls into a
+reference thousands of times a second no longer costs thousands of reads of
+/proc. The limits are unchanged, and the checks that decide a case (when it
+starts, ends and its answer arrives) are never skipped.
 
-``LimitChecks.due()`` says whether ``CHECK_SECONDS`` have passed since the
-last check: the checks then happen at least every 0.01 s while the grader
-is busy with the child, five times as often as while it waits, and a
-budget is never overrun by more than about one tick more than before. The
-limits themselves are unchanged, and so are the checks that decide a case:
-the meter's reading when the case starts and ends, and the check when the
-answer arrives (``runner._receive_answer``), are never skipped; the
-kernel's RLIMIT_CPU and the grader's SIGPROF timer (``runner._cpu_limit``)
-stay behind them.
+Design notes: docs/internals.md, section autograder/grader/sandbox/limit_checks.py.
 """
 import math
 import time
