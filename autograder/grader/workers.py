@@ -1,32 +1,14 @@
 """Grade a batch in worker processes: a worker that dies loses one submission, not the batch.
 
-Each submission is graded in a worker process of its own, forked from the
-grader (so the CPU budgets measured once are shared and nothing is pickled
-on the way in), at most ``workers`` at once. The worker sends its result
-back as JSON through a pipe and exits. A worker that ends without sending
-one (kill -9, the OOM killer, a crash of the grader's own code) died
-grading exactly that submission, so:
+``grade_in_workers(tasks, function, workers, ...)`` grades each ``Task`` in a
+worker process of its own, forked from the grader (the CPU budgets measured
+once are shared; nothing is pickled on the way in), at most ``workers`` at
+once; each worker sends its result back as JSON through a pipe. A worker
+that ends without a result is retried in a fresh worker after the waiting
+ones; after ``ATTEMPTS`` = 2 deaths the submission is lost (``lost(task,
+how)``, e.g. ``"signal 9"``) and the batch goes on. Workers die with the grader.
 
-* the other workers grade on, undisturbed, and the results already written
-  stay;
-* the submission it was grading is graded once more, in a fresh worker,
-  after the ones still waiting (a machine short of memory may have calmed
-  down by then);
-* a submission whose worker dies ``ATTEMPTS`` = 2 times is *lost*:
-  ``lost(task, how)`` is called with how its last worker ended
-  (``"signal 9"``), and the batch goes on;
-* a submission that had not started yet is never counted: only the one
-  in a worker that died is.
-
-Why not ``concurrent.futures.ProcessPoolExecutor``: when one of its workers
-dies the whole pool is broken — every pending future fails with
-BrokenProcessPool, the other workers are terminated in the middle of their
-submissions, and which submission was in the dead worker is not said.
-
-Each worker asks Linux to kill it when the grader dies (``die_with_parent``),
-and the workers still running are killed when the grader stops
-(KeyboardInterrupt included). Under bubblewrap a worker's sandboxed child
-dies with it (``--die-with-parent``).
+Design notes: docs/internals.md, section autograder/grader/workers.py.
 """
 from __future__ import annotations
 

@@ -1,26 +1,17 @@
 """A lecture page's kernel goes when its page goes (``make demo``, Voila 0.5.13).
 
-Voila gives every page load its own kernel (the preheated one, and heats the
-next). Without this, the kernel of a page that was reloaded or closed stayed
-alive until the culler came (``cull_idle_timeout``): 9 kernels of 110-220 MB
-after 6 reloads. Voila's own remedy does not work here: its page sends
-``POST voila/api/shutdown/<kernel id>`` on ``beforeunload``, but without the
-``_xsrf`` cookie, which Voila's page never sets, so the server refuses it
-("403 ... '_xsrf' argument missing from POST" in the log).
-
-So the server does it: ``PageKernelConnection`` is the websocket connection
-class of Voila's kernels (``--Voila.kernel_websocket_connection_class``,
-see ``serve.VOILA_OPTIONS``). When a page's websocket closes (reload, tab
-closed, browser gone) and, ``GRACE_S`` seconds later, nobody has connected
-to that kernel again (a reconnect after a network hiccup would have), the
-kernel is shut down through Voila's kernel manager (which also keeps its
-pool of heated kernels right). Kernels in the pool were never connected to,
-so they are never touched; kernels nobody ever connected to (a page closed
-while still loading) are left to the culler.
+``PageKernelConnection`` is the websocket connection class of Voila's
+kernels (``--Voila.kernel_websocket_connection_class``, see
+``serve.VOILA_OPTIONS``): when a page's websocket closes and nobody has
+connected to that kernel again ``GRACE_S`` seconds later, the kernel is shut
+down through Voila's kernel manager. Kernels in the pool, and kernels nobody
+ever connected to, are left to the culler.
 
 Runs inside the Voila server process, not in a kernel: it imports
 jupyter_server only (and lives outside ``autograder.lab.lecture``, whose
 package imports the whole page: 1.6 s and ipywidgets in the server).
+
+Design notes: docs/internals.md, section autograder/lab/voila_kernels.py.
 """
 from __future__ import annotations
 

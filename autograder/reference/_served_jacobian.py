@@ -1,24 +1,17 @@
 """``kinematics_jacobian`` as the grader serves it: the reference's numbers, bit for bit, faster.
 
-The reference (``kinematics_jacobian.py``, the students' reading) perturbs
-one angle at a time and runs forward kinematics on a copy of the whole
-skeleton: 3m + 1 forward kinematics of m bones each. Perturbing an angle of
-bone k changes the transforms of k and of the bones below it only; every
-other bone's transform is computed from the same numbers by the same
-operations, so it comes out as the same bits. This computes every bone's
-transform once, and for each column only bone k's subtree again, with the
-reference's own operations in the reference's order
-(``euler_angles_to_transform``, ``rigid_inverse``, the same products, the
-same tips, the same difference quotient). So every entry is the
-reference's (``tests/grader/test_served_jacobian.py`` compares them bit for
-bit on every grading case and on random skeletons).
-
-A skeleton whose parent indices are not all -1 or a bone's index goes to
-the reference itself, whatever it does with it.
+``kinematics_jacobian(skeleton, b)`` computes every bone's transform once and,
+for each column, only the perturbed bone's subtree again, with the reference's
+own operations in its order, so every entry is the reference's
+(``tests/grader/test_served_jacobian.py`` compares them bit for bit). A
+skeleton whose parent indices are not all -1 or a bone's index goes to the
+reference itself.
 
 Used only in the grader's process: where it serves ``kinematics_jacobian`` to a
 submission (``served_while_grading``), and inside the ``grad_f`` it hands to a
-submission's gradient descent (``end_effectors_objective_and_gradient`` below).
+submission's gradient descent (``end_effectors_objective_and_gradient``).
+
+Design notes: docs/internals.md, section autograder/reference/_served_jacobian.py.
 """
 import numpy as np
 

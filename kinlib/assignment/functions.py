@@ -1,27 +1,18 @@
 """The assignment functions, written down once: every list of them is read from here.
 
-One row per function, in the order a student meets them (the assignment's
-functions first, then the bonus ones of notebook 08). The order is part of the
+One row per function (``FUNCTIONS``), in the order a student meets them (the
+assignment's, then the bonus ones of notebook 08). The order is part of the
 grade: the grader seeds each function's random cases with its place in
-``FUNCTIONS``, so a new function is added at the end, after the bonus ones,
-and changes no other function's cases (docs/add-an-assignment-function.md).
-Lists of one part (``FUNCTION_NAMES``: the assignment's) keep the table's
-order.
-
-Read from here, never typed again:
-
-* ``kinlib.assignment``: the stubs it imports, ``FUNCTION_NAMES``,
-  ``BONUS_FUNCTION_NAMES``, ``ALL_FUNCTION_NAMES``;
-* the stubs' "not written yet" message (which notebook to fill it in in);
-* ``autograder.reference``: the references it imports, ``__all__`` and
-  ``BUILDS_ON`` (what the grader may serve while a function is graded);
-* ``autograder.grader.cases``: ``POINTS`` and ``BONUS_POINTS`` (the
-  assignment's points must add up to 100);
-* the README's tables of the functions and their points
-  (``kinlib/assignment/readme_tables.py``, ``make readme-tables``).
+``FUNCTIONS``, so a new function is added at the end and changes no other
+function's cases (docs/add-an-assignment-function.md). ``kinlib.assignment``'s
+``FUNCTION_NAMES`` (the assignment's), ``BONUS_FUNCTION_NAMES`` and
+``ALL_FUNCTION_NAMES`` keep the table's order; the stubs, the references, the
+points and the README's tables are all read from here.
 
 This module imports nothing of the workbook: students get it (the points are
 no secret; the README states them), and ``kinlib`` must not import the grader.
+
+Design notes: docs/internals.md, section kinlib/assignment/functions.py.
 """
 from __future__ import annotations
 

@@ -1,45 +1,21 @@
 """One memory limit for all of a submission's processes: a cgroup per grading child.
 
-RLIMIT_AS bounds the address space of each process, not the memory a
-process holds outside it: the pages of a memfd (memfd_create, then write or
-ftruncate and mmap, unmap, keep the descriptor), of SysV shared memory and
-of tmpfs files. So one process held 640 MB beyond its limit, and the 63
-processes the process limit allows could hold about 3 GB each (issue 24,
-D7). The grader therefore puts each child (bubblewrap, the child and all
-they start) into a cgroup of its own whose memory limit counts all of it
-together, wherever it can make one (``find_place``, probed once per process):
+RLIMIT_AS bounds each process's address space, not the memory it holds
+outside it (memfd, SysV shared memory, tmpfs files). So the grader puts each
+child (bubblewrap, the child and all they start) into a cgroup of its own
+whose memory limit counts all of it: ``create(limit_bytes, processes)``
+returns a ``SubmissionCgroup`` (or None), in the place ``find_place`` probes
+once per process (cgroup v1, cgroup v2, or ``systemd-run --user --scope``).
+Where none works, or ``KIN_MEMORY_CGROUP=off``, there is no cgroup and the
+seccomp filter refuses memfd_create instead (``sandbox/seccomp.py``).
 
-* cgroup v1, a ``memory`` hierarchy of its own (containers on older hosts,
-  such as the one the tests run in): a cgroup under the grader's own memory
-  cgroup with ``memory.limit_in_bytes`` and ``memory.memsw.limit_in_bytes``
-  (the same: no swap), and one under its own ``pids`` cgroup with
-  ``pids.max``, where that hierarchy is mounted.
-* cgroup v2: under the folder ``kin-grader`` of the nearest cgroup at or
-  above the grader's own that enables the memory controller for its
-  children and that the grader may write (root on a systemd host: the
-  slice of its session; an ordinary user: the user manager's delegated
-  subtree): ``memory.max``, ``memory.swap.max = 0``, ``memory.oom.group =
-  1`` (an OOM kill ends every process of the submission) and ``pids.max``.
-  In a container whose cgroup root holds the processes, the kernel's "no
-  internal processes" rule forbids that; there the grader (root) first
-  moves the root's processes into the leaf ``kin-grader-leaf`` and then
-  enables memory and pids for the root's children.
-* an ordinary user where neither works but a user systemd runs and
-  delegates memory: ``systemd-run --user --scope -p MemoryMax=...`` around
-  the child's command (``SubmissionCgroup.wrap``).
+An OOM kill in the cgroup is the submission's failure (``exhausted`` gives its
+feedback line); ``remove`` ends what is left and removes the cgroup; stale
+cgroups of a killed grader are removed by the next one.
+Standard library only (this folder is also mounted into the sandbox as
+``grader_child``; nothing there uses this module).
 
-Where none works, or ``KIN_MEMORY_CGROUP=off`` (the fallback, forced), there
-is no cgroup, and the runner's seccomp filter refuses memfd_create instead
-(``runner.seccomp_filter``): memory outside the address space is then bounded
-by the sandbox's tmpfs sizes, and the whole by processes x RLIMIT_AS.
-
-The kernel's OOM kill in the cgroup is the submission's failure (``exhausted``
-gives its feedback line), never the grader's; ``remove`` ends what is left
-in the cgroup and removes it, and a grader that was killed itself leaves
-cgroups named by its pid, which the next grader removes.
-
-Standard library only. (This folder is mounted into the sandbox too, as
-``grader_child``; nothing there uses this module.)
+Design notes: docs/internals.md, section autograder/grader/sandbox/memory_cgroup.py.
 """
 from __future__ import annotations
 

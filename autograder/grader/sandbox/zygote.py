@@ -1,36 +1,18 @@
 """One sandbox per submission: a process that has imported numpy and kinlib, and forks a
 grading child per function (``autograder.grader.sandbox.forks`` is the grader's side).
 
-Started by the grader inside bubblewrap as
+Started by the grader inside bubblewrap, under the seccomp filter, as
 
     python -m grader_child.confine -1 -1 FILTER -- python -m grader_child.zygote CONTROL_FD
 
-so it runs under the seccomp filter, as the sandbox's root (no capabilities
-but CAP_SETUID and CAP_SETGID, which it needs to give each child a uid of its
-own). It never runs a line of the submission: it imports numpy, kinlib and
-the grading child's module (the time a child otherwise spends before it
-reads its job), then waits on CONTROL_FD, a unix socket to the grader, for
+It never runs a line of the submission. ``serve(control)`` answers JSON
+messages on CONTROL_FD, a unix socket to the grader: ``fork`` (with the two
+pipe descriptors; the fork lowers RLIMIT_CPU, becomes the given uid and runs
+the grading child), ``end`` (the child is reaped, every process of its uid
+ended and its files in /tmp and /dev/shm removed) and ``status``. Anything it
+does not understand ends it, and with it the sandbox.
 
-* ``{"type": "fork", "uid": U, "cpu_seconds": S}`` with two file descriptors
-  (the child's ends of its two pipes to the grader): it forks; the fork
-  closes every other descriptor, lowers RLIMIT_CPU to S, becomes uid U (no
-  groups; the filter stays) and runs the grading child on the two pipes as
-  ``python -m grader_child.child`` would (``__main__``, a module of its own).
-  Reply ``{"type": "forked"}``.
-* ``{"type": "end"}``: the child is reaped (a child still running after
-  EXIT_WAIT_SECONDS, as a child that said "done" seldom is, is ended first
-  by its uid: a helper that becomes U and kill(-1)s), then the helper ends
-  every process U still has, and the files U left in /tmp and /dev/shm are
-  removed, so nothing one function's code left behind reaches the next
-  function's child (each is a fresh fork of this process, which the
-  children cannot touch: another uid). Reply
-  ``{"type": "ended", "status": wait status or None}``.
-* ``{"type": "status"}``: ``{"type": "status", "status": ...}``, the child's
-  wait status once it exited (within a second), else None.
-
-When a child exits by itself, its uid's processes are ended at once, so that
-its pipes close and the grader sees it gone. Anything the zygote does not
-understand ends it, and with it the sandbox (bubblewrap's pid namespace).
+Design notes: docs/internals.md, section autograder/grader/sandbox/zygote.py.
 """
 import gc
 import json

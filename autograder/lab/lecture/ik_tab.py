@@ -1,32 +1,16 @@
 """ik_tab: press on an IK target and drag it; the pose follows, solved in the background.
 
-The view and the targets are kinlib's (``RigView``, ``IKTargets`` with
-``press_to_drag``: pressing the mouse on a blue ring (a target) drags it over a plane
-through it that faces the camera; pressing anywhere else turns the camera).
-This tab adds the solver: for the newest target, ``iterations`` iterations of
-Levenberg-Marquardt (default), Gauss-Newton or projected gradient descent
-from ``autograder.lab.solvers``, starting from the pose shown (warm start), and
-a status line with the distance still to go.
+``ik_tab(rig, *, solver=DEFAULT_SOLVER, iterations=DEFAULT_ITERATIONS, ...)``
+builds the tab on kinlib's ``RigView`` and ``IKTargets`` (``press_to_drag``:
+a press on a blue ring drags it, elsewhere turns the camera). For the newest
+target only, ``iterations`` iterations of Levenberg-Marquardt (default),
+Gauss-Newton or projected gradient descent (``autograder.lab.solvers``) run
+in a worker thread from the pose shown, on
+``autograder.lab.compiled_ik.CompiledIKProblem``; ``solve_move`` is the one
+call of a solver. A status line gives the distance still to go. A rig
+without IK effectors gets its leaf bones' tips (``effectors_for``).
 
-The drag itself happens in the browser (``kinlib.views.browser_drag``): the
-target follows the mouse there, the kernel gets the newest target at most
-once per animation frame and sends back the bones' transforms only, and the
-browser skins the mesh. Only the newest target is solved
-(``latest_only.LatestOnly``): solving each of them would leave the pose
-behind the mouse. When no newer target is waiting the worker goes on
-iterating towards the one it has (for up to ``FOLLOW_UP_S``), so the pose
-catches up as soon as the mouse stops. Where the browser's JavaScript does
-not run, the kernel draws through pythreejs (each redraw sends the whole
-skin), and then the worker redraws at most every ``DRAW_INTERVAL_S``.
-
-The solvers run on ``autograder.lab.compiled_ik.CompiledIKProblem``: the
-IKProblem with its residual and Jacobian compiled by CasADi once per rig
-(same values to rounding). ``solve_move`` is the one call of a solver here,
-so another solver can be put in at one place.
-
-A rig that names no IK effectors (``rig.ik_constraints`` empty, as the
-course's robot arm) gets its leaf bones' tips as effectors here, and the tab
-says so (``effectors_for``).
+Design notes: docs/internals.md, section autograder/lab/lecture/ik_tab.py.
 """
 from __future__ import annotations
 

@@ -1,42 +1,16 @@
 """race_tab: projected gradient descent, Gauss-Newton, Levenberg-Marquardt
 and IPOPT raced from the rest pose to the current IK targets, in seconds.
 
-The race is ``race(rig, targets, iterations, budget_s)``: each solver gets at
-most ``iterations`` iterations in all (Levenberg-Marquardt's and IPOPT's
-restarts included: the slider means what it says) and ``budget_s`` seconds
-of wall time, and stops at that budget, IPOPT too (``stopped_by`` "time
-budget"). How each is stopped (``run_solver``):
+``race(rig, targets, iterations, budget_s, progress)`` gives each solver at
+most ``iterations`` iterations in all (restarts included) and ``budget_s``
+seconds of wall time (``run_solver`` stops each at that budget). IPOPT's
+problem and the compiled residual and Jacobian (``CompiledIKProblem``) are
+built ahead, once per rig, so no solver's budget pays for a build.
+``race_table``, ``verdict`` ("out of reach" when no solver gets below
+``CONVERGED``) and ``race_svg`` (the energy curves) show the result;
+``race_tab(rig, current_targets, ...)`` is the tab.
 
-* projected gradient descent (and Gauss-Newton without a C compiler) runs
-  in chunks that continue exactly where the last stopped (both carry no
-  state from one iteration to the next), each chunk sized from the time per
-  iteration so far to fit into what is left: it overruns by at most about
-  one iteration;
-* Gauss-Newton and Levenberg-Marquardt, compiled (``autograder.lab.native``),
-  get what is left of the budget as their ``time_limit``, checked about every
-  millisecond of work; a Levenberg-Marquardt start (a Python one, without a
-  compiler) is never cut, but none begins after the budget;
-* IPOPT gets the deadline through its iteration callback
-  (``exact_ik.solve_exact_ik(max_seconds=...)``): it stops after the
-  iteration running then, and no start begins after the deadline.
-
-Building IPOPT's problem (``exact_ik.ipopt_solver``: the symbolic FK, its
-derivatives, the nlpsol) took 35-280 ms per rig here, up to 0.9 s on the
-tentacle with both cores busy: more than a 0.2 s budget. So ``race`` builds
-it ahead, once per rig (kept for the next race), before the solvers start,
-as it builds the compiled residual and Jacobian (``CompiledIKProblem``) the
-others run on; the progress line says so while it runs and the page's table
-note gives its time. No solver's budget pays for a build.
-
-The iterative solvers run on ``CompiledIKProblem`` (CasADi-compiled
-residual and Jacobian, same values to rounding); ``run_solver`` is the one
-call of the solvers here, so another solver can be put in at one place.
-While a solver runs, ``progress`` shows its name and its elapsed seconds.
-
-When no solver brings the energy below ``CONVERGED`` the tab says "out of
-reach: best E = …". The curves (energy against iteration and against wall
-time, both logarithmic) are an SVG drawn at the size it is shown
-(``PLOT_SIZE`` pixels at ``PLOT_DPI``; its text ``PLOT_FONT_PX`` high).
+Design notes: docs/internals.md, section autograder/lab/lecture/race_tab.py.
 """
 from __future__ import annotations
 

@@ -5,31 +5,13 @@
     python -m autograder.lab.lecture.serve voila [--port 8866]   # notebooks/demo/lecture.ipynb, no code
     python -m autograder.lab.lecture.serve lab [--port 8888]     # notebooks/demo/demo.ipynb in Lab
 
-Voila runs with a preheated kernel (``VOILA_OPTIONS``): at start it already
-runs the lecture page in a kernel from a pool of one, so opening the page
-only attaches to it (the rigs read, the IK problems compiled), and a new
-kernel heats up for the next visitor. One kernel per open page: when a
-page goes (reload, tab closed), its kernel is shut down a few seconds after
-its websocket closed (``autograder.lab.voila_kernels.PageKernelConnection``;
-Voila's own ``beforeunload`` shutdown is refused for want of an XSRF
-cookie), so at most the open page's kernel and the heated one run. Kernels
-no page ever connected to (a page closed while loading) are culled after
-``CULL_IDLE_S`` without activity (``CULL_INTERVAL_S`` between looks); a
-connected page is never culled (``cull_connected=False``), however long the
-lecturer talks.
+Voila runs with a preheated kernel (``VOILA_OPTIONS``), one kernel per open
+page, shut down when its page goes (``autograder.lab.voila_kernels``).
+The Lab gets a private, temporary Jupyter config (``lab_config_dir``) without
+nbgrader's menus and the news pop-up; the lecturer's own settings still win.
+``voila_command`` and ``lab_command`` build the commands ``main`` runs.
 
-The lecturer's Lab shows none of nbgrader's menus and panels and no news
-pop-up ("Would you like to get notified about official Jupyter news?"): it
-gets a private, temporary Jupyter config folder (``lab_config_dir``) that
-disables nbgrader's lab extension (``labconfig/page_config.json``) and its
-server extension (``jupyter_server_config.json``), and points JupyterLab's
-settings defaults (``LabApp.app_settings_dir``) at a folder whose
-``overrides.json`` turns news and update checks off (``LAB_OVERRIDES``; the
-environment's own overrides.json, if it has one, is merged in first). The
-lecturer's own settings still win over these defaults, and everything else
-of the environment's config still applies (``sys.prefix/etc/jupyter``).
-demo.ipynb builds the lecture page's app (``lecture_app``), so the Lab shows
-the page's views and drag.
+Design notes: docs/internals.md, section autograder/lab/lecture/serve.py.
 """
 from __future__ import annotations
 

@@ -1,30 +1,15 @@
 """The lecture page's look for a projector: large text, a full-screen view, a panel of controls.
 
-The page is one ipywidgets tree; its CSS comes in a ``<style>`` element
-inside an HTML widget (``style_widget``), scoped to the class ``kin-app``
-so nothing else on a page changes. What it does:
+The page is one ipywidgets tree; its CSS comes in a ``<style>`` element inside
+an HTML widget (``style_widget()``), scoped to the class ``kin-app``: 20 px
+text, the page filling the window, each tab a row (``beside(picture,
+controls)``) that wraps on a narrow window, and ``kin-hide-controls`` hiding
+every panel so the picture takes the window. The canvas is drawn at
+``view_size(shown)`` (``VIEW_SIZE`` or ``FULL_VIEW_SIZE``, pixel for pixel on
+1920x1080) and scaled by CSS elsewhere. ``fit_menu`` widens a Dropdown to its
+longest entry.
 
-* text of 20 px (ipywidgets' own size variables, so sliders, menus and
-  buttons grow with it; descriptions and widths are in em and follow), the
-  intro line too; no label is cut: buttons and menus grow to their text;
-* the page fills the window: one header line (title, rig menu, the
-  "controls" toggle, grid, axes), the intro, the tabs, and the picture as
-  tall as the window less those (``CHROME_PX``; one header line more below
-  ``NARROW_PX``, where the header wraps);
-* each tab is a row (``beside``): the picture, taking what the controls
-  panel (``CONTROLS_EM`` wide, scrolling if long) leaves, and the panel; the
-  row wraps, so on a narrow window (175 % zoom) the panel goes under the
-  picture instead of off the screen;
-* ``kin-hide-controls`` on the app (the "controls" toggle, which stays in
-  the header) hides every panel and the intro: the picture then takes the
-  whole window but the header and the tab bar;
-* the canvas keeps its aspect: it is drawn at ``VIEW_SIZE`` (panel shown) or
-  ``FULL_VIEW_SIZE`` (panel hidden) pixels, the sizes it takes on a
-  1920x1080 screen, so there it is drawn pixel for pixel (sharp); the kernel
-  switches the renderers between the two sizes when the panel is toggled
-  (``view_size``), and CSS scales the canvas to the window's width and
-  height for any other window (pythreejs picks with the canvas's displayed
-  size, so the mouse still hits what it points at).
+Design notes: docs/internals.md, section autograder/lab/lecture/style.py.
 """
 from __future__ import annotations
 
