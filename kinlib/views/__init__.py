@@ -1,29 +1,22 @@
 """3D views and widgets shared by the notebooks and the lecturer's demo.
 
-Every piece calls the student's functions through ``kinlib.workbook``
-(``solution`` / ``try_call``), so what you see is your own code at work; a
-function that is not written yet shows a message naming its notebook, and
-the view keeps going.
+Every piece calls your functions through ``kinlib.workbook`` (``solution`` /
+``try_call``), so what you see is your own code at work; a function that is
+not written yet shows a message naming its notebook, and the view keeps going.
 
-RigView
-    The rig in 3D (pythreejs): skin coloured by weights, bone pyramids,
-    effectors and IK targets. ``show_pose(A)``, ``show_rest()``,
-    ``set_targets(points)``, ``message``.
-PoseSliders
-    Three sliders per bone within its joint limits, a bone list, FK/rest
-    toggle, Reset; calls ``on_change(angles)``.
-KeyframePlayer
-    Play / scrub a rig's keyframe animation with your Catmull-Rom
-    interpolation (or linear, to compare); calls ``on_frame(angles)``.
-KeyframeEditor
-    Add, move and delete whole-pose keys, choose the interpolation (TCB
-    sliders for Kochanek-Bartels) and watch an angle's curve; poses a RigView.
-IKTargets
-    Move IK targets with sliders or drag them with the mouse; calls
-    ``on_move(targets)``.
-rig_demo, animation_demo, euler_demo, ik_demo
-    RigView + PoseSliders, RigView + KeyframePlayer, a canonical bone turned
-    by Euler-angle sliders, IK targets solved by the student's descent.
+* ``RigView``: the rig in 3D (pythreejs): skin coloured by weights, bone
+  pyramids, effectors, IK targets; ``show_pose(A)``, ``show_rest()``,
+  ``set_targets(points)``, ``message``.
+* ``PoseSliders``: three sliders per bone within its joint limits, a bone
+  list, FK/rest toggle, Reset; calls ``on_change(angles)``.
+* ``KeyframePlayer``: play / scrub a rig's keyframes with your Catmull-Rom
+  interpolation (or linear); calls ``on_frame(angles)``.
+* ``KeyframeEditor``: add, move and delete whole-pose keys, choose the
+  interpolation, watch an angle's curve; poses a RigView.
+* ``IKTargets``: move IK targets with sliders or the mouse; calls ``on_move(targets)``.
+* ``rig_demo``, ``animation_demo``, ``euler_demo``, ``ik_demo``: RigView +
+  PoseSliders, RigView + KeyframePlayer, a bone turned by Euler-angle
+  sliders, IK targets solved by your descent.
 """
 from .colours import palette, weight_colours
 from .demos import animation_demo, euler_demo, ik_demo, rig_demo

@@ -2,41 +2,19 @@
 
 A small anywidget (its JavaScript is ``browser_drag.js`` beside this file,
 shipped in the package: nothing is fetched at run time) that takes over the
-mouse on a RigView's picture for ``IKTargets(press_to_drag=True)``:
+mouse on a RigView's picture for ``IKTargets(press_to_drag=True)``: a press
+on a target grabs it in the browser, the target follows the mouse on the
+plane through it that faces the camera, the newest target goes to the kernel
+(``targets``) at most once per animation frame, and the kernel answers with
+the bones' transforms only (``pose``); the browser then skins the mesh by
+linear blend skinning with each vertex's 4 largest weights (``skin_bones``,
+``skin_weights``: ``top_bone_weights(skeleton, W)``, sent once).
 
-- pressing on a target grabs it at once, in the browser (a ray from the
-  camera's matrices, tested against a sphere round each target): no round
-  trip to the kernel, and the orbit controls never see that press;
-- the target follows the mouse on the plane through it that faces the
-  camera, redrawn in the browser at the browser's pace;
-- the newest target goes to the kernel (``targets``) at most once per
-  animation frame, and at once on release (``held`` back to -1);
-- the kernel answers with the bones' transforms only (``pose``, a few
-  hundred numbers): the browser moves the bone pyramids and effector dots
-  and deforms the skin itself by linear blend skinning of the rest mesh
-  with each vertex's 4 largest bone weights (``skin_bones``,
-  ``skin_weights``, sent once).
+Until the JavaScript reports ``ready`` the kernel keeps drawing through
+pythreejs (RigView's usual path). For the browser tests and the benchmark the
+JavaScript keeps ``window.kinBrowserDrags``, one entry per widget.
 
-Why our own JavaScript for the skin and not pythreejs's SkinnedMesh: a
-three.js skinned mesh needs bind matrices, a bone hierarchy and a skinning
-shader setup that pythreejs 2.4 does not expose for a BufferGeometry with
-an index; the few lines of JS here compute exactly the kernel's formula
-(``u_i = sum_j w_ij T_j [v_i; 1]``, weights as given) and write the
-geometry's position attribute, which tests can read back.
-
-The widget has no view of its own: its JavaScript runs once per model
-(anywidget's ``initialize``) and finds the pythreejs objects through the
-widget references below. Until the JavaScript reports ``ready`` the kernel
-keeps drawing through pythreejs's traits (RigView's usual path), so a
-front end without anywidget still gets a working, if slower, page.
-
-For the browser tests and the benchmark, the JavaScript keeps
-``window.kinBrowserDrags`` (one entry per widget): ``redraws`` and
-``redrawTimes`` (renders of the scene), ``moves`` (mouse moves taken while
-a target is held), ``sends`` (messages to the kernel), ``poses`` (pose
-messages applied), ``targets``, ``effectors``, ``held``, ``lastPose``,
-``screenOf(j)``, ``cameraState()`` and ``positions()`` (the skin's vertex
-array).
+Design notes: docs/internals.md, section kinlib/views/browser_drag.py.
 """
 from __future__ import annotations
 

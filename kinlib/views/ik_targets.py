@@ -3,27 +3,17 @@
 Each effector (``rig.ik_constraints``) has a target, shown in the RigView as
 a green dot with a line from the effector. Move it with its x, y, z sliders,
 or switch on "drag" and move the mouse over the picture: the chosen target
-follows the mouse on a plane through it that faces the camera.
-
-pythreejs's Picker reports mouse events but not whether a button is held,
-hence the "drag" toggle; while it is on, the camera's orbit controls are
-switched off so the mouse only moves the target.
+follows the mouse on a plane through it that faces the camera (while "drag"
+is on, the camera's orbit controls are off).
 
 ``press_to_drag=True`` (the lecture page) drops the toggle: pressing the
-mouse on a target starts dragging it, releasing ends it, and a press
-anywhere else orbits the camera as usual. The drag happens in the browser
-(``browser_drag.BrowserDrag``, an anywidget): the press is taken there at
-once (the orbit controls never see it), the target follows the mouse there,
-and the kernel gets the newest target at most once per animation frame and
-answers with the bones' transforms only; the browser skins the mesh itself.
-Until the browser's JavaScript has started (or where anywidget is missing
-in the front end), the kernel-side drag below still works: an invisible,
-slightly larger sphere round each target picked on "mousedown" starts the
-drag, "mouseup" on the plane ends it (the orbit controls see that press
-too, so the camera may turn a little before the kernel switches them off).
+mouse on a target drags it, releasing ends it, a press anywhere else orbits
+the camera; the drag then happens in the browser (``browser_drag.BrowserDrag``).
 
 Every move calls ``on_move(targets)``; solving the IK is the caller's job
-(the notebooks use the student's ``projected_gradient_descent``).
+(the notebooks use your ``projected_gradient_descent``).
+
+Design notes: docs/internals.md, section kinlib/views/ik_targets.py.
 """
 from __future__ import annotations
 

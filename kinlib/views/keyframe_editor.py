@@ -1,16 +1,11 @@
 """KeyframeEditor: make a keyframe animation by hand and watch its curves.
 
-A key is a time and a whole pose of the rig (3 angles per bone). Pose the
-rig with the sliders, move the time slider, press "add key"; select a key
-in the list to move it to another time or delete it. Where the time slider
-is on a key, the button reads "replace key" and pressing it says that the
-key's old pose was replaced. The drop-down chooses
-how the frames between the keys are filled in, and a curve plot (one angle
-of one bone against time, the keys as dots) is redrawn on every change.
-Play (or the time slider) poses the 3D view with the interpolated angles.
-
-kinlib has no Catmull-Rom of its own (you write it in notebook 4): the
-editor is given the interpolations to offer::
+A key is a time and a whole pose of the rig (3 angles per bone): pose the rig
+with the sliders, move the time slider, press "add key" ("replace key" on a key);
+select a key in the list to move or delete it. The drop-down chooses the
+interpolation, a curve plot (one angle of one bone against time) is redrawn on
+every change, and Play poses the 3D view. kinlib has no Catmull-Rom of its own
+(you write it in notebook 4)::
 
     from kinlib.views import KeyframeEditor, linear_interpolation
     KeyframeEditor(rig, interpolations={
@@ -19,13 +14,9 @@ editor is given the interpolations to offer::
         "Kochanek-Bartels": my_kochanek_bartels,              # (keyframes, t, tension, continuity, bias)
     })
 
-An entry is either the name of an assignment function (called through
-``kinlib.workbook.try_call``, so it is the student's, or the plugged-in
-reference) or a function ``f(keyframes, t)``. The entry named
-``"Kochanek-Bartels"`` (``TCB``) is called as
-``f(keyframes, t, tension, continuity, bias)`` and gets three sliders.
-A function that is not written or fails puts its message under the plot;
-the editor keeps working.
+An entry is an assignment function's name (called through ``kinlib.workbook.try_call``)
+or a function ``f(keyframes, t)``; ``"Kochanek-Bartels"`` (``TCB``) also gets ``tension,
+continuity, bias`` from three sliders. One not written or failing shows its message.
 """
 from __future__ import annotations
 

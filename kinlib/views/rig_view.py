@@ -1,9 +1,9 @@
 """RigView: a rig in 3D (pythreejs) — mesh, bones, effectors and IK targets.
 
-The view only draws. ``show_pose(A)`` asks the student's functions for the
-pose, through ``kinlib.workbook.try_call``, so a function that is not
-written yet (or fails) puts its message under the picture and the view
-falls back to something it can draw itself:
+The view only draws. ``show_pose(A)`` asks your functions for the pose,
+through ``kinlib.workbook.try_call``, so a function that is not written yet
+(or fails) puts its message under the picture and the view falls back to
+something it can draw itself:
 
 ==========================  =============================================
 function not written/fails  what the view shows instead
@@ -13,13 +13,10 @@ function not written/fails  what the view shows instead
 ``transformed_tips``        the effectors computed from ``T`` directly
 ==========================  =============================================
 
-Posing the skeleton at ``A`` sets the angles of the view's own copy of the
-bones (``posing.set_angles``), so it needs no student function: forward
-kinematics is the one being shown.
+A RigView shows itself in a notebook (``view`` last in a cell, or ``display(view)``);
+``view.widget`` is its ipywidgets VBox (picture above, message below) for your layouts.
 
-Displaying: a RigView shows itself in a notebook (``view`` as the last line
-of a cell, or ``display(view)``); ``view.widget`` is the ipywidgets VBox
-(picture above, message below) to put into your own layouts.
+Design notes: docs/internals.md, section kinlib/views/rig_view.py.
 """
 from __future__ import annotations
 
@@ -394,11 +391,10 @@ class RigView(MessageLabel):
         self._update_lines()
 
     # --- drawing in the browser (kinlib.views.browser_drag) ----------------------
-    # The update path only: with a BrowserDrag whose JavaScript runs (``ready``),
-    # ``_draw`` sends the bones' transforms and the effectors (a few hundred
-    # numbers) and the browser moves the pyramids, dots and links and skins the
-    # mesh itself (linear blend skinning, the ``"lbs"`` setting); nothing else of
-    # the scene is sent. IKTargets(press_to_drag=True) sets ``pose_sink``.
+    # The update path only: once a BrowserDrag's JavaScript runs (``ready``), ``_draw``
+    # sends the bones' transforms and the effectors (a few hundred numbers) and the
+    # browser moves pyramids, dots and links and skins the mesh (``"lbs"`` only);
+    # nothing else is sent. IKTargets(press_to_drag=True) sets ``pose_sink``.
 
     pose_sink = None
     """A ``BrowserDrag`` that draws the poses in the browser once it is ready, or None."""

@@ -4,31 +4,16 @@ Run with ``python tests/benchmarks/bench_grading.py [--submissions N] [--quick]`
 (about 10 minutes at today's speed; ``make bench`` runs it with the others).
 Prints a table and writes build/bench/grading.json. Everything is graded
 through the CLI (``python -m autograder grade ... --workers W``), so the
-times include starting the CLI and every sandboxed child.
+times include starting the CLI and every sandboxed child. The submissions are
+the test corpus's (tests/submissions/), copied round-robin to make the class.
 
-The submissions are real ones of the test corpus (tests/submissions/): the
-reference written out as a student's file, a few alternatives (correct,
-written another way) and a few mutants (one bug each), copied round-robin to
-make the class (200 by default).
+Rows, each with the load average before and after and the CPU seconds of the
+CLI and all it started (``CpuCount``): one submission with the budgets
+measured now and with cached budgets (target <= 5 s); the class with 2
+workers (target: 200 in <= 3 min), every submission graded, none extrapolated.
+The budgets' cache is a temporary folder here, warmed by the first row.
 
-Rows, each with the load average (1 min) before and after beside it:
-
-* one submission end to end, with the budgets measured now (an empty cache:
-  ``--recalibrate``, as on a new machine or after a grader update) and with
-  the budgets from the cache of an earlier run (the TA's usual case;
-  target <= 5 s);
-* the class with 2 workers: seconds for all of it (target: 200 in <= 3 min)
-  and submissions per minute.
-
-Beside each time: the CPU seconds of the CLI and everything it started, the
-sandboxes included where a cpuacct cgroup can count them (``CpuCount``; a
-busy machine stretches the wall time, hardly the CPU time). The class row
-grades every one of its submissions (200 by default): nothing is
-extrapolated.
-
-The budgets' cache (``autograder.grader.budget_cache``) is a temporary
-folder here, warmed by the first row: the rows do not depend on what an
-earlier run left in the TA's cache.
+Design notes: docs/internals.md, section tests/benchmarks/bench_grading.py.
 """
 import argparse
 import os

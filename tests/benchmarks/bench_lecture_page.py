@@ -1,37 +1,17 @@
 """The lecture page as the lecturer meets it: race time per rig (kernel side) and,
 in Voila + headless Chromium at 1920x1080, page ready and slider-to-canvas latency.
 
-Rows (``measure()``, imported by bench_lecture.measure):
-
-* race per rig: ``race_tab(rig, targets).race()`` in this process, to the
-  effectors of a random pose within the limits (seed 0, reachable) — wall and
-  CPU seconds, the time spent building the problems ahead (once per rig) and
-  the largest overrun of a solver beyond its budget;
-* race budgets: the tentacle (24 bones) to a target out of reach, 500
-  iterations, budgets of 0.2 and 2 s: each solver's wall time against its
-  budget (target: within ``BUDGET_SLACK_S`` of it) and why it stopped;
-* kernels (Voila, ``make demo``'s options): the page opened and reloaded 6
-  times — kernels alive after each reload (target <= 2: the page's and the
-  heated one), their memory, and the seconds from closing the page until its
-  kernel is gone (target <= 60 s);
-* page ready: from ``page.goto`` to the view's first frame with the rig in it
-  (seen in the page, ``FIRST_RIG_FRAME``; beside it, when a screenshot shows it), with
-  ``make demo``'s options (``autograder.lab.lecture.serve.VOILA_OPTIONS``: the
-  page opened once the preheated kernel has run the notebook);
-* slider-to-canvas: a pose slider stepped with End/Home until the canvas's
-  pixels change (median of 5), less the median time of one screenshot (the loop
-  can only see a change through one); and the same step timed inside the page
-  (``slider_in_page_rows``): key press -> the kernel's pose message -> the frame
-  drawn (the scene's render hook, then ``gl.finish()``: SwiftShader has
-  rasterised it), without the screenshots' quantisation;
-* drag in the browser (kinlib.views.browser_drag), on the bundled hand and the
-  course's IKEA lamp: the mouse pressed on a target and circled for 4 s —
-  canvas redraws per second (the scene's render hook), mouse moves taken per
-  second, release to the last redraw — and 20 quick press-and-drags, each of
-  which must end where it was released (the load is beside every figure).
+``measure()`` (imported by bench_lecture.measure) gives the rows: race per
+rig, race budgets (each solver within ``BUDGET_SLACK_S`` of its budget),
+kernels alive across ``RELOADS`` reloads (target <= 2) and the time until a
+closed page's kernel is gone (<= 60 s), page ready (``PAGE_TARGET_S``),
+slider-to-canvas (``SLIDER_TARGET_MS``) and the drag in the browser
+(kinlib.views.browser_drag). Each row's method is in docs/internals.md.
 
 Needs Chromium (/usr/bin/chromium) and Playwright for the browser rows; they
 are reported as not measured without them.
+
+Design notes: docs/internals.md, section tests/benchmarks/bench_lecture_page.py.
 """
 from __future__ import annotations
 
