@@ -2,7 +2,7 @@
 
 ``python -m autograder.distribute.visible write`` evaluates the reference on every
 case marked visible whose arguments are plain data (or toy energies that
-describe themselves) and writes ``kinlib/visible_cases.json`` (the ten
+describe themselves) and writes ``kinlib/visible_cases.json`` (the assignment's
 functions) and ``kinlib/visible_bonus_cases.json`` (the bonus functions of
 notebook 08); ``check`` compares the committed files with a fresh
 computation (so does a test): the same cases, numbers equal up to the last

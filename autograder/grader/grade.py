@@ -95,13 +95,13 @@ class CaseResult:
 
 @dataclass
 class Part:
-    """One separately scored part of a Report: the ten functions, or the bonus.
+    """One separately scored part of a Report: the assignment's functions, or the bonus.
 
     Attributes
     ----------
     names : tuple of str
         Functions ``by_function`` lists first, in this order, with 0 of 0
-        when none of their cases ran (the ten functions' part lists all ten;
+        when none of their cases ran (the assignment's part lists every function;
         the bonus part lists only those graded).
     cases : list of CaseResult
         The part's case results, in grading order.
@@ -141,7 +141,7 @@ def _of_part(part: str, attribute: str, doc: str) -> property:
 class Report:
     """Everything grading one submission found; ``gradescope()`` is its results.json.
 
-    The ten functions and the bonus are two ``Part``s scored apart;
+    The assignment's functions and the bonus are two ``Part``s scored apart;
     ``cases``, ``problems``, ``score``, ``max_score``, ``by_function()`` and
     their ``bonus_`` twins are the parts' own, named as front ends use them.
 
@@ -152,7 +152,7 @@ class Report:
     seed : int
         The seed the cases were drawn with (``cases.DEFAULT_SEED``).
     assignment : Part
-        The ten functions: ``score`` and ``max_score`` (out of 100).
+        The assignment's functions (``FUNCTION_NAMES``): ``score`` and ``max_score`` (out of 100).
     bonus : Part
         The bonus functions (notebook 08): ``bonus_score``, not part of the 100.
     warnings : list of str
@@ -185,12 +185,14 @@ class Report:
         return self.bonus if function in BONUS_FUNCTION_NAMES else self.assignment
 
     # The names front ends and tests use, each read from its part:
-    cases = _of_part("assignment", "cases", "list of CaseResult: the ten functions' case results.")
+    cases = _of_part("assignment", "cases",
+                     "list of CaseResult: the assignment functions' case results.")
     problems = _of_part("assignment", "problems",
-                        "dict: ``{function of the ten: why none of its cases ran}``.")
-    score = _of_part("assignment", "score", "float: points earned on the ten functions.")
-    max_score = _of_part("assignment", "max_score", "float: points the ten functions' graded cases "
-                                                    "are worth (100 when all are graded).")
+                        "dict: ``{assignment function: why none of its cases ran}``.")
+    score = _of_part("assignment", "score", "float: points earned on the assignment functions.")
+    max_score = _of_part("assignment", "max_score",
+                         "float: points the assignment functions' graded cases "
+                         "are worth (100 when all are graded).")
     bonus_cases = _of_part("bonus", "cases", "list of CaseResult: the bonus functions' case results.")
     bonus_problems = _of_part("bonus", "problems",
                               "dict: ``{bonus function: why none of its cases ran}``.")
@@ -212,7 +214,7 @@ class Report:
         return self.assignment.by_function()
 
     def gradescope(self) -> dict:
-        """Gradescope's results.json: the ten functions' cases as its tests (the
+        """Gradescope's results.json: the assignment functions' cases as its tests (the
         automatic score, out of 100); the written questions named apart (graded by
         hand in nbgrader, never here); the bonus in ``extra_data["bonus"]`` and the
         summary output, so Gradescope's total stays the 100-point score."""
@@ -397,9 +399,9 @@ def grade_submission(path, seed: int = DEFAULT_SEED, limits: Limits = Limits(),
                      functions=FUNCTION_NAMES, bonus=None, budgets: dict | None = None) -> Report:
     """Grade the submission at ``path`` (.py, .ipynb or a folder of them).
 
-    ``functions`` (of the ten) count towards ``score``; ``bonus`` (bonus
+    ``functions`` (of ``FUNCTION_NAMES``) count towards ``score``; ``bonus`` (bonus
     function names) towards ``bonus_score``. ``bonus=None`` means every
-    bonus function when all ten are graded, and none when ``functions`` is
+    bonus function when all of ``FUNCTION_NAMES`` are graded, and none when ``functions`` is
     a selection (grading one function grades just that one).
 
     ``budgets`` (``{case id: Budget}``) are the cases' CPU budgets; by default

@@ -27,7 +27,7 @@ LIMITS_ONLY = "limits-only"
 LIMITS_ONLY_NOTICE = ("LIMITS-ONLY GRADING, NO SANDBOX (asked for with --unsandboxed or "
                       "KIN_SANDBOX=limits-only)")
 NO_SANDBOX = 5                  # exit status of main() where nothing would be graded (as the CLI's)
-# The options runner._bwrap_command needs (all in bubblewrap >= 0.2).
+# The options autograder.grader.sandbox.bubblewrap._bwrap_command needs (all in bubblewrap >= 0.2).
 PROBE = ["--ro-bind", "/", "/", "--unshare-all", "--cap-drop", "ALL",
          "--proc", "/proc", "--remount-ro", "/proc", "true"]
 OPT_IN = ("To grade anyway with resource limits only (student code can then read what this "
