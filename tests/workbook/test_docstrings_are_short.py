@@ -3,10 +3,11 @@
 A module docstring is its contract: what the module does, its entry points
 and what it assumes, in at most 20 lines; the long design text lives in
 docs/internals.md. A comment block longer than 8 lines is an essay the reader
-skims past: it belongs in a docstring or in docs/. ``FILES`` lists the modules
-checked so far; the lead extends it to every file.
+skims past: it belongs in a docstring or in docs/. Every .py file git tracks is
+checked; ``NOT_YET_SHORT`` names the few still long, each expected to fail.
 """
 import ast
+import subprocess
 import tokenize
 
 import pytest
@@ -16,59 +17,40 @@ from conftest import REPO
 MAX_DOCSTRING_LINES = 20
 MAX_COMMENT_BLOCK_LINES = 8
 
-FILES = [
-    "autograder/grader/nbgrader_checks.py",
-    "autograder/grader/summary.py",
-    "kinlib/conventions.py",
-    "autograder/grader/sandbox_kernel.py",
-    "autograder/lab/native/__init__.py",
-    "autograder/lab/jacobians.py",
-    "autograder/grader/submission.py",
-    "autograder/grader/similarity.py",
-    "autograder/grader/spreadsheet.py",
-    "autograder/lab/solvers.py",
-    "autograder/grader/budget_cache.py",
-    "autograder/lab/native/checks.py",
-    "autograder/lab/interpolation.py",
-    "autograder/lab/native/library.py",
-    "notebooks/build.py",
-    "kinlib/export_gif.py",
-    "kinlib/hidden_checks.py",
-    "kinlib/random_skeleton.py",
-    "autograder/lab/readme_gifs.py",
-    "autograder/grader/budgets.py",
-    "autograder/lab/exact_ik.py",
-    "autograder/lab/compiled_ik.py",
-    "autograder/grader/sandbox_check.py",
-    "tests/submissions/check_corpus.py",
-    "tests/benchmarks/bench_peers.py",
-    "tests/distribute/test_gradescope_clean_root.py",
-    "tests/benchmarks/bench_ik.py",
-    "tests/benchmarks/bench_lecture.py",
-    "tests/mutation.py",
-    "tests/workbook_runs.py",
-    "tests/submissions/build.py",
-    "tests/workbook/test_student_robot.py",
-    "tests/benchmarks/bench_blank_autograde.py",
-    "tests/benchmarks/bench_kinematics.py",
-    "tests/grader/test_one_scale.py",
-    "autograder/distribute/course.py",
-    "autograder/distribute/gradescope/build.py",
-    "autograder/distribute/jupyterhub_course.py",
-    "autograder/grader/nbgrader_export.py",
-    "autograder/grader/nbgrader_test_cells.py",
-    "autograder/distribute/preflight.py",
-    "autograder/distribute/release.py",
-    "autograder/distribute/workbook_cells.py",
-    "autograder/grader/written.py",
-    "autograder/grader/cases/__init__.py",
-    "autograder/grader/cases/catmull_rom_interpolation.py",
-    "autograder/grader/cases/line_search.py",
-    "autograder/grader/cases/common.py",
-    "data/generate_rigs.py",
-    "kinlib/workbook.py",
-    "tests/reference_oracles.py",
-]
+def tracked_python_files() -> list[str]:
+    """Every .py file git tracks in the repository (every .py under it outside hidden
+    folders and build/, where this is no git checkout)."""
+    try:
+        listed = subprocess.run(["git", "ls-files", "*.py"], cwd=REPO, capture_output=True,
+                                text=True, check=True).stdout.split()
+    except (OSError, subprocess.CalledProcessError):
+        listed = [str(path.relative_to(REPO)) for path in REPO.rglob("*.py")
+                  if not any(part.startswith(".") or part == "build"
+                             for part in path.relative_to(REPO).parts)]
+    return sorted(name for name in listed if (REPO / name).is_file())
+
+
+FILES = tracked_python_files()
+
+# Still long: each is expected to fail (strict), so shortening one makes its entry go.
+NOT_YET_SHORT = {
+    "autograder/distribute/gradescope/check.py": "docstring",
+    "autograder/grader/cases/gauss_newton_step.py": "docstring",
+    "autograder/grader/cases/levenberg_marquardt_step.py": "docstring",
+    "kinlib/read_rig.py": "docstring",
+    "tests/benchmarks/bench_jacobians.py": "docstring",
+    "tests/benchmarks/bench_native_limits.py": "docstring",
+    "tests/distribute/test_jupyterhub_course.py": "docstring",
+    "autograder/grader/sandbox/protocol.py": "comment",
+    "autograder/reference/__init__.py": "comment",
+}
+
+
+def checked(kind: str) -> list:
+    """``FILES`` as parameters, the ones still long in ``kind`` marked as expected to fail."""
+    still_long = pytest.mark.xfail(strict=True, reason=f"{kind} not shortened yet (issue 28)")
+    return [pytest.param(name, marks=still_long) if NOT_YET_SHORT.get(name) == kind else name
+            for name in FILES]
 
 
 def docstring_lines(path) -> int:
@@ -101,13 +83,13 @@ def comment_blocks(path) -> list[tuple[int, int]]:
     return blocks
 
 
-@pytest.mark.parametrize("name", FILES)
+@pytest.mark.parametrize("name", checked("docstring"))
 def test_the_module_docstring_is_at_most_20_lines(name):
     lines = docstring_lines(REPO / name)
     assert lines <= MAX_DOCSTRING_LINES, f"{name}: module docstring of {lines} lines"
 
 
-@pytest.mark.parametrize("name", FILES)
+@pytest.mark.parametrize("name", checked("comment"))
 def test_no_comment_block_is_longer_than_8_lines(name):
     long = [(row, length) for row, length in comment_blocks(REPO / name)
             if length > MAX_COMMENT_BLOCK_LINES]
@@ -127,3 +109,8 @@ def test_a_pointer_to_docs_internals_names_a_section_there(name):
     sections = [line[3:] for line in (REPO / "docs/internals.md").read_text().splitlines()
                 if line.startswith("## ")]
     assert name in sections, f"{name} points to docs/internals.md, which has no section {name}"
+
+
+def test_every_file_not_yet_short_is_a_tracked_python_file():
+    gone = sorted(set(NOT_YET_SHORT) - set(FILES))
+    assert not gone, f"NOT_YET_SHORT names files that are no longer tracked: {gone}"
