@@ -16,8 +16,7 @@ A bone's ``name`` (the project's rigs have them, data/generate_rigs.py; the
 course's do not) is a label for menus: when one bone has it, every bone must,
 each a different non-empty line of text (``read_bone_names``).
 
-Missing limits are ``-inf`` / ``+inf``; limits written as ``±1e10`` (the
-course's "no limit", see kinlib.conventions) are read as they are.
+Missing limits are ``-inf`` / ``+inf``; ``±1e10`` (the course's "no limit") is read as is.
 """
 from __future__ import annotations
 

@@ -20,15 +20,11 @@ del _function
 __all__ = [function.name for function in FUNCTIONS if not function.bonus]   # the bonus steps are not listed
 
 
-# What each function's specification builds on (directly, or through the
-# functions it builds on), from ``builds_on`` in kinlib/assignment/functions.py.
-# While a function is graded, the sandboxed child may call the reference of
-# exactly these and of nothing else: a function that builds on the one graded
-# would answer for it (``transformed_tips`` of a skeleton given unrotated child
-# bones returns every bone's transform, so it would grade
-# ``forward_kinematics`` without one line of it written). A call to any other
-# assignment function runs the student's own. The table is checked against the
-# reference modules' imports by ``tests/grader/test_hostile_oracle.py``.
+# What each function's specification builds on (``builds_on`` in
+# kinlib/assignment/functions.py): while a function is graded the child may call the
+# reference of exactly these. One that builds on the graded function would answer for it
+# (``transformed_tips`` would grade ``forward_kinematics``); any other call runs the
+# student's own. Checked against the imports by ``tests/grader/test_hostile_oracle.py``.
 BUILDS_ON = {function.name: function.builds_on for function in FUNCTIONS}
 
 

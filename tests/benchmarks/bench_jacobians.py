@@ -12,8 +12,7 @@ effector, the tip), milliseconds per Jacobian of
   symbolic build timed on its own row;
 - CasADi ``jacobian`` as ``autograder.lab.compiled_ik`` uses it (build on its own row);
 
-then the growth exponent p (seconds ~ m^p) between m = 100 and 400 and the
-speed-up over finite differences at m = 100.
+then the growth exponent p (seconds ~ m^p) from m = 100 to 400, and the speed-up at 100.
 Targets: analytic and automatic differentiation >= 20x faster than finite
 differences at m = 100, and growing linearly in m (p <= 1.2; finite
 differences are O(m²)). Our forward mode is O(m²) by construction

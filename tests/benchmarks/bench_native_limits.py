@@ -15,9 +15,7 @@ seconds. Rows (format in bench_rows.py):
    the 136 MB workspace back to the OS (20-70 ms on a 2-core VM);
 2. the time limit: ``solve(..., time_limit=0.5)`` returns after how long
    (target <= 0.6 s).
-
-The overhead of the checks on the usual rigs is not here: it needs the code
-before and after side by side (docs/security.md gives the numbers).
+The checks' overhead on the usual rigs needs two builds side by side: docs/security.md.
 """
 import argparse
 import os

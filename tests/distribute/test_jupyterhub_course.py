@@ -12,11 +12,9 @@ In their servers they fetch the bonus assignment and submit it through nbgrader'
 releases, collects and autogrades through the formgrader service's API. The scores
 equal the CLI's for the very notebooks collected. Everything is stopped in a finally.
 
-Cost: the bonus assignment (one notebook) keeps autograde short. Two things are built
-once per machine and reused from ``CACHE`` (``$KIN_TEST_CACHE``, default
-/var/cache/kinematics-workbook-tests): the students' Python (``make_student_python``,
-about 75 s; keyed by the lock, kinlib and the release's pyproject) and
-configurable-http-proxy (``npm ci`` of hub_files/proxy, keyed by its lock). Needs root,
+Cost: built once per machine in ``CACHE`` (``$KIN_TEST_CACHE``): the students' Python (75 s;
+keyed by the lock, kinlib and the release's pyproject) and configurable-http-proxy (``npm
+ci``, keyed by its lock). Needs root,
 useradd/userdel, node and npm: skipped without them, mandatory under CI=true.
 """
 import hashlib

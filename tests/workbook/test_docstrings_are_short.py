@@ -4,7 +4,7 @@ A module docstring is its contract: what the module does, its entry points
 and what it assumes, in at most 20 lines; the long design text lives in
 docs/internals.md. A comment block longer than 8 lines is an essay the reader
 skims past: it belongs in a docstring or in docs/. Every .py file git tracks is
-checked; ``NOT_YET_SHORT`` names the few still long, each expected to fail.
+checked; ``NOT_YET_SHORT`` would name a file allowed to stay long for now (none is).
 """
 import ast
 import subprocess
@@ -33,17 +33,7 @@ def tracked_python_files() -> list[str]:
 FILES = tracked_python_files()
 
 # Still long: each is expected to fail (strict), so shortening one makes its entry go.
-NOT_YET_SHORT = {
-    "autograder/distribute/gradescope/check.py": "docstring",
-    "autograder/grader/cases/gauss_newton_step.py": "docstring",
-    "autograder/grader/cases/levenberg_marquardt_step.py": "docstring",
-    "kinlib/read_rig.py": "docstring",
-    "tests/benchmarks/bench_jacobians.py": "docstring",
-    "tests/benchmarks/bench_native_limits.py": "docstring",
-    "tests/distribute/test_jupyterhub_course.py": "docstring",
-    "autograder/grader/sandbox/protocol.py": "comment",
-    "autograder/reference/__init__.py": "comment",
-}
+NOT_YET_SHORT: dict[str, str] = {}
 
 
 def checked(kind: str) -> list:

@@ -6,9 +6,8 @@ does what Gradescope does with ``autograder.zip``, on this machine and with
 this Python (not the image's: ``setup.sh`` is not run):
 
 1. builds the zip as ``make gradescope`` would (or takes ``--zip``);
-2. unpacks it into a fresh ``/autograder`` tree in a temporary folder
-   (``source/`` with the zip's modes, ``run_autograder`` copied to the root,
-   ``submission/``, ``results/``);
+2. unpacks it into a fresh ``/autograder`` tree in a temporary folder (``source/``
+   with the zip's modes, ``run_autograder`` at the root, ``submission/``, ``results/``);
 3. copies PATH (a file, or a folder's contents) into ``submission/``;
 4. runs ``run_autograder`` there (``GRADESCOPE_ROOT``; ``PYTHON`` is this
    interpreter), showing its output as the staff would see it;

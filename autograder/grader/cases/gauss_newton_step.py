@@ -1,11 +1,10 @@
 """Cases for the bonus gauss_newton_step: tall, wide and rank-deficient Jacobians.
 
 The wide and rank-deficient ones make the normal equations singular: only a
-least-norm solution (lstsq, pinv, a QR/SVD of one's own) passes them. The
-matrices are built with known singular values (0.2 to 3, condition ≤ 15), and
-exact zero columns for rank deficiency, so every sound method agrees to
-~1e-13 · scale; the tolerance 1e-8 · scale is far above that and far below
-any wrong step.
+least-norm solution (lstsq, pinv, a QR/SVD of one's own) passes them. The matrices
+have known singular values (0.2 to 3, condition ≤ 15) and exact zero columns for rank
+deficiency, so every sound method agrees to ~1e-13 · scale; the tolerance 1e-8 · scale
+is far above that and far below any wrong step.
 
 Branches of the spec (kinlib/assignment/gauss_newton_step.py), the wrong
 neighbour most likely next to each, and the case that separates them:

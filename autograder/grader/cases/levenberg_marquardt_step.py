@@ -1,5 +1,4 @@
-"""Cases for the bonus levenberg_marquardt_step: small and large damping, wide and
-rank-deficient Jacobians, bad damping.
+"""Cases for the bonus levenberg_marquardt_step: damping, wide and rank-deficient J.
 
 JᵀJ + λI has condition ≤ (9 + λ)/λ; with λ ≥ 1e-3 that is ≤ 1e4, so the
 normal equations solved directly (np.linalg.solve) agree with the reference's

@@ -11,16 +11,10 @@ import json
 
 from kinlib.serialize import BONE_FIELDS, Unencodable, decode, encode  # noqa: F401 - re-exported
 
-# Caps on one message from the child (bounded_json checks them before json.loads
-# builds anything). Grading the reference on every case (bonus too), the largest
-# message is the hand's skinned mesh (linear_blend_skinning/hand-random-pose):
-# 134 KB holding 7,922 values (bounded_json.count_values); the largest call into
-# the grader is copy_skeleton_at's skeleton, 14 KB and 2,938 values; the deepest
-# message nests 8 levels. The caps leave a hundred times that for larger rigs
-# (a 250,000-vertex mesh is 15 MB and 750,000 values) and bound what one message
-# can make the grader hold: about 16 MB of text three times over (the buffer, the
-# line, json's str) and 1,000,000 values of at most about 80 bytes each, some
-# 130 MB at the worst, where a 60 MB line of "{}," made it 1.4 GB.
+# Caps on one message from the child, checked by bounded_json before json.loads builds
+# anything: a hundred times the largest message grading the reference sends (the hand's
+# skinned mesh, 134 KB and 7,922 values; 8 levels deep), and about 130 MB the most one
+# message can make the grader hold. The numbers: docs/internals.md, "the message caps".
 MAX_MESSAGE_BYTES = 16 * 2**20
 MAX_MESSAGE_VALUES = 1_000_000
 MAX_MESSAGE_DEPTH = 64       # levels of lists and objects; kinlib.serialize.decode recurses
