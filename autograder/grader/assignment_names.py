@@ -1,6 +1,6 @@
 """The names of the workbook's two nbgrader assignments, as the grader and the course use them.
 
-* ``ASSIGNMENT`` = ``"workbook"``: notebooks 01–07, the ten functions' 100
+* ``ASSIGNMENT`` = ``"workbook"``: notebooks 01–07, the assignment functions' 100
   points and the written questions;
 * ``BONUS_ASSIGNMENT`` = ``"bonus"``: notebook 08, scored apart.
 

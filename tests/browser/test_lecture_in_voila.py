@@ -14,7 +14,7 @@ moves its effector there and the picture is still within a second of the
 release; a press elsewhere turns the camera; the course hand's skin follows
 a pose slider; the race ends with a table on every rig within its budget.
 
-The page's DOM hooks are the CSS classes listed in autograder/lab/lecture/__init__.py.
+The page's DOM hooks are the CSS classes listed in docs/internals.md, section autograder/lab/lecture/__init__.py.
 Voila gives the page no handle on its kernel, so everything here is read
 from the page: pixels and the status text. Screenshots: build/screenshots/.
 """
