@@ -37,7 +37,7 @@ from kinlib.assignment import ALL_FUNCTION_NAMES
 from ..grader import sandbox_check, sandbox_kernel
 from . import jupyterhub_course, preflight
 from .nbgrader_course import course_environment, jupyter_data_dir, run_nbgrader, write_course_config
-from .release import ASSIGNMENT, BONUS_ASSIGNMENT, REPO, STUDENT_FILES
+from .release import ASSIGNMENT, BONUS_ASSIGNMENT, REPO, STUDENT_FILES, STUDENT_LOCK
 
 TERM = """# {course_id}: a term with nbgrader
 
@@ -126,7 +126,6 @@ under `/root`, as pyenv's default is). Make one (as root, a folder every account
 
 # The Python every student account gets (make_student_python): the workbook's packages and
 # nbgrader, for fetch and submit, exactly as locked (the student-accounts group of uv.lock).
-STUDENT_LOCK = REPO / "requirements" / "student-accounts.txt"
 SUGGESTED_STUDENT_PYTHON = Path("/opt/kinematics-workbook/python")
 NO_SANDBOX = 5   # exit status of course init where bubblewrap does not work (the CLI's too)
 

@@ -23,6 +23,8 @@ import sys
 from pathlib import Path
 from string import Template
 
+from .release import REPO, STUDENT_FILES, STUDENT_LOCK
+
 HUB_FILES = Path(__file__).with_name("hub_files")
 GRADER_ROOT = Path(__file__).resolve().parents[2]
 """The folder holding this grader's ``autograder`` package (and ``kinlib``)."""
@@ -122,9 +124,6 @@ def write_hub_files(root, course_id: str, exchange, student_python) -> dict[str,
 def write_kubernetes_files(root: Path, course_id: str) -> dict[str, Path]:
     """``DIR/kubernetes/z2jh-values.yaml`` and ``DIR/kubernetes/image/`` (repo2docker:
     environment.yml, postBuild, requirements.txt from the lock, the workbook's kinlib)."""
-    from .course import STUDENT_LOCK
-    from .release import REPO, STUDENT_FILES
-
     folder = Path(root) / "kubernetes"
     image = folder / "image"
     image.mkdir(parents=True, exist_ok=True)

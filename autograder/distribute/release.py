@@ -37,6 +37,7 @@ from .nbgrader_course import run_nbgrader, write_course_config
 
 REPO = Path(__file__).resolve().parents[2]
 STUDENT_FILES = Path(__file__).with_name("release_files")
+STUDENT_LOCK = REPO / "requirements" / "student-accounts.txt"   # the students' Python: course, hub image
 MARKERS = ("BEGIN SOLUTION", "END SOLUTION", "BEGIN HIDDEN TESTS", "nbgrader_checks")
 WINDOW = 3   # consecutive lines of a reference solution that count as a leak
 IGNORED = shutil.ignore_patterns("__pycache__", "*.pyc", ".ipynb_checkpoints", "my-answers")

@@ -22,6 +22,7 @@ import pytest
 import autograder.grader.runner as runner
 from autograder.grader.sandbox import bubblewrap as bwrap   # the probed bwrap (_BWRAP) lives there
 from autograder.grader import budgets, cli, sandbox_check
+from autograder.grader.sandbox import probe as sandbox_probe
 from autograder.distribute.gradescope import build
 from autograder.grader.grade import grade_submission
 from conftest import REPO, require
@@ -93,8 +94,8 @@ def test_grading_in_process_without_a_sandbox_raises_instead_of_grading(tmp_path
 
 def test_the_refusal_names_the_apparmor_profile_when_apparmor_restricts_user_namespaces(monkeypatch):
     settings = {"/proc/sys/kernel/apparmor_restrict_unprivileged_userns": "1"}
-    monkeypatch.setattr(sandbox_check, "_read", settings.get)
-    monkeypatch.setattr(sandbox_check, "in_container", lambda: False)
+    monkeypatch.setattr(sandbox_probe, "_read", settings.get)
+    monkeypatch.setattr(sandbox_probe, "in_container", lambda: False)
     monkeypatch.setattr(os, "geteuid", lambda: 1000)
     text = sandbox_check.explain(sandbox_check.Probe("/usr/bin/bwrap", False, REFUSAL))
     assert REFUSAL in text and "kernel.apparmor_restrict_unprivileged_userns = 1" in text
@@ -104,16 +105,16 @@ def test_the_refusal_names_the_apparmor_profile_when_apparmor_restricts_user_nam
 
 
 def test_the_refusal_names_the_sysctl_when_unprivileged_user_namespaces_are_off(monkeypatch):
-    monkeypatch.setattr(sandbox_check, "_read",
+    monkeypatch.setattr(sandbox_probe, "_read",
                         {"/proc/sys/kernel/unprivileged_userns_clone": "0"}.get)
-    monkeypatch.setattr(sandbox_check, "in_container", lambda: False)
+    monkeypatch.setattr(sandbox_probe, "in_container", lambda: False)
     (cause,) = sandbox_check.causes(root=False)
     assert "sysctl -w kernel.unprivileged_userns_clone=1" in cause
 
 
 def test_inside_a_container_the_refusal_says_what_the_container_needs(monkeypatch):
-    monkeypatch.setattr(sandbox_check, "_read", {}.get)
-    monkeypatch.setattr(sandbox_check, "in_container", lambda: True)
+    monkeypatch.setattr(sandbox_probe, "_read", {}.get)
+    monkeypatch.setattr(sandbox_probe, "in_container", lambda: True)
     (cause,) = sandbox_check.causes(root=True)
     assert "seccomp=unconfined" in cause and "SYS_ADMIN" in cause
     assert "gradescope.build --unsandboxed" in cause

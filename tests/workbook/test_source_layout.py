@@ -31,7 +31,6 @@ LAZY_IMPORTS = {
         "the grading cases load only when the CLI's course rigs are asked for",
     ("autograder.distribute.nbgrader_course", "autograder.grader.nbgrader_test_cells"):
         "nbgrader_test_cells imports nbgrader, needed only where autograde is configured",
-    ("autograder.distribute.jupyterhub_course", "autograder.distribute.release"): FOUND_LOCAL,
     ("autograder.grader.budget_cache", "autograder.grader.batch"):
         "read at call time: tests/grader/test_budget_cache.py changes batch.grader_version; " + FOUND_LOCAL,
     ("autograder.grader.cases.common", "autograder.reference.catmull_rom_interpolation"): FOUND_LOCAL,
@@ -53,13 +52,7 @@ LAZY_IMPORTS = {
 }
 
 # Import circles left (each edge a function-level import, listed above too), with why.
-KNOWN_CIRCLES = {
-    ("autograder.grader.sandbox_check", "autograder.grader.runner"):
-        "sandbox_check.main prints runner's sandbox_description, whose sandbox probes with "
-        "sandbox_check: its probe and its command line are yet to be parted (issue 28)",
-    ("autograder.distribute.jupyterhub_course", "autograder.distribute.course"):
-        "course writes the JupyterHub files, which take course's lock: yet to be parted (issue 28)",
-}
+KNOWN_CIRCLES: dict[tuple[str, str], str] = {}   # (module, module): why the circle is left (none is)
 LAZY_IMPORTS.update(KNOWN_CIRCLES)
 
 

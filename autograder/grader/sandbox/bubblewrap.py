@@ -3,7 +3,7 @@
 ``sandbox_mode()`` is 'bubblewrap', or 'limits-only' where the TA asked for it
 (KIN_SANDBOX=limits-only, the CLI's --unsandboxed); where bubblewrap does not
 work and limits-only was not asked for it raises SandboxUnavailable with the
-reason (``sandbox_check``): no sandbox, no grade. ``_bwrap_command`` is the
+reason (``sandbox/probe.py``): no sandbox, no grade. ``_bwrap_command`` is the
 child's bwrap command (no network, no capabilities, read-only system and
 /proc, its own small /tmp and process tree, an empty environment, none of the
 grader's files in view); ``sandbox_uid`` the base of the children's own uids
@@ -21,10 +21,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-from .. import sandbox_check
 from ..limits import Limits
-from ..sandbox_check import LIMITS_ONLY_NOTICE, SandboxUnavailable
 from . import memory_cgroup
+from . import probe as sandbox_probe
+from .probe import LIMITS_ONLY_NOTICE, SandboxUnavailable
 from .seccomp import SECCOMP_ARCHES, seccomp_filter, seccomp_works
 
 PACKAGE = Path(__file__).resolve().parents[1]   # autograder/grader
@@ -33,8 +33,8 @@ CHILD_PACKAGE = PACKAGE / "sandbox"
 
 
 def bubblewrap() -> str | None:
-    """Path of bwrap if it is installed and works here, else None (``sandbox_check.probe``)."""
-    found = sandbox_check.probe()
+    """Path of bwrap if it is installed and works here, else None (``sandbox/probe.py``)."""
+    found = sandbox_probe.probe()
     return found.path if found.works else None
 
 
@@ -102,14 +102,14 @@ def _usable_by_others() -> bool:
 
 
 _BWRAP = "unknown"   # bwrap's path once probed, None if it does not work here
-_PROBE = None        # the sandbox_check.Probe behind _BWRAP
+_PROBE = None        # the sandbox_probe.Probe behind _BWRAP
 
 
 def bubblewrap_works() -> bool:
     """Does bubblewrap work here (probed once per process)?"""
     global _BWRAP, _PROBE
     if _BWRAP == "unknown":
-        _PROBE = sandbox_check.probe()
+        _PROBE = sandbox_probe.probe()
         _BWRAP = _PROBE.path if _PROBE.works else None
     return _BWRAP is not None
 
@@ -121,10 +121,10 @@ def sandbox_mode() -> str:
     Raises SandboxUnavailable (its message: why, and what to do) when
     bubblewrap does not work here and limits-only was not asked for.
     """
-    if sandbox_check.limits_only_requested():
+    if sandbox_probe.limits_only_requested():
         return "limits-only"
     if not bubblewrap_works():
-        raise SandboxUnavailable(sandbox_check.explain(_PROBE))
+        raise SandboxUnavailable(sandbox_probe.explain(_PROBE))
     return "bubblewrap"
 
 
