@@ -244,12 +244,7 @@ def bwrap_command(bwrap: str, private: Path, cwd: Path, who: Confinement,
                "--dev", "/dev", *perms, *_sized(bwrap, 2**20), "--tmpfs", "/dev/shm",
                "--remount-ro", "/dev",
                *perms, *_sized(bwrap, KERNEL_LIMITS.tmp_bytes), "--tmpfs", "/tmp"]
-    for name in ("lib", "lib64", "bin", "sbin"):
-        top = Path("/") / name
-        if top.is_symlink():
-            command += ["--symlink", os.readlink(top), str(top)]
-        elif top.is_dir():
-            command += ["--ro-bind", str(top), str(top)]
+    command += bubblewrap.system_binds()
     folders = read_only_folders(cwd)
     binds = [("--ro-bind", str(folder), str(folder)) for folder in folders]
     binds += [("--ro-bind", str(bubblewrap.CHILD_PACKAGE), "/sandbox/lib/grader_child"),

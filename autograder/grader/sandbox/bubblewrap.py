@@ -204,6 +204,20 @@ def _child_environment(python_path: str) -> dict:
     return env
 
 
+def system_binds() -> list[str]:
+    """bwrap options for /lib, /lib64, /bin and /sbin as the host has them: a symlink
+    where the host's is one (a merged /usr), else a read-only bind (the child and the
+    nbgrader kernel's sandbox alike)."""
+    options = []
+    for name in ("lib", "lib64", "bin", "sbin"):
+        top = Path("/") / name
+        if top.is_symlink():
+            options += ["--symlink", os.readlink(top), str(top)]
+        elif top.is_dir():
+            options += ["--ro-bind", str(top), str(top)]
+    return options
+
+
 @functools.lru_cache(maxsize=None)
 def compile_child_code() -> None:
     """Byte-compile kinlib and the child package once per grader, where they are writable.
@@ -280,12 +294,7 @@ def _bwrap_command(submission: Path, fds, limits: Limits, memory_cgroup: bool = 
                "--ro-bind", "/usr", "/usr", "--proc", "/proc", "--remount-ro", "/proc",
                "--dev", "/dev", *perms, *size(2**20), "--tmpfs", "/dev/shm", "--remount-ro", "/dev",
                *perms, *size(limits.tmp_bytes), "--tmpfs", "/tmp", "--chdir", "/tmp"]
-    for name in ("lib", "lib64", "bin", "sbin"):
-        top = Path("/") / name
-        if top.is_symlink():
-            command += ["--symlink", os.readlink(top), str(top)]
-        elif top.is_dir():
-            command += ["--ro-bind", str(top), str(top)]
+    command += system_binds()
     first_bind = len(command)
     for prefix in sorted({sys.base_prefix, sys.prefix}):
         command += ["--ro-bind", prefix, prefix]
