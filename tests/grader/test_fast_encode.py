@@ -8,10 +8,8 @@ import json
 import numpy as np
 import pytest
 
-from autograder import reference
-from autograder.grader.cases import DEFAULT_SEED, cases_for
 from autograder.grader.sandbox.fast_encode import encode
-from kinlib.assignment import ALL_FUNCTION_NAMES
+from grading_values import every_case_value
 from kinlib.bone import Bone
 from kinlib.serialize import encode as kinlib_encode
 
@@ -47,13 +45,5 @@ def test_each_kind_of_value_encodes_as_kinlib_encodes_it(value):
 
 
 def test_every_case_and_every_reference_answer_encodes_as_kinlib_encodes_it():
-    for name in ALL_FUNCTION_NAMES:
-        for case in cases_for(name, DEFAULT_SEED):
-            _same(list(case.args))
-            if any(callable(a) for a in case.args):
-                continue
-            try:   # the served references' answers
-                answer = getattr(reference, name)(*case.args)
-            except Exception:  # noqa: BLE001 - a case of a bad input: the reference raises
-                continue
-            _same(answer)
+    for value in every_case_value():
+        _same(value)

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 import kinlib
-from autograder import reference
 from kinlib.views import RigView
+from posed_rigs import reached_points
 from kinlib.views.colours import EFFECTOR_COLOUR, OKABE_ITO, TARGET_COLOUR
 from kinlib.views.markers import RING_INNER
 from kinlib.views.rig_view import FIELD_OF_VIEW
@@ -32,16 +32,6 @@ def poses_within_limits(rig, count, seed=0):
     inside = rng.uniform(low, high, size=(count, len(low)))
     corners = np.where(rng.random((count, len(low))) < 0.5, low, high)
     return np.vstack([inside, corners])
-
-
-def reached_points(rig, A):
-    """The skin (reference LBS), tails and tips of ``rig`` posed at ``A``."""
-    posed = reference.copy_skeleton_at(rig.skeleton, A)
-    T = reference.forward_kinematics(posed)
-    U = reference.linear_blend_skinning(rig.V, posed, T, rig.W)
-    tails = np.array([(T[b] @ bone.rest_T)[:3, 3] for b, bone in enumerate(posed)])
-    tips = reference.transformed_tips(posed, np.arange(len(posed))).reshape(-1, 3)
-    return np.vstack([U, tails, tips])
 
 
 @pytest.mark.parametrize("name", kinlib.BUNDLED_RIGS)

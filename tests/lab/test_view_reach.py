@@ -8,20 +8,11 @@ and every sampled pose within the limits still stays inside.
 import numpy as np
 import pytest
 
-from autograder import reference
 from autograder.lab.lecture.rig_menu import rig_menu
 from kinlib.random_skeleton import random_pose
 from kinlib.views import RigView
 from kinlib.views.geometry import reach_radius
-
-
-def skin_tails_and_tips(rig, A):
-    posed = reference.copy_skeleton_at(rig.skeleton, A)
-    T = reference.forward_kinematics(posed)
-    U = reference.linear_blend_skinning(rig.V, posed, T, rig.W)
-    tails = np.array([(T[b] @ bone.rest_T)[:3, 3] for b, bone in enumerate(posed)])
-    tips = reference.transformed_tips(posed, np.arange(len(posed))).reshape(-1, 3)
-    return np.vstack([U, tails, tips])
+from posed_rigs import reached_points
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +26,7 @@ def test_the_chimpanzee_hand_is_framed_tighter_and_no_sampled_pose_leaves_it(chi
     rig, view = chimpanzee_hand
     assert view.reach <= 2.0 * view.scale, (view.reach, view.scale)
     rng = np.random.default_rng(0)
-    farthest = max(np.linalg.norm(skin_tails_and_tips(rig, random_pose(rng, rig.skeleton))
+    farthest = max(np.linalg.norm(reached_points(rig, random_pose(rng, rig.skeleton))
                                   - view.centre, axis=1).max() for _ in range(40))
     assert farthest <= view.reach
 
